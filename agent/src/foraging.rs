@@ -1,0 +1,269 @@
+//! Algorithms 1 (GPF) and 2 (LPF): the foraging controller.
+//!
+//! Priorities, as the paper's pseudocode orders them: avoid an object within the avoid
+//! distance; else, carrying, return to the base by the straight line and deposit inside
+//! it; else collect at a nest edge within the collect distance; else approach the
+//! nearest sensed nest; else explore at random. LPF wraps all of it in "act only when
+//! the closest networked node is within the link range, else wait", decided by the
+//! caller ([`Forager::decide`]'s `can_act`).
+//!
+//! Avoidance is not a mode of its own that forgets the goal: it bends the heading the
+//! goal asks for around whatever is in the way (see [`crate::navigation`]), so robots
+//! keep making progress in crowds and corridors instead of dithering.
+
+use rand::Rng;
+use swarm_protocol::message::obs_flags;
+use swarm_protocol::{Action, ControllerMode, Observation, Scenario};
+
+use crate::navigation::{blocking, choose_side, clearance, skirt, steer, wrap};
+
+/// The controller's parameters, in ticks and radians where the scenario gives seconds and
+/// degrees.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ForagingParams {
+    /// Cruise speed, m/s.
+    pub v_cruise: f64,
+    /// Heading gain, 1/s.
+    pub turn_gain: f64,
+    /// Angular speed limit, rad/s.
+    pub omega_max: f64,
+    /// Avoid distance, m.
+    pub avoid_distance: f64,
+    /// Collect distance, m.
+    pub collect_distance: f64,
+    /// Random-walk leg bounds, ticks.
+    pub leg_ticks: (u64, u64),
+    /// No progress for this long triggers the escape, ticks.
+    pub unstick_after: u64,
+    /// Radius that counts as no progress, m.
+    pub unstick_radius: f64,
+    /// Escape length, ticks.
+    pub unstick_for: u64,
+    /// Keep-right margin, rad.
+    pub keep_right_margin: f64,
+    /// Random-walk legs that start inside the base head out of it.
+    pub leave_base: bool,
+}
+
+impl ForagingParams {
+    /// The parameters of `scenario`.
+    pub fn from_scenario(s: &Scenario) -> Self {
+        let f = &s.foraging;
+        let ticks = |secs: f64| (secs * s.trial.tick_hz as f64).round() as u64;
+        Self {
+            v_cruise: f.cruise_speed * s.robot.v_max,
+            turn_gain: f.turn_gain,
+            omega_max: s.robot.omega_max,
+            avoid_distance: f.avoid_distance,
+            collect_distance: f.collect_distance,
+            leg_ticks: (ticks(f.leg_min_s).max(1), ticks(f.leg_max_s).max(1)),
+            unstick_after: ticks(f.unstick_after_s).max(1),
+            unstick_radius: f.unstick_radius,
+            unstick_for: ticks(f.unstick_for_s),
+            keep_right_margin: f.keep_right_margin_deg.to_radians(),
+            leave_base: f.explore_leaves_base,
+        }
+    }
+}
+
+/// What the controller decided this tick.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Decision {
+    /// Commanded linear velocity, m/s.
+    pub v: f64,
+    /// Commanded angular velocity, rad/s.
+    pub omega: f64,
+    /// Resource action.
+    pub action: Action,
+    /// Controller state.
+    pub mode: ControllerMode,
+}
+
+impl Decision {
+    fn still(mode: ControllerMode) -> Self {
+        Self {
+            v: 0.0,
+            omega: 0.0,
+            action: Action::None,
+            mode,
+        }
+    }
+}
+
+/// The foraging controller's memory.
+#[derive(Clone, Debug)]
+pub struct Forager {
+    params: ForagingParams,
+    walk_heading: f64,
+    leg_end: u64,
+    side: f64,
+    side_until: u64,
+    anchor: [f64; 2],
+    anchor_tick: u64,
+    escape_heading: f64,
+    escape_until: u64,
+    turned_until: u64,
+}
+
+/// How long a chosen side of an obstacle is kept after it stops blocking, ticks.
+const SIDE_MEMORY_TICKS: u64 = 12;
+/// How long a walker keeps a heading it turned to, unless it closes in, ticks.
+const TURN_COMMIT_TICKS: u64 = 6;
+/// Random headings tried when a random walk turns away from an obstacle.
+const EXPLORE_CANDIDATES: usize = 6;
+/// Half-width of the cone in which clearance is measured, rad (45 degrees).
+const CLEARANCE_HALF_WIDTH: f64 = std::f64::consts::FRAC_PI_4;
+/// A side whose clearance is below this share of the avoid distance counts as blocked.
+const SIDE_BLOCKED_FRACTION: f64 = 0.5;
+
+impl Forager {
+    /// A controller that has not moved yet.
+    pub fn new(params: ForagingParams) -> Self {
+        Self {
+            params,
+            walk_heading: 0.0,
+            leg_end: 0,
+            side: -1.0,
+            side_until: 0,
+            anchor: [f64::NAN; 2],
+            anchor_tick: 0,
+            escape_heading: 0.0,
+            escape_until: 0,
+            turned_until: 0,
+        }
+    }
+
+    /// One tick of Algorithm 1; `can_act` is Algorithm 2's condition (always true for GPF).
+    pub fn decide<R: Rng>(&mut self, obs: &Observation, can_act: bool, rng: &mut R) -> Decision {
+        let t = obs.tick;
+        let p = self.params;
+        if obs.has(obs_flags::IMMOBILE) {
+            self.anchor = [f64::NAN; 2];
+            return Decision::still(ControllerMode::Stopped);
+        }
+        if !can_act {
+            self.anchor = [f64::NAN; 2];
+            return Decision::still(ControllerMode::Wait);
+        }
+        let [x, y, heading] = obs.pose;
+        let mut action = Action::None;
+        let mut carrying = obs.has(obs_flags::CARRYING);
+        if carrying && obs.has(obs_flags::IN_BASE) {
+            action = Action::Deposit;
+            carrying = false;
+            self.new_leg(t, wrap(heading + std::f64::consts::PI), rng);
+        }
+
+        // No progress for too long while trying to move: drive off somewhere else.
+        if !((x - self.anchor[0]).hypot(y - self.anchor[1]) <= p.unstick_radius) {
+            self.anchor = [x, y];
+            self.anchor_tick = t;
+        } else if t - self.anchor_tick > p.unstick_after && t >= self.escape_until {
+            let away = obs
+                .obstacles()
+                .first()
+                .map(|o| heading + o.bearing + std::f64::consts::PI);
+            let spread =
+                rng.random_range(-std::f64::consts::FRAC_PI_2..std::f64::consts::FRAC_PI_2);
+            self.escape_heading = wrap(away.unwrap_or(heading) + spread);
+            self.escape_until = t + p.unstick_for;
+            self.anchor_tick = t;
+        }
+
+        let (mut desired, mut mode) = if t < self.escape_until {
+            (self.escape_heading, ControllerMode::Avoid)
+        } else if carrying {
+            (-std::f64::consts::FRAC_PI_2, ControllerMode::ReturnToBase)
+        } else if let Some(nest) = obs
+            .nests
+            .iter()
+            .filter(|n| n.visible != 0)
+            .min_by(|a, b| a.distance.total_cmp(&b.distance))
+        {
+            if nest.distance <= p.collect_distance {
+                return Decision {
+                    action: Action::Collect,
+                    ..Decision::still(ControllerMode::Approach)
+                };
+            }
+            (wrap(heading + nest.bearing), ControllerMode::Approach)
+        } else {
+            if t >= self.leg_end {
+                // The base holds no nests: a walker inside it draws headings that leave it.
+                let h = if p.leave_base && obs.has(obs_flags::IN_BASE) {
+                    rng.random_range(0.0..std::f64::consts::PI)
+                } else {
+                    rng.random_range(-std::f64::consts::PI..std::f64::consts::PI)
+                };
+                self.new_leg(t, h, rng);
+            }
+            (self.walk_heading, ControllerMode::Explore)
+        };
+
+        if let Some((toward, nearest)) =
+            blocking(obs.obstacles(), heading, desired, p.avoid_distance)
+        {
+            let committed = t < self.turned_until
+                && clearance(obs.obstacles(), heading, desired, CLEARANCE_HALF_WIDTH)
+                    >= SIDE_BLOCKED_FRACTION * p.avoid_distance;
+            if mode == ControllerMode::Explore && committed {
+                // Keep the heading just chosen for a moment: in a crowd something is
+                // always within the avoid distance, and re-choosing every tick dithers.
+            } else if mode == ControllerMode::Explore {
+                // A random walk just turns away: a fresh leg pointing off the obstacle,
+                // the first of a few random candidates that is clear, else the clearest.
+                let mut best = (f64::NEG_INFINITY, 0.0);
+                for _ in 0..EXPLORE_CANDIDATES {
+                    let spread =
+                        rng.random_range(-std::f64::consts::FRAC_PI_2..std::f64::consts::FRAC_PI_2);
+                    let h = wrap(toward + std::f64::consts::PI + spread);
+                    let free = clearance(obs.obstacles(), heading, h, CLEARANCE_HALF_WIDTH);
+                    if free > best.0 {
+                        best = (free, h);
+                    }
+                    if free > p.avoid_distance {
+                        break;
+                    }
+                }
+                self.new_leg(t, best.1, rng);
+                self.turned_until = t + TURN_COMMIT_TICKS;
+                desired = self.walk_heading;
+            } else {
+                let free = |side: f64| {
+                    let h = skirt(toward, side, nearest, p.avoid_distance);
+                    clearance(obs.obstacles(), heading, h, CLEARANCE_HALF_WIDTH)
+                };
+                let tight = SIDE_BLOCKED_FRACTION * p.avoid_distance;
+                if t > self.side_until || free(self.side) < tight {
+                    let (ccw, cw) = (free(1.0), free(-1.0));
+                    self.side = if (ccw < tight) != (cw < tight) {
+                        // Only one side is open: take it.
+                        if ccw >= tight {
+                            1.0
+                        } else {
+                            -1.0
+                        }
+                    } else {
+                        choose_side(toward, desired, p.keep_right_margin)
+                    };
+                }
+                self.side_until = t + SIDE_MEMORY_TICKS;
+                desired = skirt(toward, self.side, nearest, p.avoid_distance);
+            }
+            mode = ControllerMode::Avoid;
+        }
+        let (v, omega) = steer(heading, desired, p.v_cruise, p.turn_gain, p.omega_max);
+        Decision {
+            v,
+            omega,
+            action,
+            mode,
+        }
+    }
+
+    fn new_leg<R: Rng>(&mut self, t: u64, heading: f64, rng: &mut R) {
+        let (lo, hi) = self.params.leg_ticks;
+        self.walk_heading = heading;
+        self.leg_end = t + rng.random_range(lo..=hi.max(lo));
+    }
+}

@@ -1,0 +1,15 @@
+//! Runs trials and reports on them: the library behind the `swarm` CLI.
+//!
+//! - [`trial`]: one trial from (scenario, seed), over a [`trial::Transport`];
+//! - [`inproc`]: the in-process transport, the world and every agent in one thread;
+//! - [`results`]: the results of a trial, as written to JSON;
+//! - [`cli`]: argument parsing and the commands.
+#![warn(missing_docs)]
+
+pub mod cli;
+pub mod inproc;
+pub mod results;
+pub mod trial;
+
+pub use results::TrialResults;
+pub use trial::{run_trial, Transport, TrialError};

@@ -1,0 +1,180 @@
+//! The results of one trial, as `swarm run --out` writes them.
+//!
+//! Everything here is a pure function of (scenario, seed): no wall-clock figure belongs
+//! in it, so two runs of the same pair give byte-identical JSON.
+
+use serde::{Deserialize, Serialize};
+use swarm_protocol::Scenario;
+use swarm_world::{SlotReport, World};
+
+/// One robot slot at the end of a trial.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RobotResult {
+    /// Slot number.
+    pub slot: u32,
+    /// Resources delivered by this slot.
+    pub resources: u32,
+    /// Chosen to degrade (the paper's `R*`).
+    pub afflicted: bool,
+    /// Final `d_l`, `d_r`, `d_S`.
+    pub final_coefficients: Coefficients,
+    /// Per-second drop probabilities of `d_l`, `d_r`, `d_S`.
+    pub probabilities: Coefficients,
+    /// Energy used, in units of `P_0`.
+    pub energy_used: f64,
+    /// Seconds stuck (free to move, not waiting, in place past the grace time).
+    pub seconds_stuck: f64,
+    /// Longest stay in place while free to move and not waiting, seconds.
+    pub longest_in_place_s: f64,
+    /// When a motor coefficient reached 0, seconds.
+    pub motor_failed_at_s: Option<f64>,
+    /// When `d_S` reached 0, seconds.
+    pub sensor_failed_at_s: Option<f64>,
+    /// Carrying a resource at the end.
+    pub carrying_at_end: bool,
+}
+
+/// `d_l`, `d_r`, `d_S` by name.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Coefficients {
+    /// Left motor.
+    pub d_l: f64,
+    /// Right motor.
+    pub d_r: f64,
+    /// Sensor.
+    pub d_s: f64,
+}
+
+impl From<[f64; 3]> for Coefficients {
+    fn from(c: [f64; 3]) -> Self {
+        Self {
+            d_l: c[0],
+            d_r: c[1],
+            d_s: c[2],
+        }
+    }
+}
+
+/// Commands the world refused, by reason.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct RejectedMessages {
+    /// For another tick.
+    pub wrong_tick: u64,
+    /// From an unknown robot.
+    pub unknown_robot: u64,
+    /// With a non-finite value.
+    pub non_finite: u64,
+    /// With an out-of-range code.
+    pub bad_code: u64,
+    /// A second command in one tick.
+    pub duplicate: u64,
+    /// A live robot sent none.
+    pub missing: u64,
+}
+
+/// The results of one trial.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TrialResults {
+    /// The seed.
+    pub seed: u64,
+    /// The scenario, complete.
+    pub scenario: Scenario,
+    /// Ticks simulated.
+    pub ticks: u64,
+    /// Simulated seconds.
+    pub simulated_s: f64,
+    /// Resources delivered by the whole swarm.
+    pub total_resources: u32,
+    /// Resources delivered per slot, in slot order.
+    pub resources_per_slot: Vec<u32>,
+    /// Median of `resources_per_slot`.
+    pub median_resources_per_robot: f64,
+    /// Median over the slots that do not degrade (the paper's `R`), if any.
+    pub median_resources_normal: Option<f64>,
+    /// Median over the slots that degrade (the paper's `R*`), if any.
+    pub median_resources_faulty: Option<f64>,
+    /// Per slot, in slot order.
+    pub robots: Vec<RobotResult>,
+    /// Commands refused by the world.
+    pub rejected_messages: RejectedMessages,
+}
+
+/// The median of `values` (the mean of the middle two for an even count); `None` if empty.
+///
+/// ```
+/// use swarm_orchestrator::results::median;
+/// assert_eq!(median(&[3, 1, 2]), Some(2.0));
+/// assert_eq!(median(&[4, 1, 2, 3]), Some(2.5));
+/// assert_eq!(median(&[]), None);
+/// ```
+pub fn median(values: &[u32]) -> Option<f64> {
+    if values.is_empty() {
+        return None;
+    }
+    let mut v = values.to_vec();
+    v.sort_unstable();
+    let n = v.len();
+    Some(if n % 2 == 1 {
+        v[n / 2] as f64
+    } else {
+        (v[n / 2 - 1] as f64 + v[n / 2] as f64) / 2.0
+    })
+}
+
+impl TrialResults {
+    /// The results of the trial `world` has finished.
+    pub fn from_world(scenario: &Scenario, seed: u64, world: &World) -> Self {
+        let reports: Vec<SlotReport> = world.reports();
+        let per_slot: Vec<u32> = reports.iter().map(|r| r.resources).collect();
+        let of = |afflicted: bool| -> Vec<u32> {
+            reports
+                .iter()
+                .filter(|r| r.afflicted == afflicted)
+                .map(|r| r.resources)
+                .collect()
+        };
+        let r = world.rejections();
+        TrialResults {
+            seed,
+            scenario: scenario.clone(),
+            ticks: world.tick(),
+            simulated_s: world.tick() as f64 * scenario.dt(),
+            total_resources: per_slot.iter().sum(),
+            median_resources_per_robot: median(&per_slot).unwrap_or(0.0),
+            median_resources_normal: median(&of(false)),
+            median_resources_faulty: median(&of(true)),
+            resources_per_slot: per_slot,
+            robots: reports
+                .into_iter()
+                .map(|r| RobotResult {
+                    slot: r.slot,
+                    resources: r.resources,
+                    afflicted: r.afflicted,
+                    final_coefficients: r.coefficients.into(),
+                    probabilities: r.probabilities.into(),
+                    energy_used: r.energy_used,
+                    seconds_stuck: r.seconds_stuck,
+                    longest_in_place_s: r.longest_in_place_s,
+                    motor_failed_at_s: r.motor_failed_at_s,
+                    sensor_failed_at_s: r.sensor_failed_at_s,
+                    carrying_at_end: r.carrying,
+                })
+                .collect(),
+            rejected_messages: RejectedMessages {
+                wrong_tick: r.wrong_tick,
+                unknown_robot: r.unknown_robot,
+                non_finite: r.non_finite,
+                bad_code: r.bad_code,
+                duplicate: r.duplicate,
+                missing: r.missing,
+            },
+        }
+    }
+
+    /// The results as pretty JSON (the bytes `--out` writes).
+    pub fn to_json(&self) -> String {
+        let mut s = serde_json::to_string_pretty(self).expect("results serialise");
+        s.push('\n');
+        s
+    }
+}

@@ -1,0 +1,55 @@
+//! One trial, from (scenario, seed) to results, over a chosen transport.
+
+use swarm_protocol::Scenario;
+use swarm_world::WorldError;
+
+use crate::results::TrialResults;
+
+/// How the world and the agents talk.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Transport {
+    /// Everything in one thread (the fast path for campaigns).
+    Inproc,
+}
+
+/// Why a trial could not run.
+#[derive(Debug)]
+pub enum TrialError {
+    /// The scenario cannot be built into a world.
+    World(WorldError),
+}
+
+impl std::fmt::Display for TrialError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            TrialError::World(e) => e.fmt(f),
+        }
+    }
+}
+
+impl std::error::Error for TrialError {}
+
+/// Runs one whole trial and returns its results.
+///
+/// ```
+/// use swarm_orchestrator::{run_trial, Transport};
+/// use swarm_protocol::Scenario;
+/// let mut s = Scenario::default();
+/// s.trial.duration_s = 10.0;
+/// let a = run_trial(&s, 7, Transport::Inproc).unwrap();
+/// let b = run_trial(&s, 7, Transport::Inproc).unwrap();
+/// assert_eq!(a.to_json(), b.to_json());
+/// assert_eq!(a.ticks, 60);
+/// ```
+pub fn run_trial(
+    scenario: &Scenario,
+    seed: u64,
+    transport: Transport,
+) -> Result<TrialResults, TrialError> {
+    match transport {
+        Transport::Inproc => {
+            let world = crate::inproc::run(scenario, seed, |_| {}).map_err(TrialError::World)?;
+            Ok(TrialResults::from_world(scenario, seed, &world))
+        }
+    }
+}

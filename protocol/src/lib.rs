@@ -1,0 +1,28 @@
+//! Everything that crosses a boundary between the world, the agents and the orchestrator.
+//!
+//! - [`scenario`]: the complete description of a trial (arena, robots, degradation,
+//!   foraging parameters and every interpretation of the paper), read from TOML and
+//!   validated field by field.
+//! - [`message`]: the fixed-size, `#[repr(C)]`, pointer-free messages of the tick
+//!   protocol: [`Observation`] (world to agent), [`Command`] (agent to world) and
+//!   [`Beacon`] (agent to agents).
+//! - [`error`]: configuration errors that name the field and the accepted values.
+//!
+//! The protocol crate holds data only: no physics, no control logic.
+#![warn(missing_docs)]
+
+pub mod error;
+pub mod message;
+pub mod scenario;
+pub mod seed;
+
+pub use error::ConfigError;
+pub use message::{
+    Action, Beacon, Command, ControllerMode, NestReading, Observation, ObstacleReading,
+    RobotReading, SensedLink, MAX_BEACON_LINKS, MAX_OBSTACLES, MAX_SENSED_ROBOTS, NEST_COUNT,
+};
+pub use scenario::{Algorithm, ArenaKind, FaultModel, Scenario};
+
+/// Index of a robot slot, 0-based. A slot keeps its number (and its resource count)
+/// across repairs and replacements.
+pub type RobotId = u32;

@@ -1,0 +1,350 @@
+//! The messages of the tick protocol.
+//!
+//! Every message is `#[repr(C)]`, `Copy`, fixed-size and free of pointers, so the same
+//! bytes can live in a shared-memory sample of the multi-process transport or on the
+//! stack of the in-process one. Lists are fixed-capacity arrays with a count; entries past
+//! the count are zero and meaningless.
+//!
+//! One tick `t` (see `ARCHITECTURE.md`): the world publishes [`Observation`] `t` to each
+//! agent; each agent reads it and the [`Beacon`]s the others published at `t - 1`, then
+//! publishes its own beacon for `t` and its [`Command`] for `t`; the world applies all
+//! commands of `t` and steps to `t + 1`.
+
+use crate::RobotId;
+
+/// Capacity of [`Observation::obstacles`]: the nearest obstacle features within range.
+pub const MAX_OBSTACLES: usize = 16;
+/// Capacity of [`Observation::robots`]: the nearest robots sensed within range.
+pub const MAX_SENSED_ROBOTS: usize = 64;
+/// Capacity of [`Beacon::links`]: the robots this robot senses, nearest first.
+pub const MAX_BEACON_LINKS: usize = 64;
+/// Number of resource nests in either arena.
+pub const NEST_COUNT: usize = 3;
+
+/// Flag bits of [`Observation::flags`].
+pub mod obs_flags {
+    /// The robot's centre is inside the base strip.
+    pub const IN_BASE: u32 = 1 << 0;
+    /// The robot carries a resource.
+    pub const CARRYING: u32 = 1 << 1;
+    /// Global positioning is available (GPF). LPF agents may use the pose only while
+    /// they are networked (localised through the swarm's ad-hoc network).
+    pub const GPS: u32 = 1 << 2;
+    /// The robot cannot move (a failed motor, or shut down).
+    pub const IMMOBILE: u32 = 1 << 3;
+}
+
+/// The closest point of one obstacle feature (a wall, a wall block or a robot), as a
+/// 360 degree range sensor reports it.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ObstacleReading {
+    /// Free distance from the robot's body surface to the obstacle's surface, metres.
+    pub distance: f64,
+    /// Bearing of the closest point relative to the robot's heading, radians in (-pi, pi].
+    pub bearing: f64,
+}
+
+/// A robot sensed with line of sight, within this robot's degraded range `r`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct RobotReading {
+    /// The sensed robot's slot.
+    pub id: RobotId,
+    /// Reserved, keeps the layout free of implicit padding.
+    pub _pad: u32,
+    /// Centre-to-centre distance, metres.
+    pub distance: f64,
+    /// Bearing relative to this robot's heading, radians.
+    pub bearing: f64,
+}
+
+/// One resource nest, if sensed.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct NestReading {
+    /// 1 if the nest is within range `r` with line of sight, else 0.
+    pub visible: u32,
+    /// Reserved, keeps the layout free of implicit padding.
+    pub _pad: u32,
+    /// Distance from the robot's centre to the nest's edge (0 inside), metres.
+    pub distance: f64,
+    /// Bearing of the nest's centre relative to the robot's heading, radians.
+    pub bearing: f64,
+}
+
+/// World to agent, once per tick: what the robot's own sensors measured.
+///
+/// The degradation coefficients are not in it: an agent sees their effects only as a
+/// real robot would (a shorter sensing range, slower wheels, more power drawn).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Observation {
+    /// The tick this observation belongs to.
+    pub tick: u64,
+    /// The robot it is for.
+    pub robot: RobotId,
+    /// [`obs_flags`] bits.
+    pub flags: u32,
+    /// Global pose `(x, y, theta)`, metres and radians (see [`obs_flags::GPS`]).
+    pub pose: [f64; 3],
+    /// Odometry over the last tick: linear velocity `v` (m/s) and angular velocity
+    /// `omega` (rad/s) as the robot actually moved.
+    pub odometry: [f64; 2],
+    /// Rate of power consumption `Delta P` over the last tick (per simulated second).
+    pub power: f64,
+    /// Number of valid entries in `obstacles`.
+    pub obstacle_count: u32,
+    /// Number of valid entries in `robots`.
+    pub robot_count: u32,
+    /// Nearest obstacle features first.
+    pub obstacles: [ObstacleReading; MAX_OBSTACLES],
+    /// Nearest robots first.
+    pub robots: [RobotReading; MAX_SENSED_ROBOTS],
+    /// The nests, in the scenario's order.
+    pub nests: [NestReading; NEST_COUNT],
+}
+
+impl Observation {
+    /// An observation with nothing sensed, for `robot` at `tick`.
+    pub fn empty(tick: u64, robot: RobotId) -> Self {
+        Self {
+            tick,
+            robot,
+            flags: 0,
+            pose: [0.0; 3],
+            odometry: [0.0; 2],
+            power: 0.0,
+            obstacle_count: 0,
+            robot_count: 0,
+            obstacles: [ObstacleReading::default(); MAX_OBSTACLES],
+            robots: [RobotReading::default(); MAX_SENSED_ROBOTS],
+            nests: [NestReading::default(); NEST_COUNT],
+        }
+    }
+
+    /// True if the flag bit `flag` (from [`obs_flags`]) is set.
+    pub fn has(&self, flag: u32) -> bool {
+        self.flags & flag != 0
+    }
+
+    /// The valid obstacle readings.
+    pub fn obstacles(&self) -> &[ObstacleReading] {
+        &self.obstacles[..self.obstacle_count as usize]
+    }
+
+    /// The valid robot readings.
+    pub fn robots(&self) -> &[RobotReading] {
+        &self.robots[..self.robot_count as usize]
+    }
+}
+
+/// What an agent asks of the world's resources this tick.
+#[repr(u32)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Action {
+    /// Nothing.
+    #[default]
+    None = 0,
+    /// Pick up a resource (granted only if the nest edge is within the collect distance).
+    Collect = 1,
+    /// Drop the carried resource (counted only inside the base).
+    Deposit = 2,
+}
+
+impl Action {
+    /// Decodes the wire value; unknown values are `None`.
+    pub fn from_u32(v: u32) -> Option<Self> {
+        match v {
+            0 => Some(Self::None),
+            1 => Some(Self::Collect),
+            2 => Some(Self::Deposit),
+            _ => None,
+        }
+    }
+}
+
+/// The controller state an agent reports with its command (for results, stuck
+/// accounting and recordings). The world never acts on it except to tell a deliberate
+/// wait from being stuck.
+#[repr(u32)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum ControllerMode {
+    /// Random exploration.
+    #[default]
+    Explore = 0,
+    /// Avoiding an obstacle within the avoid distance.
+    Avoid = 1,
+    /// Heading for a sensed nest.
+    Approach = 2,
+    /// Carrying a resource back to the base.
+    ReturnToBase = 3,
+    /// LPF: not localised, or no networked node within the link range; standing still.
+    Wait = 4,
+    /// Stopped for good (failed or shut down).
+    Stopped = 5,
+}
+
+impl ControllerMode {
+    /// Decodes the wire value.
+    pub fn from_u32(v: u32) -> Option<Self> {
+        Some(match v {
+            0 => Self::Explore,
+            1 => Self::Avoid,
+            2 => Self::Approach,
+            3 => Self::ReturnToBase,
+            4 => Self::Wait,
+            5 => Self::Stopped,
+            _ => return None,
+        })
+    }
+}
+
+/// Agent to world, once per tick.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Command {
+    /// The tick this command answers.
+    pub tick: u64,
+    /// The robot it is from.
+    pub robot: RobotId,
+    /// [`Action`] as its `u32` value.
+    pub action: u32,
+    /// Commanded linear velocity `v`, m/s (clipped per wheel by the world).
+    pub v: f64,
+    /// Commanded angular velocity `omega`, rad/s.
+    pub omega: f64,
+    /// [`ControllerMode`] as its `u32` value.
+    pub mode: u32,
+    /// 1 if the agent considers itself networked (LPF), else 0.
+    pub networked: u32,
+}
+
+impl Command {
+    /// A command to stand still.
+    pub fn idle(tick: u64, robot: RobotId) -> Self {
+        Self {
+            tick,
+            robot,
+            action: Action::None as u32,
+            v: 0.0,
+            omega: 0.0,
+            mode: ControllerMode::Wait as u32,
+            networked: 0,
+        }
+    }
+}
+
+/// One robot sensed by the beacon's sender.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct SensedLink {
+    /// The sensed robot.
+    pub id: RobotId,
+    /// Reserved, keeps the layout free of implicit padding.
+    pub _pad: u32,
+    /// Centre-to-centre distance, metres.
+    pub distance: f64,
+}
+
+/// Agent to all agents, once per tick: who I am, whether I am networked, whom I sense.
+///
+/// LPF networking and the sensor feature `gamma` of the fault detector are computed from
+/// these alone, never from the world's ground truth.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Beacon {
+    /// The tick it was sent in.
+    pub tick: u64,
+    /// The sender.
+    pub robot: RobotId,
+    /// 1 if the sender is networked (LPF; always 1 under GPF), else 0.
+    pub networked: u32,
+    /// Number of valid entries in `links`.
+    pub link_count: u32,
+    /// Reserved, keeps the layout free of implicit padding.
+    pub _pad: u32,
+    /// The robots the sender senses, nearest first.
+    pub links: [SensedLink; MAX_BEACON_LINKS],
+}
+
+impl Beacon {
+    /// A beacon with no links.
+    pub fn empty(tick: u64, robot: RobotId) -> Self {
+        Self {
+            tick,
+            robot,
+            networked: 0,
+            link_count: 0,
+            _pad: 0,
+            links: [SensedLink::default(); MAX_BEACON_LINKS],
+        }
+    }
+
+    /// The valid links.
+    pub fn links(&self) -> &[SensedLink] {
+        &self.links[..self.link_count as usize]
+    }
+
+    /// The distance at which the sender senses `robot`, if it does.
+    pub fn senses(&self, robot: RobotId) -> Option<f64> {
+        self.links()
+            .iter()
+            .find(|l| l.id == robot)
+            .map(|l| l.distance)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn layouts_have_no_implicit_padding() {
+        // Every field is 4 or 8 bytes and explicitly padded, so the size is the sum.
+        assert_eq!(std::mem::size_of::<ObstacleReading>(), 16);
+        assert_eq!(std::mem::size_of::<RobotReading>(), 24);
+        assert_eq!(std::mem::size_of::<NestReading>(), 24);
+        assert_eq!(std::mem::size_of::<SensedLink>(), 16);
+        assert_eq!(std::mem::size_of::<Command>(), 8 + 4 + 4 + 8 + 8 + 4 + 4);
+        assert_eq!(
+            std::mem::size_of::<Observation>(),
+            8 + 4
+                + 4
+                + 24
+                + 16
+                + 8
+                + 4
+                + 4
+                + 16 * MAX_OBSTACLES
+                + 24 * MAX_SENSED_ROBOTS
+                + 24 * NEST_COUNT
+        );
+        assert_eq!(std::mem::size_of::<Beacon>() % 8, 0);
+    }
+
+    #[test]
+    fn wire_enums_round_trip() {
+        for a in [Action::None, Action::Collect, Action::Deposit] {
+            assert_eq!(Action::from_u32(a as u32), Some(a));
+        }
+        assert_eq!(Action::from_u32(7), None);
+        for m in 0..6 {
+            assert_eq!(ControllerMode::from_u32(m).unwrap() as u32, m);
+        }
+        assert_eq!(ControllerMode::from_u32(6), None);
+    }
+
+    #[test]
+    fn beacon_senses_finds_links() {
+        let mut b = Beacon::empty(3, 1);
+        b.links[0] = SensedLink {
+            id: 4,
+            _pad: 0,
+            distance: 1.5,
+        };
+        b.link_count = 1;
+        assert_eq!(b.senses(4), Some(1.5));
+        assert_eq!(b.senses(5), None);
+    }
+}

@@ -1,0 +1,543 @@
+//! The scenario: the complete, validated description of one trial (the seed aside).
+//!
+//! The defaults live in `default_scenario.toml` (printed by `swarm scenario`), commented
+//! field by field. A user's TOML may give any subset of the keys: it is merged over the
+//! defaults, unknown keys are refused, and [`Scenario::validate`] checks every range.
+//!
+//! ```
+//! use swarm_protocol::Scenario;
+//! let s = Scenario::from_toml_str("[trial]\nrobots = 20\narena = \"constrained\"").unwrap();
+//! assert_eq!(s.trial.robots, 20);
+//! assert_eq!(s.robot.r_max, 4.0); // untouched keys keep the paper's values
+//! assert!(Scenario::from_toml_str("[trial]\nrobots = 0").is_err());
+//! ```
+
+use serde::{Deserialize, Serialize};
+
+use crate::ConfigError;
+
+/// The commented default scenario, as `swarm scenario` prints it.
+pub const DEFAULT_SCENARIO_TOML: &str = include_str!("default_scenario.toml");
+
+/// Foraging algorithm (the paper's Algorithms 1 and 2).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Algorithm {
+    /// Global Positioning Foraging: every robot knows its global pose.
+    Gpf,
+    /// Local Positioning Foraging: a robot localises only through the swarm's network.
+    Lpf,
+}
+
+/// Which arena.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ArenaKind {
+    /// Walls and nests only (the paper's "empty" environment).
+    Open,
+    /// Plus the wall blocks that leave three corridors.
+    Constrained,
+}
+
+/// Battery model (an interpretation: the paper integrates power but never recharges).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Battery {
+    /// Energy is accounted and reported, never stops a robot.
+    Unlimited,
+    /// An empty battery stops the robot; the base recharges it.
+    Finite,
+}
+
+/// How the base counts as a networked node in Algorithm 2's distance test.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum BaseNode {
+    /// At distance 0 for a robot inside the base, out of reach for any other.
+    Inside,
+    /// At the robot's distance to the base strip.
+    Strip,
+}
+
+/// What blocks line of sight.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Occlusion {
+    /// Wall blocks block it; robots do not.
+    Walls,
+    /// Nothing does.
+    None,
+}
+
+/// Which robots degrade, and how fast (per coefficient, per degradation period).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "lowercase", deny_unknown_fields)]
+pub enum FaultModel {
+    /// No robot degrades.
+    None,
+    /// `round(share * N)` robots have `d_l` and `d_r` each drop with probability `p`.
+    Motor {
+        /// Share of the swarm afflicted, in [0, 1].
+        share: f64,
+        /// Per-period probability of a drop, in [0, 1].
+        p: f64,
+    },
+    /// `round(share * N)` robots have `d_S` drop with probability `p`.
+    Sensor {
+        /// Share of the swarm afflicted, in [0, 1].
+        share: f64,
+        /// Per-period probability of a drop, in [0, 1].
+        p: f64,
+    },
+    /// Every coefficient of every robot draws its own `p ~ U[p_min, p_max]`.
+    All {
+        /// Lower bound of the per-coefficient probability.
+        p_min: f64,
+        /// Upper bound of the per-coefficient probability.
+        p_max: f64,
+    },
+}
+
+/// `[trial]`: what is run.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TrialConfig {
+    /// Number of robot slots `N`.
+    pub robots: u32,
+    /// GPF or LPF.
+    pub algorithm: Algorithm,
+    /// Open or constrained.
+    pub arena: ArenaKind,
+    /// Simulated duration, seconds.
+    pub duration_s: f64,
+    /// Control and sampling rate (the paper's 6 Hz).
+    pub tick_hz: u32,
+}
+
+/// `[arena]`: geometry, metres.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ArenaConfig {
+    /// Arena width (x).
+    pub width: f64,
+    /// Arena height (y).
+    pub height: f64,
+    /// The base is `0 <= y <= base_height`.
+    pub base_height: f64,
+    /// Nest centres.
+    pub nests: Vec<[f64; 2]>,
+    /// Nest radius.
+    pub nest_radius: f64,
+    /// Wall blocks of the constrained arena, `[x0, y0, x1, y1]`.
+    pub blocks: Vec<[f64; 4]>,
+    /// Uniform scale of all of the above.
+    pub scale: f64,
+}
+
+/// `[robot]`: the TurtleBot3-like platform.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RobotConfig {
+    /// Body radius, m.
+    pub radius: f64,
+    /// Wheel separation `b`, m.
+    pub wheel_separation: f64,
+    /// Maximum linear velocity `v_max`, m/s.
+    pub v_max: f64,
+    /// Maximum angular velocity `omega_max`, rad/s.
+    pub omega_max: f64,
+    /// Maximum sensing range `r_max`, m.
+    pub r_max: f64,
+    /// A failed motor immobilises the robot.
+    pub failed_motor_immobilises: bool,
+}
+
+/// `[power]`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PowerConfig {
+    /// Total capacity `P_0`.
+    pub p0: f64,
+    /// Battery model.
+    pub battery: Battery,
+    /// Motor load measured before (true) or after (false) the per-wheel limit.
+    pub load_before_limit: bool,
+}
+
+/// `[degradation]`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DegradationConfig {
+    /// Size of one drop of a coefficient (the paper: 0.01).
+    pub step: f64,
+    /// Period of the degradation process, simulated seconds (the paper: 1).
+    pub period_s: f64,
+    /// Which robots degrade, how fast.
+    pub faults: FaultModel,
+}
+
+/// `[foraging]`: Algorithms 1 and 2 and our design of their unspecified parts.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ForagingConfig {
+    /// Avoid when an object's free distance is at most this, m.
+    pub avoid_distance: f64,
+    /// Collect when the nest edge is at most this far, m.
+    pub collect_distance: f64,
+    /// LPF: act only with a networked node within this, m.
+    pub lpf_link_range: f64,
+    /// LPF: how the base counts as a networked node.
+    pub lpf_base_node: BaseNode,
+    /// Cruise speed as a fraction of `v_max`.
+    pub cruise_speed: f64,
+    /// Heading controller gain, 1/s.
+    pub turn_gain: f64,
+    /// Shortest random-walk leg, s.
+    pub leg_min_s: f64,
+    /// Longest random-walk leg, s.
+    pub leg_max_s: f64,
+    /// A random-walk leg that starts inside the base heads out of it.
+    pub explore_leaves_base: bool,
+    /// Below this difference in turn (degrees) an avoiding robot keeps right.
+    pub keep_right_margin_deg: f64,
+    /// Seconds without progress before the agent unsticks itself.
+    pub unstick_after_s: f64,
+    /// Radius that counts as "no progress", m.
+    pub unstick_radius: f64,
+    /// Seconds the unstick manoeuvre lasts.
+    pub unstick_for_s: f64,
+}
+
+/// `[sensing]`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SensingConfig {
+    /// What blocks line of sight.
+    pub occlusion: Occlusion,
+}
+
+/// `[metrics]`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MetricsConfig {
+    /// Radius within which a robot counts as not moving, m.
+    pub stuck_radius: f64,
+    /// Seconds in place before it counts as stuck.
+    pub stuck_grace_s: f64,
+}
+
+/// One trial's complete description (the seed is given beside it).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scenario {
+    /// `[trial]`
+    pub trial: TrialConfig,
+    /// `[arena]`
+    pub arena: ArenaConfig,
+    /// `[robot]`
+    pub robot: RobotConfig,
+    /// `[power]`
+    pub power: PowerConfig,
+    /// `[degradation]`
+    pub degradation: DegradationConfig,
+    /// `[foraging]`
+    pub foraging: ForagingConfig,
+    /// `[sensing]`
+    pub sensing: SensingConfig,
+    /// `[metrics]`
+    pub metrics: MetricsConfig,
+}
+
+impl Default for Scenario {
+    fn default() -> Self {
+        toml::from_str(DEFAULT_SCENARIO_TOML).expect("the built-in default scenario parses")
+    }
+}
+
+impl Scenario {
+    /// Parses a (possibly partial) TOML scenario over the defaults and validates it.
+    pub fn from_toml_str(text: &str) -> Result<Self, ConfigError> {
+        let user: toml::Table = text.parse().map_err(|e: toml::de::Error| {
+            ConfigError::new("(toml)", "well-formed TOML", e.message().trim())
+        })?;
+        let mut merged: toml::Table = DEFAULT_SCENARIO_TOML.parse().expect("default parses");
+        merge_into(&mut merged, &user, "")?;
+        let scenario: Scenario =
+            toml::Value::Table(merged)
+                .try_into()
+                .map_err(|e: toml::de::Error| {
+                    ConfigError::new(
+                        "(scenario)",
+                        "the keys and types of `swarm scenario`",
+                        e.message().trim(),
+                    )
+                })?;
+        scenario.validate()?;
+        Ok(scenario)
+    }
+
+    /// The scenario as TOML (without comments; see [`DEFAULT_SCENARIO_TOML`] for those).
+    pub fn to_toml_string(&self) -> String {
+        toml::to_string(self).expect("a scenario serialises")
+    }
+
+    /// Number of ticks in one trial.
+    pub fn ticks(&self) -> u64 {
+        (self.trial.duration_s * self.trial.tick_hz as f64).round() as u64
+    }
+
+    /// The tick period `dt`, seconds.
+    pub fn dt(&self) -> f64 {
+        1.0 / self.trial.tick_hz as f64
+    }
+
+    /// Number of coefficient levels between 1 and 0 (`1 / degradation.step`).
+    pub fn degradation_levels(&self) -> u32 {
+        (1.0 / self.degradation.step).round() as u32
+    }
+
+    /// Checks every field against its accepted range.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        let t = &self.trial;
+        if !(1..=1000).contains(&t.robots) {
+            return Err(ConfigError::new(
+                "trial.robots",
+                "an integer in [1, 1000]",
+                t.robots,
+            ));
+        }
+        range("trial.duration_s", t.duration_s, 0.0, 86_400.0, false)?;
+        if !(1..=1000).contains(&t.tick_hz) {
+            return Err(ConfigError::new(
+                "trial.tick_hz",
+                "an integer in [1, 1000]",
+                t.tick_hz,
+            ));
+        }
+        if self.ticks() == 0 {
+            return Err(ConfigError::new(
+                "trial.duration_s",
+                "at least one tick (duration_s * tick_hz >= 0.5)",
+                t.duration_s,
+            ));
+        }
+        let a = &self.arena;
+        range("arena.width", a.width, 0.0, 10_000.0, false)?;
+        range("arena.height", a.height, 0.0, 10_000.0, false)?;
+        range("arena.base_height", a.base_height, 0.0, a.height, false)?;
+        range(
+            "arena.nest_radius",
+            a.nest_radius,
+            0.0,
+            a.width.min(a.height),
+            false,
+        )?;
+        range("arena.scale", a.scale, 0.1, 100.0, true)?;
+        if a.nests.len() != crate::NEST_COUNT {
+            return Err(ConfigError::new(
+                "arena.nests",
+                format!("exactly {} nest centres", crate::NEST_COUNT),
+                a.nests.len(),
+            ));
+        }
+        for (i, n) in a.nests.iter().enumerate() {
+            range(&format!("arena.nests[{i}][0]"), n[0], 0.0, a.width, true)?;
+            range(&format!("arena.nests[{i}][1]"), n[1], 0.0, a.height, true)?;
+        }
+        for (i, b) in a.blocks.iter().enumerate() {
+            let ok = b.iter().all(|v| v.is_finite()) && b[0] < b[2] && b[1] < b[3];
+            if !ok {
+                return Err(ConfigError::new(
+                    format!("arena.blocks[{i}]"),
+                    "[x0, y0, x1, y1] with x0 < x1 and y0 < y1",
+                    format!("{b:?}"),
+                ));
+            }
+        }
+        let r = &self.robot;
+        range("robot.radius", r.radius, 0.0, 10.0, false)?;
+        range(
+            "robot.wheel_separation",
+            r.wheel_separation,
+            0.0,
+            10.0,
+            false,
+        )?;
+        range("robot.v_max", r.v_max, 0.0, 100.0, false)?;
+        range("robot.omega_max", r.omega_max, 0.0, 100.0, false)?;
+        range("robot.r_max", r.r_max, 0.0, 1000.0, false)?;
+        range("power.p0", self.power.p0, 0.0, 1e9, false)?;
+        let d = &self.degradation;
+        range("degradation.step", d.step, 0.0, 1.0, false)?;
+        let levels = 1.0 / d.step;
+        if (levels - levels.round()).abs() > 1e-6 {
+            return Err(ConfigError::new(
+                "degradation.step",
+                "a step that divides 1 exactly (e.g. 0.01, 0.02, 0.05)",
+                d.step,
+            ));
+        }
+        range("degradation.period_s", d.period_s, 0.0, 86_400.0, false)?;
+        match d.faults {
+            FaultModel::None => {}
+            FaultModel::Motor { share, p } | FaultModel::Sensor { share, p } => {
+                range("degradation.faults.share", share, 0.0, 1.0, true)?;
+                range("degradation.faults.p", p, 0.0, 1.0, true)?;
+            }
+            FaultModel::All { p_min, p_max } => {
+                range("degradation.faults.p_min", p_min, 0.0, 1.0, true)?;
+                range("degradation.faults.p_max", p_max, p_min, 1.0, true)?;
+            }
+        }
+        let f = &self.foraging;
+        range(
+            "foraging.avoid_distance",
+            f.avoid_distance,
+            0.0,
+            100.0,
+            true,
+        )?;
+        range(
+            "foraging.collect_distance",
+            f.collect_distance,
+            0.0,
+            100.0,
+            true,
+        )?;
+        range(
+            "foraging.lpf_link_range",
+            f.lpf_link_range,
+            0.0,
+            1000.0,
+            true,
+        )?;
+        range("foraging.cruise_speed", f.cruise_speed, 0.0, 1.0, false)?;
+        range("foraging.turn_gain", f.turn_gain, 0.0, 100.0, false)?;
+        range("foraging.leg_min_s", f.leg_min_s, 0.0, 3600.0, false)?;
+        range("foraging.leg_max_s", f.leg_max_s, f.leg_min_s, 3600.0, true)?;
+        range(
+            "foraging.keep_right_margin_deg",
+            f.keep_right_margin_deg,
+            0.0,
+            180.0,
+            true,
+        )?;
+        range(
+            "foraging.unstick_after_s",
+            f.unstick_after_s,
+            0.0,
+            3600.0,
+            false,
+        )?;
+        range(
+            "foraging.unstick_radius",
+            f.unstick_radius,
+            0.0,
+            100.0,
+            true,
+        )?;
+        range("foraging.unstick_for_s", f.unstick_for_s, 0.0, 3600.0, true)?;
+        range(
+            "metrics.stuck_radius",
+            self.metrics.stuck_radius,
+            0.0,
+            100.0,
+            false,
+        )?;
+        range(
+            "metrics.stuck_grace_s",
+            self.metrics.stuck_grace_s,
+            0.0,
+            86_400.0,
+            true,
+        )?;
+        Ok(())
+    }
+}
+
+/// Checks `lo < v <= hi` (or `lo <= v <= hi` when `lo_inclusive`), and finiteness.
+fn range(field: &str, v: f64, lo: f64, hi: f64, lo_inclusive: bool) -> Result<(), ConfigError> {
+    let above = if lo_inclusive { v >= lo } else { v > lo };
+    if v.is_finite() && above && v <= hi {
+        Ok(())
+    } else {
+        let open = if lo_inclusive { '[' } else { '(' };
+        Err(ConfigError::new(
+            field,
+            format!("a number in {open}{lo}, {hi}]"),
+            v,
+        ))
+    }
+}
+
+/// Merges `user` over `base` key by key; a key the defaults lack is refused, with its
+/// dotted path. Tables merge recursively, except `degradation.faults`, which is replaced
+/// whole (its keys depend on its `kind`).
+fn merge_into(base: &mut toml::Table, user: &toml::Table, path: &str) -> Result<(), ConfigError> {
+    for (key, value) in user {
+        let full = if path.is_empty() {
+            key.clone()
+        } else {
+            format!("{path}.{key}")
+        };
+        let Some(slot) = base.get_mut(key) else {
+            let known: Vec<&str> = base.keys().map(String::as_str).collect();
+            return Err(ConfigError::new(
+                full,
+                format!("one of: {}", known.join(", ")),
+                "an unknown key",
+            ));
+        };
+        match (slot, value) {
+            (toml::Value::Table(b), toml::Value::Table(u)) if full != "degradation.faults" => {
+                merge_into(b, u, &full)?
+            }
+            (slot, value) => *slot = value.clone(),
+        }
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn default_is_the_papers_setup_and_valid() {
+        let s = Scenario::default();
+        s.validate().unwrap();
+        assert_eq!(s.trial.duration_s, 900.0);
+        assert_eq!(s.ticks(), 5400);
+        assert_eq!(s.arena.nests, vec![[2.0, 8.0], [5.0, 8.0], [8.0, 8.0]]);
+        assert_eq!(s.robot.v_max, 0.22);
+        assert_eq!(s.degradation.faults, FaultModel::None);
+    }
+
+    #[test]
+    fn round_trips_through_toml() {
+        let s = Scenario::default();
+        let again = Scenario::from_toml_str(&s.to_toml_string()).unwrap();
+        assert_eq!(s, again);
+    }
+
+    #[test]
+    fn errors_name_the_field_and_range() {
+        let e = Scenario::from_toml_str("[trial]\nrobots = 0").unwrap_err();
+        assert_eq!(e.field, "trial.robots");
+        assert!(e.accepted.contains("[1, 1000]"));
+        let e = Scenario::from_toml_str("[trial]\nduration_s = -5.0").unwrap_err();
+        assert_eq!(e.field, "trial.duration_s");
+        let e = Scenario::from_toml_str(
+            "[degradation]\nfaults = { kind = \"motor\", share = 0.2, p = 1.5 }",
+        )
+        .unwrap_err();
+        assert_eq!(e.field, "degradation.faults.p");
+        let e = Scenario::from_toml_str("[trial]\nrobot = 3").unwrap_err();
+        assert_eq!(e.field, "trial.robot");
+        assert!(e.accepted.contains("robots"));
+        let e = Scenario::from_toml_str("[trial]\nalgorithm = \"xyz\"").unwrap_err();
+        assert!(e.to_string().contains("gpf"), "{e}");
+        let e = Scenario::from_toml_str("[trial\nrobots = 3").unwrap_err();
+        assert_eq!(e.field, "(toml)");
+    }
+}

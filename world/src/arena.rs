@@ -1,0 +1,172 @@
+//! The arena: outer walls, wall blocks, the base strip and the resource nests.
+
+use nalgebra::{Point2, Vector2};
+use parry2d::bounding_volume::Aabb;
+use parry2d::query::{PointQuery, Ray, RayCast};
+use swarm_protocol::scenario::{ArenaKind, Occlusion};
+use swarm_protocol::Scenario;
+
+/// A resource nest: an inexhaustible disc on the floor.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Nest {
+    /// Centre, m.
+    pub center: Point2<f64>,
+    /// Radius, m.
+    pub radius: f64,
+}
+
+impl Nest {
+    /// Distance from `p` to the nest's edge, 0 inside (READING.md: "distance to a nest").
+    pub fn edge_distance(&self, p: &Point2<f64>) -> f64 {
+        ((p - self.center).norm() - self.radius).max(0.0)
+    }
+}
+
+/// The static geometry of one trial, scaled as the scenario says.
+#[derive(Clone, Debug)]
+pub struct Arena {
+    /// Width (x extent), m.
+    pub width: f64,
+    /// Height (y extent), m.
+    pub height: f64,
+    /// The base is the strip `0 <= y <= base_height`.
+    pub base_height: f64,
+    /// The nests, in the scenario's order.
+    pub nests: Vec<Nest>,
+    /// Every solid box: the four outer walls (as boxes outside the arena) then the
+    /// blocks. Robots collide with all of them.
+    pub walls: Vec<Aabb>,
+    /// The boxes that block line of sight (the blocks, if occlusion is on).
+    pub occluders: Vec<Aabb>,
+}
+
+/// Thickness of the boxes that stand for the outer walls, m (any positive value works).
+const OUTER_WALL_THICKNESS: f64 = 1.0;
+
+impl Arena {
+    /// Builds the arena the scenario describes.
+    pub fn new(scenario: &Scenario) -> Self {
+        let a = &scenario.arena;
+        let k = a.scale;
+        let (w, h) = (a.width * k, a.height * k);
+        let t = OUTER_WALL_THICKNESS;
+        let aabb = |x0: f64, y0: f64, x1: f64, y1: f64| {
+            Aabb::new(Point2::new(x0, y0), Point2::new(x1, y1))
+        };
+        let mut walls = vec![
+            aabb(-t, -t, 0.0, h + t),
+            aabb(w, -t, w + t, h + t),
+            aabb(-t, -t, w + t, 0.0),
+            aabb(-t, h, w + t, h + t),
+        ];
+        let blocks: Vec<Aabb> = match scenario.trial.arena {
+            ArenaKind::Open => Vec::new(),
+            ArenaKind::Constrained => a
+                .blocks
+                .iter()
+                .map(|b| aabb(b[0] * k, b[1] * k, b[2] * k, b[3] * k))
+                .collect(),
+        };
+        walls.extend(blocks.iter().copied());
+        let occluders = match scenario.sensing.occlusion {
+            Occlusion::Walls => blocks,
+            Occlusion::None => Vec::new(),
+        };
+        Self {
+            width: w,
+            height: h,
+            base_height: a.base_height * k,
+            nests: a
+                .nests
+                .iter()
+                .map(|c| Nest {
+                    center: Point2::new(c[0] * k, c[1] * k),
+                    radius: a.nest_radius * k,
+                })
+                .collect(),
+            walls,
+            occluders,
+        }
+    }
+
+    /// True if `p` is inside the base strip.
+    pub fn in_base(&self, p: &Point2<f64>) -> bool {
+        p.y <= self.base_height
+    }
+
+    /// Distance from `p` to the base strip (0 inside).
+    pub fn base_distance(&self, p: &Point2<f64>) -> f64 {
+        (p.y - self.base_height).max(0.0)
+    }
+
+    /// The closest point of wall box `i` to `p`, and its distance (0 if inside).
+    pub fn closest_wall_point(&self, i: usize, p: &Point2<f64>) -> (Point2<f64>, f64) {
+        let proj = self.walls[i].project_local_point(p, true);
+        let d = (proj.point - p).norm();
+        (proj.point, d)
+    }
+
+    /// True if nothing in [`Arena::occluders`] cuts the segment from `a` to `b`.
+    pub fn line_of_sight(&self, a: &Point2<f64>, b: &Point2<f64>) -> bool {
+        if self.occluders.is_empty() {
+            return true;
+        }
+        let dir: Vector2<f64> = b - a;
+        let ray = Ray::new(*a, dir);
+        // The segment is t in [0, 1]; an end point lying exactly on a face does not count.
+        !self
+            .occluders
+            .iter()
+            .any(|o| o.intersects_local_ray(&ray, 1.0 - 1e-9))
+    }
+
+    /// True if a disc of `radius` at `p` overlaps no wall (touching is allowed).
+    pub fn disc_is_clear(&self, p: &Point2<f64>, radius: f64) -> bool {
+        (0..self.walls.len()).all(|i| self.closest_wall_point(i, p).1 >= radius - 1e-9)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn scenario(kind: ArenaKind) -> Scenario {
+        let mut s = Scenario::default();
+        s.trial.arena = kind;
+        s
+    }
+
+    #[test]
+    fn open_arena_is_walled_with_three_nests() {
+        let a = Arena::new(&scenario(ArenaKind::Open));
+        assert_eq!(a.walls.len(), 4);
+        assert_eq!(a.nests.len(), 3);
+        assert!(a.in_base(&Point2::new(5.0, 1.9)));
+        assert!(!a.in_base(&Point2::new(5.0, 2.1)));
+        assert!(a.disc_is_clear(&Point2::new(0.2, 0.2), 0.105));
+        assert!(!a.disc_is_clear(&Point2::new(0.1, 5.0), 0.105));
+        assert_eq!(a.nests[1].edge_distance(&Point2::new(5.0, 6.0)), 1.0);
+        assert_eq!(a.nests[1].edge_distance(&Point2::new(5.0, 8.5)), 0.0);
+    }
+
+    #[test]
+    fn constrained_arena_has_three_corridors_two_metres_wide() {
+        let a = Arena::new(&scenario(ArenaKind::Constrained));
+        assert_eq!(a.walls.len(), 8);
+        for x in [2.0, 5.0, 8.0] {
+            // The corridor centre line is free from y = 2 to y = 7 with 1 m to each side.
+            for y in [2.5, 4.5, 6.5] {
+                let p = Point2::new(x, y);
+                let free = (0..a.walls.len())
+                    .map(|i| a.closest_wall_point(i, &p).1)
+                    .fold(f64::MAX, f64::min);
+                assert!((free - 1.0).abs() < 1e-12, "{x},{y}: {free}");
+            }
+        }
+        assert!(!a.disc_is_clear(&Point2::new(3.5, 4.0), 0.105));
+        // A block hides the next corridor.
+        assert!(!a.line_of_sight(&Point2::new(2.0, 4.0), &Point2::new(5.0, 4.0)));
+        assert!(a.line_of_sight(&Point2::new(2.0, 3.0), &Point2::new(2.0, 6.9)));
+        assert!(a.line_of_sight(&Point2::new(2.0, 8.0), &Point2::new(5.0, 8.0)));
+    }
+}

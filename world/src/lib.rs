@@ -1,0 +1,44 @@
+//! The world: the one owner of physical truth in a trial.
+//!
+//! [`World`] is a pure state machine: [`World::step`] takes every robot's [`Command`] for
+//! tick `t` and returns the [`Observation`]s of tick `t + 1`. It never reads a clock or an
+//! unseeded random source, so a (scenario, seed) pair fixes everything it does.
+//!
+//! One concept per module:
+//! - [`arena`]: walls, wall blocks, the base strip and the nests;
+//! - [`drive`]: differential-drive kinematics and the paper's wheel-speed limit;
+//! - [`power`]: the paper's power equations;
+//! - [`degradation`]: coefficients `d_l`, `d_r`, `d_S` and their random decline;
+//! - [`collision`]: discs against walls and each other, with sliding contact;
+//! - [`sensing`]: what a 360 degree range sensor with line of sight reports;
+//! - [`world`]: the state machine that ties them together.
+//!
+//! ```
+//! use swarm_protocol::{Command, Scenario};
+//! use swarm_world::World;
+//! let scenario = Scenario::default();
+//! let mut world = World::new(&scenario, 42).unwrap();
+//! let n = scenario.trial.robots as usize;
+//! let commands: Vec<Command> = (0..n as u32)
+//!     .map(|id| Command { v: 0.2, ..Command::idle(0, id) })
+//!     .collect();
+//! let observations = world.step(&commands);
+//! assert_eq!(observations.len(), n);
+//! assert_eq!(observations[0].tick, 1);
+//! ```
+#![warn(missing_docs)]
+
+pub mod arena;
+pub mod collision;
+pub mod degradation;
+pub mod drive;
+pub mod power;
+pub mod sensing;
+pub mod world;
+
+pub use arena::Arena;
+pub use degradation::Coefficients;
+pub use world::{BodyState, Rejections, SlotReport, World, WorldError};
+
+#[doc(no_inline)]
+pub use swarm_protocol::{Command, Observation};

@@ -1,0 +1,244 @@
+//! What a robot's 360 degree range sensor reports, with line of sight.
+//!
+//! Instead of casting rays, the sensor is computed exactly from closest points: for every
+//! wall box and every other robot within the degraded range `r = r_max sqrt(d_S)`, the
+//! closest point of its surface, as the shortest return of a dense laser scan would give
+//! it. That costs one point projection per box and one distance per robot pair, where a
+//! 36-ray scan costs 36 ray casts against everything (see READING.md: the benchmark
+//! rules that out).
+
+use nalgebra::Point2;
+use swarm_protocol::message::{NestReading, ObstacleReading, RobotReading};
+use swarm_protocol::{Observation, RobotId, MAX_OBSTACLES, MAX_SENSED_ROBOTS};
+
+use crate::arena::Arena;
+use crate::drive::wrap_angle;
+
+/// The paper's sensing-range equation, `r = r_max sqrt(d_S)`.
+///
+/// ```
+/// use swarm_world::sensing::sensing_range;
+/// assert_eq!(sensing_range(4.0, 0.25), 2.0);
+/// ```
+pub fn sensing_range(r_max: f64, d_s: f64) -> f64 {
+    r_max * d_s.sqrt()
+}
+
+/// A body as the sensor sees it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Seen {
+    /// Centre.
+    pub pos: Point2<f64>,
+    /// The slot whose agent drives it (a live robot), or `None` for an abandoned hulk,
+    /// which is only an obstacle.
+    pub slot: Option<RobotId>,
+}
+
+/// Keeps `items[..*count]` sorted by `key` and at most `items.len()` long.
+fn insert_nearest<T: Copy>(items: &mut [T], count: &mut u32, item: T, key: impl Fn(&T) -> f64) {
+    let cap = items.len();
+    let n = *count as usize;
+    let k = key(&item);
+    let mut at = n;
+    while at > 0 && key(&items[at - 1]) > k {
+        at -= 1;
+    }
+    if at >= cap {
+        return;
+    }
+    let end = n.min(cap - 1);
+    items.copy_within(at..end, at + 1);
+    items[at] = item;
+    *count = (n + 1).min(cap) as u32;
+}
+
+/// Fills the sensed part of `obs` (obstacles, robots, nests) for body `me`.
+pub fn sense(
+    arena: &Arena,
+    bodies: &[Seen],
+    me: usize,
+    heading: f64,
+    radius: f64,
+    range: f64,
+    obs: &mut Observation,
+) {
+    let p = bodies[me].pos;
+    let bearing_to = |q: &Point2<f64>| wrap_angle((q.y - p.y).atan2(q.x - p.x) - heading);
+    obs.obstacle_count = 0;
+    obs.robot_count = 0;
+    let obstacles: &mut [ObstacleReading; MAX_OBSTACLES] = &mut obs.obstacles;
+    let robots: &mut [RobotReading; MAX_SENSED_ROBOTS] = &mut obs.robots;
+
+    for i in 0..arena.walls.len() {
+        let (closest, d) = arena.closest_wall_point(i, &p);
+        if d <= range {
+            let reading = ObstacleReading {
+                distance: (d - radius).max(0.0),
+                bearing: bearing_to(&closest),
+            };
+            insert_nearest(obstacles, &mut obs.obstacle_count, reading, |o| o.distance);
+        }
+    }
+    let reach = range + radius;
+    let reach2 = reach * reach;
+    for (j, other) in bodies.iter().enumerate() {
+        if j == me {
+            continue;
+        }
+        let dx = other.pos.x - p.x;
+        let dy = other.pos.y - p.y;
+        let d2 = dx * dx + dy * dy;
+        if d2 > reach2 {
+            continue;
+        }
+        if !arena.line_of_sight(&p, &other.pos) {
+            continue;
+        }
+        let d = d2.sqrt();
+        let bearing = wrap_angle(dy.atan2(dx) - heading);
+        insert_nearest(
+            obstacles,
+            &mut obs.obstacle_count,
+            ObstacleReading {
+                distance: (d - 2.0 * radius).max(0.0),
+                bearing,
+            },
+            |o| o.distance,
+        );
+        if let Some(id) = other.slot {
+            if d <= range {
+                insert_nearest(
+                    robots,
+                    &mut obs.robot_count,
+                    RobotReading {
+                        id,
+                        _pad: 0,
+                        distance: d,
+                        bearing,
+                    },
+                    |r| r.distance,
+                );
+            }
+        }
+    }
+    for (k, nest) in arena.nests.iter().enumerate() {
+        let to_centre = nest.center - p;
+        let dc = to_centre.norm();
+        let edge = (dc - nest.radius).max(0.0);
+        let nearest_point = if dc > nest.radius {
+            p + to_centre * (edge / dc)
+        } else {
+            p
+        };
+        let visible = edge <= range && arena.line_of_sight(&p, &nearest_point);
+        obs.nests[k] = if visible {
+            NestReading {
+                visible: 1,
+                _pad: 0,
+                distance: edge,
+                bearing: bearing_to(&nest.center),
+            }
+        } else {
+            NestReading::default()
+        };
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use swarm_protocol::scenario::ArenaKind;
+    use swarm_protocol::Scenario;
+
+    const R: f64 = 0.105;
+
+    #[test]
+    fn range_equation_closed_form() {
+        assert_eq!(sensing_range(4.0, 1.0), 4.0);
+        assert!((sensing_range(4.0, 0.63) - 4.0 * 0.63f64.sqrt()).abs() < 1e-15);
+        assert!((sensing_range(4.0, 0.63) - 3.174_901).abs() < 1e-6);
+        assert!((sensing_range(4.0, 0.5) - 2.828_427).abs() < 1e-6);
+        assert_eq!(sensing_range(4.0, 0.0), 0.0);
+    }
+
+    #[test]
+    fn insert_nearest_keeps_the_nearest_sorted() {
+        let mut items = [0.0f64; 3];
+        let mut n = 0;
+        for v in [5.0, 1.0, 4.0, 2.0, 3.0, 0.5] {
+            insert_nearest(&mut items, &mut n, v, |x| *x);
+        }
+        assert_eq!(n, 3);
+        assert_eq!(items, [0.5, 1.0, 2.0]);
+    }
+
+    #[test]
+    fn sees_walls_robots_and_nests_within_range_only() {
+        let arena = Arena::new(&Scenario::default());
+        let bodies = [
+            Seen {
+                pos: Point2::new(5.0, 5.5),
+                slot: Some(0),
+            },
+            Seen {
+                pos: Point2::new(6.0, 5.5),
+                slot: Some(1),
+            },
+            Seen {
+                pos: Point2::new(5.0, 3.0),
+                slot: None,
+            },
+            Seen {
+                pos: Point2::new(9.5, 1.0),
+                slot: Some(3),
+            },
+        ];
+        let mut obs = Observation::empty(0, 0);
+        sense(&arena, &bodies, 0, 0.0, R, 4.0, &mut obs);
+        let robots = obs.robots();
+        assert_eq!(
+            robots.len(),
+            1,
+            "the hulk is no robot, robot 3 is out of range"
+        );
+        assert_eq!(robots[0].id, 1);
+        assert!((robots[0].distance - 1.0).abs() < 1e-12);
+        assert!(robots[0].bearing.abs() < 1e-12);
+        // Nearest obstacle: robot 1 at 1 - 2R; then the hulk at 2.5 - 2R, then walls.
+        let o = obs.obstacles();
+        assert!((o[0].distance - (1.0 - 2.0 * R)).abs() < 1e-12);
+        assert!((o[1].distance - (2.5 - 2.0 * R)).abs() < 1e-12);
+        assert!((o[1].bearing + std::f64::consts::FRAC_PI_2).abs() < 1e-12);
+        // Nest (5, 8) edge is 1.5 m away straight to the left of a robot facing +x.
+        assert_eq!(obs.nests[1].visible, 1);
+        assert!((obs.nests[1].distance - 1.5).abs() < 1e-12);
+        assert!((obs.nests[1].bearing - std::f64::consts::FRAC_PI_2).abs() < 1e-12);
+        // With a degraded sensor (r = 1.2 m) the hulk and the nest vanish.
+        sense(&arena, &bodies, 0, 0.0, R, 1.2, &mut obs);
+        assert_eq!(obs.nests[1].visible, 0);
+        assert!(obs.obstacles().iter().all(|o| o.distance <= 1.2));
+        assert_eq!(obs.obstacle_count, 1);
+    }
+
+    #[test]
+    fn blocks_hide_robots_in_the_next_corridor() {
+        let mut s = Scenario::default();
+        s.trial.arena = ArenaKind::Constrained;
+        let arena = Arena::new(&s);
+        let bodies = [
+            Seen {
+                pos: Point2::new(2.0, 4.0),
+                slot: Some(0),
+            },
+            Seen {
+                pos: Point2::new(5.0, 4.0),
+                slot: Some(1),
+            },
+        ];
+        let mut obs = Observation::empty(0, 0);
+        sense(&arena, &bodies, 0, 0.0, R, 4.0, &mut obs);
+        assert_eq!(obs.robot_count, 0);
+        // The corridor walls are 1 m to either side.
+        assert!((obs.obstacles()[0].distance - (1.0 - R)).abs() < 1e-12);
+    }
+}
