@@ -66,18 +66,10 @@ impl Agent {
                     (false, BaseNode::Strip) => (obs.pose[1] - self.base_height).max(0.0),
                 };
                 let closest = status.closest_robot_node.min(base);
-                (
-                    status.networked,
-                    status.networked && closest <= self.link_range,
-                )
+                (status.networked, status.networked && closest <= self.link_range)
             }
         };
-        let Decision {
-            v,
-            omega,
-            action,
-            mode,
-        } = self.forager.decide(obs, can_act, &mut self.rng);
+        let Decision { v, omega, action, mode } = self.forager.decide(obs, can_act, &mut self.rng);
         let command = Command {
             tick: obs.tick,
             robot: self.id,
@@ -89,16 +81,8 @@ impl Agent {
         };
         let mut beacon = Beacon::empty(obs.tick, self.id);
         beacon.networked = networked as u32;
-        for (slot, r) in beacon
-            .links
-            .iter_mut()
-            .zip(obs.robots().iter().take(MAX_BEACON_LINKS))
-        {
-            *slot = SensedLink {
-                id: r.id,
-                _pad: 0,
-                distance: r.distance,
-            };
+        for (slot, r) in beacon.links.iter_mut().zip(obs.robots().iter().take(MAX_BEACON_LINKS)) {
+            *slot = SensedLink { id: r.id, _pad: 0, distance: r.distance };
         }
         beacon.link_count = obs.robot_count.min(MAX_BEACON_LINKS as u32);
         AgentOutput { command, beacon }

@@ -81,12 +81,7 @@ pub struct Decision {
 
 impl Decision {
     fn still(mode: ControllerMode) -> Self {
-        Self {
-            v: 0.0,
-            omega: 0.0,
-            action: Action::None,
-            mode,
-        }
+        Self { v: 0.0, omega: 0.0, action: Action::None, mode }
     }
 }
 
@@ -109,6 +104,8 @@ pub struct Forager {
 const SIDE_MEMORY_TICKS: u64 = 12;
 /// How long a walker keeps a heading it turned to, unless it closes in, ticks.
 const TURN_COMMIT_TICKS: u64 = 6;
+/// Headings compared when escaping from a place the robot could not leave.
+const ESCAPE_HEADINGS: usize = 8;
 /// Random headings tried when a random walk turns away from an obstacle.
 const EXPLORE_CANDIDATES: usize = 6;
 /// Half-width of the cone in which clearance is measured, rad (45 degrees).
@@ -159,13 +156,14 @@ impl Forager {
             self.anchor = [x, y];
             self.anchor_tick = t;
         } else if t - self.anchor_tick > p.unstick_after && t >= self.escape_until {
-            let away = obs
-                .obstacles()
-                .first()
-                .map(|o| heading + o.bearing + std::f64::consts::PI);
-            let spread =
-                rng.random_range(-std::f64::consts::FRAC_PI_2..std::f64::consts::FRAC_PI_2);
-            self.escape_heading = wrap(away.unwrap_or(heading) + spread);
+            // The freest of a ring of headings with a random phase.
+            let phase = rng.random_range(0.0..std::f64::consts::TAU);
+            let ring = (0..ESCAPE_HEADINGS)
+                .map(|i| wrap(phase + i as f64 * std::f64::consts::TAU / ESCAPE_HEADINGS as f64));
+            self.escape_heading = ring
+                .map(|h| (clearance(obs.obstacles(), heading, h, CLEARANCE_HALF_WIDTH), h))
+                .fold((f64::NEG_INFINITY, heading), |best, c| if c.0 > best.0 { c } else { best })
+                .1;
             self.escape_until = t + p.unstick_for;
             self.anchor_tick = t;
         }
@@ -174,25 +172,23 @@ impl Forager {
             (self.escape_heading, ControllerMode::Avoid)
         } else if carrying {
             (-std::f64::consts::FRAC_PI_2, ControllerMode::ReturnToBase)
-        } else if let Some(nest) = obs
-            .nests
-            .iter()
-            .filter(|n| n.visible != 0)
-            .min_by(|a, b| a.distance.total_cmp(&b.distance))
+        } else if let Some(nest) =
+            obs.nests.iter().filter(|n| n.visible != 0).min_by(|a, b| a.distance.total_cmp(&b.distance))
         {
             if nest.distance <= p.collect_distance {
-                return Decision {
-                    action: Action::Collect,
-                    ..Decision::still(ControllerMode::Approach)
-                };
+                return Decision { action: Action::Collect, ..Decision::still(ControllerMode::Approach) };
             }
-            (wrap(heading + nest.bearing), ControllerMode::Approach)
+            (wrap(heading + nest.bearing()), ControllerMode::Approach)
         } else {
             if t >= self.leg_end {
                 // The base holds no nests: a walker inside it draws headings that leave it.
-                let h = if p.leave_base && obs.has(obs_flags::IN_BASE) {
-                    rng.random_range(0.0..std::f64::consts::PI)
+                let up = rng.random_range(0.0..std::f64::consts::PI);
+                let up_is_open =
+                    clearance(obs.obstacles(), heading, up, CLEARANCE_HALF_WIDTH) > p.avoid_distance;
+                let h = if p.leave_base && obs.has(obs_flags::IN_BASE) && up_is_open {
+                    up
                 } else {
+                    // Under a wall block (or with leave_base off) any heading will do.
                     rng.random_range(-std::f64::consts::PI..std::f64::consts::PI)
                 };
                 self.new_leg(t, h, rng);
@@ -200,9 +196,7 @@ impl Forager {
             (self.walk_heading, ControllerMode::Explore)
         };
 
-        if let Some((toward, nearest)) =
-            blocking(obs.obstacles(), heading, desired, p.avoid_distance)
-        {
+        if let Some((toward, nearest)) = blocking(obs.obstacles(), heading, desired, p.avoid_distance) {
             let committed = t < self.turned_until
                 && clearance(obs.obstacles(), heading, desired, CLEARANCE_HALF_WIDTH)
                     >= SIDE_BLOCKED_FRACTION * p.avoid_distance;
@@ -214,8 +208,7 @@ impl Forager {
                 // the first of a few random candidates that is clear, else the clearest.
                 let mut best = (f64::NEG_INFINITY, 0.0);
                 for _ in 0..EXPLORE_CANDIDATES {
-                    let spread =
-                        rng.random_range(-std::f64::consts::FRAC_PI_2..std::f64::consts::FRAC_PI_2);
+                    let spread = rng.random_range(-std::f64::consts::FRAC_PI_2..std::f64::consts::FRAC_PI_2);
                     let h = wrap(toward + std::f64::consts::PI + spread);
                     let free = clearance(obs.obstacles(), heading, h, CLEARANCE_HALF_WIDTH);
                     if free > best.0 {
@@ -253,12 +246,7 @@ impl Forager {
             mode = ControllerMode::Avoid;
         }
         let (v, omega) = steer(heading, desired, p.v_cruise, p.turn_gain, p.omega_max);
-        Decision {
-            v,
-            omega,
-            action,
-            mode,
-        }
+        Decision { v, omega, action, mode }
     }
 
     fn new_leg<R: Rng>(&mut self, t: u64, heading: f64, rng: &mut R) {

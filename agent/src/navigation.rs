@@ -1,20 +1,13 @@
 //! Moving well: heading control, obstacle avoidance and the escape from being stuck.
 //!
 //! Headings here are global (radians, counter-clockwise from +x); the observation's
-//! bearings are relative to the robot's heading and are turned global on the way in.
+//! directions are unit vectors in the robot's frame, compared with a heading by turning
+//! that heading into the robot's frame once.
 
 use swarm_protocol::message::ObstacleReading;
 
-/// Wraps an angle into (-pi, pi].
-pub fn wrap(a: f64) -> f64 {
-    let mut w = a % std::f64::consts::TAU;
-    if w <= -std::f64::consts::PI {
-        w += std::f64::consts::TAU;
-    } else if w > std::f64::consts::PI {
-        w -= std::f64::consts::TAU;
-    }
-    w
-}
+use swarm_protocol::angle::atan2;
+pub use swarm_protocol::angle::wrap;
 
 /// Turns toward `desired` (global) from `heading`: `omega` proportional to the error, and
 /// forward speed falling with the error, zero beyond 90 degrees (turn on the spot).
@@ -34,22 +27,23 @@ pub fn blocking(
     desired: f64,
     avoid_distance: f64,
 ) -> Option<(f64, f64)> {
+    let (sin_d, cos_d) = (desired - heading).sin_cos();
     let (mut sx, mut sy, mut nearest) = (0.0, 0.0, f64::INFINITY);
     for o in obstacles {
         if o.distance > avoid_distance {
             break; // sorted nearest first
         }
-        let dir = heading + o.bearing;
-        if wrap(dir - desired).abs() >= std::f64::consts::FRAC_PI_2 {
-            continue;
+        let [ox, oy] = o.direction;
+        if ox * cos_d + oy * sin_d <= 0.0 {
+            continue; // 90 degrees or more off the way
         }
         // Weight by closeness, so the nearest contact dominates.
         let w = 1.0 + (avoid_distance - o.distance) / avoid_distance.max(1e-9);
-        sx += w * dir.cos();
-        sy += w * dir.sin();
+        sx += w * ox;
+        sy += w * oy;
         nearest = nearest.min(o.distance);
     }
-    nearest.is_finite().then(|| (sy.atan2(sx), nearest))
+    nearest.is_finite().then(|| (wrap(heading + atan2(sy, sx)), nearest))
 }
 
 /// Which way to go round an obstacle lying in direction `toward` when heading for
@@ -74,9 +68,11 @@ pub fn choose_side(toward: f64, desired: f64, margin: f64) -> f64 {
 /// The free distance in direction `dir` (global): the nearest obstacle whose closest
 /// point lies within `half_width` of it; infinite if none does.
 pub fn clearance(obstacles: &[ObstacleReading], heading: f64, dir: f64, half_width: f64) -> f64 {
+    let (sin_d, cos_d) = (dir - heading).sin_cos();
+    let min_cos = half_width.cos();
     obstacles
         .iter()
-        .find(|o| wrap(heading + o.bearing - dir).abs() <= half_width)
+        .find(|o| o.direction[0] * cos_d + o.direction[1] * sin_d >= min_cos)
         .map_or(f64::INFINITY, |o| o.distance)
 }
 
@@ -103,20 +99,11 @@ mod tests {
 
     #[test]
     fn only_obstacles_in_the_way_block() {
-        let o = [
-            ObstacleReading {
-                distance: 0.2,
-                bearing: PI,
-            }, // behind
-            ObstacleReading {
-                distance: 0.3,
-                bearing: 0.1,
-            }, // ahead
-            ObstacleReading {
-                distance: 0.9,
-                bearing: 0.0,
-            }, // too far
-        ];
+        let at = |distance: f64, bearing: f64| ObstacleReading {
+            distance,
+            direction: [f64::cos(bearing), f64::sin(bearing)],
+        };
+        let o = [at(0.2, PI), at(0.3, 0.1), at(0.9, 0.0)]; // behind, ahead, too far
         let (dir, d) = blocking(&o, 0.0, 0.0, 0.5).unwrap();
         assert!((dir - 0.1).abs() < 1e-12 && d == 0.3);
         assert!(blocking(&o[..1], 0.0, 0.0, 0.5).is_none());

@@ -36,8 +36,5 @@ pub fn network_status(me: RobotId, in_base: bool, beacons: &[Beacon]) -> Network
         .filter(|b| b.robot != me && b.networked != 0)
         .filter_map(|b| b.senses(me))
         .fold(f64::INFINITY, f64::min);
-    NetworkStatus {
-        networked: in_base || closest.is_finite(),
-        closest_robot_node: closest,
-    }
+    NetworkStatus { networked: in_base || closest.is_finite(), closest_robot_node: closest }
 }

@@ -101,9 +101,7 @@ pub struct RunArgs {
 const DEFAULT_FAULT_P: f64 = 0.33;
 
 fn parse_unit(what: &str, s: &str) -> Result<f64, String> {
-    let v: f64 = s
-        .parse()
-        .map_err(|_| format!("{what} `{s}` is not a number"))?;
+    let v: f64 = s.parse().map_err(|_| format!("{what} `{s}` is not a number"))?;
     if (0.0..=1.0).contains(&v) {
         Ok(v)
     } else {
@@ -175,13 +173,10 @@ impl From<ConfigError> for CliError {
 pub fn scenario_from_args(args: &RunArgs) -> Result<Scenario, CliError> {
     let mut scenario = match &args.config {
         Some(path) => {
-            let text = std::fs::read_to_string(path).map_err(|e| {
-                CliError::Input(format!("cannot read --config {}: {e}", path.display()))
-            })?;
+            let text = std::fs::read_to_string(path)
+                .map_err(|e| CliError::Input(format!("cannot read --config {}: {e}", path.display())))?;
             Scenario::from_toml_str(&text).map_err(|e| {
-                let CliError::Input(msg) = CliError::from(e) else {
-                    unreachable!()
-                };
+                let CliError::Input(msg) = CliError::from(e) else { unreachable!() };
                 CliError::Input(format!("{}: {msg}", path.display()))
             })?
         }
@@ -253,13 +248,8 @@ pub fn summary(r: &TrialResults, wall_s: f64, quiet: bool) -> String {
     if quiet {
         return head + "\n";
     }
-    out.push_str(&format!(
-        "faults: {}\n",
-        describe_faults(&s.degradation.faults)
-    ));
-    out.push_str(
-        " slot  resources  afflicted   d_l   d_r   d_S   energy  stuck_s  longest_in_place_s\n",
-    );
+    out.push_str(&format!("faults: {}\n", describe_faults(&s.degradation.faults)));
+    out.push_str(" slot  resources  afflicted   d_l   d_r   d_S   energy  stuck_s  longest_in_place_s\n");
     for robot in &r.robots {
         let c = robot.final_coefficients;
         out.push_str(&format!(
@@ -276,13 +266,9 @@ pub fn summary(r: &TrialResults, wall_s: f64, quiet: bool) -> String {
         ));
     }
     let rej = &r.rejected_messages;
-    let refused =
-        rej.wrong_tick + rej.unknown_robot + rej.non_finite + rej.bad_code + rej.duplicate;
+    let refused = rej.wrong_tick + rej.unknown_robot + rej.non_finite + rej.bad_code + rej.duplicate;
     if refused > 0 || rej.missing > 0 {
-        out.push_str(&format!(
-            "refused commands: {refused}, missing commands: {}\n",
-            rej.missing
-        ));
+        out.push_str(&format!("refused commands: {refused}, missing commands: {}\n", rej.missing));
     }
     out.push_str(&head);
     out.push('\n');
@@ -295,8 +281,7 @@ fn run(args: &RunArgs) -> Result<(), CliError> {
         TransportArg::Inproc => Transport::Inproc,
     };
     let started = Instant::now();
-    let results =
-        run_trial(&scenario, args.seed, transport).map_err(|e| CliError::Input(e.to_string()))?;
+    let results = run_trial(&scenario, args.seed, transport).map_err(|e| CliError::Input(e.to_string()))?;
     let wall = started.elapsed().as_secs_f64();
     print!("{}", summary(&results, wall, args.quiet));
     if let Some(path) = &args.out {
@@ -347,32 +332,13 @@ mod tests {
     #[test]
     fn fault_specs_parse() {
         assert_eq!(parse_faults("none"), Ok(FaultModel::None));
-        assert_eq!(
-            parse_faults("motor:0.4"),
-            Ok(FaultModel::Motor {
-                share: 0.4,
-                p: 0.33
-            })
-        );
-        assert_eq!(
-            parse_faults("sensor:0.2:0.5"),
-            Ok(FaultModel::Sensor { share: 0.2, p: 0.5 })
-        );
-        assert!(parse_faults("motor:1.4")
-            .unwrap_err()
-            .contains("SHARE 1.4 is outside [0, 1]"));
-        assert!(parse_faults("motor:0.2:-1")
-            .unwrap_err()
-            .contains("P -1 is outside"));
+        assert_eq!(parse_faults("motor:0.4"), Ok(FaultModel::Motor { share: 0.4, p: 0.33 }));
+        assert_eq!(parse_faults("sensor:0.2:0.5"), Ok(FaultModel::Sensor { share: 0.2, p: 0.5 }));
+        assert!(parse_faults("motor:1.4").unwrap_err().contains("SHARE 1.4 is outside [0, 1]"));
+        assert!(parse_faults("motor:0.2:-1").unwrap_err().contains("P -1 is outside"));
         assert!(parse_faults("wheel:0.2").is_err());
         assert!(parse_faults("motor:0.2:0.1:3").is_err());
-        assert_eq!(
-            parse_degrade_all("0.01:0.15"),
-            Ok(FaultModel::All {
-                p_min: 0.01,
-                p_max: 0.15
-            })
-        );
+        assert_eq!(parse_degrade_all("0.01:0.15"), Ok(FaultModel::All { p_min: 0.01, p_max: 0.15 }));
         assert!(parse_degrade_all("0.2:0.1").is_err());
         assert!(parse_degrade_all("0.2").is_err());
     }

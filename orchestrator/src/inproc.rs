@@ -10,11 +10,7 @@ use swarm_world::{World, WorldError};
 /// One tick: every agent, in robot-id order, reads its observation of `t` and the
 /// beacons of `t - 1`, and answers with its command and beacon of `t`; the world then
 /// applies all commands and steps. `on_tick` sees the world after every step.
-pub fn run(
-    scenario: &Scenario,
-    seed: u64,
-    mut on_tick: impl FnMut(&World),
-) -> Result<World, WorldError> {
+pub fn run(scenario: &Scenario, seed: u64, mut on_tick: impl FnMut(&World)) -> Result<World, WorldError> {
     let mut world = World::new(scenario, seed)?;
     let n = scenario.trial.robots;
     let mut agents: Vec<Agent> = (0..n).map(|id| Agent::new(id, scenario, seed)).collect();

@@ -47,11 +47,7 @@ pub struct Coefficients {
 
 impl From<[f64; 3]> for Coefficients {
     fn from(c: [f64; 3]) -> Self {
-        Self {
-            d_l: c[0],
-            d_r: c[1],
-            d_s: c[2],
-        }
+        Self { d_l: c[0], d_r: c[1], d_s: c[2] }
     }
 }
 
@@ -114,11 +110,7 @@ pub fn median(values: &[u32]) -> Option<f64> {
     let mut v = values.to_vec();
     v.sort_unstable();
     let n = v.len();
-    Some(if n % 2 == 1 {
-        v[n / 2] as f64
-    } else {
-        (v[n / 2 - 1] as f64 + v[n / 2] as f64) / 2.0
-    })
+    Some(if n % 2 == 1 { v[n / 2] as f64 } else { (v[n / 2 - 1] as f64 + v[n / 2] as f64) / 2.0 })
 }
 
 impl TrialResults {
@@ -127,11 +119,7 @@ impl TrialResults {
         let reports: Vec<SlotReport> = world.reports();
         let per_slot: Vec<u32> = reports.iter().map(|r| r.resources).collect();
         let of = |afflicted: bool| -> Vec<u32> {
-            reports
-                .iter()
-                .filter(|r| r.afflicted == afflicted)
-                .map(|r| r.resources)
-                .collect()
+            reports.iter().filter(|r| r.afflicted == afflicted).map(|r| r.resources).collect()
         };
         let r = world.rejections();
         TrialResults {

@@ -41,11 +41,7 @@ impl std::error::Error for TrialError {}
 /// assert_eq!(a.to_json(), b.to_json());
 /// assert_eq!(a.ticks, 60);
 /// ```
-pub fn run_trial(
-    scenario: &Scenario,
-    seed: u64,
-    transport: Transport,
-) -> Result<TrialResults, TrialError> {
+pub fn run_trial(scenario: &Scenario, seed: u64, transport: Transport) -> Result<TrialResults, TrialError> {
     match transport {
         Transport::Inproc => {
             let world = crate::inproc::run(scenario, seed, |_| {}).map_err(TrialError::World)?;

@@ -18,26 +18,14 @@ pub struct ConfigError {
 
 impl ConfigError {
     /// Builds an error for `field`, which accepts `accepted` but was given `got`.
-    pub fn new(
-        field: impl Into<String>,
-        accepted: impl Into<String>,
-        got: impl fmt::Display,
-    ) -> Self {
-        Self {
-            field: field.into(),
-            accepted: accepted.into(),
-            got: got.to_string(),
-        }
+    pub fn new(field: impl Into<String>, accepted: impl Into<String>, got: impl fmt::Display) -> Self {
+        Self { field: field.into(), accepted: accepted.into(), got: got.to_string() }
     }
 }
 
 impl fmt::Display for ConfigError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(
-            f,
-            "invalid value for `{}`: got {}; accepted: {}",
-            self.field, self.got, self.accepted
-        )
+        write!(f, "invalid value for `{}`: got {}; accepted: {}", self.field, self.got, self.accepted)
     }
 }
 

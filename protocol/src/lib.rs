@@ -11,6 +11,7 @@
 //! The protocol crate holds data only: no physics, no control logic.
 #![warn(missing_docs)]
 
+pub mod angle;
 pub mod error;
 pub mod message;
 pub mod scenario;
@@ -18,8 +19,8 @@ pub mod seed;
 
 pub use error::ConfigError;
 pub use message::{
-    Action, Beacon, Command, ControllerMode, NestReading, Observation, ObstacleReading,
-    RobotReading, SensedLink, MAX_BEACON_LINKS, MAX_OBSTACLES, MAX_SENSED_ROBOTS, NEST_COUNT,
+    Action, Beacon, Command, ControllerMode, NestReading, Observation, ObstacleReading, RobotReading,
+    SensedLink, MAX_BEACON_LINKS, MAX_OBSTACLES, MAX_SENSED_ROBOTS, NEST_COUNT,
 };
 pub use scenario::{Algorithm, ArenaKind, FaultModel, Scenario};
 

@@ -41,8 +41,17 @@ pub mod obs_flags {
 pub struct ObstacleReading {
     /// Free distance from the robot's body surface to the obstacle's surface, metres.
     pub distance: f64,
-    /// Bearing of the closest point relative to the robot's heading, radians in (-pi, pi].
-    pub bearing: f64,
+    /// Unit vector toward the closest point in the robot's frame (x ahead, y to the
+    /// left). A vector rather than an angle: the sensor needs no arctangent, and the
+    /// controller's tests ("within 90 degrees of my goal") are dot products.
+    pub direction: [f64; 2],
+}
+
+impl ObstacleReading {
+    /// The direction as a bearing relative to the heading, radians in (-pi, pi].
+    pub fn bearing(&self) -> f64 {
+        crate::angle::atan2(self.direction[1], self.direction[0])
+    }
 }
 
 /// A robot sensed with line of sight, within this robot's degraded range `r`.
@@ -55,8 +64,8 @@ pub struct RobotReading {
     pub _pad: u32,
     /// Centre-to-centre distance, metres.
     pub distance: f64,
-    /// Bearing relative to this robot's heading, radians.
-    pub bearing: f64,
+    /// Unit vector toward its centre in this robot's frame (x ahead, y to the left).
+    pub direction: [f64; 2],
 }
 
 /// One resource nest, if sensed.
@@ -69,8 +78,15 @@ pub struct NestReading {
     pub _pad: u32,
     /// Distance from the robot's centre to the nest's edge (0 inside), metres.
     pub distance: f64,
-    /// Bearing of the nest's centre relative to the robot's heading, radians.
-    pub bearing: f64,
+    /// Unit vector toward the nest's centre in the robot's frame (x ahead, y to the left).
+    pub direction: [f64; 2],
+}
+
+impl NestReading {
+    /// The direction as a bearing relative to the heading, radians in (-pi, pi].
+    pub fn bearing(&self) -> f64 {
+        crate::angle::atan2(self.direction[1], self.direction[0])
+    }
 }
 
 /// World to agent, once per tick: what the robot's own sensors measured.
@@ -288,10 +304,7 @@ impl Beacon {
 
     /// The distance at which the sender senses `robot`, if it does.
     pub fn senses(&self, robot: RobotId) -> Option<f64> {
-        self.links()
-            .iter()
-            .find(|l| l.id == robot)
-            .map(|l| l.distance)
+        self.links().iter().find(|l| l.id == robot).map(|l| l.distance)
     }
 }
 
@@ -302,23 +315,14 @@ mod tests {
     #[test]
     fn layouts_have_no_implicit_padding() {
         // Every field is 4 or 8 bytes and explicitly padded, so the size is the sum.
-        assert_eq!(std::mem::size_of::<ObstacleReading>(), 16);
-        assert_eq!(std::mem::size_of::<RobotReading>(), 24);
-        assert_eq!(std::mem::size_of::<NestReading>(), 24);
+        assert_eq!(std::mem::size_of::<ObstacleReading>(), 24);
+        assert_eq!(std::mem::size_of::<RobotReading>(), 32);
+        assert_eq!(std::mem::size_of::<NestReading>(), 32);
         assert_eq!(std::mem::size_of::<SensedLink>(), 16);
         assert_eq!(std::mem::size_of::<Command>(), 8 + 4 + 4 + 8 + 8 + 4 + 4);
         assert_eq!(
             std::mem::size_of::<Observation>(),
-            8 + 4
-                + 4
-                + 24
-                + 16
-                + 8
-                + 4
-                + 4
-                + 16 * MAX_OBSTACLES
-                + 24 * MAX_SENSED_ROBOTS
-                + 24 * NEST_COUNT
+            8 + 4 + 4 + 24 + 16 + 8 + 4 + 4 + 24 * MAX_OBSTACLES + 32 * MAX_SENSED_ROBOTS + 32 * NEST_COUNT
         );
         assert_eq!(std::mem::size_of::<Beacon>() % 8, 0);
     }
@@ -338,11 +342,7 @@ mod tests {
     #[test]
     fn beacon_senses_finds_links() {
         let mut b = Beacon::empty(3, 1);
-        b.links[0] = SensedLink {
-            id: 4,
-            _pad: 0,
-            distance: 1.5,
-        };
+        b.links[0] = SensedLink { id: 4, _pad: 0, distance: 1.5 };
         b.link_count = 1;
         assert_eq!(b.senses(4), Some(1.5));
         assert_eq!(b.senses(5), None);

@@ -262,16 +262,9 @@ impl Scenario {
         })?;
         let mut merged: toml::Table = DEFAULT_SCENARIO_TOML.parse().expect("default parses");
         merge_into(&mut merged, &user, "")?;
-        let scenario: Scenario =
-            toml::Value::Table(merged)
-                .try_into()
-                .map_err(|e: toml::de::Error| {
-                    ConfigError::new(
-                        "(scenario)",
-                        "the keys and types of `swarm scenario`",
-                        e.message().trim(),
-                    )
-                })?;
+        let scenario: Scenario = toml::Value::Table(merged).try_into().map_err(|e: toml::de::Error| {
+            ConfigError::new("(scenario)", "the keys and types of `swarm scenario`", e.message().trim())
+        })?;
         scenario.validate()?;
         Ok(scenario)
     }
@@ -300,19 +293,11 @@ impl Scenario {
     pub fn validate(&self) -> Result<(), ConfigError> {
         let t = &self.trial;
         if !(1..=1000).contains(&t.robots) {
-            return Err(ConfigError::new(
-                "trial.robots",
-                "an integer in [1, 1000]",
-                t.robots,
-            ));
+            return Err(ConfigError::new("trial.robots", "an integer in [1, 1000]", t.robots));
         }
         range("trial.duration_s", t.duration_s, 0.0, 86_400.0, false)?;
         if !(1..=1000).contains(&t.tick_hz) {
-            return Err(ConfigError::new(
-                "trial.tick_hz",
-                "an integer in [1, 1000]",
-                t.tick_hz,
-            ));
+            return Err(ConfigError::new("trial.tick_hz", "an integer in [1, 1000]", t.tick_hz));
         }
         if self.ticks() == 0 {
             return Err(ConfigError::new(
@@ -325,13 +310,7 @@ impl Scenario {
         range("arena.width", a.width, 0.0, 10_000.0, false)?;
         range("arena.height", a.height, 0.0, 10_000.0, false)?;
         range("arena.base_height", a.base_height, 0.0, a.height, false)?;
-        range(
-            "arena.nest_radius",
-            a.nest_radius,
-            0.0,
-            a.width.min(a.height),
-            false,
-        )?;
+        range("arena.nest_radius", a.nest_radius, 0.0, a.width.min(a.height), false)?;
         range("arena.scale", a.scale, 0.1, 100.0, true)?;
         if a.nests.len() != crate::NEST_COUNT {
             return Err(ConfigError::new(
@@ -356,13 +335,7 @@ impl Scenario {
         }
         let r = &self.robot;
         range("robot.radius", r.radius, 0.0, 10.0, false)?;
-        range(
-            "robot.wheel_separation",
-            r.wheel_separation,
-            0.0,
-            10.0,
-            false,
-        )?;
+        range("robot.wheel_separation", r.wheel_separation, 0.0, 10.0, false)?;
         range("robot.v_max", r.v_max, 0.0, 100.0, false)?;
         range("robot.omega_max", r.omega_max, 0.0, 100.0, false)?;
         range("robot.r_max", r.r_max, 0.0, 1000.0, false)?;
@@ -390,67 +363,19 @@ impl Scenario {
             }
         }
         let f = &self.foraging;
-        range(
-            "foraging.avoid_distance",
-            f.avoid_distance,
-            0.0,
-            100.0,
-            true,
-        )?;
-        range(
-            "foraging.collect_distance",
-            f.collect_distance,
-            0.0,
-            100.0,
-            true,
-        )?;
-        range(
-            "foraging.lpf_link_range",
-            f.lpf_link_range,
-            0.0,
-            1000.0,
-            true,
-        )?;
+        range("foraging.avoid_distance", f.avoid_distance, 0.0, 100.0, true)?;
+        range("foraging.collect_distance", f.collect_distance, 0.0, 100.0, true)?;
+        range("foraging.lpf_link_range", f.lpf_link_range, 0.0, 1000.0, true)?;
         range("foraging.cruise_speed", f.cruise_speed, 0.0, 1.0, false)?;
         range("foraging.turn_gain", f.turn_gain, 0.0, 100.0, false)?;
         range("foraging.leg_min_s", f.leg_min_s, 0.0, 3600.0, false)?;
         range("foraging.leg_max_s", f.leg_max_s, f.leg_min_s, 3600.0, true)?;
-        range(
-            "foraging.keep_right_margin_deg",
-            f.keep_right_margin_deg,
-            0.0,
-            180.0,
-            true,
-        )?;
-        range(
-            "foraging.unstick_after_s",
-            f.unstick_after_s,
-            0.0,
-            3600.0,
-            false,
-        )?;
-        range(
-            "foraging.unstick_radius",
-            f.unstick_radius,
-            0.0,
-            100.0,
-            true,
-        )?;
+        range("foraging.keep_right_margin_deg", f.keep_right_margin_deg, 0.0, 180.0, true)?;
+        range("foraging.unstick_after_s", f.unstick_after_s, 0.0, 3600.0, false)?;
+        range("foraging.unstick_radius", f.unstick_radius, 0.0, 100.0, true)?;
         range("foraging.unstick_for_s", f.unstick_for_s, 0.0, 3600.0, true)?;
-        range(
-            "metrics.stuck_radius",
-            self.metrics.stuck_radius,
-            0.0,
-            100.0,
-            false,
-        )?;
-        range(
-            "metrics.stuck_grace_s",
-            self.metrics.stuck_grace_s,
-            0.0,
-            86_400.0,
-            true,
-        )?;
+        range("metrics.stuck_radius", self.metrics.stuck_radius, 0.0, 100.0, false)?;
+        range("metrics.stuck_grace_s", self.metrics.stuck_grace_s, 0.0, 86_400.0, true)?;
         Ok(())
     }
 }
@@ -462,11 +387,7 @@ fn range(field: &str, v: f64, lo: f64, hi: f64, lo_inclusive: bool) -> Result<()
         Ok(())
     } else {
         let open = if lo_inclusive { '[' } else { '(' };
-        Err(ConfigError::new(
-            field,
-            format!("a number in {open}{lo}, {hi}]"),
-            v,
-        ))
+        Err(ConfigError::new(field, format!("a number in {open}{lo}, {hi}]"), v))
     }
 }
 
@@ -475,18 +396,10 @@ fn range(field: &str, v: f64, lo: f64, hi: f64, lo_inclusive: bool) -> Result<()
 /// whole (its keys depend on its `kind`).
 fn merge_into(base: &mut toml::Table, user: &toml::Table, path: &str) -> Result<(), ConfigError> {
     for (key, value) in user {
-        let full = if path.is_empty() {
-            key.clone()
-        } else {
-            format!("{path}.{key}")
-        };
+        let full = if path.is_empty() { key.clone() } else { format!("{path}.{key}") };
         let Some(slot) = base.get_mut(key) else {
             let known: Vec<&str> = base.keys().map(String::as_str).collect();
-            return Err(ConfigError::new(
-                full,
-                format!("one of: {}", known.join(", ")),
-                "an unknown key",
-            ));
+            return Err(ConfigError::new(full, format!("one of: {}", known.join(", ")), "an unknown key"));
         };
         match (slot, value) {
             (toml::Value::Table(b), toml::Value::Table(u)) if full != "degradation.faults" => {
@@ -527,10 +440,8 @@ mod tests {
         assert!(e.accepted.contains("[1, 1000]"));
         let e = Scenario::from_toml_str("[trial]\nduration_s = -5.0").unwrap_err();
         assert_eq!(e.field, "trial.duration_s");
-        let e = Scenario::from_toml_str(
-            "[degradation]\nfaults = { kind = \"motor\", share = 0.2, p = 1.5 }",
-        )
-        .unwrap_err();
+        let e = Scenario::from_toml_str("[degradation]\nfaults = { kind = \"motor\", share = 0.2, p = 1.5 }")
+            .unwrap_err();
         assert_eq!(e.field, "degradation.faults.p");
         let e = Scenario::from_toml_str("[trial]\nrobot = 3").unwrap_err();
         assert_eq!(e.field, "trial.robot");

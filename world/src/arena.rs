@@ -50,9 +50,7 @@ impl Arena {
         let k = a.scale;
         let (w, h) = (a.width * k, a.height * k);
         let t = OUTER_WALL_THICKNESS;
-        let aabb = |x0: f64, y0: f64, x1: f64, y1: f64| {
-            Aabb::new(Point2::new(x0, y0), Point2::new(x1, y1))
-        };
+        let aabb = |x0: f64, y0: f64, x1: f64, y1: f64| Aabb::new(Point2::new(x0, y0), Point2::new(x1, y1));
         let mut walls = vec![
             aabb(-t, -t, 0.0, h + t),
             aabb(w, -t, w + t, h + t),
@@ -61,11 +59,9 @@ impl Arena {
         ];
         let blocks: Vec<Aabb> = match scenario.trial.arena {
             ArenaKind::Open => Vec::new(),
-            ArenaKind::Constrained => a
-                .blocks
-                .iter()
-                .map(|b| aabb(b[0] * k, b[1] * k, b[2] * k, b[3] * k))
-                .collect(),
+            ArenaKind::Constrained => {
+                a.blocks.iter().map(|b| aabb(b[0] * k, b[1] * k, b[2] * k, b[3] * k)).collect()
+            }
         };
         walls.extend(blocks.iter().copied());
         let occluders = match scenario.sensing.occlusion {
@@ -79,10 +75,7 @@ impl Arena {
             nests: a
                 .nests
                 .iter()
-                .map(|c| Nest {
-                    center: Point2::new(c[0] * k, c[1] * k),
-                    radius: a.nest_radius * k,
-                })
+                .map(|c| Nest { center: Point2::new(c[0] * k, c[1] * k), radius: a.nest_radius * k })
                 .collect(),
             walls,
             occluders,
@@ -114,10 +107,7 @@ impl Arena {
         let dir: Vector2<f64> = b - a;
         let ray = Ray::new(*a, dir);
         // The segment is t in [0, 1]; an end point lying exactly on a face does not count.
-        !self
-            .occluders
-            .iter()
-            .any(|o| o.intersects_local_ray(&ray, 1.0 - 1e-9))
+        !self.occluders.iter().any(|o| o.intersects_local_ray(&ray, 1.0 - 1e-9))
     }
 
     /// True if a disc of `radius` at `p` overlaps no wall (touching is allowed).
@@ -157,9 +147,7 @@ mod tests {
             // The corridor centre line is free from y = 2 to y = 7 with 1 m to each side.
             for y in [2.5, 4.5, 6.5] {
                 let p = Point2::new(x, y);
-                let free = (0..a.walls.len())
-                    .map(|i| a.closest_wall_point(i, &p).1)
-                    .fold(f64::MAX, f64::min);
+                let free = (0..a.walls.len()).map(|i| a.closest_wall_point(i, &p).1).fold(f64::MAX, f64::min);
                 assert!((free - 1.0).abs() < 1e-12, "{x},{y}: {free}");
             }
         }

@@ -70,18 +70,9 @@ pub fn resolve_move(
 }
 
 /// True if a disc at `q` overlaps neither a wall nor another disc.
-pub fn is_clear(
-    arena: &Arena,
-    others: &[Point2<f64>],
-    me: usize,
-    radius: f64,
-    q: &Point2<f64>,
-) -> bool {
+pub fn is_clear(arena: &Arena, others: &[Point2<f64>], me: usize, radius: f64, q: &Point2<f64>) -> bool {
     arena.disc_is_clear(q, radius)
-        && others
-            .iter()
-            .enumerate()
-            .all(|(j, p)| j == me || (q - p).norm() >= 2.0 * radius - TOLERANCE)
+        && others.iter().enumerate().all(|(j, p)| j == me || (q - p).norm() >= 2.0 * radius - TOLERANCE)
 }
 
 #[cfg(test)]
@@ -104,18 +95,8 @@ mod tests {
     #[test]
     fn never_overlaps_another_robot() {
         let arena = Arena::new(&Scenario::default());
-        let others = [
-            Point2::new(5.0, 5.0),
-            Point2::new(5.0 + 2.0 * R + 0.02, 5.0),
-        ];
-        let q = resolve_move(
-            &arena,
-            &others,
-            1,
-            R,
-            others[1],
-            Point2::new(5.0 + 2.0 * R - 0.03, 5.01),
-        );
+        let others = [Point2::new(5.0, 5.0), Point2::new(5.0 + 2.0 * R + 0.02, 5.0)];
+        let q = resolve_move(&arena, &others, 1, R, others[1], Point2::new(5.0 + 2.0 * R - 0.03, 5.01));
         assert!((q - others[0]).norm() >= 2.0 * R);
         assert!(q.y > 5.0, "slid around the contact");
     }

@@ -23,10 +23,7 @@ pub struct Coefficients {
 impl Coefficients {
     /// A healthy robot: every coefficient at 1.
     pub fn healthy(levels: u32) -> Self {
-        Self {
-            levels_left: [levels; 3],
-            levels,
-        }
+        Self { levels_left: [levels; 3], levels }
     }
 
     /// Coefficient `i` ([`LEFT`], [`RIGHT`], [`SENSOR`]) as a number in [0, 1].

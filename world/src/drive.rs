@@ -54,10 +54,7 @@ impl DiffDrive {
         let omega = omega.clamp(-self.omega_max, self.omega_max);
         let half = omega * self.wheel_separation / 2.0;
         let target = [v - half, v + half];
-        let actual = [
-            target[0].clamp(-limits[0], limits[0]),
-            target[1].clamp(-limits[1], limits[1]),
-        ];
+        let actual = [target[0].clamp(-limits[0], limits[0]), target[1].clamp(-limits[1], limits[1])];
         WheelMotion {
             target,
             actual,
@@ -75,25 +72,11 @@ pub fn integrate(x: f64, y: f64, theta: f64, v: f64, omega: f64, dt: f64) -> (f6
         (x + v * dt * mid.cos(), y + v * dt * mid.sin(), theta1)
     } else {
         let r = v / omega;
-        (
-            x + r * (theta1.sin() - theta.sin()),
-            y - r * (theta1.cos() - theta.cos()),
-            theta1,
-        )
+        (x + r * (theta1.sin() - theta.sin()), y - r * (theta1.cos() - theta.cos()), theta1)
     }
 }
 
-/// Wraps an angle into (-pi, pi].
-pub fn wrap_angle(a: f64) -> f64 {
-    let two_pi = std::f64::consts::TAU;
-    let mut w = a % two_pi;
-    if w <= -std::f64::consts::PI {
-        w += two_pi;
-    } else if w > std::f64::consts::PI {
-        w -= two_pi;
-    }
-    w
-}
+pub use swarm_protocol::angle::wrap as wrap_angle;
 
 #[cfg(test)]
 mod tests {
@@ -120,11 +103,7 @@ mod tests {
 
     #[test]
     fn healthy_wheels_drive_straight_and_turn_in_place() {
-        let d = DiffDrive {
-            wheel_separation: 0.16,
-            v_max: VMAX,
-            omega_max: 2.84,
-        };
+        let d = DiffDrive { wheel_separation: 0.16, v_max: VMAX, omega_max: 2.84 };
         let lim = wheel_speed_limit(VMAX, 1.0);
         let m = d.wheels(0.22, 0.0, [lim, lim]);
         assert_eq!(m.omega, 0.0);
@@ -142,17 +121,5 @@ mod tests {
         }
         assert!((x - 1.0).abs() < 1e-9 && (y - 2.0).abs() < 1e-9);
         assert!((wrap_angle(th) - 0.3).abs() < 1e-9);
-    }
-
-    #[test]
-    fn wrap_angle_range() {
-        for a in [-10.0, -3.2, -1.0, 0.0, 1.0, 3.2, 10.0] {
-            let w = wrap_angle(a);
-            assert!(w > -std::f64::consts::PI && w <= std::f64::consts::PI);
-            assert!(
-                ((w - a) / std::f64::consts::TAU).fract().abs() < 1e-9
-                    || ((w - a) / std::f64::consts::TAU).fract().abs() > 1.0 - 1e-9
-            );
-        }
     }
 }

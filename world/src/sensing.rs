@@ -12,7 +12,6 @@ use swarm_protocol::message::{NestReading, ObstacleReading, RobotReading};
 use swarm_protocol::{Observation, RobotId, MAX_OBSTACLES, MAX_SENSED_ROBOTS};
 
 use crate::arena::Arena;
-use crate::drive::wrap_angle;
 
 /// The paper's sensing-range equation, `r = r_max sqrt(d_S)`.
 ///
@@ -63,7 +62,15 @@ pub fn sense(
     obs: &mut Observation,
 ) {
     let p = bodies[me].pos;
-    let bearing_to = |q: &Point2<f64>| wrap_angle((q.y - p.y).atan2(q.x - p.x) - heading);
+    let (sin_h, cos_h) = heading.sin_cos();
+    // The unit vector toward (dx, dy) at distance d, turned into the robot's frame.
+    let direction = |dx: f64, dy: f64, d: f64| {
+        if d > 0.0 {
+            [(dx * cos_h + dy * sin_h) / d, (dy * cos_h - dx * sin_h) / d]
+        } else {
+            [1.0, 0.0]
+        }
+    };
     obs.obstacle_count = 0;
     obs.robot_count = 0;
     let obstacles: &mut [ObstacleReading; MAX_OBSTACLES] = &mut obs.obstacles;
@@ -74,7 +81,7 @@ pub fn sense(
         if d <= range {
             let reading = ObstacleReading {
                 distance: (d - radius).max(0.0),
-                bearing: bearing_to(&closest),
+                direction: direction(closest.x - p.x, closest.y - p.y, d),
             };
             insert_nearest(obstacles, &mut obs.obstacle_count, reading, |o| o.distance);
         }
@@ -95,14 +102,11 @@ pub fn sense(
             continue;
         }
         let d = d2.sqrt();
-        let bearing = wrap_angle(dy.atan2(dx) - heading);
+        let dir = direction(dx, dy, d);
         insert_nearest(
             obstacles,
             &mut obs.obstacle_count,
-            ObstacleReading {
-                distance: (d - 2.0 * radius).max(0.0),
-                bearing,
-            },
+            ObstacleReading { distance: (d - 2.0 * radius).max(0.0), direction: dir },
             |o| o.distance,
         );
         if let Some(id) = other.slot {
@@ -110,12 +114,7 @@ pub fn sense(
                 insert_nearest(
                     robots,
                     &mut obs.robot_count,
-                    RobotReading {
-                        id,
-                        _pad: 0,
-                        distance: d,
-                        bearing,
-                    },
+                    RobotReading { id, _pad: 0, distance: d, direction: dir },
                     |r| r.distance,
                 );
             }
@@ -125,18 +124,14 @@ pub fn sense(
         let to_centre = nest.center - p;
         let dc = to_centre.norm();
         let edge = (dc - nest.radius).max(0.0);
-        let nearest_point = if dc > nest.radius {
-            p + to_centre * (edge / dc)
-        } else {
-            p
-        };
+        let nearest_point = if dc > nest.radius { p + to_centre * (edge / dc) } else { p };
         let visible = edge <= range && arena.line_of_sight(&p, &nearest_point);
         obs.nests[k] = if visible {
             NestReading {
                 visible: 1,
                 _pad: 0,
                 distance: edge,
-                bearing: bearing_to(&nest.center),
+                direction: direction(to_centre.x, to_centre.y, dc),
             }
         } else {
             NestReading::default()
@@ -176,43 +171,27 @@ mod tests {
     fn sees_walls_robots_and_nests_within_range_only() {
         let arena = Arena::new(&Scenario::default());
         let bodies = [
-            Seen {
-                pos: Point2::new(5.0, 5.5),
-                slot: Some(0),
-            },
-            Seen {
-                pos: Point2::new(6.0, 5.5),
-                slot: Some(1),
-            },
-            Seen {
-                pos: Point2::new(5.0, 3.0),
-                slot: None,
-            },
-            Seen {
-                pos: Point2::new(9.5, 1.0),
-                slot: Some(3),
-            },
+            Seen { pos: Point2::new(5.0, 5.5), slot: Some(0) },
+            Seen { pos: Point2::new(6.0, 5.5), slot: Some(1) },
+            Seen { pos: Point2::new(5.0, 3.0), slot: None },
+            Seen { pos: Point2::new(9.5, 1.0), slot: Some(3) },
         ];
         let mut obs = Observation::empty(0, 0);
         sense(&arena, &bodies, 0, 0.0, R, 4.0, &mut obs);
         let robots = obs.robots();
-        assert_eq!(
-            robots.len(),
-            1,
-            "the hulk is no robot, robot 3 is out of range"
-        );
+        assert_eq!(robots.len(), 1, "the hulk is no robot, robot 3 is out of range");
         assert_eq!(robots[0].id, 1);
         assert!((robots[0].distance - 1.0).abs() < 1e-12);
-        assert!(robots[0].bearing.abs() < 1e-12);
+        assert!((robots[0].direction[0] - 1.0).abs() < 1e-12 && robots[0].direction[1].abs() < 1e-12);
         // Nearest obstacle: robot 1 at 1 - 2R; then the hulk at 2.5 - 2R, then walls.
         let o = obs.obstacles();
         assert!((o[0].distance - (1.0 - 2.0 * R)).abs() < 1e-12);
         assert!((o[1].distance - (2.5 - 2.0 * R)).abs() < 1e-12);
-        assert!((o[1].bearing + std::f64::consts::FRAC_PI_2).abs() < 1e-12);
+        assert!((o[1].bearing() + std::f64::consts::FRAC_PI_2).abs() < 1e-12);
         // Nest (5, 8) edge is 1.5 m away straight to the left of a robot facing +x.
         assert_eq!(obs.nests[1].visible, 1);
         assert!((obs.nests[1].distance - 1.5).abs() < 1e-12);
-        assert!((obs.nests[1].bearing - std::f64::consts::FRAC_PI_2).abs() < 1e-12);
+        assert!((obs.nests[1].bearing() - std::f64::consts::FRAC_PI_2).abs() < 1e-12);
         // With a degraded sensor (r = 1.2 m) the hulk and the nest vanish.
         sense(&arena, &bodies, 0, 0.0, R, 1.2, &mut obs);
         assert_eq!(obs.nests[1].visible, 0);
@@ -226,14 +205,8 @@ mod tests {
         s.trial.arena = ArenaKind::Constrained;
         let arena = Arena::new(&s);
         let bodies = [
-            Seen {
-                pos: Point2::new(2.0, 4.0),
-                slot: Some(0),
-            },
-            Seen {
-                pos: Point2::new(5.0, 4.0),
-                slot: Some(1),
-            },
+            Seen { pos: Point2::new(2.0, 4.0), slot: Some(0) },
+            Seen { pos: Point2::new(5.0, 4.0), slot: Some(1) },
         ];
         let mut obs = Observation::empty(0, 0);
         sense(&arena, &bodies, 0, 0.0, R, 4.0, &mut obs);

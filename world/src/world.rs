@@ -172,13 +172,9 @@ impl World {
         let bodies = (0..n)
             .map(|i| {
                 let theta = spawn_rng.random_range(-std::f64::consts::PI..std::f64::consts::PI);
-                let mut rng =
-                    ChaCha8Rng::seed_from_u64(stream_seed(seed, "world.degradation", i as u64));
-                let probabilities = probabilities_for(
-                    &scenario.degradation.faults,
-                    afflicted[i as usize],
-                    &mut rng,
-                );
+                let mut rng = ChaCha8Rng::seed_from_u64(stream_seed(seed, "world.degradation", i as u64));
+                let probabilities =
+                    probabilities_for(&scenario.degradation.faults, afflicted[i as usize], &mut rng);
                 Body {
                     slot: Some(i),
                     state: BodyState::Active,
@@ -340,9 +336,7 @@ impl World {
                 r.wrong_tick += 1;
             } else if !(c.v.is_finite() && c.omega.is_finite()) {
                 r.non_finite += 1;
-            } else if Action::from_u32(c.action).is_none()
-                || ControllerMode::from_u32(c.mode).is_none()
-            {
+            } else if Action::from_u32(c.action).is_none() || ControllerMode::from_u32(c.mode).is_none() {
                 r.bad_code += 1;
             } else if self.commands[c.robot as usize].is_some() {
                 r.duplicate += 1;
@@ -368,19 +362,13 @@ impl World {
                 (BodyState::Active, Some(c)) => {
                     (c.v, c.omega, Action::from_u32(c.action).unwrap_or_default())
                 }
-                (BodyState::Immobile, Some(c)) => {
-                    (0.0, 0.0, Action::from_u32(c.action).unwrap_or_default())
-                }
+                (BodyState::Immobile, Some(c)) => (0.0, 0.0, Action::from_u32(c.action).unwrap_or_default()),
                 _ => (0.0, 0.0, Action::None),
             };
             let coefficients = [body.coefficients.get(LEFT), body.coefficients.get(RIGHT)];
             let limits = coefficients.map(|d| wheel_speed_limit(self.drive.v_max, d));
             let wheels = self.drive.wheels(v, omega, limits);
-            let load = if self.load_before_limit {
-                wheels.target
-            } else {
-                wheels.actual
-            };
+            let load = if self.load_before_limit { wheels.target } else { wheels.actual };
             let u = load.map(|w| (w.abs() / self.drive.v_max).min(1.0));
             body.power = self.power.total(coefficients, u);
             body.energy_used += body.power * self.dt;
@@ -405,18 +393,10 @@ impl World {
             // Odometry as the robot measures it: the motion that actually happened.
             let mid = theta0 + 0.5 * wheels.omega * self.dt;
             let moved = to - from;
-            body.odometry = [
-                (moved.x * mid.cos() + moved.y * mid.sin()) / self.dt,
-                wheels.omega,
-            ];
+            body.odometry = [(moved.x * mid.cos() + moved.y * mid.sin()) / self.dt, wheels.omega];
             match action {
                 Action::Collect if !body.carrying => {
-                    if self
-                        .arena
-                        .nests
-                        .iter()
-                        .any(|n| n.edge_distance(&to) <= self.collect_distance)
-                    {
+                    if self.arena.nests.iter().any(|n| n.edge_distance(&to) <= self.collect_distance) {
                         body.carrying = true;
                     }
                 }
@@ -488,10 +468,7 @@ impl World {
 
     fn observe(&mut self) {
         self.seen.clear();
-        self.seen.extend(self.bodies.iter().map(|b| Seen {
-            pos: b.pos,
-            slot: b.slot,
-        }));
+        self.seen.extend(self.bodies.iter().map(|b| Seen { pos: b.pos, slot: b.slot }));
         for slot in 0..self.slot_body.len() {
             let b = self.slot_body[slot];
             let body = &self.bodies[b];
@@ -516,15 +493,7 @@ impl World {
             obs.odometry = body.odometry;
             obs.power = body.power;
             let range = sensing_range(self.r_max, body.coefficients.get(SENSOR));
-            sensing::sense(
-                &self.arena,
-                &self.seen,
-                b,
-                body.theta,
-                self.radius,
-                range,
-                obs,
-            );
+            sensing::sense(&self.arena, &self.seen, b, body.theta, self.radius, range, obs);
         }
     }
 
@@ -551,14 +520,7 @@ fn spawn_grid(arena: &Arena, radius: f64, n: u32) -> Result<Vec<Point2<f64>>, Wo
     }
     let cols = n.div_ceil(rows);
     let (cw, ch) = (w / cols as f64, h / rows as f64);
-    Ok((0..n)
-        .map(|i| {
-            Point2::new(
-                cw * ((i % cols) as f64 + 0.5),
-                ch * ((i / cols) as f64 + 0.5),
-            )
-        })
-        .collect())
+    Ok((0..n).map(|i| Point2::new(cw * ((i % cols) as f64 + 0.5), ch * ((i / cols) as f64 + 0.5))).collect())
 }
 
 /// Which slots degrade: a seeded choice of `round(share * N)` of them.
@@ -589,13 +551,9 @@ fn probabilities_for(faults: &FaultModel, afflicted: bool, rng: &mut ChaCha8Rng)
         (_, false) | (FaultModel::None, _) => [0.0; 3],
         (FaultModel::Motor { p, .. }, true) => [p, p, 0.0],
         (FaultModel::Sensor { p, .. }, true) => [0.0, 0.0, p],
-        (FaultModel::All { p_min, p_max }, true) => [0; 3].map(|_| {
-            if p_max > p_min {
-                rng.random_range(p_min..=p_max)
-            } else {
-                p_min
-            }
-        }),
+        (FaultModel::All { p_min, p_max }, true) => {
+            [0; 3].map(|_| if p_max > p_min { rng.random_range(p_min..=p_max) } else { p_min })
+        }
     }
 }
 
@@ -630,33 +588,20 @@ mod tests {
         }
         let mut s = Scenario::default();
         s.trial.robots = 1000;
-        assert!(matches!(
-            World::new(&s, 1),
-            Err(WorldError::BaseTooSmall { .. })
-        ));
+        assert!(matches!(World::new(&s, 1), Err(WorldError::BaseTooSmall { .. })));
     }
 
     #[test]
     fn afflicted_share_is_rounded_and_seeded() {
-        let f = FaultModel::Motor {
-            share: 0.4,
-            p: 0.33,
-        };
+        let f = FaultModel::Motor { share: 0.4, p: 0.33 };
         let a = choose_afflicted(&f, 10, 3);
         assert_eq!(a.iter().filter(|x| **x).count(), 4);
         assert_eq!(a, choose_afflicted(&f, 10, 3));
         assert_eq!(
-            choose_afflicted(
-                &FaultModel::Sensor {
-                    share: 0.2,
-                    p: 0.33
-                },
-                5,
-                3
-            )
-            .iter()
-            .filter(|x| **x)
-            .count(),
+            choose_afflicted(&FaultModel::Sensor { share: 0.2, p: 0.33 }, 5, 3)
+                .iter()
+                .filter(|x| **x)
+                .count(),
             1
         );
     }
@@ -669,24 +614,12 @@ mod tests {
         let mut cmds = commands(&w, 0.2, 0.0);
         cmds[0].v = f64::NAN;
         cmds[1].tick = 99;
-        cmds.push(Command {
-            robot: 77,
-            ..cmds[2]
-        });
+        cmds.push(Command { robot: 77, ..cmds[2] });
         cmds.push(cmds[3]);
         cmds[4].action = 9;
         w.step(&cmds);
         let r = w.rejections();
-        assert_eq!(
-            (
-                r.non_finite,
-                r.wrong_tick,
-                r.unknown_robot,
-                r.duplicate,
-                r.bad_code
-            ),
-            (1, 1, 1, 1, 1)
-        );
+        assert_eq!((r.non_finite, r.wrong_tick, r.unknown_robot, r.duplicate, r.bad_code), (1, 1, 1, 1, 1));
         assert_eq!(r.missing, 3, "robots 0, 1 and 4 had no valid command");
         assert_eq!(w.pose(0)[..2], before[..2]);
         assert_ne!(w.pose(2)[..2], World::new(&s, 1).unwrap().pose(2)[..2]);
@@ -709,11 +642,7 @@ mod tests {
         let before = w.pose(0);
         let c = commands(&w, 0.2, 0.0);
         w.step(&c);
-        assert_eq!(
-            before,
-            w.pose(0),
-            "a robot with failed motors does not move"
-        );
+        assert_eq!(before, w.pose(0), "a robot with failed motors does not move");
     }
 
     #[test]
