@@ -29,6 +29,8 @@ pub struct ForagingParams {
     pub omega_max: f64,
     /// Avoid distance, m.
     pub avoid_distance: f64,
+    /// Half-angle of the cone ahead in which obstacles count as in the way, rad.
+    pub avoid_cone: f64,
     /// Collect distance, m.
     pub collect_distance: f64,
     /// Random-walk leg bounds, ticks.
@@ -55,6 +57,7 @@ impl ForagingParams {
             turn_gain: f.turn_gain,
             omega_max: s.robot.omega_max,
             avoid_distance: f.avoid_distance,
+            avoid_cone: f.avoid_cone_deg.to_radians(),
             collect_distance: f.collect_distance,
             leg_ticks: (ticks(f.leg_min_s).max(1), ticks(f.leg_max_s).max(1)),
             unstick_after: ticks(f.unstick_after_s).max(1),
@@ -106,6 +109,8 @@ const SIDE_MEMORY_TICKS: u64 = 12;
 const TURN_COMMIT_TICKS: u64 = 6;
 /// Headings compared when escaping from a place the robot could not leave.
 const ESCAPE_HEADINGS: usize = 8;
+/// Spread of the sideways legs of a walker under a wall block, rad (20 degrees).
+const SIDEWAYS_SPREAD: f64 = 0.35;
 /// Random headings tried when a random walk turns away from an obstacle.
 const EXPLORE_CANDIDATES: usize = 6;
 /// Half-width of the cone in which clearance is measured, rad (45 degrees).
@@ -152,7 +157,9 @@ impl Forager {
         }
 
         // No progress for too long while trying to move: drive off somewhere else.
-        if !((x - self.anchor[0]).hypot(y - self.anchor[1]) <= p.unstick_radius) {
+        // (A NaN anchor, set while waiting, also counts as "moved".)
+        let stayed = (x - self.anchor[0]).hypot(y - self.anchor[1]) <= p.unstick_radius;
+        if !stayed {
             self.anchor = [x, y];
             self.anchor_tick = t;
         } else if t - self.anchor_tick > p.unstick_after && t >= self.escape_until {
@@ -181,14 +188,18 @@ impl Forager {
             (wrap(heading + nest.bearing()), ControllerMode::Approach)
         } else {
             if t >= self.leg_end {
-                // The base holds no nests: a walker inside it draws headings that leave it.
-                let up = rng.random_range(0.0..std::f64::consts::PI);
-                let up_is_open =
-                    clearance(obs.obstacles(), heading, up, CLEARANCE_HALF_WIDTH) > p.avoid_distance;
-                let h = if p.leave_base && obs.has(obs_flags::IN_BASE) && up_is_open {
-                    up
+                // The base holds no nests: a walker inside it draws headings that leave it,
+                // and under a wall block, where the way up is shut, walks along it to find
+                // a way out instead of milling about in the crowd beneath.
+                let h = if p.leave_base && obs.has(obs_flags::IN_BASE) {
+                    let up = rng.random_range(0.0..std::f64::consts::PI);
+                    if clearance(obs.obstacles(), heading, up, CLEARANCE_HALF_WIDTH) > p.avoid_distance {
+                        up
+                    } else {
+                        let along = if rng.random_bool(0.5) { 0.0 } else { std::f64::consts::PI };
+                        along + rng.random_range(-SIDEWAYS_SPREAD..SIDEWAYS_SPREAD)
+                    }
                 } else {
-                    // Under a wall block (or with leave_base off) any heading will do.
                     rng.random_range(-std::f64::consts::PI..std::f64::consts::PI)
                 };
                 self.new_leg(t, h, rng);
@@ -196,7 +207,9 @@ impl Forager {
             (self.walk_heading, ControllerMode::Explore)
         };
 
-        if let Some((toward, nearest)) = blocking(obs.obstacles(), heading, desired, p.avoid_distance) {
+        if let Some((toward, nearest)) =
+            blocking(obs.obstacles(), heading, desired, p.avoid_distance, p.avoid_cone)
+        {
             let committed = t < self.turned_until
                 && clearance(obs.obstacles(), heading, desired, CLEARANCE_HALF_WIDTH)
                     >= SIDE_BLOCKED_FRACTION * p.avoid_distance;

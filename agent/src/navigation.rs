@@ -18,24 +18,26 @@ pub fn steer(heading: f64, desired: f64, v_cruise: f64, gain: f64, omega_max: f6
     (v, omega)
 }
 
-/// The obstacles within `avoid_distance` that lie in the way of `desired` (within 90
-/// degrees of it), combined into one repulsion: the global direction toward them, and
-/// the free distance of the nearest. `None` if nothing is in the way.
+/// The obstacles within `avoid_distance` that lie in the way of `desired` (less than
+/// `cone` radians off it), combined into one repulsion: the global direction toward
+/// them, and the free distance of the nearest. `None` if nothing is in the way.
 pub fn blocking(
     obstacles: &[ObstacleReading],
     heading: f64,
     desired: f64,
     avoid_distance: f64,
+    cone: f64,
 ) -> Option<(f64, f64)> {
     let (sin_d, cos_d) = (desired - heading).sin_cos();
+    let min_cos = cone.cos();
     let (mut sx, mut sy, mut nearest) = (0.0, 0.0, f64::INFINITY);
     for o in obstacles {
         if o.distance > avoid_distance {
             break; // sorted nearest first
         }
         let [ox, oy] = o.direction;
-        if ox * cos_d + oy * sin_d <= 0.0 {
-            continue; // 90 degrees or more off the way
+        if ox * cos_d + oy * sin_d <= min_cos {
+            continue; // off the way
         }
         // Weight by closeness, so the nearest contact dominates.
         let w = 1.0 + (avoid_distance - o.distance) / avoid_distance.max(1e-9);
@@ -104,9 +106,9 @@ mod tests {
             direction: [f64::cos(bearing), f64::sin(bearing)],
         };
         let o = [at(0.2, PI), at(0.3, 0.1), at(0.9, 0.0)]; // behind, ahead, too far
-        let (dir, d) = blocking(&o, 0.0, 0.0, 0.5).unwrap();
+        let (dir, d) = blocking(&o, 0.0, 0.0, 0.5, FRAC_PI_2).unwrap();
         assert!((dir - 0.1).abs() < 1e-12 && d == 0.3);
-        assert!(blocking(&o[..1], 0.0, 0.0, 0.5).is_none());
+        assert!(blocking(&o[..1], 0.0, 0.0, 0.5, FRAC_PI_2).is_none());
     }
 
     #[test]

@@ -182,6 +182,8 @@ pub struct DegradationConfig {
 pub struct ForagingConfig {
     /// Avoid when an object's free distance is at most this, m.
     pub avoid_distance: f64,
+    /// Half-angle of the cone ahead in which an object counts as in the way, degrees.
+    pub avoid_cone_deg: f64,
     /// Collect when the nest edge is at most this far, m.
     pub collect_distance: f64,
     /// LPF: act only with a networked node within this, m.
@@ -364,6 +366,7 @@ impl Scenario {
         }
         let f = &self.foraging;
         range("foraging.avoid_distance", f.avoid_distance, 0.0, 100.0, true)?;
+        range("foraging.avoid_cone_deg", f.avoid_cone_deg, 0.0, 180.0, false)?;
         range("foraging.collect_distance", f.collect_distance, 0.0, 100.0, true)?;
         range("foraging.lpf_link_range", f.lpf_link_range, 0.0, 1000.0, true)?;
         range("foraging.cruise_speed", f.cruise_speed, 0.0, 1.0, false)?;
