@@ -292,7 +292,7 @@ impl World {
         self.accept(commands);
         self.drive_all();
         self.tick += 1;
-        if self.tick % self.degrade_every == 0 {
+        if self.tick.is_multiple_of(self.degrade_every) {
             self.degrade_all();
         }
         self.track_stuck();
@@ -395,10 +395,11 @@ impl World {
             let moved = to - from;
             body.odometry = [(moved.x * mid.cos() + moved.y * mid.sin()) / self.dt, wheels.omega];
             match action {
-                Action::Collect if !body.carrying => {
-                    if self.arena.nests.iter().any(|n| n.edge_distance(&to) <= self.collect_distance) {
-                        body.carrying = true;
-                    }
+                Action::Collect
+                    if !body.carrying
+                        && self.arena.nests.iter().any(|n| n.edge_distance(&to) <= self.collect_distance) =>
+                {
+                    body.carrying = true;
                 }
                 Action::Deposit if body.carrying && self.arena.in_base(&to) => {
                     body.carrying = false;
