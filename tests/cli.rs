@@ -1,0 +1,78 @@
+//! The `swarm` command line: defaults, config files and bad input.
+
+mod support;
+
+use support::*;
+use swarm_protocol::Scenario;
+
+fn assert_input_error(args: &[&str], must_mention: &[&str]) {
+    let o = swarm(args);
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{args:?}: {stderr}");
+    for m in must_mention {
+        assert!(stderr.contains(m), "{args:?}: `{m}` not in: {stderr}");
+    }
+}
+
+#[test]
+fn bad_flags_exit_2_naming_the_field_and_the_accepted_values() {
+    assert_input_error(&["run", "--robots", "0"], &["trial.robots", "--robots", "[1, 1000]"]);
+    assert_input_error(&["run", "--duration", "-5"], &["trial.duration_s", "--duration", "(0, 86400]"]);
+    assert_input_error(&["run", "--faults", "motor:1.5"], &["--faults", "SHARE 1.5 is outside [0, 1]"]);
+    assert_input_error(&["run", "--faults", "motor:0.2:-0.1"], &["--faults", "outside [0, 1]"]);
+    assert_input_error(&["run", "--degrade-all", "0.3:0.1"], &["--degrade-all", "PMIN"]);
+    assert_input_error(&["run", "--algorithm", "xyz"], &["--algorithm", "gpf", "lpf"]);
+    assert_input_error(&["run", "--arena", "maze"], &["--arena", "open", "constrained"]);
+    assert_input_error(&["run", "--robots", "5000"], &["trial.robots"]);
+}
+
+#[test]
+fn bad_config_files_exit_2_naming_the_field() {
+    let dir = scratch("cli-config");
+    let write = |name: &str, text: &str| {
+        let p = dir.join(name);
+        std::fs::write(&p, text).unwrap();
+        p.to_str().unwrap().to_owned()
+    };
+    let malformed = write("malformed.toml", "[trial\nrobots = 3\n");
+    assert_input_error(&["run", "--config", &malformed], &["malformed.toml", "TOML"]);
+    let zero = write("zero.toml", "[trial]\nrobots = 0\n");
+    assert_input_error(&["run", "--config", &zero], &["trial.robots", "[1, 1000]"]);
+    let p = write("p.toml", "[degradation]\nfaults = { kind = \"sensor\", share = 0.5, p = 2.0 }\n");
+    assert_input_error(&["run", "--config", &p], &["degradation.faults.p", "[0, 1]"]);
+    let unknown = write("unknown.toml", "[foraging]\navoid_distanse = 0.4\n");
+    assert_input_error(&["run", "--config", &unknown], &["foraging.avoid_distanse", "avoid_distance"]);
+    let kind = write("kind.toml", "[trial]\narena = \"maze\"\n");
+    assert_input_error(&["run", "--config", &kind], &["open", "constrained"]);
+    assert_input_error(&["run", "--config", "/nonexistent/x.toml"], &["cannot read --config"]);
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+#[test]
+fn the_printed_scenario_is_the_default_and_a_config_overrides_it() {
+    let o = swarm(&["scenario"]);
+    assert!(o.status.success());
+    let text = String::from_utf8(o.stdout).unwrap();
+    assert_eq!(Scenario::from_toml_str(&text).unwrap(), Scenario::default());
+    assert!(text.contains("# Interpretation"), "interpretations are commented");
+
+    let dir = scratch("cli-scenario");
+    let path = dir.join("s.toml");
+    std::fs::write(
+        &path,
+        text.replace("robots = 10", "robots = 7").replace("duration_s = 900.0", "duration_s = 30.0"),
+    )
+    .unwrap();
+    let out = dir.join("r.json");
+    let o = swarm(&["run", "--config", path.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let summary = String::from_utf8_lossy(&o.stdout);
+    assert!(summary.contains("N=7") && summary.contains("median per robot"), "{summary}");
+    let v: serde_json::Value = serde_json::from_slice(&std::fs::read(&out).unwrap()).unwrap();
+    assert_eq!(v["resources_per_slot"].as_array().unwrap().len(), 7);
+    assert_eq!(v["ticks"].as_u64(), Some(180));
+    // A flag beats the file.
+    let o = swarm(&["run", "-q", "--config", path.to_str().unwrap(), "--robots", "3"]);
+    assert!(String::from_utf8_lossy(&o.stdout).contains("N=3"));
+    std::fs::remove_dir_all(dir).unwrap();
+}

@@ -1,0 +1,69 @@
+//! A (scenario, seed) pair fixes a trial bit for bit.
+
+mod support;
+
+use support::*;
+use swarm_protocol::scenario::{Algorithm, ArenaKind, FaultModel};
+
+#[test]
+fn same_scenario_and_seed_give_byte_identical_results() {
+    for (alg, arena) in [(Algorithm::Gpf, ArenaKind::Open), (Algorithm::Lpf, ArenaKind::Constrained)] {
+        let mut s = scenario(10, alg, arena, FaultModel::All { p_min: 0.01, p_max: 0.15 });
+        s.trial.duration_s = 300.0;
+        let a = trial(&s, 11).to_json();
+        let b = trial(&s, 11).to_json();
+        assert_eq!(a, b, "{alg:?} {arena:?}");
+        let c = trial(&s, 12).to_json();
+        assert_ne!(a, c, "a different seed must give a different trial");
+    }
+}
+
+#[test]
+fn the_cli_writes_identical_json_twice_and_it_holds_the_required_fields() {
+    let dir = scratch("determinism");
+    let out = |name: &str, seed: &str| {
+        let path = dir.join(name);
+        let o = swarm(&[
+            "run",
+            "--robots",
+            "10",
+            "--seed",
+            seed,
+            "--duration",
+            "120",
+            "--faults",
+            "motor:0.4",
+            "--out",
+            path.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        std::fs::read(path).unwrap()
+    };
+    let a = out("a.json", "5");
+    assert_eq!(a, out("b.json", "5"));
+    assert_ne!(a, out("c.json", "6"));
+    let v: serde_json::Value = serde_json::from_slice(&a).unwrap();
+    let per_slot = v["resources_per_slot"].as_array().unwrap();
+    assert_eq!(per_slot.len(), 10);
+    let total: u64 = per_slot.iter().map(|x| x.as_u64().unwrap()).sum();
+    assert_eq!(v["total_resources"].as_u64().unwrap(), total);
+    assert!(v["median_resources_per_robot"].is_number());
+    let robots = v["robots"].as_array().unwrap();
+    assert_eq!(robots.len(), 10);
+    for r in robots {
+        for key in ["d_l", "d_r", "d_s"] {
+            let d = r["final_coefficients"][key].as_f64().unwrap();
+            assert!((0.0..=1.0).contains(&d));
+        }
+        assert!(r["energy_used"].as_f64().unwrap() > 0.0);
+        assert!(r["seconds_stuck"].as_f64().unwrap() >= 0.0);
+    }
+    // Four of ten robots were afflicted with motor faults, and only they degraded.
+    let afflicted: Vec<bool> = robots.iter().map(|r| r["afflicted"].as_bool().unwrap()).collect();
+    assert_eq!(afflicted.iter().filter(|a| **a).count(), 4);
+    for r in robots {
+        let d_l = r["final_coefficients"]["d_l"].as_f64().unwrap();
+        assert_eq!(d_l < 1.0, r["afflicted"].as_bool().unwrap());
+    }
+    std::fs::remove_dir_all(dir).unwrap();
+}
