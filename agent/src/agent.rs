@@ -1,12 +1,17 @@
-//! The agent state machine: observation and beacons in, command and beacon out.
+//! The agent state machine: observation, beacons and windows in; command, beacon and
+//! (every update period) window out.
 
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use swarm_protocol::message::{obs_flags, SensedLink};
-use swarm_protocol::scenario::{Algorithm, BaseNode};
+use swarm_protocol::scenario::{Algorithm, BaseNode, DetectorKind};
 use swarm_protocol::seed::stream_seed;
-use swarm_protocol::{Beacon, Command, Observation, RobotId, Scenario, MAX_BEACON_LINKS};
+use swarm_protocol::{
+    Beacon, BehaviouralWindow, Command, ControllerMode, Observation, RobotId, Scenario, MAX_BEACON_LINKS,
+};
 
+use crate::detector::aapd::{motor_repertoire_active, Aapd};
+use crate::detector::learned::LearnedY;
 use crate::foraging::{Decision, Forager, ForagingParams};
 use crate::networking::network_status;
 
@@ -17,9 +22,11 @@ pub struct AgentOutput {
     pub command: Command,
     /// To every other agent.
     pub beacon: Beacon,
+    /// True if [`Agent::window`] must be sent to every other agent this tick.
+    pub publishes_window: bool,
 }
 
-/// One robot's controller (and, later, its fault detector).
+/// One robot's controller and fault detector.
 #[derive(Clone, Debug)]
 pub struct Agent {
     id: RobotId,
@@ -27,20 +34,35 @@ pub struct Agent {
     base_height: f64,
     base_node: BaseNode,
     link_range: f64,
+    min_free: u32,
+    params: ForagingParams,
     forager: Forager,
+    detector: Option<Aapd>,
     rng: ChaCha8Rng,
 }
 
 impl Agent {
     /// The agent of robot `id` in a trial of `scenario` seeded `seed`.
+    ///
+    /// # Panics
+    /// If the AAPD detector is on and `detector.learned_y` cannot be loaded (callers
+    /// check it first with [`LearnedY::resolve`]).
     pub fn new(id: RobotId, scenario: &Scenario, seed: u64) -> Self {
+        let detector = (scenario.detector.kind == DetectorKind::Aapd).then(|| {
+            let learned = LearnedY::resolve(&scenario.detector.learned_y).expect("learned repertoires load");
+            Aapd::new(id, scenario, learned)
+        });
+        let params = ForagingParams::from_scenario(scenario);
         Self {
             id,
             algorithm: scenario.trial.algorithm,
             base_height: scenario.arena.base_height * scenario.arena.scale,
             base_node: scenario.foraging.lpf_base_node,
             link_range: scenario.foraging.lpf_link_range,
-            forager: Forager::new(ForagingParams::from_scenario(scenario)),
+            min_free: scenario.detector.lpf_min_free_robots,
+            params,
+            forager: Forager::new(params),
+            detector,
             rng: ChaCha8Rng::seed_from_u64(stream_seed(seed, "agent", id as u64)),
         }
     }
@@ -50,9 +72,31 @@ impl Agent {
         self.id
     }
 
-    /// One tick: `obs` is this robot's observation of tick `t`; `beacons` are the beacons
-    /// the agents sent at `t - 1` (this agent's own, if present, is ignored).
-    pub fn step(&mut self, obs: &Observation, beacons: &[Beacon]) -> AgentOutput {
+    /// The behavioural window this agent last published (`W_0`), if it runs AAPD.
+    pub fn window(&self) -> Option<&BehaviouralWindow> {
+        self.detector.as_ref().map(Aapd::window)
+    }
+
+    /// The AAPD detector, if on.
+    pub fn detector(&self) -> Option<&Aapd> {
+        self.detector.as_ref()
+    }
+
+    /// One tick: `obs` is this robot's observation of tick `t`; `beacons` and `windows`
+    /// are what the agents sent at `t - 1` (this agent's own, if present, is ignored).
+    pub fn step(
+        &mut self,
+        obs: &Observation,
+        beacons: &[Beacon],
+        windows: &[BehaviouralWindow],
+    ) -> AgentOutput {
+        if obs.has(obs_flags::RESET) {
+            // A repaired robot or a replacement: nothing it knew applies any more.
+            self.forager = Forager::new(self.params);
+            if let Some(d) = self.detector.as_mut() {
+                d.reset();
+            }
+        }
         let in_base = obs.has(obs_flags::IN_BASE);
         let (networked, can_act) = match self.algorithm {
             Algorithm::Gpf => (true, true),
@@ -70,6 +114,23 @@ impl Agent {
             }
         };
         let Decision { v, omega, action, mode } = self.forager.decide(obs, can_act, &mut self.rng);
+        let free_to_move = mode != ControllerMode::Wait && mode != ControllerMode::Stopped;
+        let mut beacon = Beacon::empty(obs.tick, self.id);
+        beacon.networked = networked as u32;
+        beacon.free_to_move = free_to_move as u32;
+        for (slot, r) in beacon.links.iter_mut().zip(obs.robots().iter().take(MAX_BEACON_LINKS)) {
+            *slot = SensedLink { id: r.id, _pad: 0, distance: r.distance };
+        }
+        beacon.link_count = obs.robot_count.min(MAX_BEACON_LINKS as u32);
+        let (detection, publishes_window) = match self.detector.as_mut() {
+            Some(d) => {
+                let active =
+                    motor_repertoire_active(self.algorithm, free_to_move, beacons, self.id, self.min_free);
+                let out = d.step(obs, beacons, windows, active);
+                (out.detection, out.publish_window)
+            }
+            None => (0, false),
+        };
         let command = Command {
             tick: obs.tick,
             robot: self.id,
@@ -78,13 +139,9 @@ impl Agent {
             omega,
             mode: mode as u32,
             networked: networked as u32,
+            detection,
+            _pad: 0,
         };
-        let mut beacon = Beacon::empty(obs.tick, self.id);
-        beacon.networked = networked as u32;
-        for (slot, r) in beacon.links.iter_mut().zip(obs.robots().iter().take(MAX_BEACON_LINKS)) {
-            *slot = SensedLink { id: r.id, _pad: 0, distance: r.distance };
-        }
-        beacon.link_count = obs.robot_count.min(MAX_BEACON_LINKS as u32);
-        AgentOutput { command, beacon }
+        AgentOutput { command, beacon, publishes_window }
     }
 }

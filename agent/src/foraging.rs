@@ -155,6 +155,9 @@ impl Forager {
             carrying = false;
             self.new_leg(t, wrap(heading + std::f64::consts::PI), rng);
         }
+        // Detected as faulty under predictive resolution: head for the base (the world
+        // repairs the robot the moment it is inside).
+        let returning = carrying || obs.has(obs_flags::MAINTENANCE);
 
         // No progress for too long while trying to move: drive off somewhere else.
         // (A NaN anchor, set while waiting, also counts as "moved".)
@@ -177,7 +180,7 @@ impl Forager {
 
         let (mut desired, mut mode) = if t < self.escape_until {
             (self.escape_heading, ControllerMode::Avoid)
-        } else if carrying {
+        } else if returning {
             (-std::f64::consts::FRAC_PI_2, ControllerMode::ReturnToBase)
         } else if let Some(nest) =
             obs.nests.iter().filter(|n| n.visible != 0).min_by(|a, b| a.distance.total_cmp(&b.distance))

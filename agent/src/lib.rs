@@ -8,6 +8,7 @@
 //! - [`networking`]: LPF localisation from beacons, one hop per tick;
 //! - [`navigation`]: heading control, obstacle avoidance, the random walk, unsticking;
 //! - [`foraging`]: Algorithms 1 (GPF) and 2 (LPF) on top of them;
+//! - [`detector`]: the AAPD fault detector (Algorithm 3);
 //! - [`agent`]: the state machine that ties them together.
 //!
 //! ```
@@ -15,12 +16,13 @@
 //! use swarm_protocol::{Observation, Scenario};
 //! let scenario = Scenario::default();
 //! let mut agent = Agent::new(3, &scenario, 42);
-//! let out = agent.step(&Observation::empty(0, 3), &[]);
+//! let out = agent.step(&Observation::empty(0, 3), &[], &[]);
 //! assert_eq!((out.command.tick, out.command.robot, out.beacon.robot), (0, 3, 3));
 //! ```
 #![warn(missing_docs)]
 
 pub mod agent;
+pub mod detector;
 pub mod foraging;
 pub mod navigation;
 pub mod networking;

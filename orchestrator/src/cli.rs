@@ -8,7 +8,10 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 use clap::{Parser, Subcommand, ValueEnum};
-use swarm_protocol::scenario::{Algorithm, ArenaKind, FaultModel, DEFAULT_SCENARIO_TOML};
+use swarm_agent::detector::learned::LearnedY;
+use swarm_protocol::scenario::{
+    Algorithm, ArenaKind, DetectorKind, FaultModel, ResolutionPolicy, DEFAULT_SCENARIO_TOML,
+};
 use swarm_protocol::{ConfigError, Scenario};
 
 use crate::results::TrialResults;
@@ -50,6 +53,28 @@ pub enum ArenaArg {
     Constrained,
 }
 
+/// `--detector` values.
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub enum DetectorArg {
+    /// No fault detection.
+    None,
+    /// A fault the tick any coefficient drops below --d0.
+    Ideal,
+    /// The paper's immune-inspired detector, run by every agent.
+    Aapd,
+}
+
+/// `--resolution` values.
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub enum ResolutionArg {
+    /// Detected robots carry on (the paper's unchecked baseline).
+    None,
+    /// T_P: return to the base for repair.
+    Predictive,
+    /// T_R: shut down; a replacement spawns in the base.
+    Reactive,
+}
+
 /// `--transport` values.
 #[derive(Clone, Copy, Debug, ValueEnum)]
 pub enum TransportArg {
@@ -87,6 +112,15 @@ pub struct RunArgs {
     /// (the paper's all-robots case, e.g. 0.01:0.15). Overrides --faults.
     #[arg(long, value_name = "PMIN:PMAX", value_parser = parse_degrade_all, allow_hyphen_values = true)]
     pub degrade_all: Option<FaultModel>,
+    /// Fault detector [default: none].
+    #[arg(long, value_enum)]
+    pub detector: Option<DetectorArg>,
+    /// Threshold of the ideal detector: a fault when any coefficient drops below it.
+    #[arg(long, value_name = "X", allow_negative_numbers = true)]
+    pub d0: Option<f64>,
+    /// What happens to a robot detected as faulty [default: none].
+    #[arg(long, value_enum)]
+    pub resolution: Option<ResolutionArg>,
     /// How the world and the agents talk.
     #[arg(long, value_enum, default_value = "inproc")]
     pub transport: TransportArg,
@@ -159,6 +193,7 @@ impl From<ConfigError> for CliError {
         let flag = match e.field.as_str() {
             "trial.robots" => " (--robots)",
             "trial.duration_s" => " (--duration)",
+            "detector.d0" => " (--d0)",
             f if f.starts_with("degradation.faults") => " (--faults / --degrade-all)",
             _ => "",
         };
@@ -206,8 +241,37 @@ pub fn scenario_from_args(args: &RunArgs) -> Result<Scenario, CliError> {
     if let Some(f) = args.degrade_all {
         scenario.degradation.faults = f;
     }
+    if let Some(d) = args.detector {
+        scenario.detector.kind = match d {
+            DetectorArg::None => DetectorKind::None,
+            DetectorArg::Ideal => DetectorKind::Ideal,
+            DetectorArg::Aapd => DetectorKind::Aapd,
+        };
+    }
+    if let Some(d0) = args.d0 {
+        scenario.detector.d0 = d0;
+    }
+    if let Some(r) = args.resolution {
+        scenario.resolution.policy = match r {
+            ResolutionArg::None => ResolutionPolicy::None,
+            ResolutionArg::Predictive => ResolutionPolicy::Predictive,
+            ResolutionArg::Reactive => ResolutionPolicy::Reactive,
+        };
+    }
     scenario.validate()?;
+    check_learned_y(&scenario)?;
     Ok(scenario)
+}
+
+/// The AAPD detector needs its learned repertoires: fail early, with the path, if they
+/// cannot be loaded.
+pub fn check_learned_y(scenario: &Scenario) -> Result<(), CliError> {
+    if scenario.detector.kind == DetectorKind::Aapd {
+        LearnedY::resolve(&scenario.detector.learned_y).map_err(|e| {
+            CliError::Input(format!("invalid value for `detector.learned_y`: {e}; accepted: \"builtin\" or the path of a file made by `swarm learn-y`"))
+        })?;
+    }
+    Ok(())
 }
 
 fn describe_faults(f: &FaultModel) -> String {
@@ -264,6 +328,27 @@ pub fn summary(r: &TrialResults, wall_s: f64, quiet: bool) -> String {
             robot.seconds_stuck,
             robot.longest_in_place_s
         ));
+    }
+    let res = &r.resolution;
+    if s.detector.kind != DetectorKind::None || res.detections > 0 {
+        out.push_str(&format!(
+            "detector {:?}, resolution {:?}: {} detections ({} false), {} repairs, {} strandings, {} shutdowns, {} removals, {} replacements\n",
+            s.detector.kind, s.resolution.policy, res.detections, res.false_detections, res.repairs, res.strandings, res.shutdowns, res.removals, res.replacements
+        ));
+        let deltas = |kind: &str| -> Vec<f64> {
+            r.detections.iter().filter(|d| d.kind == kind).map(|d| d.delta).collect()
+        };
+        for kind in ["motor", "sensor"] {
+            let mut d = deltas(kind);
+            if !d.is_empty() {
+                d.sort_by(f64::total_cmp);
+                out.push_str(&format!(
+                    "  {kind} detections: {}, median delta {:.2}\n",
+                    d.len(),
+                    d[d.len() / 2]
+                ));
+            }
+        }
     }
     let rej = &r.rejected_messages;
     let refused = rej.wrong_tick + rej.unknown_robot + rej.non_finite + rej.bad_code + rej.duplicate;

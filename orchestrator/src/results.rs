@@ -5,7 +5,7 @@
 
 use serde::{Deserialize, Serialize};
 use swarm_protocol::Scenario;
-use swarm_world::{SlotReport, World};
+use swarm_world::{FaultKind, SlotReport, World};
 
 /// One robot slot at the end of a trial.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -68,6 +68,42 @@ pub struct RejectedMessages {
     pub missing: u64,
 }
 
+/// One fault detection, with the ground truth at that moment.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct DetectionResult {
+    /// Tick of the detection.
+    pub tick: u64,
+    /// Slot.
+    pub robot: u32,
+    /// `motor` or `sensor`.
+    pub kind: String,
+    /// `min(d_l, d_r)` (motor) or `d_S` (sensor).
+    pub delta: f64,
+    /// All three coefficients.
+    pub coefficients: Coefficients,
+    /// `delta` was still at or above `detector.false_detection_above`.
+    pub false_detection: bool,
+}
+
+/// What fault resolution did.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct ResolutionCounts {
+    /// Detections recorded.
+    pub detections: u64,
+    /// Of them, false ones.
+    pub false_detections: u64,
+    /// `T_P`: robots repaired in the base.
+    pub repairs: u64,
+    /// `T_P`: robots stranded before reaching the base.
+    pub strandings: u64,
+    /// `T_R`: robots shut down outside the base (left as obstacles).
+    pub shutdowns: u64,
+    /// `T_R`: robots shut down inside the base (removed).
+    pub removals: u64,
+    /// `T_R`: replacements spawned.
+    pub replacements: u64,
+}
+
 /// The results of one trial.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct TrialResults {
@@ -93,6 +129,10 @@ pub struct TrialResults {
     pub robots: Vec<RobotResult>,
     /// Commands refused by the world.
     pub rejected_messages: RejectedMessages,
+    /// Every fault detection, in order.
+    pub detections: Vec<DetectionResult>,
+    /// What fault resolution did.
+    pub resolution: ResolutionCounts,
 }
 
 /// The median of `values` (the mean of the middle two for an even count); `None` if empty.
@@ -122,6 +162,7 @@ impl TrialResults {
             reports.iter().filter(|r| r.afflicted == afflicted).map(|r| r.resources).collect()
         };
         let r = world.rejections();
+        let res = world.resolution();
         TrialResults {
             seed,
             scenario: scenario.clone(),
@@ -155,6 +196,30 @@ impl TrialResults {
                 bad_code: r.bad_code,
                 duplicate: r.duplicate,
                 missing: r.missing,
+            },
+            detections: res
+                .detections
+                .iter()
+                .map(|d| DetectionResult {
+                    tick: d.tick,
+                    robot: d.robot,
+                    kind: match d.kind {
+                        FaultKind::Motor => "motor".into(),
+                        FaultKind::Sensor => "sensor".into(),
+                    },
+                    delta: d.delta,
+                    coefficients: d.coefficients.into(),
+                    false_detection: d.false_detection,
+                })
+                .collect(),
+            resolution: ResolutionCounts {
+                detections: res.detections.len() as u64,
+                false_detections: res.false_detections,
+                repairs: res.repairs,
+                strandings: res.strandings,
+                shutdowns: res.shutdowns,
+                removals: res.removals,
+                replacements: res.replacements,
             },
         }
     }

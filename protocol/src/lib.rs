@@ -19,8 +19,9 @@ pub mod seed;
 
 pub use error::ConfigError;
 pub use message::{
-    Action, Beacon, Command, ControllerMode, NestReading, Observation, ObstacleReading, RobotReading,
-    SensedLink, MAX_BEACON_LINKS, MAX_OBSTACLES, MAX_SENSED_ROBOTS, NEST_COUNT,
+    Action, Beacon, BehaviouralWindow, Command, ControllerMode, NestReading, Observation, ObstacleReading,
+    RobotReading, SensedLink, MAX_BEACON_LINKS, MAX_OBSTACLES, MAX_SENSED_ROBOTS, NEST_COUNT,
+    WINDOW_CAPACITY,
 };
 pub use scenario::{Algorithm, ArenaKind, FaultModel, Scenario};
 

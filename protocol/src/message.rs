@@ -20,6 +20,8 @@ pub const MAX_SENSED_ROBOTS: usize = 64;
 pub const MAX_BEACON_LINKS: usize = 64;
 /// Number of resource nests in either arena.
 pub const NEST_COUNT: usize = 3;
+/// Capacity of a [`BehaviouralWindow`], samples (the paper's `|W|` = 300).
+pub const WINDOW_CAPACITY: usize = 300;
 
 /// Flag bits of [`Observation::flags`].
 pub mod obs_flags {
@@ -32,6 +34,10 @@ pub mod obs_flags {
     pub const GPS: u32 = 1 << 2;
     /// The robot cannot move (a failed motor, or shut down).
     pub const IMMOBILE: u32 = 1 << 3;
+    /// Detected as faulty under predictive resolution: return to the base for repair.
+    pub const MAINTENANCE: u32 = 1 << 4;
+    /// A fresh robot in this slot (repaired, or a replacement): forget everything learned.
+    pub const RESET: u32 = 1 << 5;
 }
 
 /// The closest point of one obstacle feature (a wall, a wall block or a robot), as a
@@ -216,6 +222,16 @@ impl ControllerMode {
     }
 }
 
+/// Bits of [`Command::detection`]: what the agent's fault detector found this tick.
+pub mod detection {
+    /// No fault.
+    pub const NONE: u32 = 0;
+    /// A motor fault (a signature of `X_M` with `x_i > 1`).
+    pub const MOTOR: u32 = 1 << 0;
+    /// A sensor fault (a signature of `X_S` with `x_i > 1`).
+    pub const SENSOR: u32 = 1 << 1;
+}
+
 /// Agent to world, once per tick.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -234,6 +250,10 @@ pub struct Command {
     pub mode: u32,
     /// 1 if the agent considers itself networked (LPF), else 0.
     pub networked: u32,
+    /// [`detection`] bits.
+    pub detection: u32,
+    /// Reserved, keeps the layout free of implicit padding.
+    pub _pad: u32,
 }
 
 impl Command {
@@ -247,6 +267,8 @@ impl Command {
             omega: 0.0,
             mode: ControllerMode::Wait as u32,
             networked: 0,
+            detection: detection::NONE,
+            _pad: 0,
         }
     }
 }
@@ -278,8 +300,9 @@ pub struct Beacon {
     pub networked: u32,
     /// Number of valid entries in `links`.
     pub link_count: u32,
-    /// Reserved, keeps the layout free of implicit padding.
-    pub _pad: u32,
+    /// 1 if the sender is free to move (not waiting, not immobile), else 0: the LPF rule
+    /// of the fault detector counts these.
+    pub free_to_move: u32,
     /// The robots the sender senses, nearest first.
     pub links: [SensedLink; MAX_BEACON_LINKS],
 }
@@ -292,7 +315,7 @@ impl Beacon {
             robot,
             networked: 0,
             link_count: 0,
-            _pad: 0,
+            free_to_move: 0,
             links: [SensedLink::default(); MAX_BEACON_LINKS],
         }
     }
@@ -308,6 +331,43 @@ impl Beacon {
     }
 }
 
+/// Agent to all agents, every update period: the sender's behavioural window `W_j`, the
+/// last `len` samples, for the suppression term of the others' detectors.
+///
+/// Dimension-major: `motor[..3 * len]` is `v[0..len]`, then `omega[0..len]`, then
+/// `dP[0..len]` (each normalised to [0, 1]); `sensor[..len]` is `gamma / r_max`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BehaviouralWindow {
+    /// The tick it was sent in.
+    pub tick: u64,
+    /// The sender.
+    pub robot: RobotId,
+    /// Valid samples per dimension.
+    pub len: u32,
+    /// Motor samples, dimension-major.
+    pub motor: [f64; 3 * WINDOW_CAPACITY],
+    /// Sensor samples.
+    pub sensor: [f64; WINDOW_CAPACITY],
+}
+
+impl BehaviouralWindow {
+    /// An empty window of `robot` at `tick`.
+    pub fn empty(tick: u64, robot: RobotId) -> Self {
+        Self { tick, robot, len: 0, motor: [0.0; 3 * WINDOW_CAPACITY], sensor: [0.0; WINDOW_CAPACITY] }
+    }
+
+    /// The valid motor samples, dimension-major.
+    pub fn motor(&self) -> &[f64] {
+        &self.motor[..3 * self.len as usize]
+    }
+
+    /// The valid sensor samples.
+    pub fn sensor(&self) -> &[f64] {
+        &self.sensor[..self.len as usize]
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -319,7 +379,8 @@ mod tests {
         assert_eq!(std::mem::size_of::<RobotReading>(), 32);
         assert_eq!(std::mem::size_of::<NestReading>(), 32);
         assert_eq!(std::mem::size_of::<SensedLink>(), 16);
-        assert_eq!(std::mem::size_of::<Command>(), 8 + 4 + 4 + 8 + 8 + 4 + 4);
+        assert_eq!(std::mem::size_of::<Command>(), 8 + 4 + 4 + 8 + 8 + 4 + 4 + 4 + 4);
+        assert_eq!(std::mem::size_of::<BehaviouralWindow>(), 16 + 8 * 4 * WINDOW_CAPACITY);
         assert_eq!(
             std::mem::size_of::<Observation>(),
             8 + 4 + 4 + 24 + 16 + 8 + 4 + 4 + 24 * MAX_OBSTACLES + 32 * MAX_SENSED_ROBOTS + 32 * NEST_COUNT

@@ -228,6 +228,98 @@ pub struct MetricsConfig {
     pub stuck_grace_s: f64,
 }
 
+/// Which fault detector runs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum DetectorKind {
+    /// No detection.
+    None,
+    /// A fault the tick any coefficient drops below `d0` (an oracle, in the world).
+    Ideal,
+    /// The paper's AAPD detector, one instance per agent.
+    Aapd,
+}
+
+/// What happens to a robot detected as faulty.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ResolutionPolicy {
+    /// Unchecked: detections are recorded, nothing is done.
+    None,
+    /// `T_P`: return to the base, repaired there; stranded if the motors fail first.
+    Predictive,
+    /// `T_R`: shut down at once; a replacement spawns in the base.
+    Reactive,
+}
+
+/// Parameters `s`, `g`, `k` of the matching specificity `m`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MatchConfig {
+    /// Threshold `s`.
+    pub s: f64,
+    /// Offset resolution `g`.
+    pub g: usize,
+    /// Extra offset `k`.
+    pub k: usize,
+}
+
+/// Population dynamics of one repertoire (`X_M` or `X_S`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PopulationConfig {
+    /// `m(p_i, W)` parameters.
+    pub window: MatchConfig,
+    /// `m(p_i, Y)` parameters.
+    pub learned: MatchConfig,
+    /// Suppression weight `k1`.
+    pub k1: f64,
+    /// Decay `k2`.
+    pub k2: f64,
+    /// Learned-fault stimulation `k3`.
+    pub k3: f64,
+}
+
+/// `[detector]`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DetectorConfig {
+    /// Which detector.
+    pub kind: DetectorKind,
+    /// Ideal detector threshold `d0`.
+    pub d0: f64,
+    /// Samples per signature `|p|`.
+    pub signature_len: usize,
+    /// Seconds between signatures.
+    pub signature_every_s: f64,
+    /// Samples per window `|W|`.
+    pub window_len: usize,
+    /// Seconds between population updates.
+    pub update_every_s: f64,
+    /// `m` parameters of the add rule.
+    pub add_rule: MatchConfig,
+    /// Add-rule threshold `theta_add`.
+    pub theta_add: f64,
+    /// LPF: robots (itself included) that must be free to move for `X_M` to operate.
+    pub lpf_min_free_robots: u32,
+    /// A detection with the coefficient at or above this is false.
+    pub false_detection_above: f64,
+    /// `"builtin"` or a path to a learned-repertoire file.
+    pub learned_y: String,
+    /// Motor repertoire dynamics.
+    pub motor: PopulationConfig,
+    /// Sensor repertoire dynamics.
+    pub sensor: PopulationConfig,
+}
+
+/// `[resolution]`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ResolutionConfig {
+    /// The policy.
+    pub policy: ResolutionPolicy,
+}
+
 /// One trial's complete description (the seed is given beside it).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -244,6 +336,10 @@ pub struct Scenario {
     pub degradation: DegradationConfig,
     /// `[foraging]`
     pub foraging: ForagingConfig,
+    /// `[detector]`
+    pub detector: DetectorConfig,
+    /// `[resolution]`
+    pub resolution: ResolutionConfig,
     /// `[sensing]`
     pub sensing: SensingConfig,
     /// `[metrics]`
@@ -377,6 +473,43 @@ impl Scenario {
         range("foraging.unstick_after_s", f.unstick_after_s, 0.0, 3600.0, false)?;
         range("foraging.unstick_radius", f.unstick_radius, 0.0, 100.0, true)?;
         range("foraging.unstick_for_s", f.unstick_for_s, 0.0, 3600.0, true)?;
+        let det = &self.detector;
+        range("detector.d0", det.d0, 0.0, 1.0, true)?;
+        if !(1..=crate::WINDOW_CAPACITY).contains(&det.window_len) {
+            return Err(ConfigError::new(
+                "detector.window_len",
+                format!("an integer in [1, {}]", crate::WINDOW_CAPACITY),
+                det.window_len,
+            ));
+        }
+        if !(1..=det.window_len).contains(&det.signature_len) {
+            return Err(ConfigError::new(
+                "detector.signature_len",
+                format!("an integer in [1, window_len = {}]", det.window_len),
+                det.signature_len,
+            ));
+        }
+        range("detector.signature_every_s", det.signature_every_s, 0.0, 86_400.0, false)?;
+        range("detector.update_every_s", det.update_every_s, 0.0, 86_400.0, false)?;
+        for (name, m) in [
+            ("detector.add_rule", det.add_rule),
+            ("detector.motor.window", det.motor.window),
+            ("detector.motor.learned", det.motor.learned),
+            ("detector.sensor.window", det.sensor.window),
+            ("detector.sensor.learned", det.sensor.learned),
+        ] {
+            range(&format!("{name}.s"), m.s, 0.0, 1e6, false)?;
+            if m.g == 0 {
+                return Err(ConfigError::new(format!("{name}.g"), "an integer >= 1", m.g));
+            }
+        }
+        range("detector.theta_add", det.theta_add, 0.0, det.add_rule.s, false)?;
+        range("detector.false_detection_above", det.false_detection_above, 0.0, 1.0, true)?;
+        for (name, p) in [("detector.motor", &det.motor), ("detector.sensor", &det.sensor)] {
+            range(&format!("{name}.k1"), p.k1, 0.0, 1e6, true)?;
+            range(&format!("{name}.k2"), p.k2, 0.0, 1e6, true)?;
+            range(&format!("{name}.k3"), p.k3, 0.0, 1e6, true)?;
+        }
         range("metrics.stuck_radius", self.metrics.stuck_radius, 0.0, 100.0, false)?;
         range("metrics.stuck_grace_s", self.metrics.stuck_grace_s, 0.0, 86_400.0, true)?;
         Ok(())

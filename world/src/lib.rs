@@ -11,6 +11,7 @@
 //! - [`degradation`]: coefficients `d_l`, `d_r`, `d_S` and their random decline;
 //! - [`collision`]: discs against walls and each other, with sliding contact;
 //! - [`sensing`]: what a 360 degree range sensor with line of sight reports;
+//! - [`resolution`]: detections, the ideal detector, `T_P` and `T_R`;
 //! - [`world`]: the state machine that ties them together.
 //!
 //! ```
@@ -33,11 +34,13 @@ pub mod collision;
 pub mod degradation;
 pub mod drive;
 pub mod power;
+pub mod resolution;
 pub mod sensing;
 pub mod world;
 
 pub use arena::Arena;
 pub use degradation::Coefficients;
+pub use resolution::{DetectionRecord, FaultKind, Resolution};
 pub use world::{BodyState, Rejections, SlotReport, World, WorldError};
 
 #[doc(no_inline)]

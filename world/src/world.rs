@@ -49,6 +49,10 @@ pub enum BodyState {
     Immobile,
     /// Shut down and left where it stood: an inanimate obstacle with no agent.
     Hulk,
+    /// Shut down inside the base and carried away.
+    Removed,
+    /// A replacement waiting for room in the base to appear.
+    Waiting,
 }
 
 /// Counts of commands the world refused (never applied).
@@ -70,33 +74,85 @@ pub struct Rejections {
 
 /// Tracks how long a body has stayed in one place.
 #[derive(Clone, Copy, Debug)]
-struct StuckTracker {
-    anchor: Point2<f64>,
-    since_tick: u64,
+pub(crate) struct StuckTracker {
+    pub(crate) anchor: Point2<f64>,
+    pub(crate) since_tick: u64,
     stuck_ticks: u64,
     longest_ticks: u64,
 }
 
 /// One physical robot (or the hulk of one).
 #[derive(Clone, Debug)]
-struct Body {
-    slot: Option<RobotId>,
-    state: BodyState,
-    pos: Point2<f64>,
-    theta: f64,
-    odometry: [f64; 2],
-    power: f64,
-    coefficients: Coefficients,
-    probabilities: [f64; 3],
-    afflicted: bool,
-    carrying: bool,
-    energy_used: f64,
-    battery: f64,
-    motor_failed_tick: Option<u64>,
-    sensor_failed_tick: Option<u64>,
-    stuck: StuckTracker,
-    rng: ChaCha8Rng,
+pub(crate) struct Body {
+    pub(crate) slot: Option<RobotId>,
+    pub(crate) state: BodyState,
+    pub(crate) pos: Point2<f64>,
+    pub(crate) theta: f64,
+    pub(crate) odometry: [f64; 2],
+    pub(crate) power: f64,
+    pub(crate) coefficients: Coefficients,
+    pub(crate) probabilities: [f64; 3],
+    pub(crate) afflicted: bool,
+    pub(crate) carrying: bool,
+    pub(crate) energy_used: f64,
+    pub(crate) battery: f64,
+    pub(crate) motor_failed_tick: Option<u64>,
+    pub(crate) sensor_failed_tick: Option<u64>,
+    pub(crate) stuck: StuckTracker,
+    pub(crate) rng: ChaCha8Rng,
+    /// Detection kinds already recorded for this body (one record per kind per life).
+    pub(crate) detected: u32,
+    /// Under `T_P`: detected, on its way to the base for repair.
+    pub(crate) maintenance: bool,
+    /// Under `T_P`: its motors failed before it reached the base.
+    pub(crate) stranded: bool,
+    /// The next observation tells the agent it drives a fresh robot.
+    pub(crate) reset: bool,
 }
+
+impl Body {
+    /// A fresh, healthy robot of `slot` at `pos`, with its own random stream.
+    pub(crate) fn new(
+        slot: RobotId,
+        pos: Point2<f64>,
+        theta: f64,
+        afflicted: bool,
+        s: &Scenario,
+        mut rng: ChaCha8Rng,
+    ) -> Self {
+        let probabilities = probabilities_for(&s.degradation.faults, afflicted, &mut rng);
+        Body {
+            slot: Some(slot),
+            state: BodyState::Active,
+            pos,
+            theta,
+            odometry: [0.0; 2],
+            power: 0.0,
+            coefficients: Coefficients::healthy(s.degradation_levels()),
+            probabilities,
+            afflicted,
+            carrying: false,
+            energy_used: 0.0,
+            battery: s.power.p0,
+            motor_failed_tick: None,
+            sensor_failed_tick: None,
+            stuck: StuckTracker { anchor: pos, since_tick: 0, stuck_ticks: 0, longest_ticks: 0 },
+            rng,
+            detected: 0,
+            maintenance: false,
+            stranded: false,
+            reset: false,
+        }
+    }
+
+    /// True if it takes up space: not removed, not a replacement waiting for room.
+    pub(crate) fn solid(&self) -> bool {
+        !matches!(self.state, BodyState::Removed | BodyState::Waiting)
+    }
+}
+
+/// Where a body that takes up no space is, as far as collisions and sensing go.
+pub(crate) const NOWHERE: Point2<f64> = Point2::new(1e12, 1e12);
 
 /// What one robot slot did over the trial so far.
 #[derive(Clone, Debug, PartialEq)]
@@ -128,32 +184,36 @@ pub struct SlotReport {
 /// The world of one trial.
 #[derive(Clone, Debug)]
 pub struct World {
-    arena: Arena,
-    drive: DiffDrive,
-    power: PowerModel,
-    radius: f64,
-    r_max: f64,
-    dt: f64,
-    levels: u32,
-    gps: bool,
-    failed_motor_immobilises: bool,
-    finite_battery: bool,
-    load_before_limit: bool,
+    pub(crate) scenario: Scenario,
+    pub(crate) seed: u64,
+    pub(crate) spawn_rng: ChaCha8Rng,
+    pub(crate) resolution: crate::resolution::Resolution,
+    pub(crate) arena: Arena,
+    pub(crate) drive: DiffDrive,
+    pub(crate) power: PowerModel,
+    pub(crate) radius: f64,
+    pub(crate) r_max: f64,
+    pub(crate) dt: f64,
+    pub(crate) levels: u32,
+    pub(crate) gps: bool,
+    pub(crate) failed_motor_immobilises: bool,
+    pub(crate) finite_battery: bool,
+    pub(crate) load_before_limit: bool,
     p0: f64,
-    collect_distance: f64,
-    degrade_every: u64,
-    stuck_radius: f64,
-    stuck_grace_ticks: u64,
-    tick: u64,
-    bodies: Vec<Body>,
-    slot_body: Vec<usize>,
-    resources: Vec<u32>,
-    rejections: Rejections,
-    observations: Vec<Observation>,
+    pub(crate) collect_distance: f64,
+    pub(crate) degrade_every: u64,
+    pub(crate) stuck_radius: f64,
+    pub(crate) stuck_grace_ticks: u64,
+    pub(crate) tick: u64,
+    pub(crate) bodies: Vec<Body>,
+    pub(crate) slot_body: Vec<usize>,
+    pub(crate) resources: Vec<u32>,
+    pub(crate) rejections: Rejections,
+    pub(crate) observations: Vec<Observation>,
     // Per-tick scratch, kept to avoid allocating in the tick loop.
-    commands: Vec<Option<Command>>,
-    positions: Vec<Point2<f64>>,
-    seen: Vec<Seen>,
+    pub(crate) commands: Vec<Option<Command>>,
+    pub(crate) positions: Vec<Point2<f64>>,
+    pub(crate) seen: Vec<Seen>,
 }
 
 /// Smallest gap left between robots placed in the base, m.
@@ -172,36 +232,16 @@ impl World {
         let bodies = (0..n)
             .map(|i| {
                 let theta = spawn_rng.random_range(-std::f64::consts::PI..std::f64::consts::PI);
-                let mut rng = ChaCha8Rng::seed_from_u64(stream_seed(seed, "world.degradation", i as u64));
-                let probabilities =
-                    probabilities_for(&scenario.degradation.faults, afflicted[i as usize], &mut rng);
-                Body {
-                    slot: Some(i),
-                    state: BodyState::Active,
-                    pos: spots[i as usize],
-                    theta,
-                    odometry: [0.0; 2],
-                    power: 0.0,
-                    coefficients: Coefficients::healthy(levels),
-                    probabilities,
-                    afflicted: afflicted[i as usize],
-                    carrying: false,
-                    energy_used: 0.0,
-                    battery: scenario.power.p0,
-                    motor_failed_tick: None,
-                    sensor_failed_tick: None,
-                    stuck: StuckTracker {
-                        anchor: spots[i as usize],
-                        since_tick: 0,
-                        stuck_ticks: 0,
-                        longest_ticks: 0,
-                    },
-                    rng,
-                }
+                let rng = ChaCha8Rng::seed_from_u64(stream_seed(seed, "world.degradation", i as u64));
+                Body::new(i, spots[i as usize], theta, afflicted[i as usize], scenario, rng)
             })
             .collect::<Vec<_>>();
         let dt = scenario.dt();
         let mut world = World {
+            scenario: scenario.clone(),
+            seed,
+            spawn_rng,
+            resolution: crate::resolution::Resolution::default(),
             arena,
             drive: DiffDrive {
                 wheel_separation: scenario.robot.wheel_separation,
@@ -295,6 +335,7 @@ impl World {
         if self.tick.is_multiple_of(self.degrade_every) {
             self.degrade_all();
         }
+        self.detect_and_resolve();
         self.track_stuck();
         self.observe();
         &self.observations
@@ -353,11 +394,14 @@ impl World {
 
     fn drive_all(&mut self) {
         self.positions.clear();
-        self.positions.extend(self.bodies.iter().map(|b| b.pos));
+        self.positions.extend(self.bodies.iter().map(|b| if b.solid() { b.pos } else { NOWHERE }));
         for slot in 0..self.slot_body.len() {
             let b = self.slot_body[slot];
             let cmd = self.commands[slot];
             let body = &mut self.bodies[b];
+            if !body.solid() {
+                continue;
+            }
             let (v, omega, action) = match (body.state, cmd) {
                 (BodyState::Active, Some(c)) => {
                     (c.v, c.omega, Action::from_u32(c.action).unwrap_or_default())
@@ -416,7 +460,7 @@ impl World {
     fn degrade_all(&mut self) {
         for b in 0..self.bodies.len() {
             let body = &mut self.bodies[b];
-            if body.slot.is_none() {
+            if body.slot.is_none() || !body.solid() {
                 continue;
             }
             degrade_once(&mut body.coefficients, &body.probabilities, &mut body.rng);
@@ -424,7 +468,7 @@ impl World {
         }
     }
 
-    fn update_failures(&mut self, b: usize) {
+    pub(crate) fn update_failures(&mut self, b: usize) {
         let tick = self.tick;
         let body = &mut self.bodies[b];
         let c = body.coefficients;
@@ -469,14 +513,22 @@ impl World {
 
     fn observe(&mut self) {
         self.seen.clear();
-        self.seen.extend(self.bodies.iter().map(|b| Seen { pos: b.pos, slot: b.slot }));
+        self.seen.extend(
+            self.bodies.iter().map(|b| Seen { pos: if b.solid() { b.pos } else { NOWHERE }, slot: b.slot }),
+        );
         for slot in 0..self.slot_body.len() {
             let b = self.slot_body[slot];
-            let body = &self.bodies[b];
+            let body = &mut self.bodies[b];
             let obs = &mut self.observations[slot];
             obs.tick = self.tick;
             obs.robot = slot as RobotId;
             let mut flags = 0;
+            if std::mem::take(&mut body.reset) {
+                flags |= obs_flags::RESET;
+            }
+            if body.maintenance {
+                flags |= obs_flags::MAINTENANCE;
+            }
             if self.arena.in_base(&body.pos) {
                 flags |= obs_flags::IN_BASE;
             }
@@ -493,7 +545,8 @@ impl World {
             obs.pose = [body.pos.x, body.pos.y, body.theta];
             obs.odometry = body.odometry;
             obs.power = body.power;
-            let range = sensing_range(self.r_max, body.coefficients.get(SENSOR));
+            let range =
+                if body.solid() { sensing_range(self.r_max, body.coefficients.get(SENSOR)) } else { 0.0 };
             sensing::sense(&self.arena, &self.seen, b, body.theta, self.radius, range, obs);
         }
     }
@@ -547,7 +600,7 @@ fn choose_afflicted(faults: &FaultModel, n: u32, seed: u64) -> Vec<bool> {
 }
 
 /// The per-period drop probabilities `[p_l, p_r, p_S]` of one robot.
-fn probabilities_for(faults: &FaultModel, afflicted: bool, rng: &mut ChaCha8Rng) -> [f64; 3] {
+pub(crate) fn probabilities_for(faults: &FaultModel, afflicted: bool, rng: &mut ChaCha8Rng) -> [f64; 3] {
     match (*faults, afflicted) {
         (_, false) | (FaultModel::None, _) => [0.0; 3],
         (FaultModel::Motor { p, .. }, true) => [p, p, 0.0],
