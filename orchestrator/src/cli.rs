@@ -33,6 +33,62 @@ pub enum Command {
     Run(RunArgs),
     /// Print the complete default scenario as commented TOML (a starting point for --config).
     Scenario,
+    /// Learn the faulty repertoires Y_M and Y_S of the AAPD detector from labelled runs.
+    LearnY(LearnArgs),
+}
+
+/// `swarm learn-y` arguments.
+#[derive(Debug, clap::Args)]
+pub struct LearnArgs {
+    /// Base scenario (its detector timing, add rule, arena and swarm size are used).
+    #[arg(long, value_name = "FILE.toml")]
+    pub config: Option<PathBuf>,
+    /// Learning seeds: A..=B, A-B or a comma list. Keep them apart from evaluation seeds.
+    #[arg(long, default_value = "1001..=1010", value_parser = parse_seeds)]
+    pub seeds: SeedList,
+    /// Label a motor signature faulty when 0 < min(d_l, d_r) < this.
+    #[arg(long, default_value_t = 0.7)]
+    pub motor_below: f64,
+    /// Label a sensor signature faulty when 0 < d_S < this.
+    #[arg(long, default_value_t = 0.5)]
+    pub sensor_below: f64,
+    /// A signature counts as healthy (for negative selection) when its coefficient is at
+    /// or above this.
+    #[arg(long, default_value_t = 0.95)]
+    pub healthy_above: f64,
+    /// Drop a faulty candidate that matches a healthy signature with m >= this share of s.
+    #[arg(long, default_value_t = 0.5)]
+    pub self_tolerance: f64,
+    /// Keep at most this many motor signatures (the paper: 101).
+    #[arg(long, default_value_t = 101)]
+    pub max_motor: usize,
+    /// Keep at most this many sensor signatures (the paper: 93).
+    #[arg(long, default_value_t = 93)]
+    pub max_sensor: usize,
+    /// Where to write the learned repertoires (JSON, format swarm-learned-y/1).
+    #[arg(long, value_name = "FILE.json", default_value = "learned-y.json")]
+    pub out: PathBuf,
+}
+
+/// A list of seeds.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct SeedList(pub Vec<u64>);
+
+/// Parses `A..=B`, `A-B` or `A,B,C`.
+pub fn parse_seeds(s: &str) -> Result<SeedList, String> {
+    let num = |t: &str| t.trim().parse::<u64>().map_err(|_| format!("`{t}` is not a seed (an unsigned integer)"));
+    let range = s.split_once("..=").or_else(|| s.split_once('-'));
+    let seeds = match range {
+        Some((a, b)) => {
+            let (a, b) = (num(a)?, num(b)?);
+            if a > b {
+                return Err(format!("empty seed range {s}"));
+            }
+            (a..=b).collect()
+        }
+        None => s.split(',').map(num).collect::<Result<Vec<_>, _>>()?,
+    };
+    Ok(SeedList(seeds))
 }
 
 /// `--algorithm` values.
@@ -379,6 +435,53 @@ fn run(args: &RunArgs) -> Result<(), CliError> {
     Ok(())
 }
 
+fn learn_y(args: &LearnArgs) -> Result<(), CliError> {
+    let scenario = match &args.config {
+        Some(path) => {
+            let text = std::fs::read_to_string(path)
+                .map_err(|e| CliError::Input(format!("cannot read --config {}: {e}", path.display())))?;
+            Scenario::from_toml_str(&text)?
+        }
+        None => Scenario::default(),
+    };
+    for (flag, v) in [
+        ("--motor-below", args.motor_below),
+        ("--sensor-below", args.sensor_below),
+        ("--healthy-above", args.healthy_above),
+        ("--self-tolerance", args.self_tolerance),
+    ] {
+        if !(v > 0.0 && v <= 1.0) {
+            return Err(CliError::Input(format!("invalid value for `{flag}`: got {v}; accepted: a number in (0, 1]")));
+        }
+    }
+    let spec = crate::learn::LearnSpec {
+        scenario,
+        seeds: args.seeds.0.clone(),
+        motor_below: args.motor_below,
+        sensor_below: args.sensor_below,
+        max_motor: args.max_motor,
+        max_sensor: args.max_sensor,
+        healthy_above: args.healthy_above,
+        self_tolerance: args.self_tolerance,
+    };
+    let started = Instant::now();
+    let y = crate::learn::learn(&spec, |done, all| eprint!("\rlearning: {done}/{all} runs"))
+        .map_err(CliError::Run)?;
+    eprintln!();
+    let text = serde_json::to_string_pretty(&y).expect("serialises") + "\n";
+    write_atomically(&args.out, text.as_bytes())
+        .map_err(|e| CliError::Run(format!("cannot write --out {}: {e}", args.out.display())))?;
+    println!(
+        "learned {} motor and {} sensor signatures from {} seeds in {:.1} s; written to {}",
+        y.motor.len(),
+        y.sensor.len(),
+        spec.seeds.len(),
+        started.elapsed().as_secs_f64(),
+        args.out.display()
+    );
+    Ok(())
+}
+
 /// Writes `bytes` to `path` through a temporary file and a rename, so a reader never sees
 /// half a file.
 pub fn write_atomically(path: &std::path::Path, bytes: &[u8]) -> std::io::Result<()> {
@@ -396,6 +499,7 @@ pub fn main() -> ExitCode {
             print!("{DEFAULT_SCENARIO_TOML}");
             Ok(())
         }
+        Command::LearnY(args) => learn_y(args),
     };
     match outcome {
         Ok(()) => ExitCode::SUCCESS,

@@ -10,8 +10,8 @@ use swarm_world::{World, WorldError};
 /// One tick: every agent, in robot-id order, reads its observation of `t` and the
 /// beacons (and behavioural windows) of `t - 1`, and answers with its command, beacon
 /// and, when due, window of `t`; the world then applies all commands and steps.
-/// `on_tick` sees the world after every step.
-pub fn run(scenario: &Scenario, seed: u64, mut on_tick: impl FnMut(&World)) -> Result<World, WorldError> {
+/// `on_tick` sees the world and the agents after every step.
+pub fn run(scenario: &Scenario, seed: u64, mut on_tick: impl FnMut(&World, &[Agent])) -> Result<World, WorldError> {
     let mut world = World::new(scenario, seed)?;
     let n = scenario.trial.robots;
     let mut agents: Vec<Agent> = (0..n).map(|id| Agent::new(id, scenario, seed)).collect();
@@ -35,7 +35,7 @@ pub fn run(scenario: &Scenario, seed: u64, mut on_tick: impl FnMut(&World)) -> R
         std::mem::swap(&mut beacons_prev, &mut beacons_next);
         std::mem::swap(&mut windows_prev, &mut windows_next);
         world.step(&commands);
-        on_tick(&world);
+        on_tick(&world, &agents);
     }
     Ok(world)
 }

@@ -3,11 +3,13 @@
 //! - [`trial`]: one trial from (scenario, seed), over a [`trial::Transport`];
 //! - [`inproc`]: the in-process transport, the world and every agent in one thread;
 //! - [`results`]: the results of a trial, as written to JSON;
+//! - [`learn`]: learning the faulty repertoires `Y_M`, `Y_S` (`swarm learn-y`);
 //! - [`cli`]: argument parsing and the commands.
 #![warn(missing_docs)]
 
 pub mod cli;
 pub mod inproc;
+pub mod learn;
 pub mod results;
 pub mod trial;
 

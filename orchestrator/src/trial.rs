@@ -44,7 +44,7 @@ impl std::error::Error for TrialError {}
 pub fn run_trial(scenario: &Scenario, seed: u64, transport: Transport) -> Result<TrialResults, TrialError> {
     match transport {
         Transport::Inproc => {
-            let world = crate::inproc::run(scenario, seed, |_| {}).map_err(TrialError::World)?;
+            let world = crate::inproc::run(scenario, seed, |_, _| {}).map_err(TrialError::World)?;
             Ok(TrialResults::from_world(scenario, seed, &world))
         }
     }

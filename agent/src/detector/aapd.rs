@@ -97,6 +97,13 @@ impl Aapd {
         &self.window
     }
 
+    /// The latest `|p|` motor and sensor samples, as signatures would capture them now
+    /// (for learning `Y`); `None` until enough samples were taken.
+    pub fn latest_signatures(&self) -> Option<(Vec<f64>, Vec<f64>)> {
+        let n = self.timing.signature_len;
+        (self.sensor_samples.len() >= n).then(|| (self.motor_samples.latest(n), self.sensor_samples.latest(n)))
+    }
+
     /// `X_M`.
     pub fn motor_repertoire(&self) -> &Repertoire {
         &self.x_motor

@@ -1,0 +1,155 @@
+//! `swarm learn-y`: learning the faulty repertoires `Y_M` and `Y_S` from labelled runs.
+//!
+//! The paper keeps 101 motor and 93 sensor signatures "identified and labelled as faulty a
+//! priori". We make them the same way a lab would: run degrading swarms with no detector
+//! acting (every coefficient of every robot drops with its own p ~ U[0.01, 0.15]), take
+//! every robot's signature every 5 s exactly as its detector would, and label it faulty
+//! when the robot's coefficient is, at that moment, below a threshold and not yet failed
+//! (motor: `0 < min(d_l, d_r) < motor_below`; sensor: `0 < d_S < sensor_below`). The
+//! add rule drops near-duplicates. Then negative selection, as immune systems learn
+//! self-tolerance: a faulty candidate that matches some healthy signature (taken the same
+//! way from robots whose coefficients are all still at or above `healthy_above`) with
+//! `m >= self_tolerance * s` is dropped, since a signature healthy robots also show says
+//! nothing about faults. An even, deterministic subsample keeps at most the paper's
+//! counts. The learning seeds are their own (default 1001..=1010); evaluation
+//! seeds start at 1.
+
+use serde_json::json;
+use swarm_agent::detector::learned::{LearnedY, FORMAT};
+use swarm_agent::detector::matching::{matching_specificity, Sequence};
+use swarm_agent::detector::repertoire::{params, Repertoire};
+use swarm_protocol::scenario::{DetectorKind, FaultModel, MatchConfig, ResolutionPolicy};
+use swarm_protocol::Scenario;
+use swarm_world::degradation::{LEFT, RIGHT, SENSOR};
+
+/// What `swarm learn-y` is asked to do.
+#[derive(Clone, Debug)]
+pub struct LearnSpec {
+    /// The base scenario (its detector timing, add rule and arena are used).
+    pub scenario: Scenario,
+    /// Learning seeds.
+    pub seeds: Vec<u64>,
+    /// Motor label threshold on `min(d_l, d_r)`.
+    pub motor_below: f64,
+    /// Sensor label threshold on `d_S`.
+    pub sensor_below: f64,
+    /// At most this many motor signatures.
+    pub max_motor: usize,
+    /// At most this many sensor signatures.
+    pub max_sensor: usize,
+    /// A signature counts as healthy when its coefficient is at or above this.
+    pub healthy_above: f64,
+    /// Drop a faulty candidate matching a healthy signature with `m >= self_tolerance * s`.
+    pub self_tolerance: f64,
+}
+
+/// Candidates examined per repertoire, at most (an even subsample), to bound the cost of
+/// negative selection.
+const MAX_CANDIDATES: usize = 3000;
+
+/// An even subsample of at most `max` items, in order.
+fn thin(items: Vec<Vec<f64>>, max: usize) -> Vec<Vec<f64>> {
+    if items.len() <= max {
+        return items;
+    }
+    let n = items.len();
+    (0..max).map(|i| items[i * n / max].clone()).collect()
+}
+
+/// Learns `Y_M` and `Y_S`.
+pub fn learn(spec: &LearnSpec, mut progress: impl FnMut(usize, usize)) -> Result<LearnedY, String> {
+    let mut s = spec.scenario.clone();
+    s.detector.kind = DetectorKind::Aapd;
+    s.resolution.policy = ResolutionPolicy::None;
+    s.degradation.faults = FaultModel::All { p_min: 0.01, p_max: 0.15 };
+    // Learning must not depend on what it learns: sample with an empty Y.
+    let empty = std::env::temp_dir().join(format!("swarm-learn-y-empty-{}.json", std::process::id()));
+    std::fs::write(&empty, serde_json::to_string(&LearnedY::empty(s.detector.signature_len)).unwrap())
+        .map_err(|e| e.to_string())?;
+    s.detector.learned_y = empty.to_string_lossy().into_owned();
+    let every = ((s.detector.signature_every_s * s.trial.tick_hz as f64).round() as u64).max(1);
+    let det = s.detector.clone();
+    let mut motor = Repertoire::new(3);
+    let mut sensor = Repertoire::new(1);
+    let mut healthy_motor = Repertoire::new(3);
+    let mut healthy_sensor = Repertoire::new(1);
+    let (mut labelled_motor, mut labelled_sensor) = (0usize, 0usize);
+    // Each seed runs twice: degrading (faulty and still-healthy signatures) and fault-free
+    // (healthy signatures of every kind of normal behaviour, for negative selection).
+    let mut healthy_run = s.clone();
+    healthy_run.degradation.faults = FaultModel::None;
+    let runs: Vec<(u64, &Scenario)> = spec.seeds.iter().flat_map(|&seed| [(seed, &s), (seed, &healthy_run)]).collect();
+    for (i, &(seed, scenario)) in runs.iter().enumerate() {
+        let run = crate::inproc::run(scenario, seed, |world, agents| {
+            if !world.tick().is_multiple_of(every) {
+                return;
+            }
+            for agent in agents {
+                let Some((pm, ps)) = agent.detector().and_then(|d| d.latest_signatures()) else { continue };
+                let c = world.coefficients(agent.id());
+                let dm = c.get(LEFT).min(c.get(RIGHT));
+                if dm > 0.0 && dm < spec.motor_below {
+                    labelled_motor += 1;
+                    motor.offer(pm, det.add_rule, det.theta_add, &[], det.motor.learned);
+                } else if dm >= spec.healthy_above {
+                    healthy_motor.offer(pm, det.add_rule, det.theta_add, &[], det.motor.learned);
+                }
+                let ds = c.get(SENSOR);
+                if ds > 0.0 && ds < spec.sensor_below {
+                    labelled_sensor += 1;
+                    sensor.offer(ps, det.add_rule, det.theta_add, &[], det.sensor.learned);
+                } else if ds >= spec.healthy_above {
+                    healthy_sensor.offer(ps, det.add_rule, det.theta_add, &[], det.sensor.learned);
+                }
+            }
+        });
+        run.map_err(|e| e.to_string())?;
+        progress(i + 1, runs.len());
+    }
+    let _ = std::fs::remove_file(&empty);
+    let take = |r: &Repertoire| thin(r.members().iter().map(|m| m.signature.clone()).collect(), MAX_CANDIDATES);
+    let tolerated = |faulty: Vec<Vec<f64>>, healthy: &[Vec<f64>], dims: usize, m: MatchConfig| -> Vec<Vec<f64>> {
+        let limit = spec.self_tolerance * m.s;
+        faulty
+            .into_iter()
+            .filter(|y| {
+                // In the same order as the detector scores m(p_i, y): the healthy
+                // signature first (m is one-sided, so the order matters).
+                let y_seq = Sequence::new(y, dims);
+                healthy.iter().all(|h| matching_specificity(Sequence::new(h, dims), y_seq, params(m)) < limit)
+            })
+            .collect()
+    };
+    let (m_candidates, s_candidates) = (take(&motor), take(&sensor));
+    let (m_healthy, s_healthy) = (take(&healthy_motor), take(&healthy_sensor));
+    let m_all = tolerated(m_candidates.clone(), &m_healthy, 3, det.motor.learned);
+    let s_all = tolerated(s_candidates.clone(), &s_healthy, 1, det.sensor.learned);
+    Ok(LearnedY {
+        format: FORMAT.into(),
+        provenance: json!({
+            "command": format!(
+                "swarm learn-y --seeds {} --motor-below {} --sensor-below {} --healthy-above {} --self-tolerance {} --max-motor {} --max-sensor {}",
+                seed_list(&spec.seeds), spec.motor_below, spec.sensor_below, spec.healthy_above, spec.self_tolerance, spec.max_motor, spec.max_sensor
+            ),
+            "scenario": "per seed, the default scenario with --degrade-all 0.01:0.15 and without faults, both with --detector aapd (sampling only, empty Y) and --resolution none",
+            "label": format!("motor: 0 < min(d_l, d_r) < {}; sensor: 0 < d_S < {}", spec.motor_below, spec.sensor_below),
+            "seeds": spec.seeds,
+            "labelled_samples": { "motor": labelled_motor, "sensor": labelled_sensor },
+            "after_add_rule": { "motor": motor.members().len(), "sensor": sensor.members().len(), "theta_add": det.theta_add },
+            "healthy_reference": { "motor": m_healthy.len(), "sensor": s_healthy.len(), "healthy_above": spec.healthy_above },
+            "candidates": { "motor": m_candidates.len(), "sensor": s_candidates.len() },
+            "after_negative_selection": { "motor": m_all.len(), "sensor": s_all.len(), "self_tolerance": spec.self_tolerance },
+        }),
+        signature_len: det.signature_len,
+        motor: thin(m_all, spec.max_motor),
+        sensor: thin(s_all, spec.max_sensor),
+    })
+}
+
+/// `1001..=1010` for a contiguous list, else the list.
+pub fn seed_list(seeds: &[u64]) -> String {
+    match (seeds.first(), seeds.last()) {
+        (Some(a), Some(b)) if seeds.windows(2).all(|w| w[1] == w[0] + 1) => format!("{a}..={b}"),
+        _ => seeds.iter().map(u64::to_string).collect::<Vec<_>>().join(","),
+    }
+}
