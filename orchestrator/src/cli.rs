@@ -46,18 +46,28 @@ pub struct LearnArgs {
     /// Learning seeds: A..=B, A-B or a comma list. Keep them apart from evaluation seeds.
     #[arg(long, default_value = "1001..=1010", value_parser = parse_seeds)]
     pub seeds: SeedList,
-    /// Label a motor signature faulty when 0 < min(d_l, d_r) < this.
+    /// Label a motor signature faulty when --motor-above < min(d_l, d_r) < this.
     #[arg(long, default_value_t = 0.7)]
     pub motor_below: f64,
-    /// Label a sensor signature faulty when 0 < d_S < this.
-    #[arg(long, default_value_t = 0.5)]
+    /// Lower end of the motor label band.
+    #[arg(long, default_value_t = 0.0)]
+    pub motor_above: f64,
+    /// Label a sensor signature faulty when --sensor-above < d_S < this.
+    #[arg(long, default_value_t = 0.25)]
     pub sensor_below: f64,
-    /// A signature counts as healthy (for negative selection) when its coefficient is at
-    /// or above this.
-    #[arg(long, default_value_t = 0.95)]
-    pub healthy_above: f64,
+    /// Lower end of the sensor label band.
+    #[arg(long, default_value_t = 0.0)]
+    pub sensor_above: f64,
+    /// A motor signature counts as healthy (for negative selection) when min(d_l, d_r) is
+    /// at or above this.
+    #[arg(long, default_value_t = 0.8)]
+    pub motor_healthy_above: f64,
+    /// A sensor signature counts as healthy (for negative selection) when d_S is at or
+    /// above this.
+    #[arg(long, default_value_t = 0.4)]
+    pub sensor_healthy_above: f64,
     /// Drop a faulty candidate that matches a healthy signature with m >= this share of s.
-    #[arg(long, default_value_t = 0.5)]
+    #[arg(long, default_value_t = 0.15)]
     pub self_tolerance: f64,
     /// Keep at most this many motor signatures (the paper: 101).
     #[arg(long, default_value_t = 101)]
@@ -65,7 +75,8 @@ pub struct LearnArgs {
     /// Keep at most this many sensor signatures (the paper: 93).
     #[arg(long, default_value_t = 93)]
     pub max_sensor: usize,
-    /// Where to write the learned repertoires (JSON, format swarm-learned-y/1).
+    /// Where to write the learned repertoires (JSON, format swarm-learned-y/1). The
+    /// built-in file is agent/data/learned-y.json, made with the defaults.
     #[arg(long, value_name = "FILE.json", default_value = "learned-y.json")]
     pub out: PathBuf,
 }
@@ -76,7 +87,8 @@ pub struct SeedList(pub Vec<u64>);
 
 /// Parses `A..=B`, `A-B` or `A,B,C`.
 pub fn parse_seeds(s: &str) -> Result<SeedList, String> {
-    let num = |t: &str| t.trim().parse::<u64>().map_err(|_| format!("`{t}` is not a seed (an unsigned integer)"));
+    let num =
+        |t: &str| t.trim().parse::<u64>().map_err(|_| format!("`{t}` is not a seed (an unsigned integer)"));
     let range = s.split_once("..=").or_else(|| s.split_once('-'));
     let seeds = match range {
         Some((a, b)) => {
@@ -446,22 +458,30 @@ fn learn_y(args: &LearnArgs) -> Result<(), CliError> {
     };
     for (flag, v) in [
         ("--motor-below", args.motor_below),
+        ("--motor-above", args.motor_above.max(1e-9)),
+        ("--sensor-above", args.sensor_above.max(1e-9)),
         ("--sensor-below", args.sensor_below),
-        ("--healthy-above", args.healthy_above),
+        ("--motor-healthy-above", args.motor_healthy_above),
+        ("--sensor-healthy-above", args.sensor_healthy_above),
         ("--self-tolerance", args.self_tolerance),
     ] {
         if !(v > 0.0 && v <= 1.0) {
-            return Err(CliError::Input(format!("invalid value for `{flag}`: got {v}; accepted: a number in (0, 1]")));
+            return Err(CliError::Input(format!(
+                "invalid value for `{flag}`: got {v}; accepted: a number in (0, 1]"
+            )));
         }
     }
     let spec = crate::learn::LearnSpec {
         scenario,
         seeds: args.seeds.0.clone(),
+        motor_above: args.motor_above,
         motor_below: args.motor_below,
+        sensor_above: args.sensor_above,
         sensor_below: args.sensor_below,
         max_motor: args.max_motor,
         max_sensor: args.max_sensor,
-        healthy_above: args.healthy_above,
+        motor_healthy_above: args.motor_healthy_above,
+        sensor_healthy_above: args.sensor_healthy_above,
         self_tolerance: args.self_tolerance,
     };
     let started = Instant::now();

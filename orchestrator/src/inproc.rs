@@ -11,7 +11,11 @@ use swarm_world::{World, WorldError};
 /// beacons (and behavioural windows) of `t - 1`, and answers with its command, beacon
 /// and, when due, window of `t`; the world then applies all commands and steps.
 /// `on_tick` sees the world and the agents after every step.
-pub fn run(scenario: &Scenario, seed: u64, mut on_tick: impl FnMut(&World, &[Agent])) -> Result<World, WorldError> {
+pub fn run(
+    scenario: &Scenario,
+    seed: u64,
+    mut on_tick: impl FnMut(&World, &[Agent]),
+) -> Result<World, WorldError> {
     let mut world = World::new(scenario, seed)?;
     let n = scenario.trial.robots;
     let mut agents: Vec<Agent> = (0..n).map(|id| Agent::new(id, scenario, seed)).collect();

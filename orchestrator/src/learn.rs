@@ -4,14 +4,14 @@
 //! priori". We make them the same way a lab would: run degrading swarms with no detector
 //! acting (every coefficient of every robot drops with its own p ~ U[0.01, 0.15]), take
 //! every robot's signature every 5 s exactly as its detector would, and label it faulty
-//! when the robot's coefficient is, at that moment, below a threshold and not yet failed
-//! (motor: `0 < min(d_l, d_r) < motor_below`; sensor: `0 < d_S < sensor_below`). The
+//! when the robot's coefficient is, at that moment, inside a label band below health and
+//! above failure (motor: `motor_above < min(d_l, d_r) < motor_below`; sensor likewise). The
 //! add rule drops near-duplicates. Then negative selection, as immune systems learn
 //! self-tolerance: a faulty candidate that matches some healthy signature (taken the same
-//! way from robots whose coefficients are all still at or above `healthy_above`) with
+//! way from robots whose coefficient is still at or above `*_healthy_above`) with
 //! `m >= self_tolerance * s` is dropped, since a signature healthy robots also show says
-//! nothing about faults. An even, deterministic subsample keeps at most the paper's
-//! counts. The learning seeds are their own (default 1001..=1010); evaluation
+//! nothing about faults. Of the survivors, the most typical of faulty behaviour (those
+//! the faulty candidates match best on average) are kept, at most the paper's counts. The learning seeds are their own (default 1001..=1010); evaluation
 //! seeds start at 1.
 
 use serde_json::json;
@@ -29,19 +29,28 @@ pub struct LearnSpec {
     pub scenario: Scenario,
     /// Learning seeds.
     pub seeds: Vec<u64>,
-    /// Motor label threshold on `min(d_l, d_r)`.
+    /// Motor label band on `min(d_l, d_r)`: faulty when in `(motor_above, motor_below)`.
+    pub motor_above: f64,
+    /// Upper end of the motor label band.
     pub motor_below: f64,
-    /// Sensor label threshold on `d_S`.
+    /// Sensor label band on `d_S`: faulty when in `(sensor_above, sensor_below)`.
+    pub sensor_above: f64,
+    /// Upper end of the sensor label band.
     pub sensor_below: f64,
     /// At most this many motor signatures.
     pub max_motor: usize,
     /// At most this many sensor signatures.
     pub max_sensor: usize,
-    /// A signature counts as healthy when its coefficient is at or above this.
-    pub healthy_above: f64,
+    /// A motor signature counts as healthy when `min(d_l, d_r)` is at or above this.
+    pub motor_healthy_above: f64,
+    /// A sensor signature counts as healthy when `d_S` is at or above this.
+    pub sensor_healthy_above: f64,
     /// Drop a faulty candidate matching a healthy signature with `m >= self_tolerance * s`.
     pub self_tolerance: f64,
 }
+
+/// Faulty candidates against which typicality is measured (an even subsample).
+const TYPICALITY_PROBES: usize = 1000;
 
 /// Candidates examined per repertoire, at most (an even subsample), to bound the cost of
 /// negative selection.
@@ -78,7 +87,8 @@ pub fn learn(spec: &LearnSpec, mut progress: impl FnMut(usize, usize)) -> Result
     // (healthy signatures of every kind of normal behaviour, for negative selection).
     let mut healthy_run = s.clone();
     healthy_run.degradation.faults = FaultModel::None;
-    let runs: Vec<(u64, &Scenario)> = spec.seeds.iter().flat_map(|&seed| [(seed, &s), (seed, &healthy_run)]).collect();
+    let runs: Vec<(u64, &Scenario)> =
+        spec.seeds.iter().flat_map(|&seed| [(seed, &s), (seed, &healthy_run)]).collect();
     for (i, &(seed, scenario)) in runs.iter().enumerate() {
         let run = crate::inproc::run(scenario, seed, |world, agents| {
             if !world.tick().is_multiple_of(every) {
@@ -88,17 +98,17 @@ pub fn learn(spec: &LearnSpec, mut progress: impl FnMut(usize, usize)) -> Result
                 let Some((pm, ps)) = agent.detector().and_then(|d| d.latest_signatures()) else { continue };
                 let c = world.coefficients(agent.id());
                 let dm = c.get(LEFT).min(c.get(RIGHT));
-                if dm > 0.0 && dm < spec.motor_below {
+                if dm > spec.motor_above && dm < spec.motor_below {
                     labelled_motor += 1;
                     motor.offer(pm, det.add_rule, det.theta_add, &[], det.motor.learned);
-                } else if dm >= spec.healthy_above {
+                } else if dm >= spec.motor_healthy_above {
                     healthy_motor.offer(pm, det.add_rule, det.theta_add, &[], det.motor.learned);
                 }
                 let ds = c.get(SENSOR);
-                if ds > 0.0 && ds < spec.sensor_below {
+                if ds > spec.sensor_above && ds < spec.sensor_below {
                     labelled_sensor += 1;
                     sensor.offer(ps, det.add_rule, det.theta_add, &[], det.sensor.learned);
-                } else if ds >= spec.healthy_above {
+                } else if ds >= spec.sensor_healthy_above {
                     healthy_sensor.offer(ps, det.add_rule, det.theta_add, &[], det.sensor.learned);
                 }
             }
@@ -107,42 +117,64 @@ pub fn learn(spec: &LearnSpec, mut progress: impl FnMut(usize, usize)) -> Result
         progress(i + 1, runs.len());
     }
     let _ = std::fs::remove_file(&empty);
-    let take = |r: &Repertoire| thin(r.members().iter().map(|m| m.signature.clone()).collect(), MAX_CANDIDATES);
-    let tolerated = |faulty: Vec<Vec<f64>>, healthy: &[Vec<f64>], dims: usize, m: MatchConfig| -> Vec<Vec<f64>> {
+    let take =
+        |r: &Repertoire| thin(r.members().iter().map(|m| m.signature.clone()).collect(), MAX_CANDIDATES);
+    // Negative selection: drop each candidate that some healthy signature matches with
+    // m >= self_tolerance * s, scored in the detector's order m(p_i, y) (healthy first: m
+    // is one-sided). Of the survivors keep the most typical of faulty behaviour: those
+    // that the faulty candidates match best on average.
+    let tolerated = |faulty: Vec<Vec<f64>>, healthy: &[Vec<f64>], dims: usize, m: MatchConfig, max: usize| {
         let limit = spec.self_tolerance * m.s;
-        faulty
-            .into_iter()
-            .filter(|y| {
-                // In the same order as the detector scores m(p_i, y): the healthy
-                // signature first (m is one-sided, so the order matters).
-                let y_seq = Sequence::new(y, dims);
-                healthy.iter().all(|h| matching_specificity(Sequence::new(h, dims), y_seq, params(m)) < limit)
+        let score = |a: &[f64], b: &[f64]| {
+            matching_specificity(Sequence::new(a, dims), Sequence::new(b, dims), params(m))
+        };
+        let survivors: Vec<usize> =
+            (0..faulty.len()).filter(|&i| healthy.iter().all(|h| score(h, &faulty[i]) < limit)).collect();
+        let probes = thin(faulty.clone(), TYPICALITY_PROBES);
+        let mut ranked: Vec<(f64, usize)> = survivors
+            .iter()
+            .map(|&i| {
+                (probes.iter().map(|c| score(c, &faulty[i])).sum::<f64>() / probes.len().max(1) as f64, i)
             })
-            .collect()
+            .collect();
+        ranked.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
+        ranked.truncate(max);
+        ranked.sort_by_key(|&(_, i)| i); // back in the order they were seen
+        (ranked.into_iter().map(|(_, i)| faulty[i].clone()).collect::<Vec<_>>(), survivors.len())
     };
     let (m_candidates, s_candidates) = (take(&motor), take(&sensor));
     let (m_healthy, s_healthy) = (take(&healthy_motor), take(&healthy_sensor));
-    let m_all = tolerated(m_candidates.clone(), &m_healthy, 3, det.motor.learned);
-    let s_all = tolerated(s_candidates.clone(), &s_healthy, 1, det.sensor.learned);
+    let (m_kept, m_survivors) =
+        tolerated(m_candidates.clone(), &m_healthy, 3, det.motor.learned, spec.max_motor);
+    let (s_kept, s_survivors) =
+        tolerated(s_candidates.clone(), &s_healthy, 1, det.sensor.learned, spec.max_sensor);
     Ok(LearnedY {
         format: FORMAT.into(),
         provenance: json!({
             "command": format!(
-                "swarm learn-y --seeds {} --motor-below {} --sensor-below {} --healthy-above {} --self-tolerance {} --max-motor {} --max-sensor {}",
-                seed_list(&spec.seeds), spec.motor_below, spec.sensor_below, spec.healthy_above, spec.self_tolerance, spec.max_motor, spec.max_sensor
+                "swarm learn-y --seeds {} --motor-above {} --motor-below {} --sensor-above {} --sensor-below {} --motor-healthy-above {} --sensor-healthy-above {} --self-tolerance {} --max-motor {} --max-sensor {}",
+                seed_list(&spec.seeds), spec.motor_above, spec.motor_below, spec.sensor_above, spec.sensor_below, spec.motor_healthy_above,
+                spec.sensor_healthy_above, spec.self_tolerance, spec.max_motor, spec.max_sensor
             ),
             "scenario": "per seed, the default scenario with --degrade-all 0.01:0.15 and without faults, both with --detector aapd (sampling only, empty Y) and --resolution none",
-            "label": format!("motor: 0 < min(d_l, d_r) < {}; sensor: 0 < d_S < {}", spec.motor_below, spec.sensor_below),
+            "label": format!(
+                "motor: {} < min(d_l, d_r) < {}; sensor: {} < d_S < {}",
+                spec.motor_above, spec.motor_below, spec.sensor_above, spec.sensor_below
+            ),
             "seeds": spec.seeds,
             "labelled_samples": { "motor": labelled_motor, "sensor": labelled_sensor },
             "after_add_rule": { "motor": motor.members().len(), "sensor": sensor.members().len(), "theta_add": det.theta_add },
-            "healthy_reference": { "motor": m_healthy.len(), "sensor": s_healthy.len(), "healthy_above": spec.healthy_above },
+            "healthy_reference": {
+                "motor": m_healthy.len(), "sensor": s_healthy.len(),
+                "motor_healthy_above": spec.motor_healthy_above, "sensor_healthy_above": spec.sensor_healthy_above,
+            },
             "candidates": { "motor": m_candidates.len(), "sensor": s_candidates.len() },
-            "after_negative_selection": { "motor": m_all.len(), "sensor": s_all.len(), "self_tolerance": spec.self_tolerance },
+            "after_negative_selection": { "motor": m_survivors, "sensor": s_survivors, "self_tolerance": spec.self_tolerance },
+            "kept": "the survivors the faulty candidates match best on average, up to --max-motor / --max-sensor",
         }),
         signature_len: det.signature_len,
-        motor: thin(m_all, spec.max_motor),
-        sensor: thin(s_all, spec.max_sensor),
+        motor: m_kept,
+        sensor: s_kept,
     })
 }
 

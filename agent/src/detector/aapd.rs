@@ -101,7 +101,8 @@ impl Aapd {
     /// (for learning `Y`); `None` until enough samples were taken.
     pub fn latest_signatures(&self) -> Option<(Vec<f64>, Vec<f64>)> {
         let n = self.timing.signature_len;
-        (self.sensor_samples.len() >= n).then(|| (self.motor_samples.latest(n), self.sensor_samples.latest(n)))
+        (self.sensor_samples.len() >= n)
+            .then(|| (self.motor_samples.latest(n), self.sensor_samples.latest(n)))
     }
 
     /// `X_M`.
