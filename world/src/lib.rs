@@ -41,7 +41,7 @@ pub mod world;
 pub use arena::Arena;
 pub use degradation::Coefficients;
 pub use resolution::{DetectionRecord, FaultKind, Resolution};
-pub use world::{BodyState, Rejections, SlotReport, World, WorldError};
+pub use world::{BodyState, BodyView, Rejections, SlotReport, World, WorldError};
 
 #[doc(no_inline)]
 pub use swarm_protocol::{Command, Observation};

@@ -181,6 +181,29 @@ pub struct SlotReport {
     pub carrying: bool,
 }
 
+/// One body as a recorder or a renderer sees it (ground truth, not an observation).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BodyView {
+    /// The slot whose robot it is, `None` for a shut-down hulk.
+    pub slot: Option<RobotId>,
+    /// Physical state.
+    pub state: BodyState,
+    /// `(x, y, theta)`.
+    pub pose: [f64; 3],
+    /// Measured `(v, omega)` over the last tick.
+    pub velocity: [f64; 2],
+    /// `[d_l, d_r, d_S]`.
+    pub coefficients: [f64; 3],
+    /// Sensing range `r`, m.
+    pub range: f64,
+    /// Carries a resource.
+    pub carrying: bool,
+    /// Under `T_P`: on its way home for repair.
+    pub maintenance: bool,
+    /// The controller mode and networked flag its agent reported this tick (slot bodies).
+    pub mode: Option<(u32, bool)>,
+}
+
 /// The world of one trial.
 #[derive(Clone, Debug)]
 pub struct World {
@@ -304,6 +327,25 @@ impl World {
     /// Every body's centre (live robots and hulks), for invariant checks and drawing.
     pub fn body_positions(&self) -> impl Iterator<Item = (Point2<f64>, BodyState)> + '_ {
         self.bodies.iter().map(|b| (b.pos, b.state))
+    }
+
+    /// Every body that takes up space (live robots and hulks), for recording and drawing.
+    pub fn bodies(&self) -> Vec<BodyView> {
+        self.bodies
+            .iter()
+            .filter(|b| b.solid())
+            .map(|b| BodyView {
+                slot: b.slot,
+                state: b.state,
+                pose: [b.pos.x, b.pos.y, b.theta],
+                velocity: b.odometry,
+                coefficients: b.coefficients.all(),
+                range: sensing_range(self.r_max, b.coefficients.get(SENSOR)),
+                carrying: b.carrying,
+                maintenance: b.maintenance,
+                mode: b.slot.and_then(|s| self.commands[s as usize]).map(|c| (c.mode, c.networked != 0)),
+            })
+            .collect()
     }
 
     /// The pose `(x, y, theta)` of slot `slot`'s robot.
