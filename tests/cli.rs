@@ -24,6 +24,9 @@ fn bad_flags_exit_2_naming_the_field_and_the_accepted_values() {
     assert_input_error(&["run", "--algorithm", "xyz"], &["--algorithm", "gpf", "lpf"]);
     assert_input_error(&["run", "--arena", "maze"], &["--arena", "open", "constrained"]);
     assert_input_error(&["run", "--robots", "5000"], &["trial.robots"]);
+    assert_input_error(&["run", "--d0", "1.5"], &["detector.d0", "--d0", "[0, 1]"]);
+    assert_input_error(&["run", "--detector", "oracle"], &["--detector", "ideal", "aapd"]);
+    assert_input_error(&["run", "--resolution", "reboot"], &["--resolution", "predictive", "reactive"]);
 }
 
 #[test]
@@ -42,6 +45,10 @@ fn bad_config_files_exit_2_naming_the_field() {
     assert_input_error(&["run", "--config", &p], &["degradation.faults.p", "[0, 1]"]);
     let unknown = write("unknown.toml", "[foraging]\navoid_distanse = 0.4\n");
     assert_input_error(&["run", "--config", &unknown], &["foraging.avoid_distanse", "avoid_distance"]);
+    let y = write("y.toml", "[detector]\nkind = \"aapd\"\nlearned_y = \"/nonexistent/y.json\"\n");
+    assert_input_error(&["run", "--config", &y], &["detector.learned_y", "/nonexistent/y.json"]);
+    let theta = write("theta.toml", "[detector]\ntheta_add = 2.0\n");
+    assert_input_error(&["run", "--config", &theta], &["detector.theta_add", "(0, 1.5]"]);
     let kind = write("kind.toml", "[trial]\narena = \"maze\"\n");
     assert_input_error(&["run", "--config", &kind], &["open", "constrained"]);
     assert_input_error(&["run", "--config", "/nonexistent/x.toml"], &["cannot read --config"]);
