@@ -29,26 +29,26 @@ fn ideal(policy: ResolutionPolicy, robots: u32) -> Scenario {
     s
 }
 
-/// Drives robot 0 straight up out of the base (heading is random at spawn, so turn it
-/// first with the commands' omega) until it is at least `y` high.
-fn leave_base(world: &mut World, y: f64) {
+/// Steers robot 0 toward the global `heading` (turning on the spot first) while the
+/// others stand still, until `done` holds.
+fn steer_robot0(world: &mut World, heading: f64, done: impl Fn(&World) -> bool) {
     for _ in 0..20_000 {
-        let [_, py, th] = world.pose(0);
-        if py >= y {
+        if done(world) {
             return;
         }
-        let err = swarm_protocol::angle::wrap(std::f64::consts::FRAC_PI_2 - th);
+        let err = swarm_protocol::angle::wrap(heading - world.pose(0)[2]);
         let mut cmds: Vec<Command> =
             (0..world.observations().len() as u32).map(|i| Command::idle(world.tick(), i)).collect();
-        cmds[0] = Command {
-            v: if err.abs() < 0.3 { 0.2 } else { 0.0 },
-            omega: 2.0 * err,
-            mode: ControllerMode::Explore as u32,
-            ..cmds[0]
-        };
+        let v = if err.abs() < 0.3 { 0.2 } else { 0.0 };
+        cmds[0] = Command { v, omega: 2.0 * err, mode: ControllerMode::Explore as u32, ..cmds[0] };
         world.step(&cmds);
     }
-    panic!("robot 0 never left the base");
+    panic!("robot 0 never got where it was sent");
+}
+
+/// Drives robot 0 straight up out of the base until it is at least `y` high.
+fn leave_base(world: &mut World, y: f64) {
+    steer_robot0(world, std::f64::consts::FRAC_PI_2, |w| w.pose(0)[1] >= y);
 }
 
 #[test]
@@ -66,23 +66,7 @@ fn predictive_resolution_repairs_in_the_base() {
     assert_eq!((d.robot, d.kind, d.delta), (0, FaultKind::Motor, 0.55));
     assert!(world.observations()[0].has(swarm_protocol::message::obs_flags::MAINTENANCE));
     // Drive it down into the base: repaired at once, with a fresh start.
-    for _ in 0..20_000 {
-        if world.resolution().repairs > 0 {
-            break;
-        }
-        let [_, _, th] = world.pose(0);
-        let err = swarm_protocol::angle::wrap(-std::f64::consts::FRAC_PI_2 - th);
-        let cmds = vec![
-            Command {
-                v: if err.abs() < 0.3 { 0.2 } else { 0.0 },
-                omega: 2.0 * err,
-                mode: 3,
-                ..Command::idle(world.tick(), 0)
-            },
-            Command::idle(world.tick(), 1),
-        ];
-        world.step(&cmds);
-    }
+    steer_robot0(&mut world, -std::f64::consts::FRAC_PI_2, |w| w.resolution().repairs > 0);
     assert_eq!(world.resolution().repairs, 1);
     assert_eq!(world.coefficients(0).all(), [1.0, 1.0, 1.0]);
     assert!(world.observations()[0].has(swarm_protocol::message::obs_flags::RESET));

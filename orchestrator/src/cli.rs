@@ -272,19 +272,20 @@ impl From<ConfigError> for CliError {
     }
 }
 
+/// The scenario of a `--config` file (the defaults where it is silent), or the defaults.
+pub fn load_config(path: Option<&std::path::Path>) -> Result<Scenario, CliError> {
+    let Some(path) = path else { return Ok(Scenario::default()) };
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| CliError::Input(format!("cannot read --config {}: {e}", path.display())))?;
+    Scenario::from_toml_str(&text).map_err(|e| {
+        let CliError::Input(msg) = CliError::from(e) else { unreachable!("a config error is bad input") };
+        CliError::Input(format!("{}: {msg}", path.display()))
+    })
+}
+
 /// Builds the scenario of `swarm run`: defaults, then the config file, then the flags.
 pub fn scenario_from_args(args: &RunArgs) -> Result<Scenario, CliError> {
-    let mut scenario = match &args.config {
-        Some(path) => {
-            let text = std::fs::read_to_string(path)
-                .map_err(|e| CliError::Input(format!("cannot read --config {}: {e}", path.display())))?;
-            Scenario::from_toml_str(&text).map_err(|e| {
-                let CliError::Input(msg) = CliError::from(e) else { unreachable!() };
-                CliError::Input(format!("{}: {msg}", path.display()))
-            })?
-        }
-        None => Scenario::default(),
-    };
+    let mut scenario = load_config(args.config.as_deref())?;
     if let Some(n) = args.robots {
         scenario.trial.robots = n;
     }
@@ -448,14 +449,7 @@ fn run(args: &RunArgs) -> Result<(), CliError> {
 }
 
 fn learn_y(args: &LearnArgs) -> Result<(), CliError> {
-    let scenario = match &args.config {
-        Some(path) => {
-            let text = std::fs::read_to_string(path)
-                .map_err(|e| CliError::Input(format!("cannot read --config {}: {e}", path.display())))?;
-            Scenario::from_toml_str(&text)?
-        }
-        None => Scenario::default(),
-    };
+    let scenario = load_config(args.config.as_deref())?;
     for (flag, v) in [
         ("--motor-below", args.motor_below),
         ("--motor-above", args.motor_above.max(1e-9)),
