@@ -30,6 +30,38 @@ pub enum Command {
     Run(RunArgs),
     /// Print the complete default scenario as commented TOML (a starting point for --config).
     Scenario,
+    /// Benchmark the ipc transport: N = 5 ... 100 over 60 simulated seconds, and an event
+    /// ping-pong round trip as the floor.
+    BenchIpc(BenchArgs),
+    /// (internal) The world process of an ipc run.
+    #[command(name = "__world", hide = true)]
+    InternalWorld,
+    /// (internal) An agent process of an ipc run.
+    #[command(name = "__agent", hide = true)]
+    InternalAgent {
+        /// Its robot.
+        robot: u32,
+    },
+    /// (internal) The other end of the bench's ping-pong.
+    #[command(name = "__pong", hide = true)]
+    InternalPong {
+        /// The ping's run id.
+        run_id: String,
+    },
+}
+
+/// `swarm bench-ipc` arguments.
+#[derive(Debug, clap::Args)]
+pub struct BenchArgs {
+    /// Swarm sizes, comma-separated.
+    #[arg(long, value_delimiter = ',', default_values_t = [5u32, 10, 20, 50, 100])]
+    pub robots: Vec<u32>,
+    /// Simulated seconds per trial.
+    #[arg(long, default_value_t = 60.0)]
+    pub duration: f64,
+    /// Seed.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
 }
 
 /// `--algorithm` values.
@@ -53,7 +85,9 @@ pub enum ArenaArg {
 /// `--transport` values.
 #[derive(Clone, Copy, Debug, ValueEnum)]
 pub enum TransportArg {
-    /// World and agents in one process (the multi-process `ipc` transport is not built yet).
+    /// One world process and one process per robot over iceoryx2 shared memory.
+    Ipc,
+    /// World and agents in one process (the fast path for campaigns).
     Inproc,
 }
 
@@ -88,8 +122,17 @@ pub struct RunArgs {
     #[arg(long, value_name = "PMIN:PMAX", value_parser = parse_degrade_all, allow_hyphen_values = true)]
     pub degrade_all: Option<FaultModel>,
     /// How the world and the agents talk.
-    #[arg(long, value_enum, default_value = "inproc")]
+    #[arg(long, value_enum, default_value = "ipc")]
     pub transport: TransportArg,
+    /// ipc: an agent silent for this many wall-clock milliseconds is treated as dead.
+    #[arg(long, value_name = "MS", default_value_t = 2000)]
+    pub agent_timeout_ms: u64,
+    /// ipc: run at most this many times real time (0: as fast as possible).
+    #[arg(long, value_name = "X", default_value_t = 0.0)]
+    pub max_speed: f64,
+    /// ipc test hook: at this tick every agent also sends malformed messages.
+    #[arg(long, hide = true, default_value_t = 0)]
+    pub inject_bad_at_tick: u64,
     /// Write the results JSON here.
     #[arg(long, value_name = "FILE.json")]
     pub out: Option<PathBuf>,
@@ -152,6 +195,8 @@ pub enum CliError {
     Input(String),
     /// A failure while running: exit status 1.
     Run(String),
+    /// Stopped by Ctrl-C after writing partial results: exit status 130.
+    Interrupted,
 }
 
 impl From<ConfigError> for CliError {
@@ -279,17 +324,34 @@ fn run(args: &RunArgs) -> Result<(), CliError> {
     let scenario = scenario_from_args(args)?;
     let transport = match args.transport {
         TransportArg::Inproc => Transport::Inproc,
+        TransportArg::Ipc => Transport::Ipc(crate::ipc::IpcOptions {
+            agent_timeout_ms: args.agent_timeout_ms,
+            max_speed: args.max_speed,
+            inject_bad_at_tick: args.inject_bad_at_tick,
+        }),
     };
     let started = Instant::now();
-    let results = run_trial(&scenario, args.seed, transport).map_err(|e| CliError::Input(e.to_string()))?;
+    let results = run_trial(&scenario, args.seed, transport).map_err(|e| match e {
+        crate::trial::TrialError::World(e) => CliError::Input(e.to_string()),
+        crate::trial::TrialError::Ipc(e) => CliError::Run(e.to_string()),
+    })?;
     let wall = started.elapsed().as_secs_f64();
     print!("{}", summary(&results, wall, args.quiet));
+    let interrupted = results.communication.as_ref().is_some_and(|c| c.interrupted);
+    if let Some(c) = &results.communication {
+        if !args.quiet || interrupted || !c.deaths.is_empty() {
+            print!("{}", c.summary());
+        }
+    }
     if let Some(path) = &args.out {
         write_atomically(path, results.to_json().as_bytes())
             .map_err(|e| CliError::Run(format!("cannot write --out {}: {e}", path.display())))?;
         if !args.quiet {
             println!("results written to {}", path.display());
         }
+    }
+    if interrupted {
+        return Err(CliError::Interrupted);
     }
     Ok(())
 }
@@ -311,6 +373,14 @@ pub fn main() -> ExitCode {
             print!("{DEFAULT_SCENARIO_TOML}");
             Ok(())
         }
+        Command::BenchIpc(b) => crate::ipc::bench::run(&b.robots, b.duration, b.seed)
+            .map(|_| ())
+            .map_err(|e| CliError::Run(e.to_string())),
+        Command::InternalWorld => return crate::ipc::world_main(),
+        Command::InternalAgent { robot } => return crate::ipc::agent_main(*robot),
+        Command::InternalPong { run_id } => {
+            crate::ipc::bench::pong_main(run_id).map_err(|e| CliError::Run(e.to_string()))
+        }
     };
     match outcome {
         Ok(()) => ExitCode::SUCCESS,
@@ -321,6 +391,10 @@ pub fn main() -> ExitCode {
         Err(CliError::Run(msg)) => {
             eprintln!("error: {msg}");
             ExitCode::FAILURE
+        }
+        Err(CliError::Interrupted) => {
+            eprintln!("interrupted: partial results");
+            ExitCode::from(130)
         }
     }
 }

@@ -2,12 +2,14 @@
 //!
 //! - [`trial`]: one trial from (scenario, seed), over a [`trial::Transport`];
 //! - [`inproc`]: the in-process transport, the world and every agent in one thread;
+//! - [`ipc`]: the multi-process transport, one process per robot over iceoryx2;
 //! - [`results`]: the results of a trial, as written to JSON;
 //! - [`cli`]: argument parsing and the commands.
 #![warn(missing_docs)]
 
 pub mod cli;
 pub mod inproc;
+pub mod ipc;
 pub mod results;
 pub mod trial;
 

@@ -93,6 +93,10 @@ pub struct TrialResults {
     pub robots: Vec<RobotResult>,
     /// Commands refused by the world.
     pub rejected_messages: RejectedMessages,
+    /// ipc runs only: communication load, deaths, refused beacons (wall-clock figures,
+    /// so not deterministic). Without it, ipc and inproc results are byte-identical.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub communication: Option<crate::ipc::Communication>,
 }
 
 /// The median of `values` (the mean of the middle two for an even count); `None` if empty.
@@ -156,6 +160,7 @@ impl TrialResults {
                 duplicate: r.duplicate,
                 missing: r.missing,
             },
+            communication: None,
         }
     }
 

@@ -6,10 +6,12 @@ use swarm_world::WorldError;
 use crate::results::TrialResults;
 
 /// How the world and the agents talk.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Debug, PartialEq)]
 pub enum Transport {
     /// Everything in one thread (the fast path for campaigns).
     Inproc,
+    /// One world process and one process per robot over iceoryx2.
+    Ipc(crate::ipc::IpcOptions),
 }
 
 /// Why a trial could not run.
@@ -17,12 +19,15 @@ pub enum Transport {
 pub enum TrialError {
     /// The scenario cannot be built into a world.
     World(WorldError),
+    /// The multi-process transport failed.
+    Ipc(crate::ipc::IpcError),
 }
 
 impl std::fmt::Display for TrialError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
             TrialError::World(e) => e.fmt(f),
+            TrialError::Ipc(e) => e.fmt(f),
         }
     }
 }
@@ -46,6 +51,11 @@ pub fn run_trial(scenario: &Scenario, seed: u64, transport: Transport) -> Result
         Transport::Inproc => {
             let world = crate::inproc::run(scenario, seed, |_| {}).map_err(TrialError::World)?;
             Ok(TrialResults::from_world(scenario, seed, &world))
+        }
+        Transport::Ipc(opts) => {
+            // the world process would refuse the scenario too; say so before spawning
+            swarm_world::World::new(scenario, seed).map_err(TrialError::World)?;
+            crate::ipc::launcher::run(scenario, seed, &opts).map(|o| o.results).map_err(TrialError::Ipc)
         }
     }
 }

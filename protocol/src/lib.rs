@@ -13,6 +13,7 @@
 
 pub mod angle;
 pub mod error;
+pub mod ipc;
 pub mod message;
 pub mod scenario;
 pub mod seed;

@@ -10,6 +10,8 @@
 //! publishes its own beacon for `t` and its [`Command`] for `t`; the world applies all
 //! commands of `t` and steps to `t + 1`.
 
+use iceoryx2::prelude::ZeroCopySend;
+
 use crate::RobotId;
 
 /// Capacity of [`Observation::obstacles`]: the nearest obstacle features within range.
@@ -37,7 +39,8 @@ pub mod obs_flags {
 /// The closest point of one obstacle feature (a wall, a wall block or a robot), as a
 /// 360 degree range sensor reports it.
 #[repr(C)]
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, ZeroCopySend)]
+#[type_name("swarm.ObstacleReading.v1")]
 pub struct ObstacleReading {
     /// Free distance from the robot's body surface to the obstacle's surface, metres.
     pub distance: f64,
@@ -56,7 +59,8 @@ impl ObstacleReading {
 
 /// A robot sensed with line of sight, within this robot's degraded range `r`.
 #[repr(C)]
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, ZeroCopySend)]
+#[type_name("swarm.RobotReading.v1")]
 pub struct RobotReading {
     /// The sensed robot's slot.
     pub id: RobotId,
@@ -70,7 +74,8 @@ pub struct RobotReading {
 
 /// One resource nest, if sensed.
 #[repr(C)]
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, ZeroCopySend)]
+#[type_name("swarm.NestReading.v1")]
 pub struct NestReading {
     /// 1 if the nest is within range `r` with line of sight, else 0.
     pub visible: u32,
@@ -94,7 +99,8 @@ impl NestReading {
 /// The degradation coefficients are not in it: an agent sees their effects only as a
 /// real robot would (a shorter sensing range, slower wheels, more power drawn).
 #[repr(C)]
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, ZeroCopySend)]
+#[type_name("swarm.Observation.v1")]
 pub struct Observation {
     /// The tick this observation belongs to.
     pub tick: u64,
@@ -218,7 +224,8 @@ impl ControllerMode {
 
 /// Agent to world, once per tick.
 #[repr(C)]
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, ZeroCopySend)]
+#[type_name("swarm.Command.v1")]
 pub struct Command {
     /// The tick this command answers.
     pub tick: u64,
@@ -253,7 +260,8 @@ impl Command {
 
 /// One robot sensed by the beacon's sender.
 #[repr(C)]
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, ZeroCopySend)]
+#[type_name("swarm.SensedLink.v1")]
 pub struct SensedLink {
     /// The sensed robot.
     pub id: RobotId,
@@ -268,7 +276,8 @@ pub struct SensedLink {
 /// LPF networking and the sensor feature `gamma` of the fault detector are computed from
 /// these alone, never from the world's ground truth.
 #[repr(C)]
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, ZeroCopySend)]
+#[type_name("swarm.Beacon.v1")]
 pub struct Beacon {
     /// The tick it was sent in.
     pub tick: u64,

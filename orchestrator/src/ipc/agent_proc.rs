@@ -1,0 +1,129 @@
+//! An agent process (`swarm __agent ROBOT`): one robot's [`Agent`] between its
+//! observation service, the peer (beacon) service and the command service.
+//!
+//! Per tick: wake on the observation's event, read observation `t`, take the beacons of
+//! `t - 1` in robot-id order, step, publish beacon `t`, then command `t`, then wake the
+//! world.
+
+use std::sync::atomic::Ordering;
+use std::time::Duration;
+
+use swarm_agent::Agent;
+use swarm_protocol::ipc::{self as names, event, read_frame, write_frame, Handoff, HELLO_TICK};
+use swarm_protocol::{Beacon, Command, RobotId};
+
+use super::figures::{AgentReport, ProcessFigures};
+use super::peer::PeerLink;
+use super::services::{err, make_node, run_config, AgentPorts};
+use super::world_proc::watch_stdin;
+use super::IpcError;
+
+/// How long an agent sleeps in one wait before it checks whether the orchestrator is gone.
+const SLICE: Duration = Duration::from_millis(100);
+
+/// Runs the agent process of `robot`: hand-off from stdin, report to stdout.
+pub fn main(robot: RobotId) -> Result<(), IpcError> {
+    let mut stdin = std::io::stdin();
+    let h: Handoff = read_frame(&mut stdin).map_err(|e| err("reading the hand-off", e))?;
+    let orphaned = watch_stdin(stdin);
+    let scenario = h.scenario().map_err(IpcError)?;
+    let n = scenario.trial.robots as usize;
+    let cfg = run_config(&h.run_id)?;
+    let node = make_node(&cfg, &names::agent_node(robot))?;
+    let timeout = Duration::from_secs(30) + Duration::from_millis(100 * n as u64);
+    let ports = AgentPorts::open(&node, robot, timeout)?;
+    let mut beacons = super::services::retry(timeout, || PeerLink::<Beacon>::open(&node, robot, n))?;
+    let mut agent = Agent::new(robot, &scenario, h.seed);
+
+    let mut commands_sent = 0u64;
+    let mut command_notifies = 0u64;
+    let mut send = |c: Command| -> Result<(), IpcError> {
+        let s = ports.cmd_pub.loan_uninit().map_err(|e| err("loan command", e))?;
+        s.write_payload(c).send().map_err(|e| err("send command", e))?;
+        commands_sent += 1;
+        Ok(())
+    };
+    send(Command::idle(HELLO_TICK, robot))?;
+    ports.cmd_notify.notify().map_err(|e| err("notify world", e))?;
+    command_notifies += 1;
+
+    let mut wakeups = 0u64;
+    let mut previous: Vec<Beacon> = Vec::with_capacity(n);
+    let mut stop = false;
+    while !stop && !orphaned.load(Ordering::SeqCst) {
+        ports
+            .obs_listen
+            .timed_wait(
+                |a| {
+                    if a.id.as_value() == event::STOP {
+                        stop = true;
+                    }
+                },
+                SLICE,
+            )
+            .map_err(|e| err("waiting for an observation", e))?;
+        wakeups += 1;
+        let mut answered = false;
+        while let Some(s) = ports.obs_sub.receive().map_err(|e| err("receiving an observation", e))? {
+            let obs = *s;
+            drop(s);
+            let t = obs.tick;
+            beacons.drain(t)?;
+            if t == 0 {
+                previous.clear();
+            } else {
+                beacons.of_tick(t - 1, &mut previous);
+            }
+            let out = agent.step(&obs, &previous);
+            if h.inject_bad_at_tick != 0 && t == h.inject_bad_at_tick {
+                inject_bad_messages(&mut beacons, &mut send, out.beacon, out.command, n)?;
+            }
+            beacons.publish(out.beacon)?;
+            send(out.command)?;
+            answered = true;
+        }
+        if answered {
+            ports.cmd_notify.notify().map_err(|e| err("notify world", e))?;
+            command_notifies += 1;
+        }
+    }
+    let report = AgentReport {
+        robot,
+        commands_sent,
+        command_notifies,
+        beacons_sent: beacons.sent,
+        beacons_received: beacons.received,
+        beacons_rejected: beacons.rejected,
+        process: ProcessFigures::of_self(&names::agent_node(robot), wakeups),
+    };
+    drop(beacons);
+    drop(ports);
+    drop(node);
+    write_frame(&mut std::io::stdout().lock(), &report).map_err(|e| err("writing the report", e))
+}
+
+/// The test hook: one beacon and one command each with a wrong tick, an unknown robot
+/// and a non-finite value, sent before the real ones (on one publisher, in order, so they
+/// all reach the world within the same tick).
+fn inject_bad_messages(
+    beacons: &mut PeerLink<Beacon>,
+    send: &mut impl FnMut(Command) -> Result<(), IpcError>,
+    beacon: Beacon,
+    command: Command,
+    n: usize,
+) -> Result<(), IpcError> {
+    let mut b = [beacon; 3];
+    b[0].tick += 5;
+    b[1].robot = n as RobotId + 7;
+    b[2].link_count = 1;
+    b[2].links[0].distance = f64::NAN;
+    let mut c = [command; 3];
+    c[0].tick += 5;
+    c[1].robot = n as RobotId + 7;
+    c[2].v = f64::NAN;
+    for (b, c) in b.into_iter().zip(c) {
+        beacons.publish_unheld(b)?;
+        send(c)?;
+    }
+    Ok(())
+}

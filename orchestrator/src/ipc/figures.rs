@@ -1,0 +1,263 @@
+//! Communication-load figures of an ipc run: what each process sent, how often it woke,
+//! how long ticks took in wall time, and what each process cost (from /proc).
+//!
+//! None of it is deterministic, so it lives in the optional `communication` section of
+//! the results, which inproc runs leave out.
+
+use serde::{Deserialize, Serialize};
+
+use super::peer::PeerRejections;
+
+/// Messages and bytes sent on one service.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ServiceLoad {
+    /// The service name.
+    pub service: String,
+    /// `publish-subscribe` or `event`.
+    pub pattern: String,
+    /// Samples published, or notifications sent.
+    pub messages: u64,
+    /// Payload bytes published (0 for events).
+    pub bytes: u64,
+}
+
+/// What one process cost.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct ProcessFigures {
+    /// `orchestrator`, `world` or `agent-<robot>`.
+    pub role: String,
+    /// Its pid.
+    pub pid: u32,
+    /// User plus system CPU seconds (`/proc/self/stat`).
+    pub cpu_s: f64,
+    /// Peak resident set size, kB (`VmHWM` of `/proc/self/status`).
+    pub peak_rss_kb: u64,
+    /// Times it woke from a wait.
+    pub wakeups: u64,
+}
+
+impl ProcessFigures {
+    /// The figures of the calling process now.
+    pub fn of_self(role: &str, wakeups: u64) -> Self {
+        Self {
+            role: role.to_string(),
+            pid: std::process::id(),
+            cpu_s: cpu_seconds(),
+            peak_rss_kb: peak_rss_kb(),
+            wakeups,
+        }
+    }
+}
+
+/// User plus system CPU seconds of this process, from `/proc/self/stat`; 0 if unreadable.
+pub fn cpu_seconds() -> f64 {
+    let Ok(stat) = std::fs::read_to_string("/proc/self/stat") else {
+        return 0.0;
+    };
+    // Fields after the parenthesised command name; utime and stime are fields 14 and 15.
+    let Some(rest) = stat.rfind(')').map(|i| &stat[i + 2..]) else {
+        return 0.0;
+    };
+    let f: Vec<&str> = rest.split_whitespace().collect();
+    let ticks = |i: usize| f.get(i).and_then(|v| v.parse::<u64>().ok()).unwrap_or(0);
+    // SAFETY: sysconf has no preconditions.
+    let hz = unsafe { libc::sysconf(libc::_SC_CLK_TCK) }.max(1) as f64;
+    (ticks(11) + ticks(12)) as f64 / hz
+}
+
+/// Peak resident set size of this process in kB, from `/proc/self/status`; 0 if unreadable.
+pub fn peak_rss_kb() -> u64 {
+    std::fs::read_to_string("/proc/self/status")
+        .ok()
+        .and_then(|s| {
+            s.lines()
+                .find_map(|l| l.strip_prefix("VmHWM:"))
+                .and_then(|v| v.split_whitespace().next()?.parse().ok())
+        })
+        .unwrap_or(0)
+}
+
+/// Wall-clock tick latency, microseconds: from publishing the observations of a tick to
+/// having stepped the world with its commands.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Latency {
+    /// Median.
+    pub p50_us: f64,
+    /// 99th percentile.
+    pub p99_us: f64,
+    /// Largest.
+    pub max_us: f64,
+    /// Mean.
+    pub mean_us: f64,
+}
+
+impl Latency {
+    /// The statistics of `samples_ns` (sorted in place).
+    pub fn of(samples_ns: &mut [u64]) -> Self {
+        if samples_ns.is_empty() {
+            return Self::default();
+        }
+        samples_ns.sort_unstable();
+        let n = samples_ns.len();
+        let q = |f: f64| samples_ns[((n - 1) as f64 * f).round() as usize] as f64 / 1e3;
+        Self {
+            p50_us: q(0.5),
+            p99_us: q(0.99),
+            max_us: samples_ns[n - 1] as f64 / 1e3,
+            mean_us: samples_ns.iter().map(|&v| v as f64).sum::<f64>() / n as f64 / 1e3,
+        }
+    }
+}
+
+/// An agent the world gave up on.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Death {
+    /// Its robot.
+    pub robot: u32,
+    /// The tick from which it got no command any more.
+    pub tick: u64,
+    /// `exited` (its node died: killed or crashed) or `timeout` (alive but silent for
+    /// longer than the agent timeout, e.g. stopped).
+    pub cause: String,
+}
+
+/// Wake-ups, summed per role.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Wakeups {
+    /// Of the world process.
+    pub world: u64,
+    /// Of every agent process that reported.
+    pub agents: u64,
+    /// Of all of them, per tick.
+    pub per_tick: f64,
+}
+
+/// The `communication` section of an ipc run's results.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Communication {
+    /// Always `ipc`.
+    pub transport: String,
+    /// The run's id (its iceoryx2 prefix is `sw_<id>_`).
+    pub run_id: String,
+    /// The run was stopped early (Ctrl-C): the results are partial.
+    pub interrupted: bool,
+    /// Ticks simulated.
+    pub ticks: u64,
+    /// Wall seconds of the tick loop.
+    pub wall_s: f64,
+    /// Simulated seconds per wall second.
+    pub real_time_factor: f64,
+    /// Tick latency.
+    pub tick_latency: Latency,
+    /// Wake-ups.
+    pub wakeups: Wakeups,
+    /// Per service, what was sent.
+    pub services: Vec<ServiceLoad>,
+    /// Per process, its cost (agents that died cannot report).
+    pub processes: Vec<ProcessFigures>,
+    /// Agents the world gave up on.
+    pub deaths: Vec<Death>,
+    /// Peer messages (beacons) the agents refused, summed over agents.
+    pub rejected_peer_messages: PeerRejections,
+    /// Commands from agents declared dead, dropped unapplied.
+    pub commands_from_dead_agents: u64,
+}
+
+impl Communication {
+    /// A short human summary.
+    pub fn summary(&self) -> String {
+        let agents: Vec<&ProcessFigures> =
+            self.processes.iter().filter(|p| p.role.starts_with("agent")).collect();
+        let world = self.processes.iter().find(|p| p.role == "world");
+        let mean = |f: &dyn Fn(&ProcessFigures) -> f64| {
+            if agents.is_empty() {
+                0.0
+            } else {
+                agents.iter().map(|p| f(p)).sum::<f64>() / agents.len() as f64
+            }
+        };
+        let (msgs, bytes) = self
+            .services
+            .iter()
+            .filter(|s| s.pattern == "publish-subscribe")
+            .fold((0, 0), |a, s| (a.0 + s.messages, a.1 + s.bytes));
+        let mut out = format!(
+            "ipc: {} ticks in {:.3} s wall ({:.0}x real time); tick latency p50 {:.1} us, p99 {:.1} us, max {:.1} us; \
+             {:.2} wake-ups per tick\n\
+             ipc: {} samples, {:.1} MB published; world {:.2} CPU s, {} MB peak RSS; per agent {:.3} CPU s, {:.1} MB peak RSS\n",
+            self.ticks,
+            self.wall_s,
+            self.real_time_factor,
+            self.tick_latency.p50_us,
+            self.tick_latency.p99_us,
+            self.tick_latency.max_us,
+            self.wakeups.per_tick,
+            msgs,
+            bytes as f64 / 1e6,
+            world.map_or(0.0, |w| w.cpu_s),
+            world.map_or(0, |w| w.peak_rss_kb / 1024),
+            mean(&|p| p.cpu_s),
+            mean(&|p| p.peak_rss_kb as f64) / 1024.0,
+        );
+        for d in &self.deaths {
+            out.push_str(&format!("ipc: agent of robot {} {} at tick {}\n", d.robot, d.cause, d.tick));
+        }
+        let r = &self.rejected_peer_messages;
+        if r.total() > 0 {
+            out.push_str(&format!(
+                "ipc: refused beacons: {} wrong tick, {} unknown robot, {} non-finite, {} duplicate\n",
+                r.wrong_tick, r.unknown_robot, r.non_finite, r.duplicate
+            ));
+        }
+        if self.interrupted {
+            out.push_str(&format!("ipc: interrupted after {} ticks: the results are partial\n", self.ticks));
+        }
+        out
+    }
+}
+
+/// What the world process reports at its end (bincode, on its stdout).
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct WorldReport {
+    /// The trial's results as JSON (see [`swarm_protocol::ipc::Handoff`] for why JSON).
+    pub results_json: String,
+    /// Stopped early on request.
+    pub interrupted: bool,
+    /// Ticks simulated.
+    pub ticks: u64,
+    /// Wall seconds of the tick loop.
+    pub wall_s: f64,
+    /// Tick latency.
+    pub latency: Latency,
+    /// Observations published, per robot.
+    pub observations_sent: Vec<u64>,
+    /// Notifications sent on each robot's observation event service.
+    pub observation_notifies: Vec<u64>,
+    /// Commands received (all, valid or not).
+    pub commands_received: u64,
+    /// Commands from agents declared dead.
+    pub commands_from_dead: u64,
+    /// Agents given up on.
+    pub deaths: Vec<Death>,
+    /// The world process's own figures.
+    pub process: ProcessFigures,
+}
+
+/// What an agent process reports at its end (bincode, on its stdout).
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct AgentReport {
+    /// Its robot.
+    pub robot: u32,
+    /// Commands published (with the hello).
+    pub commands_sent: u64,
+    /// Notifications sent to the world.
+    pub command_notifies: u64,
+    /// Beacons published.
+    pub beacons_sent: u64,
+    /// Beacons received and accepted.
+    pub beacons_received: u64,
+    /// Beacons refused.
+    pub beacons_rejected: PeerRejections,
+    /// The agent process's own figures.
+    pub process: ProcessFigures,
+}

@@ -1,0 +1,289 @@
+//! The orchestrator's side of an ipc run: start the world and the agents (the `swarm`
+//! executable itself, with hidden subcommands), hand them the scenario, supervise them,
+//! collect their reports, and leave nothing of the run behind.
+
+use std::io::{Read, Write};
+use std::process::{Child, ChildStdin, Stdio};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::mpsc;
+use std::time::{Duration, Instant};
+
+use swarm_protocol::ipc::{read_frame, write_frame, Handoff, STOP_BYTE};
+use swarm_protocol::{ipc as names, Scenario};
+
+use super::figures::{AgentReport, Communication, ProcessFigures, ServiceLoad, Wakeups, WorldReport};
+use super::peer::PeerRejections;
+use super::services::{clean_up_run, leftovers};
+use super::{IpcError, IpcOptions};
+use crate::results::TrialResults;
+
+static INTERRUPTED: AtomicBool = AtomicBool::new(false);
+
+extern "C" fn on_sigint(_: libc::c_int) {
+    INTERRUPTED.store(true, Ordering::SeqCst);
+}
+
+/// Ctrl-C asks the run to stop gracefully (a second one as well: the run still cleans up).
+fn install_sigint_handler() {
+    // SAFETY: the handler only stores to an atomic, which is async-signal-safe.
+    unsafe {
+        libc::signal(libc::SIGINT, on_sigint as *const () as libc::sighandler_t);
+        libc::signal(libc::SIGTERM, on_sigint as *const () as libc::sighandler_t);
+    }
+}
+
+/// Raises the soft open-file limit to the hard one: the world holds about 13 descriptors
+/// per agent, past the usual soft limit of 1024 at N of about 75.
+pub fn raise_fd_limit() {
+    // SAFETY: plain syscalls on a local struct.
+    unsafe {
+        let mut r = libc::rlimit { rlim_cur: 0, rlim_max: 0 };
+        if libc::getrlimit(libc::RLIMIT_NOFILE, &mut r) == 0 && r.rlim_cur < r.rlim_max {
+            r.rlim_cur = r.rlim_max;
+            libc::setrlimit(libc::RLIMIT_NOFILE, &r);
+        }
+    }
+}
+
+/// A run id unique on this machine: pid and a clock reading.
+fn new_run_id() -> String {
+    let nanos =
+        std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.as_nanos());
+    format!("{:x}{:06x}", std::process::id(), (nanos & 0xff_ffff) as u64)
+}
+
+struct Proc {
+    child: Child,
+    stdin: Option<ChildStdin>,
+    exited: bool,
+}
+
+impl Proc {
+    fn spawn(args: &[String], handoff: &Handoff) -> Result<Self, IpcError> {
+        use std::os::unix::process::CommandExt;
+        let exe = std::env::current_exe()
+            .map_err(|e| IpcError(format!("cannot find the swarm executable: {e}")))?;
+        let mut child = std::process::Command::new(exe)
+            .args(args)
+            .stdin(Stdio::piped())
+            .stdout(Stdio::piped())
+            .stderr(Stdio::inherit())
+            // Own process group: a Ctrl-C in the terminal reaches only the orchestrator,
+            // which stops the run in order.
+            .process_group(0)
+            .spawn()
+            .map_err(|e| IpcError(format!("cannot start {args:?}: {e}")))?;
+        let mut stdin = child.stdin.take();
+        if let Some(s) = stdin.as_mut() {
+            write_frame(s, handoff).map_err(|e| IpcError(format!("cannot hand off to {args:?}: {e}")))?;
+        }
+        Ok(Self { child, stdin, exited: false })
+    }
+
+    fn poll(&mut self) -> bool {
+        if !self.exited {
+            self.exited = matches!(self.child.try_wait(), Ok(Some(_)) | Err(_));
+        }
+        self.exited
+    }
+
+    fn kill(&mut self) {
+        if !self.poll() {
+            let _ = self.child.kill();
+            let _ = self.child.wait();
+            self.exited = true;
+        }
+    }
+}
+
+/// What an ipc run gives back.
+pub struct IpcOutcome {
+    /// The results, with the `communication` section filled in.
+    pub results: TrialResults,
+}
+
+/// Runs one trial over the ipc transport.
+pub fn run(scenario: &Scenario, seed: u64, opts: &IpcOptions) -> Result<IpcOutcome, IpcError> {
+    raise_fd_limit();
+    INTERRUPTED.store(false, Ordering::SeqCst);
+    install_sigint_handler();
+    let run_id = new_run_id();
+    let mut handoff = Handoff::new(&run_id, seed, scenario, opts.agent_timeout_ms);
+    handoff.inject_bad_at_tick = opts.inject_bad_at_tick;
+    handoff.max_speed = opts.max_speed;
+    let n = scenario.trial.robots as usize;
+    let started = Instant::now();
+
+    let outcome = supervise(&run_id, n, &handoff);
+    // Whatever happened, nothing of the run may stay behind.
+    let left = clean_up_run(&run_id);
+    let (world_report, agent_reports) = outcome?;
+    if !left.is_empty() {
+        return Err(IpcError(format!("run {run_id} left iceoryx2 files behind: {left:?}")));
+    }
+    let mut results: TrialResults = serde_json::from_str(&world_report.results_json)
+        .map_err(|e| IpcError(format!("bad results from the world: {e}")))?;
+    results.communication = Some(communication(&run_id, n, &world_report, &agent_reports, started));
+    Ok(IpcOutcome { results })
+}
+
+type Reports = (WorldReport, Vec<AgentReport>);
+
+fn supervise(run_id: &str, n: usize, handoff: &Handoff) -> Result<Reports, IpcError> {
+    let mut world = Proc::spawn(&["__world".into()], handoff)?;
+    let world_out = world.child.stdout.take().expect("piped");
+    let (tx, rx) = mpsc::channel();
+    std::thread::spawn(move || {
+        let mut out = world_out;
+        let _ = tx.send(read_frame::<WorldReport>(&mut out));
+    });
+    let mut agents: Vec<Proc> = Vec::with_capacity(n);
+    for robot in 0..n {
+        match Proc::spawn(&["__agent".into(), robot.to_string()], handoff) {
+            Ok(p) => agents.push(p),
+            Err(e) => {
+                world.kill();
+                agents.iter_mut().for_each(Proc::kill);
+                return Err(e);
+            }
+        }
+    }
+
+    let mut stop_sent = false;
+    while !world.poll() {
+        if INTERRUPTED.load(Ordering::SeqCst) && !stop_sent {
+            if let Some(s) = world.stdin.as_mut() {
+                let _ = s.write_all(&[STOP_BYTE]).and_then(|_| s.flush());
+            }
+            stop_sent = true;
+        }
+        agents.iter_mut().for_each(|a| {
+            a.poll();
+        });
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    let status = world.child.wait().ok();
+    let report = rx.recv_timeout(Duration::from_secs(2)).ok().and_then(Result::ok);
+    let Some(report) = report.filter(|_| status.is_some_and(|s| s.success())) else {
+        agents.iter_mut().for_each(Proc::kill);
+        let how = match status {
+            Some(s) => {
+                use std::os::unix::process::ExitStatusExt;
+                match s.signal() {
+                    Some(sig) => format!("was killed by signal {sig}"),
+                    None => format!("exited with {s}"),
+                }
+            }
+            None => "vanished".into(),
+        };
+        return Err(IpcError(format!(
+            "the world process of run {run_id} {how} before the trial ended; stopped all {n} agents and cleaned up"
+        )));
+    };
+
+    // The world has asked the agents to exit; give them a moment, then stop the rest (a
+    // stopped or hung agent can only be killed).
+    let deadline = Instant::now() + Duration::from_millis(1500);
+    while agents.iter_mut().any(|a| !a.poll()) && Instant::now() < deadline {
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    let mut agent_reports = Vec::with_capacity(n);
+    for a in agents.iter_mut() {
+        let clean = a.exited && a.child.wait().is_ok_and(|s| s.success());
+        a.kill();
+        a.stdin = None;
+        let mut bytes = Vec::new();
+        if let Some(mut out) = a.child.stdout.take() {
+            let _ = out.read_to_end(&mut bytes);
+        }
+        if clean {
+            if let Ok(r) = read_frame::<AgentReport>(&mut bytes.as_slice()) {
+                agent_reports.push(r);
+            }
+        }
+    }
+    world.stdin = None;
+    Ok((report, agent_reports))
+}
+
+fn communication(
+    run_id: &str,
+    n: usize,
+    w: &WorldReport,
+    agents: &[AgentReport],
+    started: Instant,
+) -> Communication {
+    use std::mem::size_of;
+    use swarm_protocol::{Beacon, Command, Observation};
+    let mut services = Vec::with_capacity(2 * n + 3);
+    for robot in 0..n {
+        let name = names::observation_service(robot as u32);
+        let sent = w.observations_sent[robot];
+        services.push(ServiceLoad {
+            service: name.clone(),
+            pattern: "publish-subscribe".into(),
+            messages: sent,
+            bytes: sent * size_of::<Observation>() as u64,
+        });
+        services.push(ServiceLoad {
+            service: name,
+            pattern: "event".into(),
+            messages: w.observation_notifies[robot],
+            bytes: 0,
+        });
+    }
+    let commands: u64 = agents.iter().map(|a| a.commands_sent).sum();
+    services.push(ServiceLoad {
+        service: names::COMMAND_SERVICE.into(),
+        pattern: "publish-subscribe".into(),
+        messages: commands,
+        bytes: commands * size_of::<Command>() as u64,
+    });
+    services.push(ServiceLoad {
+        service: names::COMMAND_SERVICE.into(),
+        pattern: "event".into(),
+        messages: agents.iter().map(|a| a.command_notifies).sum(),
+        bytes: 0,
+    });
+    let beacons: u64 = agents.iter().map(|a| a.beacons_sent).sum();
+    services.push(ServiceLoad {
+        service: names::peer_service(names::BEACON_KIND),
+        pattern: "publish-subscribe".into(),
+        messages: beacons,
+        bytes: beacons * size_of::<Beacon>() as u64,
+    });
+    let mut rejected = PeerRejections::default();
+    agents.iter().for_each(|a| rejected.add(&a.beacons_rejected));
+    let agent_wakeups: u64 = agents.iter().map(|a| a.process.wakeups).sum();
+    let mut processes = vec![ProcessFigures::of_self("orchestrator", 0), w.process.clone()];
+    processes.extend(agents.iter().map(|a| a.process.clone()));
+    let _ = started;
+    Communication {
+        transport: "ipc".into(),
+        run_id: run_id.into(),
+        interrupted: w.interrupted,
+        ticks: w.ticks,
+        wall_s: w.wall_s,
+        real_time_factor: if w.wall_s > 0.0 { w.ticks as f64 * tick_s(w) / w.wall_s } else { 0.0 },
+        tick_latency: w.latency,
+        wakeups: Wakeups {
+            world: w.process.wakeups,
+            agents: agent_wakeups,
+            per_tick: (w.process.wakeups + agent_wakeups) as f64 / w.ticks.max(1) as f64,
+        },
+        services,
+        processes,
+        deaths: w.deaths.clone(),
+        rejected_peer_messages: rejected,
+        commands_from_dead_agents: w.commands_from_dead,
+    }
+}
+
+fn tick_s(w: &WorldReport) -> f64 {
+    serde_json::from_str::<TrialResults>(&w.results_json).map_or(0.0, |r| r.scenario.dt())
+}
+
+/// Leftovers of a run id, for tests and the bench.
+pub fn files_of_run(run_id: &str) -> Vec<std::path::PathBuf> {
+    leftovers(run_id)
+}

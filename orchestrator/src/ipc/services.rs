@@ -1,0 +1,307 @@
+//! The iceoryx2 side of a run: its isolated configuration, every service the world
+//! creates (with limits sized from N), the ports each process holds, and the cleanup of
+//! what a run leaves in shared memory.
+
+use std::path::PathBuf;
+use std::time::{Duration, Instant};
+
+use iceoryx2::node::NodeView;
+use iceoryx2::port::listener::Listener;
+use iceoryx2::port::notifier::Notifier;
+use iceoryx2::port::publisher::Publisher;
+use iceoryx2::port::subscriber::Subscriber;
+use iceoryx2::prelude::*;
+use swarm_protocol::ipc::{self as names, event, run_prefix};
+use swarm_protocol::{Beacon, Command, Observation, RobotId};
+
+use super::peer::PeerMessage;
+use super::IpcError;
+
+/// The iceoryx2 service flavour of every port: inter-process, shared memory.
+pub type Svc = ipc::Service;
+
+pub(crate) fn err(what: &str, e: impl std::fmt::Debug) -> IpcError {
+    IpcError(format!("{what}: {e:?}"))
+}
+
+/// The directory iceoryx2 keeps its files in by default; each run uses its own
+/// subdirectory so it can remove it at the end without racing other runs.
+pub fn iceoryx_dir() -> PathBuf {
+    std::env::temp_dir().join("iceoryx2")
+}
+
+/// The run's own root directory (node and service files, event sockets).
+pub fn run_root(run_id: &str) -> PathBuf {
+    iceoryx_dir().join(run_prefix(run_id))
+}
+
+/// The configuration of one run: `Config::default()` (no config file of the machine
+/// enters), the run's prefix and root path.
+pub fn run_config(run_id: &str) -> Result<Config, IpcError> {
+    let mut cfg = Config::default();
+    cfg.global.prefix = FileName::new(run_prefix(run_id).as_bytes()).map_err(|e| err("prefix", e))?;
+    let root = format!("{}/", run_root(run_id).display());
+    cfg.global.set_root_path(&Path::new(root.as_bytes()).map_err(|e| err("root path", e))?);
+    Ok(cfg)
+}
+
+/// A node of the run. Signal handling is ours: iceoryx2 installs no handler.
+pub fn make_node(cfg: &Config, name: &str) -> Result<Node<Svc>, IpcError> {
+    NodeBuilder::new()
+        .name(&NodeName::new(name).map_err(|e| err("node name", e))?)
+        .config(cfg)
+        .signal_handling_mode(SignalHandlingMode::Disabled)
+        .create::<Svc>()
+        .map_err(|e| err("node", e))
+}
+
+pub(crate) fn service_name(s: &str) -> Result<ServiceName, IpcError> {
+    ServiceName::new(s).map_err(|e| err("service name", e))
+}
+
+/// Per-connection queue depth of the command and peer services: one message per tick in
+/// lockstep, plus room for a sender that misbehaves (those messages must arrive to be
+/// counted as rejected, not be overwritten).
+pub const QUEUE_DEPTH: usize = 6;
+
+/// The ports of the world process. Ports keep their services alive.
+pub struct WorldPorts {
+    /// Observations, one publisher per robot.
+    pub obs_pub: Vec<Publisher<Svc, Observation, ()>>,
+    /// Their wake-ups.
+    pub obs_notify: Vec<Notifier<Svc>>,
+    /// Commands of every agent.
+    pub cmd_sub: Subscriber<Svc, Command, ()>,
+    /// Wake-ups of the world.
+    pub cmd_listen: Listener<Svc>,
+    /// The peer services, held so they outlive any agent.
+    _peer: Vec<iceoryx2::service::port_factory::publish_subscribe::PortFactory<Svc, Beacon, ()>>,
+}
+
+impl WorldPorts {
+    /// Creates every service of a run of `n` robots, with explicit limits.
+    pub fn create(node: &Node<Svc>, n: usize) -> Result<Self, IpcError> {
+        let mut obs_pub = Vec::with_capacity(n);
+        let mut obs_notify = Vec::with_capacity(n);
+        for i in 0..n as RobotId {
+            let name = service_name(&names::observation_service(i))?;
+            // world -> agent i: one publisher, one subscriber, two nodes.
+            let ps = node
+                .service_builder(&name)
+                .publish_subscribe::<Observation>()
+                .max_publishers(1)
+                .max_subscribers(1)
+                .max_nodes(2)
+                .history_size(0)
+                .subscriber_max_buffer_size(2)
+                .subscriber_max_borrowed_samples(1)
+                .enable_safe_overflow(true)
+                .create()
+                .map_err(|e| err("observation service", e))?;
+            obs_pub.push(
+                ps.publisher_builder()
+                    .max_loaned_samples(1)
+                    .create()
+                    .map_err(|e| err("observation publisher", e))?,
+            );
+            let ev = node
+                .service_builder(&name)
+                .event()
+                .max_notifiers(1)
+                .max_listeners(1)
+                .max_nodes(2)
+                .event_id_max_value(event::MAX)
+                .create()
+                .map_err(|e| err("observation event", e))?;
+            obs_notify.push(
+                ev.notifier_builder()
+                    .default_event_id(EventId::new(event::DATA))
+                    .create()
+                    .map_err(|e| err("observation notifier", e))?,
+            );
+        }
+        let cname = service_name(names::COMMAND_SERVICE)?;
+        // agents -> world: N publishers, one subscriber.
+        let cps = node
+            .service_builder(&cname)
+            .publish_subscribe::<Command>()
+            .max_publishers(n)
+            .max_subscribers(1)
+            .max_nodes(n + 1)
+            .history_size(0)
+            .subscriber_max_buffer_size(QUEUE_DEPTH)
+            .subscriber_max_borrowed_samples(1)
+            .enable_safe_overflow(true)
+            .create()
+            .map_err(|e| err("command service", e))?;
+        let cmd_sub = cps
+            .subscriber_builder()
+            .buffer_size(QUEUE_DEPTH)
+            .create()
+            .map_err(|e| err("command subscriber", e))?;
+        let cev = node
+            .service_builder(&cname)
+            .event()
+            .max_notifiers(n)
+            .max_listeners(1)
+            .max_nodes(n + 1)
+            .event_id_max_value(event::MAX)
+            .notifier_dead_event(EventId::new(event::NOTIFIER_DEAD))
+            .create()
+            .map_err(|e| err("command event", e))?;
+        let cmd_listen = cev.listener_builder().create().map_err(|e| err("command listener", e))?;
+        let beacon = create_peer_service::<Beacon>(node, n)?;
+        Ok(Self { obs_pub, obs_notify, cmd_sub, cmd_listen, _peer: vec![beacon] })
+    }
+}
+
+/// Creates the peer service of message kind `M`: every agent publishes, every agent
+/// subscribes; the world holds it (one more node) so it outlives any agent.
+pub fn create_peer_service<M: PeerMessage>(
+    node: &Node<Svc>,
+    n: usize,
+) -> Result<iceoryx2::service::port_factory::publish_subscribe::PortFactory<Svc, M, ()>, IpcError> {
+    node.service_builder(&service_name(&names::peer_service(M::KIND))?)
+        .publish_subscribe::<M>()
+        .max_publishers(n)
+        .max_subscribers(n)
+        .max_nodes(n + 1)
+        .history_size(0)
+        .subscriber_max_buffer_size(QUEUE_DEPTH)
+        .subscriber_max_borrowed_samples(1)
+        .enable_safe_overflow(true)
+        .create()
+        .map_err(|e| err(M::KIND, e))
+}
+
+/// The ports of agent `robot`. Agents only open what the world created.
+pub struct AgentPorts {
+    /// Its observations.
+    pub obs_sub: Subscriber<Svc, Observation, ()>,
+    /// Their wake-ups (and the stop request).
+    pub obs_listen: Listener<Svc>,
+    /// Its commands.
+    pub cmd_pub: Publisher<Svc, Command, ()>,
+    /// The world's wake-up.
+    pub cmd_notify: Notifier<Svc>,
+}
+
+impl AgentPorts {
+    /// Opens the agent's ports, retrying until `timeout` while the world creates them.
+    pub fn open(node: &Node<Svc>, robot: RobotId, timeout: Duration) -> Result<Self, IpcError> {
+        retry(timeout, || {
+            let name = service_name(&names::observation_service(robot))?;
+            let ps = node
+                .service_builder(&name)
+                .publish_subscribe::<Observation>()
+                .open()
+                .map_err(|e| err("open observations", e))?;
+            let obs_sub = ps.subscriber_builder().create().map_err(|e| err("observation subscriber", e))?;
+            let ev =
+                node.service_builder(&name).event().open().map_err(|e| err("open observation event", e))?;
+            let obs_listen = ev.listener_builder().create().map_err(|e| err("observation listener", e))?;
+            let cname = service_name(names::COMMAND_SERVICE)?;
+            let cps = node
+                .service_builder(&cname)
+                .publish_subscribe::<Command>()
+                .open()
+                .map_err(|e| err("open commands", e))?;
+            let cmd_pub = cps
+                .publisher_builder()
+                .max_loaned_samples(1)
+                .create()
+                .map_err(|e| err("command publisher", e))?;
+            let cev =
+                node.service_builder(&cname).event().open().map_err(|e| err("open command event", e))?;
+            let cmd_notify = cev
+                .notifier_builder()
+                .default_event_id(EventId::new(event::DATA))
+                .create()
+                .map_err(|e| err("command notifier", e))?;
+            Ok(Self { obs_sub, obs_listen, cmd_pub, cmd_notify })
+        })
+    }
+}
+
+/// Calls `f` until it succeeds or `timeout` has passed.
+pub fn retry<T>(timeout: Duration, mut f: impl FnMut() -> Result<T, IpcError>) -> Result<T, IpcError> {
+    let start = Instant::now();
+    loop {
+        match f() {
+            Ok(v) => return Ok(v),
+            Err(e) if start.elapsed() >= timeout => return Err(e),
+            Err(_) => std::thread::sleep(Duration::from_millis(5)),
+        }
+    }
+}
+
+/// The nodes of a run by name: (alive, dead). Dead nodes' stale resources are removed.
+/// Costly (about 1 ms per 10 nodes): run it on a stall, never per tick.
+pub fn sweep_nodes(cfg: &Config) -> Result<(Vec<String>, Vec<String>), IpcError> {
+    let (mut alive, mut dead) = (Vec::new(), Vec::new());
+    let name_of = |d: Option<&iceoryx2::node::NodeDetails>| d.map(|d| d.name().as_str().to_string());
+    Node::<Svc>::list(cfg, |state| {
+        match state {
+            NodeState::Alive(view) => alive.push(name_of(view.details().as_ref()).unwrap_or_default()),
+            NodeState::Dead(view) => {
+                dead.push(name_of(view.details().as_ref()).unwrap_or_default());
+                let _ = view.try_remove_stale_resources();
+            }
+            _ => {}
+        }
+        CallbackProgression::Continue
+    })
+    .map_err(|e| err("listing nodes", e))?;
+    Ok((alive, dead))
+}
+
+/// Removes everything a finished run left: stale resources of dead nodes, the per-prefix
+/// node-counter segment iceoryx2 never removes, and the run's root directory. Call it
+/// only when no process of the run is alive any more; returns what is still left.
+pub fn clean_up_run(run_id: &str) -> Vec<PathBuf> {
+    if let Ok(cfg) = run_config(run_id) {
+        let _ = sweep_nodes(&cfg);
+        if let Ok((alive, _)) = sweep_nodes(&cfg) {
+            if alive.is_empty() {
+                // SAFETY: no process of this run is alive (checked just above), so nothing
+                // uses the segment.
+                let _ = unsafe { iceoryx2::testing::remove_global_mgmt_segment::<Svc>(&cfg) };
+            }
+        }
+    }
+    let root = run_root(run_id);
+    for dir in [root.join("services"), root.join("nodes"), root.clone()] {
+        let _ = std::fs::remove_dir(dir);
+    }
+    // The shared parent, only if no other run uses it (fails harmlessly otherwise).
+    let _ = std::fs::remove_dir(iceoryx_dir());
+    leftovers(run_id)
+}
+
+/// Every file of the run still in /dev/shm or under its root directory.
+pub fn leftovers(run_id: &str) -> Vec<PathBuf> {
+    let prefix = run_prefix(run_id);
+    let mut out = Vec::new();
+    if let Ok(rd) = std::fs::read_dir("/dev/shm") {
+        for e in rd.flatten() {
+            if e.file_name().to_string_lossy().starts_with(&prefix) {
+                out.push(e.path());
+            }
+        }
+    }
+    walk(&run_root(run_id), &mut out);
+    out.sort();
+    out
+}
+
+fn walk(dir: &std::path::Path, out: &mut Vec<PathBuf>) {
+    if !dir.exists() {
+        return;
+    }
+    out.push(dir.to_path_buf());
+    if let Ok(rd) = std::fs::read_dir(dir) {
+        for e in rd.flatten() {
+            walk(&e.path(), out);
+        }
+    }
+}

@@ -1,0 +1,221 @@
+//! The world process (`swarm __world`): owns the [`World`], publishes each robot's
+//! observation, waits for every live agent's command, steps, and supervises the agents.
+//!
+//! An agent whose node has died (SIGKILL, crash) is found by a dead-node sweep that runs
+//! only when the commands stall; an agent alive but silent for longer than the agent
+//! timeout (SIGSTOP, a hang) is given up on as well. Either way its robot gets no command
+//! any more, which the world treats as "stand still".
+
+use std::io::Read;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use iceoryx2::prelude::*;
+use swarm_protocol::ipc::{self as names, event, read_frame, write_frame, Handoff, HELLO_TICK, STOP_BYTE};
+use swarm_protocol::message::{Action, ControllerMode};
+use swarm_protocol::Command;
+use swarm_world::World;
+
+use super::figures::{Death, Latency, ProcessFigures, WorldReport};
+use super::services::{err, make_node, run_config, sweep_nodes, WorldPorts};
+use super::IpcError;
+use crate::results::TrialResults;
+
+/// How long the world waits in one `Listener::timed_wait`.
+const SLICE: Duration = Duration::from_millis(10);
+/// Commands stalled this long: sweep for dead nodes (and again after as long).
+const STALL: Duration = Duration::from_millis(40);
+
+/// Watches stdin on a thread: the stop byte or end-of-file (the orchestrator is gone)
+/// raise the returned flag.
+pub(crate) fn watch_stdin(mut stdin: impl Read + Send + 'static) -> Arc<AtomicBool> {
+    let flag = Arc::new(AtomicBool::new(false));
+    let f = flag.clone();
+    std::thread::spawn(move || {
+        let mut b = [0u8; 1];
+        loop {
+            match stdin.read(&mut b) {
+                Ok(1) if b[0] != STOP_BYTE => continue,
+                _ => break,
+            }
+        }
+        f.store(true, Ordering::SeqCst);
+    });
+    flag
+}
+
+fn plausible(c: &Command, tick: u64) -> bool {
+    c.tick == tick
+        && c.v.is_finite()
+        && c.omega.is_finite()
+        && Action::from_u32(c.action).is_some()
+        && ControllerMode::from_u32(c.mode).is_some()
+}
+
+/// Runs the world process: hand-off from stdin, report to stdout.
+pub fn main() -> Result<(), IpcError> {
+    let mut stdin = std::io::stdin();
+    let h: Handoff = read_frame(&mut stdin).map_err(|e| err("reading the hand-off", e))?;
+    let stop = watch_stdin(stdin);
+    let scenario = h.scenario().map_err(IpcError)?;
+    let n = scenario.trial.robots as usize;
+    let cfg = run_config(&h.run_id)?;
+    let node = make_node(&cfg, names::WORLD_NODE)?;
+    let ports = WorldPorts::create(&node, n)?;
+    let mut world = World::new(&scenario, h.seed).map_err(|e| IpcError(e.to_string()))?;
+    let agent_timeout = Duration::from_millis(h.agent_timeout_ms.max(1));
+    let min_tick_wall =
+        if h.max_speed > 0.0 { Duration::from_secs_f64(scenario.dt() / h.max_speed) } else { Duration::ZERO };
+
+    let mut live = vec![true; n];
+    let mut deaths: Vec<Death> = Vec::new();
+    let mut wakeups = 0u64;
+    let mut commands_received = 0u64;
+    let mut commands_from_dead = 0u64;
+
+    // Hello: every agent's ports exist before tick 0 (history is 0: nothing sent before
+    // a subscriber connects would arrive).
+    let mut hello = vec![false; n];
+    let hello_deadline = Instant::now() + Duration::from_secs(30) + Duration::from_millis(100 * n as u64);
+    while hello.iter().any(|h| !h) && !stop.load(Ordering::SeqCst) {
+        if Instant::now() > hello_deadline {
+            for (robot, _) in hello.iter().enumerate().filter(|(_, h)| !**h) {
+                live[robot] = false;
+                deaths.push(Death { robot: robot as u32, tick: 0, cause: "never started".into() });
+            }
+            break;
+        }
+        ports.cmd_listen.timed_wait(|_| {}, SLICE).map_err(|e| err("waiting for hellos", e))?;
+        wakeups += 1;
+        while let Some(s) = ports.cmd_sub.receive().map_err(|e| err("receiving hellos", e))? {
+            let c = *s;
+            drop(s);
+            commands_received += 1;
+            if c.tick == HELLO_TICK && (c.robot as usize) < n {
+                hello[c.robot as usize] = true;
+            }
+        }
+    }
+
+    let mut observations_sent = vec![0u64; n];
+    let mut observation_notifies = vec![0u64; n];
+    let mut latency_ns: Vec<u64> = Vec::with_capacity(scenario.ticks() as usize);
+    let mut wire: Vec<Command> = Vec::with_capacity(2 * n);
+    let mut have = vec![false; n];
+    let mut interrupted = false;
+    let started = Instant::now();
+    for tick in 0..scenario.ticks() {
+        if stop.load(Ordering::SeqCst) {
+            interrupted = true;
+            break;
+        }
+        let t0 = Instant::now();
+        for (robot, obs) in world.observations().iter().enumerate() {
+            if !live[robot] {
+                continue;
+            }
+            let sample = ports.obs_pub[robot].loan_uninit().map_err(|e| err("loan observation", e))?;
+            sample.write_payload(*obs).send().map_err(|e| err("send observation", e))?;
+            observations_sent[robot] += 1;
+            ports.obs_notify[robot].notify().map_err(|e| err("notify agent", e))?;
+            observation_notifies[robot] += 1;
+        }
+        wire.clear();
+        have.iter_mut().for_each(|h| *h = false);
+        let mut need = live.iter().filter(|l| **l).count();
+        let mut got = 0;
+        let mut last_progress = t0;
+        let mut last_sweep = t0;
+        while got < need {
+            ports.cmd_listen.timed_wait(|_| {}, SLICE).map_err(|e| err("waiting for commands", e))?;
+            wakeups += 1;
+            while let Some(s) = ports.cmd_sub.receive().map_err(|e| err("receiving commands", e))? {
+                let c = *s;
+                drop(s);
+                commands_received += 1;
+                let r = c.robot as usize;
+                if r < n && !live[r] {
+                    commands_from_dead += 1;
+                    continue;
+                }
+                if r < n && plausible(&c, tick) && !have[r] {
+                    have[r] = true;
+                    got += 1;
+                    last_progress = Instant::now();
+                }
+                // everything else goes to the world too, which refuses and counts it
+                wire.push(c);
+            }
+            if got == need {
+                break;
+            }
+            let now = Instant::now();
+            let mut give_up = |robot: usize, cause: &str, live: &mut [bool]| {
+                live[robot] = false;
+                deaths.push(Death { robot: robot as u32, tick, cause: cause.into() });
+            };
+            if now - last_progress >= STALL && now - last_sweep >= STALL {
+                last_sweep = now;
+                let (alive, _) = sweep_nodes(&cfg)?;
+                for robot in 0..n {
+                    if live[robot]
+                        && !have[robot]
+                        && !alive.iter().any(|a| *a == names::agent_node(robot as u32))
+                    {
+                        give_up(robot, "exited", &mut live);
+                        need -= 1;
+                    }
+                }
+            }
+            if now - t0 >= agent_timeout {
+                for robot in 0..n {
+                    if live[robot] && !have[robot] {
+                        give_up(robot, "timeout", &mut live);
+                        need -= 1;
+                    }
+                }
+            }
+        }
+        world.step(&wire);
+        if let Some(rest) = min_tick_wall.checked_sub(t0.elapsed()) {
+            std::thread::sleep(rest);
+        }
+        latency_ns.push(t0.elapsed().as_nanos() as u64);
+    }
+    let wall_s = started.elapsed().as_secs_f64();
+    let results = TrialResults::from_world(&scenario, h.seed, &world);
+
+    // Ask every agent to exit, until no agent node is alive (a stopped one never will:
+    // the orchestrator kills it after a grace period).
+    let stop_deadline = Instant::now() + Duration::from_millis(1000);
+    loop {
+        for (notifier, count) in ports.obs_notify.iter().zip(observation_notifies.iter_mut()) {
+            if notifier.notify_with_custom_event_id(EventId::new(event::STOP)).is_ok() {
+                *count += 1;
+            }
+        }
+        std::thread::sleep(Duration::from_millis(10));
+        let (alive, _) = sweep_nodes(&cfg)?;
+        let waiting = (0..n).filter(|&r| live[r] && alive.iter().any(|a| *a == names::agent_node(r as u32)));
+        if waiting.count() == 0 || Instant::now() > stop_deadline {
+            break;
+        }
+    }
+    let report = WorldReport {
+        results_json: results.to_json(),
+        interrupted,
+        ticks: world.tick(),
+        wall_s,
+        latency: Latency::of(&mut latency_ns),
+        observations_sent,
+        observation_notifies,
+        commands_received,
+        commands_from_dead,
+        deaths,
+        process: ProcessFigures::of_self("world", wakeups),
+    };
+    drop(ports);
+    drop(node);
+    write_frame(&mut std::io::stdout().lock(), &report).map_err(|e| err("writing the report", e))
+}

@@ -1,0 +1,172 @@
+//! What the processes of the multi-process (`ipc`) transport must agree on: service and
+//! node names, event ids, run prefixes, and the bincode codec of the control plane.
+//!
+//! The hot path (observations, commands, beacons) travels as the fixed-size
+//! [`crate::message`] types over iceoryx2; only the start-up hand-off and the end-of-run
+//! reports travel on the control plane (the child's stdin and stdout), as length-prefixed
+//! bincode frames.
+
+use std::io::{Read, Write};
+
+use serde::de::DeserializeOwned;
+use serde::{Deserialize, Serialize};
+
+use crate::{RobotId, Scenario};
+
+/// Observations, world to agent `robot`: one publish-subscribe and one event service per
+/// robot (the two messaging patterns are separate services under one name).
+pub fn observation_service(robot: RobotId) -> String {
+    format!("swarm/obs/{robot}")
+}
+
+/// Commands, every agent to the world: one publish-subscribe and one event service.
+pub const COMMAND_SERVICE: &str = "swarm/cmd";
+
+/// Agent-to-agents messages of one kind (`beacon` now; the fault detector's behavioural
+/// window later): one publish-subscribe service per kind, every agent a publisher and a
+/// subscriber. No event service: a peer message of tick `t` is always in shared memory
+/// before the world publishes the observation of `t + 1`, which is the wake-up.
+pub fn peer_service(kind: &str) -> String {
+    format!("swarm/peer/{kind}")
+}
+
+/// The peer-message kind of [`crate::Beacon`].
+pub const BEACON_KIND: &str = "beacon";
+
+/// Node name of the world process.
+pub const WORLD_NODE: &str = "world";
+
+/// Node name of the agent process of `robot`.
+pub fn agent_node(robot: RobotId) -> String {
+    format!("agent-{robot}")
+}
+
+/// The robot of an agent node name, if it is one.
+///
+/// ```
+/// use swarm_protocol::ipc::{agent_node, robot_of_node};
+/// assert_eq!(robot_of_node(&agent_node(17)), Some(17));
+/// assert_eq!(robot_of_node("world"), None);
+/// ```
+pub fn robot_of_node(name: &str) -> Option<RobotId> {
+    name.strip_prefix("agent-")?.parse().ok()
+}
+
+/// Event ids. Events are wake-ups only; the data always travels by publish-subscribe.
+pub mod event {
+    /// New data on the paired publish-subscribe service.
+    pub const DATA: usize = 1;
+    /// The world asks the agent to exit (on an observation event service).
+    pub const STOP: usize = 2;
+    /// Emitted by iceoryx2 to a service's listeners when a dead notifier was cleaned up.
+    pub const NOTIFIER_DEAD: usize = 3;
+    /// The largest event id in use (the services' `event_id_max_value`).
+    pub const MAX: usize = 3;
+}
+
+/// The `tick` of the hello command an agent sends once all its ports exist (with
+/// history 0, anything published before the world's subscriber connects would be lost,
+/// so the world starts tick 0 only after every hello).
+pub const HELLO_TICK: u64 = u64::MAX;
+
+/// The iceoryx2 prefix of a run: every shared-memory segment, socket and file of the run
+/// starts with it, so two runs never see each other.
+pub fn run_prefix(run_id: &str) -> String {
+    format!("sw_{run_id}_")
+}
+
+/// The start-up hand-off the orchestrator writes to a world or agent process's stdin.
+///
+/// The scenario travels as JSON text inside the bincode frame: its `FaultModel` is an
+/// internally tagged enum, which bincode's serde path cannot decode (it is not
+/// self-describing). JSON round-trips every `f64` exactly.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Handoff {
+    /// The run id (see [`run_prefix`]).
+    pub run_id: String,
+    /// The trial seed.
+    pub seed: u64,
+    /// The scenario, as JSON.
+    pub scenario_json: String,
+    /// Wall-clock milliseconds after which an agent that has not answered is dead.
+    pub agent_timeout_ms: u64,
+    /// Test hook: at this tick every agent also sends malformed messages (0 = never).
+    pub inject_bad_at_tick: u64,
+    /// The world runs at most this many times real time (0 = as fast as it can).
+    pub max_speed: f64,
+}
+
+impl Handoff {
+    /// A hand-off for `scenario`.
+    pub fn new(run_id: &str, seed: u64, scenario: &Scenario, agent_timeout_ms: u64) -> Self {
+        Self {
+            run_id: run_id.to_string(),
+            seed,
+            scenario_json: serde_json::to_string(scenario).expect("scenario serialises"),
+            agent_timeout_ms,
+            inject_bad_at_tick: 0,
+            max_speed: 0.0,
+        }
+    }
+
+    /// The scenario.
+    pub fn scenario(&self) -> Result<Scenario, String> {
+        serde_json::from_str(&self.scenario_json).map_err(|e| format!("bad scenario in hand-off: {e}"))
+    }
+}
+
+/// The byte the orchestrator writes to the world's stdin to ask for a graceful stop.
+pub const STOP_BYTE: u8 = b'S';
+
+fn config() -> bincode::config::Configuration {
+    bincode::config::standard()
+}
+
+/// Writes `value` as one frame: a little-endian `u32` length, then its bincode bytes.
+pub fn write_frame<T: Serialize>(w: &mut impl Write, value: &T) -> std::io::Result<()> {
+    let bytes = bincode::serde::encode_to_vec(value, config()).map_err(std::io::Error::other)?;
+    let len = u32::try_from(bytes.len()).map_err(std::io::Error::other)?;
+    w.write_all(&len.to_le_bytes())?;
+    w.write_all(&bytes)?;
+    w.flush()
+}
+
+/// Reads one frame written by [`write_frame`].
+pub fn read_frame<T: DeserializeOwned>(r: &mut impl Read) -> std::io::Result<T> {
+    let mut len = [0u8; 4];
+    r.read_exact(&mut len)?;
+    let mut bytes = vec![0u8; u32::from_le_bytes(len) as usize];
+    r.read_exact(&mut bytes)?;
+    let (v, _) = bincode::serde::decode_from_slice(&bytes, config()).map_err(std::io::Error::other)?;
+    Ok(v)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use iceoryx2::prelude::ZeroCopySend;
+
+    #[test]
+    fn handoff_round_trips_through_a_frame() {
+        let mut s = Scenario::default();
+        s.trial.duration_s = 0.1 + 0.2;
+        s.degradation.faults = crate::FaultModel::Motor { share: 0.4, p: 0.33 };
+        let h = Handoff::new("r1", 9, &s, 2000);
+        let mut buf = Vec::new();
+        write_frame(&mut buf, &h).unwrap();
+        let back: Handoff = read_frame(&mut buf.as_slice()).unwrap();
+        assert_eq!(back, h);
+        assert_eq!(back.scenario().unwrap(), s);
+    }
+
+    #[test]
+    fn wire_types_have_stable_names() {
+        // The names iceoryx2 compares when a service is opened: moving a type must not
+        // silently make the world and the agents incompatible.
+        unsafe {
+            assert_eq!(<crate::Observation as ZeroCopySend>::type_name(), "swarm.Observation.v1");
+            assert_eq!(<crate::Command as ZeroCopySend>::type_name(), "swarm.Command.v1");
+            assert_eq!(<crate::Beacon as ZeroCopySend>::type_name(), "swarm.Beacon.v1");
+        }
+    }
+}
