@@ -37,7 +37,8 @@ fn the_cli_writes_identical_json_twice_and_it_holds_the_required_fields() {
             path.to_str().unwrap(),
         ]);
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-        std::fs::read(path).unwrap()
+        // `run` defaults to the ipc transport, whose wall-clock figures are not deterministic
+        without_communication(&std::fs::read_to_string(path).unwrap()).into_bytes()
     };
     let a = out("a.json", "5");
     assert_eq!(a, out("b.json", "5"));

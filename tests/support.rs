@@ -45,3 +45,51 @@ pub fn trial(s: &Scenario, seed: u64) -> TrialResults {
 pub fn pooled_median(pool: &[u32]) -> f64 {
     swarm_orchestrator::results::median(pool).expect("non-empty pool")
 }
+
+/// Runs one trial over the ipc transport (a generous agent timeout: the tests share
+/// two cores, and an equivalence test must not lose an agent to a slow scheduler).
+pub fn ipc_trial(s: &Scenario, seed: u64) -> TrialResults {
+    run_trial(s, seed, Transport::Ipc(ipc_options())).expect("ipc trial runs")
+}
+
+/// ipc options for tests: the `swarm` binary Cargo built, a generous agent timeout.
+pub fn ipc_options() -> swarm_orchestrator::ipc::IpcOptions {
+    swarm_orchestrator::ipc::IpcOptions {
+        agent_timeout_ms: 60_000,
+        exe: Some(swarm_bin()),
+        ..Default::default()
+    }
+}
+
+/// Results JSON without the ipc-only `communication` section.
+pub fn without_communication(json: &str) -> String {
+    match json.find(",\n  \"communication\"") {
+        Some(i) => format!("{}\n}}\n", &json[..i]),
+        None => json.to_string(),
+    }
+}
+
+/// Files of the ipc run `run_id` still in /dev/shm or under its iceoryx2 root.
+pub fn leftovers(run_id: &str) -> Vec<PathBuf> {
+    swarm_orchestrator::ipc::services::leftovers(run_id)
+}
+
+/// The children of process `pid`: (pid, command line).
+pub fn children_of(pid: u32) -> Vec<(u32, Vec<String>)> {
+    let mut out = Vec::new();
+    for e in std::fs::read_dir("/proc").into_iter().flatten().flatten() {
+        let Ok(child) = e.file_name().to_string_lossy().parse::<u32>() else { continue };
+        let Ok(stat) = std::fs::read_to_string(e.path().join("stat")) else { continue };
+        let Some(rest) = stat.rfind(')').map(|i| &stat[i + 2..]) else { continue };
+        if rest.split_whitespace().nth(1).and_then(|p| p.parse::<u32>().ok()) == Some(pid) {
+            let cmd = std::fs::read_to_string(e.path().join("cmdline")).unwrap_or_default();
+            out.push((child, cmd.split('\0').filter(|s| !s.is_empty()).map(String::from).collect()));
+        }
+    }
+    out
+}
+
+/// True while process `pid` exists (a zombie counts).
+pub fn exists(pid: u32) -> bool {
+    std::path::Path::new(&format!("/proc/{pid}")).exists()
+}

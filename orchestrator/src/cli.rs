@@ -328,6 +328,7 @@ fn run(args: &RunArgs) -> Result<(), CliError> {
             agent_timeout_ms: args.agent_timeout_ms,
             max_speed: args.max_speed,
             inject_bad_at_tick: args.inject_bad_at_tick,
+            exe: None,
         }),
     };
     let started = Instant::now();

@@ -59,10 +59,8 @@ struct Proc {
 }
 
 impl Proc {
-    fn spawn(args: &[String], handoff: &Handoff) -> Result<Self, IpcError> {
+    fn spawn(exe: &std::path::Path, args: &[String], handoff: &Handoff) -> Result<Self, IpcError> {
         use std::os::unix::process::CommandExt;
-        let exe = std::env::current_exe()
-            .map_err(|e| IpcError(format!("cannot find the swarm executable: {e}")))?;
         let mut child = std::process::Command::new(exe)
             .args(args)
             .stdin(Stdio::piped())
@@ -114,7 +112,13 @@ pub fn run(scenario: &Scenario, seed: u64, opts: &IpcOptions) -> Result<IpcOutco
     let n = scenario.trial.robots as usize;
     let started = Instant::now();
 
-    let outcome = supervise(&run_id, n, &handoff);
+    let exe = match &opts.exe {
+        Some(p) => p.clone(),
+        None => {
+            std::env::current_exe().map_err(|e| IpcError(format!("cannot find the swarm executable: {e}")))?
+        }
+    };
+    let outcome = supervise(&exe, &run_id, n, &handoff);
     // Whatever happened, nothing of the run may stay behind.
     let left = clean_up_run(&run_id);
     let (world_report, agent_reports) = outcome?;
@@ -129,8 +133,8 @@ pub fn run(scenario: &Scenario, seed: u64, opts: &IpcOptions) -> Result<IpcOutco
 
 type Reports = (WorldReport, Vec<AgentReport>);
 
-fn supervise(run_id: &str, n: usize, handoff: &Handoff) -> Result<Reports, IpcError> {
-    let mut world = Proc::spawn(&["__world".into()], handoff)?;
+fn supervise(exe: &std::path::Path, run_id: &str, n: usize, handoff: &Handoff) -> Result<Reports, IpcError> {
+    let mut world = Proc::spawn(exe, &["__world".into()], handoff)?;
     let world_out = world.child.stdout.take().expect("piped");
     let (tx, rx) = mpsc::channel();
     std::thread::spawn(move || {
@@ -139,7 +143,7 @@ fn supervise(run_id: &str, n: usize, handoff: &Handoff) -> Result<Reports, IpcEr
     });
     let mut agents: Vec<Proc> = Vec::with_capacity(n);
     for robot in 0..n {
-        match Proc::spawn(&["__agent".into(), robot.to_string()], handoff) {
+        match Proc::spawn(exe, &["__agent".into(), robot.to_string()], handoff) {
             Ok(p) => agents.push(p),
             Err(e) => {
                 world.kill();

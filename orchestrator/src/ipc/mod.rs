@@ -42,11 +42,14 @@ pub struct IpcOptions {
     pub max_speed: f64,
     /// Test hook: at this tick every agent also sends malformed messages (0: never).
     pub inject_bad_at_tick: u64,
+    /// The `swarm` executable to start the world and agents from; `None`: this process's
+    /// own executable (right for the CLI; a test binary names the `swarm` binary here).
+    pub exe: Option<std::path::PathBuf>,
 }
 
 impl Default for IpcOptions {
     fn default() -> Self {
-        Self { agent_timeout_ms: 2000, max_speed: 0.0, inject_bad_at_tick: 0 }
+        Self { agent_timeout_ms: 2000, max_speed: 0.0, inject_bad_at_tick: 0, exe: None }
     }
 }
 

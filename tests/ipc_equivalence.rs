@@ -1,0 +1,121 @@
+//! The ipc transport gives the inproc results, byte for byte (the ipc-only
+//! `communication` section aside), and refuses malformed messages.
+
+mod support;
+
+use support::*;
+use swarm_protocol::scenario::{Algorithm, ArenaKind, FaultModel};
+
+fn assert_same(s: &swarm_protocol::Scenario, seed: u64) -> swarm_orchestrator::TrialResults {
+    let ipc = ipc_trial(s, seed);
+    let c = ipc.communication.as_ref().expect("ipc results carry a communication section");
+    assert!(c.deaths.is_empty() && !c.interrupted, "{c:?}");
+    assert!(leftovers(&c.run_id).is_empty(), "run {} left {:?}", c.run_id, leftovers(&c.run_id));
+    let inproc = trial(s, seed);
+    assert!(inproc.communication.is_none());
+    let (a, b) = (without_communication(&ipc.to_json()), inproc.to_json());
+    assert!(a == b, "ipc and inproc differ for {:?}", s.trial);
+    ipc
+}
+
+#[test]
+fn ipc_equals_inproc_for_every_size_algorithm_and_arena() {
+    let mut k = 0;
+    for n in [5, 10, 20] {
+        for alg in [Algorithm::Gpf, Algorithm::Lpf] {
+            for arena in [ArenaKind::Open, ArenaKind::Constrained] {
+                k += 1;
+                // half of them with every coefficient degrading, so degradation runs too
+                let faults =
+                    if k % 2 == 0 { FaultModel::All { p_min: 0.01, p_max: 0.15 } } else { FaultModel::None };
+                let mut s = scenario(n, alg, arena, faults);
+                s.trial.duration_s = 20.0;
+                let r = assert_same(&s, 100 + k);
+                let c = r.communication.unwrap();
+                // every robot's observation went out once per tick
+                let obs = c.services.iter().filter(|x| x.service.starts_with("swarm/obs/"));
+                assert!(obs.filter(|x| x.pattern == "publish-subscribe").all(|x| x.messages == r.ticks));
+                assert_eq!(c.processes.iter().filter(|p| p.role.starts_with("agent")).count(), n as usize);
+            }
+        }
+    }
+}
+
+#[test]
+fn two_runs_at_the_same_time_give_what_each_gives_alone() {
+    let mut a = scenario(10, Algorithm::Lpf, ArenaKind::Open, FaultModel::None);
+    a.trial.duration_s = 60.0;
+    let mut b =
+        scenario(10, Algorithm::Gpf, ArenaKind::Constrained, FaultModel::Motor { share: 0.4, p: 0.33 });
+    b.trial.duration_s = 60.0;
+    let (sa, sb) = (a.clone(), b.clone());
+    let ta = std::thread::spawn(move || ipc_trial(&sa, 3));
+    let tb = std::thread::spawn(move || ipc_trial(&sb, 4));
+    let (ra, rb) = (ta.join().unwrap(), tb.join().unwrap());
+    assert_ne!(ra.communication.as_ref().unwrap().run_id, rb.communication.as_ref().unwrap().run_id);
+    assert_eq!(without_communication(&ra.to_json()), trial(&a, 3).to_json());
+    assert_eq!(without_communication(&rb.to_json()), trial(&b, 4).to_json());
+}
+
+#[test]
+fn malformed_commands_and_beacons_are_refused_and_counted_never_applied() {
+    let n = 5u32;
+    let mut s = scenario(n, Algorithm::Lpf, ArenaKind::Open, FaultModel::None);
+    s.trial.duration_s = 20.0;
+    let opts = swarm_orchestrator::ipc::IpcOptions { inject_bad_at_tick: 30, ..ipc_options() };
+    let ipc = swarm_orchestrator::run_trial(&s, 8, swarm_orchestrator::Transport::Ipc(opts)).unwrap();
+    let mut expected = trial(&s, 8);
+    // at tick 30 every agent sent one command each with a wrong tick, an unknown robot id
+    // and a non-finite velocity before its real one: the world refused them all
+    let r = &mut expected.rejected_messages;
+    r.wrong_tick += n as u64;
+    r.unknown_robot += n as u64;
+    r.non_finite += n as u64;
+    assert_eq!(ipc.rejected_messages, expected.rejected_messages);
+    // ... and every agent refused the other agents' three bad beacons (and the one of its
+    // own that claims an unknown sender: a subscriber hears its own node's publisher too)
+    let c = ipc.communication.as_ref().unwrap();
+    let b = c.rejected_peer_messages;
+    let (others, all) = ((n * (n - 1)) as u64, (n * n) as u64);
+    assert_eq!((b.wrong_tick, b.unknown_robot, b.non_finite, b.duplicate), (others, all, others, 0), "{b:?}");
+    // nothing of it was applied: the trial is the inproc one
+    let mut ipc_plain = ipc.clone();
+    ipc_plain.communication = None;
+    ipc_plain.rejected_messages = expected.rejected_messages;
+    assert_eq!(ipc_plain.to_json(), expected.to_json());
+    assert!(leftovers(&c.run_id).is_empty());
+}
+
+#[test]
+fn the_cli_defaults_to_ipc_and_reports_the_load() {
+    let dir = scratch("ipc-cli");
+    let out = dir.join("r.json");
+    let o = swarm(&["run", "--robots", "3", "--duration", "10", "--out", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(stdout.contains("wake-ups per tick") && stdout.contains("tick latency p50"), "{stdout}");
+    let v: serde_json::Value = serde_json::from_slice(&std::fs::read(&out).unwrap()).unwrap();
+    let c = &v["communication"];
+    assert_eq!(c["transport"], "ipc");
+    assert!(c["tick_latency"]["p99_us"].as_f64().unwrap() > 0.0);
+    assert!(c["processes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .any(|p| p["role"] == "world" && p["peak_rss_kb"].as_u64().unwrap() > 0));
+    let o = swarm(&[
+        "run",
+        "--transport",
+        "inproc",
+        "--robots",
+        "3",
+        "--duration",
+        "10",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success());
+    let v: serde_json::Value = serde_json::from_slice(&std::fs::read(&out).unwrap()).unwrap();
+    assert!(v.get("communication").is_none());
+    std::fs::remove_dir_all(dir).unwrap();
+}
