@@ -19,15 +19,43 @@ pub fn observation_service(robot: RobotId) -> String {
     format!("swarm/obs/{robot}")
 }
 
-/// Commands, every agent to the world: one publish-subscribe and one event service.
-pub const COMMAND_SERVICE: &str = "swarm/cmd";
+/// Commands of agent `robot` to the world: one publish-subscribe service per robot (one
+/// connection per port: a subscriber's `receive` scans every connection it has, so one
+/// shared service of N publishers would cost O(N^2) per tick).
+pub fn command_service(robot: RobotId) -> String {
+    format!("swarm/cmd/{robot}")
+}
+
+/// The world's wake-up: one event service every agent notifies after its command.
+pub const COMMAND_EVENT: &str = "swarm/cmd";
 
 /// Agent-to-agents messages of one kind (`beacon` now; the fault detector's behavioural
-/// window later): one publish-subscribe service per kind, every agent a publisher and a
-/// subscriber. No event service: a peer message of tick `t` is always in shared memory
-/// before the world publishes the observation of `t + 1`, which is the wake-up.
-pub fn peer_service(kind: &str) -> String {
-    format!("swarm/peer/{kind}")
+/// window later) from the senders of `group` (see [`peer_groups`]): every agent of the
+/// group publishes on it, every agent subscribes to every group. No event service: a
+/// peer message of tick `t` is always in shared memory before the world publishes the
+/// observation of `t + 1`, which is the wake-up.
+pub fn peer_service(kind: &str, group: usize) -> String {
+    format!("swarm/peer/{kind}/{group}")
+}
+
+/// How `n` senders are split into peer services: `(groups, senders per group)`, about
+/// `sqrt(n)` each; robot `r` publishes on group `r / senders_per_group`.
+///
+/// A subscriber's `receive` scans every connection it has from the first, so draining one
+/// message from each of `k` publishers costs `k^2 / 2` checks: one service for all N
+/// senders cost O(N^2) per agent and tick, one per sender cost N^2 service opens at start
+/// (tens of seconds for N = 100). Groups of `sqrt(N)` cost `N sqrt(N) / 2` checks and
+/// `sqrt(N)` opens per agent.
+///
+/// ```
+/// use swarm_protocol::ipc::peer_groups;
+/// assert_eq!(peer_groups(100), (10, 10));
+/// assert_eq!(peer_groups(5), (2, 3));
+/// assert_eq!(peer_groups(1), (1, 1));
+/// ```
+pub fn peer_groups(n: usize) -> (usize, usize) {
+    let per = ((n as f64).sqrt().ceil() as usize).max(1);
+    (n.div_ceil(per).max(1), per)
 }
 
 /// The peer-message kind of [`crate::Beacon`].

@@ -31,7 +31,7 @@ pub fn main(robot: RobotId) -> Result<(), IpcError> {
     let cfg = run_config(&h.run_id)?;
     let node = make_node(&cfg, &names::agent_node(robot))?;
     let timeout = Duration::from_secs(30) + Duration::from_millis(100 * n as u64);
-    let ports = AgentPorts::open(&node, robot, timeout)?;
+    let ports = AgentPorts::open(&node, &cfg, robot, n, timeout)?;
     let mut beacons = super::services::retry(timeout, || PeerLink::<Beacon>::open(&node, robot, n))?;
     let mut agent = Agent::new(robot, &scenario, h.seed);
 
@@ -48,7 +48,6 @@ pub fn main(robot: RobotId) -> Result<(), IpcError> {
     command_notifies += 1;
 
     let mut wakeups = 0u64;
-    let mut previous: Vec<Beacon> = Vec::with_capacity(n);
     let mut stop = false;
     while !stop && !orphaned.load(Ordering::SeqCst) {
         ports
@@ -69,12 +68,7 @@ pub fn main(robot: RobotId) -> Result<(), IpcError> {
             drop(s);
             let t = obs.tick;
             beacons.drain(t)?;
-            if t == 0 {
-                previous.clear();
-            } else {
-                beacons.of_tick(t - 1, &mut previous);
-            }
-            let out = agent.step(&obs, &previous);
+            let out = if t == 0 { agent.step(&obs, &[]) } else { agent.step(&obs, beacons.of_tick(t - 1)) };
             if h.inject_bad_at_tick != 0 && t == h.inject_bad_at_tick {
                 inject_bad_messages(&mut beacons, &mut send, out.beacon, out.command, n)?;
             }

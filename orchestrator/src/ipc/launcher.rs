@@ -236,25 +236,30 @@ fn communication(
             bytes: 0,
         });
     }
-    let commands: u64 = agents.iter().map(|a| a.commands_sent).sum();
+    for a in agents {
+        services.push(ServiceLoad {
+            service: names::command_service(a.robot),
+            pattern: "publish-subscribe".into(),
+            messages: a.commands_sent,
+            bytes: a.commands_sent * size_of::<Command>() as u64,
+        });
+    }
+    let (groups, per) = names::peer_groups(n);
+    for g in 0..groups {
+        let beacons: u64 =
+            agents.iter().filter(|a| a.robot as usize / per == g).map(|a| a.beacons_sent).sum();
+        services.push(ServiceLoad {
+            service: names::peer_service(names::BEACON_KIND, g),
+            pattern: "publish-subscribe".into(),
+            messages: beacons,
+            bytes: beacons * size_of::<Beacon>() as u64,
+        });
+    }
     services.push(ServiceLoad {
-        service: names::COMMAND_SERVICE.into(),
-        pattern: "publish-subscribe".into(),
-        messages: commands,
-        bytes: commands * size_of::<Command>() as u64,
-    });
-    services.push(ServiceLoad {
-        service: names::COMMAND_SERVICE.into(),
+        service: names::COMMAND_EVENT.into(),
         pattern: "event".into(),
         messages: agents.iter().map(|a| a.command_notifies).sum(),
         bytes: 0,
-    });
-    let beacons: u64 = agents.iter().map(|a| a.beacons_sent).sum();
-    services.push(ServiceLoad {
-        service: names::peer_service(names::BEACON_KIND),
-        pattern: "publish-subscribe".into(),
-        messages: beacons,
-        bytes: beacons * size_of::<Beacon>() as u64,
     });
     let mut rejected = PeerRejections::default();
     agents.iter().for_each(|a| rejected.add(&a.beacons_rejected));

@@ -28,6 +28,8 @@ pub trait PeerMessage: Copy + std::fmt::Debug + ZeroCopySend + 'static {
     fn sender(&self) -> RobotId;
     /// True if every value in it is finite and every count within its capacity.
     fn is_well_formed(&self) -> bool;
+    /// A value to fill empty slots with (never handed out).
+    fn placeholder() -> Self;
 }
 
 impl PeerMessage for Beacon {
@@ -40,6 +42,9 @@ impl PeerMessage for Beacon {
     }
     fn is_well_formed(&self) -> bool {
         (self.link_count as usize) <= self.links.len() && self.links().iter().all(|l| l.distance.is_finite())
+    }
+    fn placeholder() -> Self {
+        Beacon::empty(0, 0)
     }
 }
 
@@ -71,14 +76,18 @@ impl PeerRejections {
     }
 }
 
-/// One agent's end of the peer service of kind `M`.
+/// One agent's end of the peer services of kind `M`: a publisher on its group's service,
+/// a subscriber on every group's.
 pub struct PeerLink<M: PeerMessage> {
     publisher: Publisher<Svc, M, ()>,
-    subscriber: Subscriber<Svc, M, ()>,
+    subscribers: Vec<Subscriber<Svc, M, ()>>,
     me: RobotId,
-    /// Per sender, the messages of the previous and the current tick (at most two:
-    /// a faster agent may already have sent tick `t` while this one reads `t - 1`).
-    held: Vec<[Option<M>; 2]>,
+    /// Two banks by tick parity, indexed by sender: a faster agent may already have sent
+    /// tick `t` while this one still reads `t - 1`.
+    banks: [Vec<M>; 2],
+    /// `tick + 1` of the message in each slot of `banks`, 0 if empty.
+    marks: [Vec<u64>; 2],
+    scratch: Vec<M>,
     /// Refusals so far.
     pub rejected: PeerRejections,
     /// Messages published.
@@ -88,20 +97,30 @@ pub struct PeerLink<M: PeerMessage> {
 }
 
 impl<M: PeerMessage> PeerLink<M> {
-    /// Opens the service the world created, for agent `me` of `n`.
+    /// Opens the services the world created, for agent `me` of `n`.
     pub fn open(node: &Node<Svc>, me: RobotId, n: usize) -> Result<Self, IpcError> {
-        let ps = node
-            .service_builder(&service_name(&names::peer_service(M::KIND))?)
-            .publish_subscribe::<M>()
-            .open()
-            .map_err(|e| err(M::KIND, e))?;
-        let publisher = ps.publisher_builder().max_loaned_samples(1).create().map_err(|e| err(M::KIND, e))?;
-        let subscriber = ps.subscriber_builder().create().map_err(|e| err(M::KIND, e))?;
+        let (groups, per) = names::peer_groups(n);
+        let mut publisher = None;
+        let mut subscribers = Vec::with_capacity(groups);
+        for g in 0..groups {
+            let ps = node
+                .service_builder(&service_name(&names::peer_service(M::KIND, g))?)
+                .publish_subscribe::<M>()
+                .open()
+                .map_err(|e| err(M::KIND, e))?;
+            if g == me as usize / per {
+                publisher =
+                    Some(ps.publisher_builder().max_loaned_samples(1).create().map_err(|e| err(M::KIND, e))?);
+            }
+            subscribers.push(ps.subscriber_builder().create().map_err(|e| err(M::KIND, e))?);
+        }
         Ok(Self {
-            publisher,
-            subscriber,
+            publisher: publisher.ok_or_else(|| IpcError(format!("robot {me} is in no peer group of {n}")))?,
+            subscribers,
             me,
-            held: vec![[None, None]; n],
+            banks: [vec![M::placeholder(); n], vec![M::placeholder(); n]],
+            marks: [vec![0; n], vec![0; n]],
+            scratch: Vec::with_capacity(n),
             rejected: PeerRejections::default(),
             sent: 0,
             received: 0,
@@ -111,7 +130,7 @@ impl<M: PeerMessage> PeerLink<M> {
     /// Sends `m` to every other agent (and keeps it as this agent's own).
     pub fn publish(&mut self, m: M) -> Result<(), IpcError> {
         self.publish_unheld(m)?;
-        self.hold(m);
+        self.hold(self.me as usize, &m);
         Ok(())
     }
 
@@ -127,49 +146,51 @@ impl<M: PeerMessage> PeerLink<M> {
         Ok(())
     }
 
-    fn hold(&mut self, m: M) {
-        // slot 1 holds the newer tick, slot 0 the older
-        let slots = &mut self.held[m.sender() as usize];
-        match slots[1] {
-            None => slots[1] = Some(m),
-            Some(b) if b.tick() < m.tick() => {
-                slots[0] = slots[1];
-                slots[1] = Some(m);
-            }
-            Some(_) => slots[0] = Some(m),
-        }
+    fn hold(&mut self, from: usize, m: &M) {
+        let b = (m.tick() % 2) as usize;
+        self.banks[b][from] = *m;
+        self.marks[b][from] = m.tick() + 1;
     }
 
     /// Drains what arrived, while this agent is at tick `now`: messages of `now - 1` and
     /// `now` are kept, anything else is refused and counted.
     pub fn drain(&mut self, now: u64) -> Result<(), IpcError> {
-        let n = self.held.len() as RobotId;
-        while let Some(s) = self.subscriber.receive().map_err(|e| err(M::KIND, e))? {
-            let m: M = *s;
-            drop(s);
-            let from = m.sender();
-            if from == self.me {
-                continue; // our own, already held
-            }
-            if from >= n {
-                self.rejected.unknown_robot += 1;
-            } else if m.tick() > now || m.tick() + 1 < now {
-                self.rejected.wrong_tick += 1;
-            } else if !m.is_well_formed() {
-                self.rejected.non_finite += 1;
-            } else if self.held[from as usize].iter().flatten().any(|h| h.tick() == m.tick()) {
-                self.rejected.duplicate += 1;
-            } else {
-                self.received += 1;
-                self.hold(m);
+        let n = self.banks[0].len();
+        for sub in &self.subscribers {
+            while let Some(s) = sub.receive().map_err(|e| err(M::KIND, e))? {
+                let m: &M = &s;
+                let from = m.sender() as usize;
+                let b = (m.tick() % 2) as usize;
+                if from == self.me as usize {
+                    continue; // our own (a subscriber hears its node's publisher), already held
+                }
+                if from >= n {
+                    self.rejected.unknown_robot += 1;
+                } else if m.tick() > now || m.tick() + 1 < now {
+                    self.rejected.wrong_tick += 1;
+                } else if !m.is_well_formed() {
+                    self.rejected.non_finite += 1;
+                } else if self.marks[b][from] == m.tick() + 1 {
+                    self.rejected.duplicate += 1;
+                } else {
+                    self.received += 1;
+                    self.banks[b][from] = *m;
+                    self.marks[b][from] = m.tick() + 1;
+                }
             }
         }
         Ok(())
     }
 
     /// The messages of tick `tick`, one per sender that sent one, in robot-id order.
-    pub fn of_tick(&self, tick: u64, out: &mut Vec<M>) {
-        out.clear();
-        out.extend(self.held.iter().flat_map(|s| s.iter().flatten().find(|m| m.tick() == tick)).copied());
+    pub fn of_tick(&mut self, tick: u64) -> &[M] {
+        let b = (tick % 2) as usize;
+        if self.marks[b].iter().all(|&k| k == tick + 1) {
+            return &self.banks[b];
+        }
+        self.scratch.clear();
+        let present = self.marks[b].iter().map(|&k| k == tick + 1);
+        self.scratch.extend(self.banks[b].iter().zip(present).filter(|(_, p)| *p).map(|(m, _)| *m));
+        &self.scratch
     }
 }

@@ -24,15 +24,23 @@ pub(crate) fn err(what: &str, e: impl std::fmt::Debug) -> IpcError {
     IpcError(format!("{what}: {e:?}"))
 }
 
-/// The directory iceoryx2 keeps its files in by default; each run uses its own
-/// subdirectory so it can remove it at the end without racing other runs.
+/// The directory iceoryx2 keeps its files in by default (`/tmp/iceoryx2`). Runs do not
+/// use it (see [`run_root`]), but [`clean_up_run`] removes it if it is empty.
 pub fn iceoryx_dir() -> PathBuf {
     std::env::temp_dir().join("iceoryx2")
 }
 
-/// The run's own root directory (node and service files, event sockets).
+/// The run's own root directory (node and service files, event sockets): in /dev/shm,
+/// beside the run's segments and under its prefix, when /dev/shm exists (a tmpfs:
+/// iceoryx2 creates and fsyncs a few files per port, which on a disk file system made
+/// starting 100 agents take seconds); else under [`iceoryx_dir`].
 pub fn run_root(run_id: &str) -> PathBuf {
-    iceoryx_dir().join(run_prefix(run_id))
+    let shm = std::path::Path::new("/dev/shm");
+    if shm.is_dir() {
+        shm.join(format!("{}root", run_prefix(run_id)))
+    } else {
+        iceoryx_dir().join(run_prefix(run_id))
+    }
 }
 
 /// The configuration of one run: `Config::default()` (no config file of the machine
@@ -64,18 +72,21 @@ pub(crate) fn service_name(s: &str) -> Result<ServiceName, IpcError> {
 /// counted as rejected, not be overwritten).
 pub const QUEUE_DEPTH: usize = 6;
 
+/// A publish-subscribe service held by its creator so it outlives any of its users.
+pub type Held<M> = iceoryx2::service::port_factory::publish_subscribe::PortFactory<Svc, M, ()>;
+
 /// The ports of the world process. Ports keep their services alive.
 pub struct WorldPorts {
     /// Observations, one publisher per robot.
     pub obs_pub: Vec<Publisher<Svc, Observation, ()>>,
     /// Their wake-ups.
     pub obs_notify: Vec<Notifier<Svc>>,
-    /// Commands of every agent.
-    pub cmd_sub: Subscriber<Svc, Command, ()>,
+    /// Commands, one subscriber per robot.
+    pub cmd_sub: Vec<Subscriber<Svc, Command, ()>>,
     /// Wake-ups of the world.
     pub cmd_listen: Listener<Svc>,
     /// The peer services, held so they outlive any agent.
-    _peer: Vec<iceoryx2::service::port_factory::publish_subscribe::PortFactory<Svc, Beacon, ()>>,
+    _peer: Vec<Held<Beacon>>,
 }
 
 impl WorldPorts {
@@ -83,6 +94,7 @@ impl WorldPorts {
     pub fn create(node: &Node<Svc>, n: usize) -> Result<Self, IpcError> {
         let mut obs_pub = Vec::with_capacity(n);
         let mut obs_notify = Vec::with_capacity(n);
+        let mut cmd_sub = Vec::with_capacity(n);
         for i in 0..n as RobotId {
             let name = service_name(&names::observation_service(i))?;
             // world -> agent i: one publisher, one subscriber, two nodes.
@@ -119,28 +131,29 @@ impl WorldPorts {
                     .create()
                     .map_err(|e| err("observation notifier", e))?,
             );
+            // agent i -> world: one publisher, one subscriber, two nodes.
+            let cps = node
+                .service_builder(&service_name(&names::command_service(i))?)
+                .publish_subscribe::<Command>()
+                .max_publishers(1)
+                .max_subscribers(1)
+                .max_nodes(2)
+                .history_size(0)
+                .subscriber_max_buffer_size(QUEUE_DEPTH)
+                .subscriber_max_borrowed_samples(1)
+                .enable_safe_overflow(true)
+                .create()
+                .map_err(|e| err("command service", e))?;
+            cmd_sub.push(
+                cps.subscriber_builder()
+                    .buffer_size(QUEUE_DEPTH)
+                    .create()
+                    .map_err(|e| err("command subscriber", e))?,
+            );
         }
-        let cname = service_name(names::COMMAND_SERVICE)?;
-        // agents -> world: N publishers, one subscriber.
-        let cps = node
-            .service_builder(&cname)
-            .publish_subscribe::<Command>()
-            .max_publishers(n)
-            .max_subscribers(1)
-            .max_nodes(n + 1)
-            .history_size(0)
-            .subscriber_max_buffer_size(QUEUE_DEPTH)
-            .subscriber_max_borrowed_samples(1)
-            .enable_safe_overflow(true)
-            .create()
-            .map_err(|e| err("command service", e))?;
-        let cmd_sub = cps
-            .subscriber_builder()
-            .buffer_size(QUEUE_DEPTH)
-            .create()
-            .map_err(|e| err("command subscriber", e))?;
+        // every agent -> world: the wake-up, N notifiers, one listener.
         let cev = node
-            .service_builder(&cname)
+            .service_builder(&service_name(names::COMMAND_EVENT)?)
             .event()
             .max_notifiers(n)
             .max_listeners(1)
@@ -150,28 +163,32 @@ impl WorldPorts {
             .create()
             .map_err(|e| err("command event", e))?;
         let cmd_listen = cev.listener_builder().create().map_err(|e| err("command listener", e))?;
-        let beacon = create_peer_service::<Beacon>(node, n)?;
-        Ok(Self { obs_pub, obs_notify, cmd_sub, cmd_listen, _peer: vec![beacon] })
+        // last, so that an agent that finds the last one finds them all
+        let peer = create_peer_services::<Beacon>(node, n)?;
+        Ok(Self { obs_pub, obs_notify, cmd_sub, cmd_listen, _peer: peer })
     }
 }
 
-/// Creates the peer service of message kind `M`: every agent publishes, every agent
-/// subscribes; the world holds it (one more node) so it outlives any agent.
-pub fn create_peer_service<M: PeerMessage>(
-    node: &Node<Svc>,
-    n: usize,
-) -> Result<iceoryx2::service::port_factory::publish_subscribe::PortFactory<Svc, M, ()>, IpcError> {
-    node.service_builder(&service_name(&names::peer_service(M::KIND))?)
-        .publish_subscribe::<M>()
-        .max_publishers(n)
-        .max_subscribers(n)
-        .max_nodes(n + 1)
-        .history_size(0)
-        .subscriber_max_buffer_size(QUEUE_DEPTH)
-        .subscriber_max_borrowed_samples(1)
-        .enable_safe_overflow(true)
-        .create()
-        .map_err(|e| err(M::KIND, e))
+/// Creates the peer services of message kind `M`, one per group of senders (see
+/// [`names::peer_groups`]): the group's agents publish, every agent subscribes; the world
+/// holds them (one more node) so they outlive any agent.
+pub fn create_peer_services<M: PeerMessage>(node: &Node<Svc>, n: usize) -> Result<Vec<Held<M>>, IpcError> {
+    let (groups, per) = names::peer_groups(n);
+    (0..groups)
+        .map(|g| {
+            node.service_builder(&service_name(&names::peer_service(M::KIND, g))?)
+                .publish_subscribe::<M>()
+                .max_publishers(per)
+                .max_subscribers(n)
+                .max_nodes(n + 1)
+                .history_size(0)
+                .subscriber_max_buffer_size(QUEUE_DEPTH)
+                .subscriber_max_borrowed_samples(1)
+                .enable_safe_overflow(true)
+                .create()
+                .map_err(|e| err(M::KIND, e))
+        })
+        .collect()
 }
 
 /// The ports of agent `robot`. Agents only open what the world created.
@@ -187,8 +204,23 @@ pub struct AgentPorts {
 }
 
 impl AgentPorts {
-    /// Opens the agent's ports, retrying until `timeout` while the world creates them.
-    pub fn open(node: &Node<Svc>, robot: RobotId, timeout: Duration) -> Result<Self, IpcError> {
+    /// Opens the agent's ports once the world has created every service (it creates the
+    /// last beacon service last), retrying until `timeout`.
+    pub fn open(
+        node: &Node<Svc>,
+        cfg: &Config,
+        robot: RobotId,
+        n: usize,
+        timeout: Duration,
+    ) -> Result<Self, IpcError> {
+        let last = service_name(&names::peer_service(names::BEACON_KIND, names::peer_groups(n).0 - 1))?;
+        let start = Instant::now();
+        // a cheap check; formatting a failed open's error is not (it prints the config)
+        while !Svc::does_exist(&last, cfg, MessagingPattern::PublishSubscribe).unwrap_or(false)
+            && start.elapsed() < timeout
+        {
+            std::thread::sleep(Duration::from_millis(2));
+        }
         retry(timeout, || {
             let name = service_name(&names::observation_service(robot))?;
             let ps = node
@@ -200,9 +232,8 @@ impl AgentPorts {
             let ev =
                 node.service_builder(&name).event().open().map_err(|e| err("open observation event", e))?;
             let obs_listen = ev.listener_builder().create().map_err(|e| err("observation listener", e))?;
-            let cname = service_name(names::COMMAND_SERVICE)?;
             let cps = node
-                .service_builder(&cname)
+                .service_builder(&service_name(&names::command_service(robot))?)
                 .publish_subscribe::<Command>()
                 .open()
                 .map_err(|e| err("open commands", e))?;
@@ -211,8 +242,11 @@ impl AgentPorts {
                 .max_loaned_samples(1)
                 .create()
                 .map_err(|e| err("command publisher", e))?;
-            let cev =
-                node.service_builder(&cname).event().open().map_err(|e| err("open command event", e))?;
+            let cev = node
+                .service_builder(&service_name(names::COMMAND_EVENT)?)
+                .event()
+                .open()
+                .map_err(|e| err("open command event", e))?;
             let cmd_notify = cev
                 .notifier_builder()
                 .default_event_id(EventId::new(event::DATA))
@@ -230,7 +264,7 @@ pub fn retry<T>(timeout: Duration, mut f: impl FnMut() -> Result<T, IpcError>) -
         match f() {
             Ok(v) => return Ok(v),
             Err(e) if start.elapsed() >= timeout => return Err(e),
-            Err(_) => std::thread::sleep(Duration::from_millis(5)),
+            Err(_) => std::thread::sleep(Duration::from_millis(20)),
         }
     }
 }

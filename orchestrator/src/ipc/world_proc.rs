@@ -14,7 +14,7 @@ use std::time::{Duration, Instant};
 use iceoryx2::prelude::*;
 use swarm_protocol::ipc::{self as names, event, read_frame, write_frame, Handoff, HELLO_TICK, STOP_BYTE};
 use swarm_protocol::message::{Action, ControllerMode};
-use swarm_protocol::Command;
+use swarm_protocol::{Command, RobotId};
 use swarm_world::World;
 
 use super::figures::{Death, Latency, ProcessFigures, WorldReport};
@@ -68,6 +68,9 @@ pub fn main() -> Result<(), IpcError> {
     let min_tick_wall =
         if h.max_speed > 0.0 { Duration::from_secs_f64(scenario.dt() / h.max_speed) } else { Duration::ZERO };
 
+    // with the test hook, keep draining a robot's channel after its command: the
+    // malformed messages must all arrive within their tick to be counted as such
+    let inject = h.inject_bad_at_tick != 0;
     let mut live = vec![true; n];
     let mut deaths: Vec<Death> = Vec::new();
     let mut wakeups = 0u64;
@@ -88,12 +91,12 @@ pub fn main() -> Result<(), IpcError> {
         }
         ports.cmd_listen.timed_wait(|_| {}, SLICE).map_err(|e| err("waiting for hellos", e))?;
         wakeups += 1;
-        while let Some(s) = ports.cmd_sub.receive().map_err(|e| err("receiving hellos", e))? {
-            let c = *s;
-            drop(s);
-            commands_received += 1;
-            if c.tick == HELLO_TICK && (c.robot as usize) < n {
-                hello[c.robot as usize] = true;
+        for (robot, sub) in ports.cmd_sub.iter().enumerate() {
+            while let Some(s) = sub.receive().map_err(|e| err("receiving hellos", e))? {
+                commands_received += 1;
+                if s.tick == HELLO_TICK && s.robot as usize == robot {
+                    hello[robot] = true;
+                }
             }
         }
     }
@@ -130,22 +133,29 @@ pub fn main() -> Result<(), IpcError> {
         while got < need {
             ports.cmd_listen.timed_wait(|_| {}, SLICE).map_err(|e| err("waiting for commands", e))?;
             wakeups += 1;
-            while let Some(s) = ports.cmd_sub.receive().map_err(|e| err("receiving commands", e))? {
-                let c = *s;
-                drop(s);
-                commands_received += 1;
-                let r = c.robot as usize;
-                if r < n && !live[r] {
-                    commands_from_dead += 1;
+            for (r, sub) in ports.cmd_sub.iter().enumerate() {
+                if have[r] && !inject {
                     continue;
                 }
-                if r < n && plausible(&c, tick) && !have[r] {
-                    have[r] = true;
-                    got += 1;
-                    last_progress = Instant::now();
+                while let Some(s) = sub.receive().map_err(|e| err("receiving commands", e))? {
+                    let mut c = *s;
+                    drop(s);
+                    commands_received += 1;
+                    if !live[r] {
+                        commands_from_dead += 1;
+                        continue;
+                    }
+                    if c.robot as usize != r {
+                        // on another robot's channel: an unknown robot, whoever it claims to be
+                        c.robot = RobotId::MAX;
+                    } else if plausible(&c, tick) && !have[r] {
+                        have[r] = true;
+                        got += 1;
+                        last_progress = Instant::now();
+                    }
+                    // everything else goes to the world too, which refuses and counts it
+                    wire.push(c);
                 }
-                // everything else goes to the world too, which refuses and counts it
-                wire.push(c);
             }
             if got == need {
                 break;
