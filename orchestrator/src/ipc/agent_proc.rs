@@ -5,7 +5,6 @@
 //! `t - 1` in robot-id order, step, publish beacon `t`, then command `t`, then wake the
 //! world.
 
-use std::sync::atomic::Ordering;
 use std::time::Duration;
 
 use swarm_agent::Agent;
@@ -49,7 +48,7 @@ pub fn main(robot: RobotId) -> Result<(), IpcError> {
 
     let mut wakeups = 0u64;
     let mut stop = false;
-    while !stop && !orphaned.load(Ordering::SeqCst) {
+    while !stop && !orphaned.stop() {
         ports
             .obs_listen
             .timed_wait(
@@ -93,6 +92,9 @@ pub fn main(robot: RobotId) -> Result<(), IpcError> {
     drop(beacons);
     drop(ports);
     drop(node);
+    if orphaned.orphaned() {
+        return Ok(()); // nobody to report to
+    }
     write_frame(&mut std::io::stdout().lock(), &report).map_err(|e| err("writing the report", e))
 }
 

@@ -324,7 +324,9 @@ pub fn leftovers(run_id: &str) -> Vec<PathBuf> {
         }
     }
     walk(&run_root(run_id), &mut out);
+    walk(&iceoryx_dir().join(&prefix), &mut out);
     out.sort();
+    out.dedup();
     out
 }
 

@@ -27,22 +27,44 @@ const SLICE: Duration = Duration::from_millis(10);
 /// Commands stalled this long: sweep for dead nodes (and again after as long).
 const STALL: Duration = Duration::from_millis(40);
 
+/// Raised by [`watch_stdin`].
+#[derive(Clone, Default)]
+pub(crate) struct StopFlags {
+    /// Stop: the orchestrator asked, or is gone.
+    pub stop: Arc<AtomicBool>,
+    /// The orchestrator is gone (end of file on stdin): nobody else will clean up.
+    pub orphaned: Arc<AtomicBool>,
+}
+
+impl StopFlags {
+    pub fn stop(&self) -> bool {
+        self.stop.load(Ordering::SeqCst)
+    }
+    pub fn orphaned(&self) -> bool {
+        self.orphaned.load(Ordering::SeqCst)
+    }
+}
+
 /// Watches stdin on a thread: the stop byte or end-of-file (the orchestrator is gone)
-/// raise the returned flag.
-pub(crate) fn watch_stdin(mut stdin: impl Read + Send + 'static) -> Arc<AtomicBool> {
-    let flag = Arc::new(AtomicBool::new(false));
-    let f = flag.clone();
+/// raise the returned flags.
+pub(crate) fn watch_stdin(mut stdin: impl Read + Send + 'static) -> StopFlags {
+    let flags = StopFlags::default();
+    let f = flags.clone();
     std::thread::spawn(move || {
         let mut b = [0u8; 1];
         loop {
             match stdin.read(&mut b) {
-                Ok(1) if b[0] != STOP_BYTE => continue,
-                _ => break,
+                Ok(1) if b[0] == STOP_BYTE => break,
+                Ok(1) => continue,
+                _ => {
+                    f.orphaned.store(true, Ordering::SeqCst);
+                    break;
+                }
             }
         }
-        f.store(true, Ordering::SeqCst);
+        f.stop.store(true, Ordering::SeqCst);
     });
-    flag
+    flags
 }
 
 fn plausible(c: &Command, tick: u64) -> bool {
@@ -81,7 +103,7 @@ pub fn main() -> Result<(), IpcError> {
     // a subscriber connects would arrive).
     let mut hello = vec![false; n];
     let hello_deadline = Instant::now() + Duration::from_secs(30) + Duration::from_millis(100 * n as u64);
-    while hello.iter().any(|h| !h) && !stop.load(Ordering::SeqCst) {
+    while hello.iter().any(|h| !h) && !stop.stop() {
         if Instant::now() > hello_deadline {
             for (robot, _) in hello.iter().enumerate().filter(|(_, h)| !**h) {
                 live[robot] = false;
@@ -109,7 +131,7 @@ pub fn main() -> Result<(), IpcError> {
     let mut interrupted = false;
     let started = Instant::now();
     for tick in 0..scenario.ticks() {
-        if stop.load(Ordering::SeqCst) {
+        if stop.stop() {
             interrupted = true;
             break;
         }
@@ -227,5 +249,15 @@ pub fn main() -> Result<(), IpcError> {
     };
     drop(ports);
     drop(node);
+    if stop.orphaned() {
+        // The orchestrator died: the agents exit on their own end of file; once they
+        // have, clean up in its place.
+        let deadline = Instant::now() + Duration::from_secs(2);
+        while sweep_nodes(&cfg).is_ok_and(|(alive, _)| !alive.is_empty()) && Instant::now() < deadline {
+            std::thread::sleep(Duration::from_millis(20));
+        }
+        super::services::clean_up_run(&h.run_id);
+        return Ok(());
+    }
     write_frame(&mut std::io::stdout().lock(), &report).map_err(|e| err("writing the report", e))
 }
