@@ -164,3 +164,34 @@ fn ctrl_c_stops_gracefully_and_writes_partial_results() {
     assert_clean(c["run_id"].as_str().unwrap(), &pids);
     std::fs::remove_dir_all(dir).unwrap();
 }
+
+#[test]
+fn a_killed_orchestrator_leaves_nothing_behind() {
+    let dir = scratch("sup-orch");
+    let out = dir.join("r.json");
+    let child = start(&out, &[]);
+    let orchestrator = child.id();
+    let (world, agents) = running(&child);
+    signal(orchestrator, libc::SIGKILL);
+    let _ = finish(child);
+    // the world and the agents see end-of-file on their stdin; the world cleans up once
+    // the agents have gone
+    let prefix = format!("sw_{orchestrator:x}r");
+    let mine = || -> Vec<String> {
+        std::fs::read_dir("/dev/shm")
+            .unwrap()
+            .flatten()
+            .map(|e| e.file_name().to_string_lossy().into_owned())
+            .filter(|n| n.starts_with(&prefix))
+            .collect()
+    };
+    let deadline = Instant::now() + Duration::from_secs(10);
+    while (exists(world) || agents.iter().any(|a| exists(*a)) || !mine().is_empty())
+        && Instant::now() < deadline
+    {
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    assert!(mine().is_empty(), "{:?}", mine());
+    assert!(!exists(world) && !agents.iter().any(|a| exists(*a)));
+    std::fs::remove_dir_all(dir).unwrap();
+}
