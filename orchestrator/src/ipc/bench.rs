@@ -107,15 +107,16 @@ pub fn run(ns: &[u32], duration_s: f64, seed: u64) -> Result<Vec<BenchRow>, IpcE
         rtt.p50_us, rtt.mean_us, rtt.p99_us
     );
     println!(
-        "{:>4} {:>10} {:>9} {:>9} {:>12} {:>14} {:>12} {:>16}",
+        "{:>4} {:>10} {:>9} {:>9} {:>12} {:>12} {:>18} {:>12} {:>18}",
         "N",
         "x realtime",
         "p50 us",
         "p99 us",
         "wakeups/tick",
         "CPU/agent s",
+        "CPU/agent/tick us",
         "CPU world s",
-        "floor N*rtt/cores"
+        "N*rtt/cores us"
     );
     let mut rows = Vec::new();
     for &n in ns {
@@ -136,13 +137,14 @@ pub fn run(ns: &[u32], duration_s: f64, seed: u64) -> Result<Vec<BenchRow>, IpcE
             cpu_world_s: c.processes.iter().find(|p| p.role == "world").map_or(0.0, |p| p.cpu_s),
         };
         println!(
-            "{:>4} {:>10.0} {:>9.1} {:>9.1} {:>12.2} {:>14.3} {:>12.3} {:>13.1} us",
+            "{:>4} {:>10.0} {:>9.1} {:>9.1} {:>12.2} {:>12.3} {:>18.1} {:>12.3} {:>18.1}",
             n,
             row.real_time_factor,
             row.latency.p50_us,
             row.latency.p99_us,
             row.wakeups_per_tick,
             row.cpu_per_agent_s,
+            row.cpu_per_agent_s / c.ticks.max(1) as f64 * 1e6,
             row.cpu_world_s,
             n as f64 * rtt.mean_us / cores as f64
         );
