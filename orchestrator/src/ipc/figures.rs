@@ -28,7 +28,7 @@ pub struct ProcessFigures {
     pub role: String,
     /// Its pid.
     pub pid: u32,
-    /// User plus system CPU seconds (`/proc/self/stat`).
+    /// CPU seconds (`/proc/self/task/*/schedstat`, see [`cpu_seconds`]).
     pub cpu_s: f64,
     /// Peak resident set size, kB (`VmHWM` of `/proc/self/status`).
     pub peak_rss_kb: u64,
@@ -49,8 +49,23 @@ impl ProcessFigures {
     }
 }
 
-/// User plus system CPU seconds of this process, from `/proc/self/stat`; 0 if unreadable.
+/// CPU seconds of this process: nanoseconds on a CPU from `/proc/self/schedstat` (summed
+/// over its threads), else user plus system time from `/proc/self/stat` (10 ms steps);
+/// 0 if neither is readable.
 pub fn cpu_seconds() -> f64 {
+    let per_thread = std::fs::read_dir("/proc/self/task").ok().map(|rd| {
+        rd.flatten()
+            .filter_map(|t| std::fs::read_to_string(t.path().join("schedstat")).ok())
+            .filter_map(|s| s.split_whitespace().next()?.parse::<u64>().ok())
+            .sum::<u64>()
+    });
+    match per_thread {
+        Some(ns) if ns > 0 => ns as f64 / 1e9,
+        _ => cpu_seconds_from_stat(),
+    }
+}
+
+fn cpu_seconds_from_stat() -> f64 {
     let Ok(stat) = std::fs::read_to_string("/proc/self/stat") else {
         return 0.0;
     };
