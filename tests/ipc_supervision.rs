@@ -8,7 +8,10 @@ use std::time::{Duration, Instant};
 
 use support::*;
 
-/// Starts `swarm run` (5 robots, paced to 60x real time so the run lasts ~2 s of wall
+/// Ticks of a supervised run: 240 simulated seconds.
+const TICKS: u64 = 1440;
+
+/// Starts `swarm run` (5 robots, paced to 60x real time so the run lasts ~4 s of wall
 /// time) writing its results to `out`.
 fn start(out: &std::path::Path, extra: &[&str]) -> Child {
     Command::new(swarm_bin())
@@ -17,7 +20,7 @@ fn start(out: &std::path::Path, extra: &[&str]) -> Child {
             "--robots",
             "5",
             "--duration",
-            "120",
+            "240",
             "--max-speed",
             "60",
             "--out",
@@ -30,7 +33,8 @@ fn start(out: &std::path::Path, extra: &[&str]) -> Child {
         .unwrap()
 }
 
-/// Waits until the run's world and all five agents exist and it has run a little;
+/// Waits until the run's world and all five agents exist and it has run a while (start-up
+/// takes well under a second even on a loaded machine);
 /// returns the world's pid and the agents' pids by robot.
 fn running(child: &Child) -> (u32, Vec<u32>) {
     let deadline = Instant::now() + Duration::from_secs(20);
@@ -44,7 +48,7 @@ fn running(child: &Child) -> (u32, Vec<u32>) {
             .collect();
         agents.sort();
         if let (Some(w), 5) = (world, agents.len()) {
-            std::thread::sleep(Duration::from_millis(400));
+            std::thread::sleep(Duration::from_millis(1000));
             return (w, agents.into_iter().map(|a| a.1).collect());
         }
         assert!(Instant::now() < deadline, "the run did not start");
@@ -84,17 +88,17 @@ fn a_killed_agent_is_noticed_within_a_second_and_the_run_completes() {
     assert_eq!(code, Some(0), "{stdout}{stderr}");
     let v = results(&out);
     let c = &v["communication"];
-    assert_eq!(v["ticks"], 720, "the run completed");
+    assert_eq!(v["ticks"], TICKS, "the run completed");
     let deaths = c["deaths"].as_array().unwrap();
     assert_eq!(deaths.len(), 1, "{deaths:?}");
     assert_eq!(deaths[0]["robot"], 2);
     assert_eq!(deaths[0]["cause"], "exited");
     let tick = deaths[0]["tick"].as_u64().unwrap();
-    assert!(tick > 0 && tick < 720);
+    assert!(tick > 0 && tick < TICKS);
     // noticing took one tick, and that tick took less than a second
     assert!(c["tick_latency"]["max_us"].as_f64().unwrap() < 1e6, "{}", c["tick_latency"]);
     // the robot stood still from then on: a missing command every tick
-    assert!(v["rejected_messages"]["missing"].as_u64().unwrap() >= 720 - tick);
+    assert!(v["rejected_messages"]["missing"].as_u64().unwrap() >= TICKS - tick);
     assert!(stdout.contains("agent of robot 2 exited at tick"), "{stdout}");
     let mut pids = agents.clone();
     pids.push(world);
@@ -106,20 +110,20 @@ fn a_killed_agent_is_noticed_within_a_second_and_the_run_completes() {
 fn a_stopped_agent_is_dead_after_the_timeout_and_the_run_completes() {
     let dir = scratch("sup-stop");
     let out = dir.join("r.json");
-    let child = start(&out, &["--agent-timeout-ms", "400"]);
+    let child = start(&out, &["--agent-timeout-ms", "1000"]);
     let (world, agents) = running(&child);
     signal(agents[3], libc::SIGSTOP);
     let (code, stdout, stderr) = finish(child);
     assert_eq!(code, Some(0), "{stdout}{stderr}");
     let v = results(&out);
     let c = &v["communication"];
-    assert_eq!(v["ticks"], 720);
+    assert_eq!(v["ticks"], TICKS);
     let deaths = c["deaths"].as_array().unwrap();
     assert_eq!(deaths.len(), 1, "{deaths:?}");
     assert_eq!(deaths[0]["robot"], 3);
     assert_eq!(deaths[0]["cause"], "timeout");
     let max = c["tick_latency"]["max_us"].as_f64().unwrap();
-    assert!((0.4e6..2e6).contains(&max), "the stalled tick took {max} us");
+    assert!((1e6..3e6).contains(&max), "the stalled tick took {max} us");
     let mut pids = agents.clone();
     pids.push(world);
     assert_clean(c["run_id"].as_str().unwrap(), &pids);
@@ -157,7 +161,7 @@ fn ctrl_c_stops_gracefully_and_writes_partial_results() {
     let c = &v["communication"];
     assert_eq!(c["interrupted"], true);
     let ticks = v["ticks"].as_u64().unwrap();
-    assert!(ticks > 0 && ticks < 720, "{ticks}");
+    assert!(ticks > 0 && ticks < TICKS, "{ticks}");
     assert!(stdout.contains("the results are partial"), "{stdout}");
     let mut pids = agents.clone();
     pids.push(world);

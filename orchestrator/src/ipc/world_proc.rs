@@ -102,6 +102,7 @@ pub fn main() -> Result<(), IpcError> {
     // Hello: every agent's ports exist before tick 0 (history is 0: nothing sent before
     // a subscriber connects would arrive).
     let mut hello = vec![false; n];
+    let mut last_hello_sweep = Instant::now();
     let hello_deadline = Instant::now() + Duration::from_secs(30) + Duration::from_millis(100 * n as u64);
     while hello.iter().any(|h| !h) && !stop.stop() {
         if Instant::now() > hello_deadline {
@@ -113,6 +114,19 @@ pub fn main() -> Result<(), IpcError> {
         }
         ports.cmd_listen.timed_wait(|_| {}, SLICE).map_err(|e| err("waiting for hellos", e))?;
         wakeups += 1;
+        if last_hello_sweep.elapsed() >= Duration::from_millis(100) {
+            // an agent that died before its hello must not hold the run up to the deadline
+            last_hello_sweep = Instant::now();
+            let (_, dead) = sweep_nodes(&cfg)?;
+            for robot in 0..n {
+                if !hello[robot] && live[robot] && dead.iter().any(|d| *d == names::agent_node(robot as u32))
+                {
+                    live[robot] = false;
+                    hello[robot] = true;
+                    deaths.push(Death { robot: robot as u32, tick: 0, cause: "exited".into() });
+                }
+            }
+        }
         for (robot, sub) in ports.cmd_sub.iter().enumerate() {
             while let Some(s) = sub.receive().map_err(|e| err("receiving hellos", e))? {
                 commands_received += 1;
