@@ -50,6 +50,13 @@ pub fn run_config(run_id: &str) -> Result<Config, IpcError> {
     cfg.global.prefix = FileName::new(run_prefix(run_id).as_bytes()).map_err(|e| err("prefix", e))?;
     let root = format!("{}/", run_root(run_id).display());
     cfg.global.set_root_path(&Path::new(root.as_bytes()).map_err(|e| err("root path", e))?);
+    // Dead-node cleanup is the world's and the orchestrator's job, on a stall and at the
+    // end. Left on, every node creation, destruction and service open would sweep: with
+    // 100 agents each opening a dozen services of 100 nodes, start-up and shutdown took
+    // seconds of reading node details.
+    cfg.global.node.cleanup_dead_nodes_on_creation = false;
+    cfg.global.node.cleanup_dead_nodes_on_destruction = false;
+    cfg.global.service.cleanup_dead_nodes_on_open = false;
     Ok(cfg)
 }
 

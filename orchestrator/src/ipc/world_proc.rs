@@ -114,8 +114,10 @@ pub fn main() -> Result<(), IpcError> {
         }
         ports.cmd_listen.timed_wait(|_| {}, SLICE).map_err(|e| err("waiting for hellos", e))?;
         wakeups += 1;
-        if last_hello_sweep.elapsed() >= Duration::from_millis(100) {
-            // an agent that died before its hello must not hold the run up to the deadline
+        if last_hello_sweep.elapsed() >= Duration::from_millis(500) {
+            // An agent that died before its hello must not hold the run up to the deadline.
+            // Only when hellos stall: a sweep reads every node's details (about 1 ms per
+            // 10 nodes), and start-up is busy enough.
             last_hello_sweep = Instant::now();
             let (_, dead) = sweep_nodes(&cfg)?;
             for robot in 0..n {
@@ -132,6 +134,7 @@ pub fn main() -> Result<(), IpcError> {
                 commands_received += 1;
                 if s.tick == HELLO_TICK && s.robot as usize == robot {
                     hello[robot] = true;
+                    last_hello_sweep = Instant::now();
                 }
             }
         }
@@ -241,7 +244,7 @@ pub fn main() -> Result<(), IpcError> {
                 *count += 1;
             }
         }
-        std::thread::sleep(Duration::from_millis(10));
+        std::thread::sleep(Duration::from_millis(20));
         let (alive, _) = sweep_nodes(&cfg)?;
         let waiting = (0..n).filter(|&r| live[r] && alive.iter().any(|a| *a == names::agent_node(r as u32)));
         if waiting.count() == 0 || Instant::now() > stop_deadline {
