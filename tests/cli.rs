@@ -24,6 +24,9 @@ fn bad_flags_exit_2_naming_the_field_and_the_accepted_values() {
     assert_input_error(&["run", "--algorithm", "xyz"], &["--algorithm", "gpf", "lpf"]);
     assert_input_error(&["run", "--arena", "maze"], &["--arena", "open", "constrained"]);
     assert_input_error(&["run", "--robots", "5000"], &["trial.robots"]);
+    assert_input_error(&["run", "--max-speed", "-2"], &["--max-speed", ">= 0"]);
+    assert_input_error(&["run", "--agent-timeout-ms", "0"], &["--agent-timeout-ms", "[10, 3600000]"]);
+    assert_input_error(&["run", "--transport", "tcp"], &["--transport", "ipc", "inproc"]);
 }
 
 #[test]

@@ -128,7 +128,7 @@ pub struct RunArgs {
     #[arg(long, value_name = "MS", default_value_t = 2000)]
     pub agent_timeout_ms: u64,
     /// ipc: run at most this many times real time (0: as fast as possible).
-    #[arg(long, value_name = "X", default_value_t = 0.0)]
+    #[arg(long, value_name = "X", default_value_t = 0.0, allow_negative_numbers = true)]
     pub max_speed: f64,
     /// ipc test hook: at this tick every agent also sends malformed messages.
     #[arg(long, hide = true, default_value_t = 0)]
@@ -322,6 +322,18 @@ pub fn summary(r: &TrialResults, wall_s: f64, quiet: bool) -> String {
 
 fn run(args: &RunArgs) -> Result<(), CliError> {
     let scenario = scenario_from_args(args)?;
+    if !(args.max_speed.is_finite() && args.max_speed >= 0.0) {
+        return Err(CliError::Input(format!(
+            "invalid value for --max-speed: got {}; accepted: a number >= 0 (0: as fast as possible)",
+            args.max_speed
+        )));
+    }
+    if !(10..=3_600_000).contains(&args.agent_timeout_ms) {
+        return Err(CliError::Input(format!(
+            "invalid value for --agent-timeout-ms: got {}; accepted: an integer in [10, 3600000]",
+            args.agent_timeout_ms
+        )));
+    }
     let transport = match args.transport {
         TransportArg::Inproc => Transport::Inproc,
         TransportArg::Ipc => Transport::Ipc(crate::ipc::IpcOptions {
