@@ -23,12 +23,23 @@ extern "C" fn on_sigint(_: libc::c_int) {
     INTERRUPTED.store(true, Ordering::SeqCst);
 }
 
-/// Ctrl-C asks the run to stop gracefully (a second one as well: the run still cleans up).
-fn install_sigint_handler() {
+/// Ctrl-C (or SIGTERM) asks the run to stop gracefully (a second one as well: the run
+/// still cleans up). Returns the previous handlers, for [`restore_handlers`].
+fn install_sigint_handler() -> [libc::sighandler_t; 2] {
     // SAFETY: the handler only stores to an atomic, which is async-signal-safe.
     unsafe {
-        libc::signal(libc::SIGINT, on_sigint as *const () as libc::sighandler_t);
-        libc::signal(libc::SIGTERM, on_sigint as *const () as libc::sighandler_t);
+        [
+            libc::signal(libc::SIGINT, on_sigint as *const () as libc::sighandler_t),
+            libc::signal(libc::SIGTERM, on_sigint as *const () as libc::sighandler_t),
+        ]
+    }
+}
+
+fn restore_handlers(old: [libc::sighandler_t; 2]) {
+    // SAFETY: puts back what `signal` returned before.
+    unsafe {
+        libc::signal(libc::SIGINT, old[0]);
+        libc::signal(libc::SIGTERM, old[1]);
     }
 }
 
@@ -102,9 +113,15 @@ pub struct IpcOutcome {
 
 /// Runs one trial over the ipc transport.
 pub fn run(scenario: &Scenario, seed: u64, opts: &IpcOptions) -> Result<IpcOutcome, IpcError> {
+    let exe = match &opts.exe {
+        Some(p) => p.clone(),
+        None => {
+            std::env::current_exe().map_err(|e| IpcError(format!("cannot find the swarm executable: {e}")))?
+        }
+    };
     raise_fd_limit();
     INTERRUPTED.store(false, Ordering::SeqCst);
-    install_sigint_handler();
+    let old_handlers = install_sigint_handler();
     let run_id = new_run_id();
     let mut handoff = Handoff::new(&run_id, seed, scenario, opts.agent_timeout_ms);
     handoff.inject_bad_at_tick = opts.inject_bad_at_tick;
@@ -112,15 +129,10 @@ pub fn run(scenario: &Scenario, seed: u64, opts: &IpcOptions) -> Result<IpcOutco
     let n = scenario.trial.robots as usize;
     let started = Instant::now();
 
-    let exe = match &opts.exe {
-        Some(p) => p.clone(),
-        None => {
-            std::env::current_exe().map_err(|e| IpcError(format!("cannot find the swarm executable: {e}")))?
-        }
-    };
     let outcome = supervise(&exe, &run_id, n, &handoff);
     // Whatever happened, nothing of the run may stay behind.
     let left = clean_up_run(&run_id);
+    restore_handlers(old_handlers);
     let (world_report, agent_reports) = outcome?;
     if !left.is_empty() {
         return Err(IpcError(format!("run {run_id} left iceoryx2 files behind: {left:?}")));
