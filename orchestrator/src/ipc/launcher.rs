@@ -13,7 +13,7 @@ use swarm_protocol::{ipc as names, Scenario};
 
 use super::figures::{AgentReport, Communication, ProcessFigures, ServiceLoad, Wakeups, WorldReport};
 use super::peer::PeerRejections;
-use super::services::{clean_up_run, leftovers};
+use super::services::clean_up_run;
 use super::{IpcError, IpcOptions};
 use crate::results::TrialResults;
 
@@ -127,7 +127,6 @@ pub fn run(scenario: &Scenario, seed: u64, opts: &IpcOptions) -> Result<IpcOutco
     handoff.inject_bad_at_tick = opts.inject_bad_at_tick;
     handoff.max_speed = opts.max_speed;
     let n = scenario.trial.robots as usize;
-    let started = Instant::now();
 
     let outcome = supervise(&exe, &run_id, n, &handoff);
     // Whatever happened, nothing of the run may stay behind.
@@ -139,7 +138,7 @@ pub fn run(scenario: &Scenario, seed: u64, opts: &IpcOptions) -> Result<IpcOutco
     }
     let mut results: TrialResults = serde_json::from_str(&world_report.results_json)
         .map_err(|e| IpcError(format!("bad results from the world: {e}")))?;
-    results.communication = Some(communication(&run_id, n, &world_report, &agent_reports, started));
+    results.communication = Some(communication(&run_id, n, &world_report, &agent_reports, scenario.dt()));
     Ok(IpcOutcome { results })
 }
 
@@ -222,13 +221,7 @@ fn supervise(exe: &std::path::Path, run_id: &str, n: usize, handoff: &Handoff) -
     Ok((report, agent_reports))
 }
 
-fn communication(
-    run_id: &str,
-    n: usize,
-    w: &WorldReport,
-    agents: &[AgentReport],
-    started: Instant,
-) -> Communication {
+fn communication(run_id: &str, n: usize, w: &WorldReport, agents: &[AgentReport], dt: f64) -> Communication {
     use std::mem::size_of;
     use swarm_protocol::{Beacon, Command, Observation};
     let mut services = Vec::with_capacity(2 * n + 3);
@@ -278,14 +271,13 @@ fn communication(
     let agent_wakeups: u64 = agents.iter().map(|a| a.process.wakeups).sum();
     let mut processes = vec![ProcessFigures::of_self("orchestrator", 0), w.process.clone()];
     processes.extend(agents.iter().map(|a| a.process.clone()));
-    let _ = started;
     Communication {
         transport: "ipc".into(),
         run_id: run_id.into(),
         interrupted: w.interrupted,
         ticks: w.ticks,
         wall_s: w.wall_s,
-        real_time_factor: if w.wall_s > 0.0 { w.ticks as f64 * tick_s(w) / w.wall_s } else { 0.0 },
+        real_time_factor: if w.wall_s > 0.0 { w.ticks as f64 * dt / w.wall_s } else { 0.0 },
         tick_latency: w.latency,
         wakeups: Wakeups {
             world: w.process.wakeups,
@@ -298,13 +290,4 @@ fn communication(
         rejected_peer_messages: rejected,
         commands_from_dead_agents: w.commands_from_dead,
     }
-}
-
-fn tick_s(w: &WorldReport) -> f64 {
-    serde_json::from_str::<TrialResults>(&w.results_json).map_or(0.0, |r| r.scenario.dt())
-}
-
-/// Leftovers of a run id, for tests and the bench.
-pub fn files_of_run(run_id: &str) -> Vec<std::path::PathBuf> {
-    leftovers(run_id)
 }
