@@ -2,6 +2,7 @@
 //!
 //! - [`trial`]: one trial from (scenario, seed), over a [`trial::Transport`];
 //! - [`inproc`]: the in-process transport, the world and every agent in one thread;
+//! - [`ipc`]: the multi-process transport, one process per robot over iceoryx2;
 //! - [`results`]: the results of a trial, as written to JSON;
 //! - [`learn`]: learning the faulty repertoires `Y_M`, `Y_S` (`swarm learn-y`);
 //! - [`cli`]: argument parsing and the commands.
@@ -9,6 +10,7 @@
 
 pub mod cli;
 pub mod inproc;
+pub mod ipc;
 pub mod learn;
 pub mod results;
 pub mod trial;

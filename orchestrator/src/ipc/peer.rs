@@ -1,0 +1,213 @@
+//! Agent-to-agents messages: one publish-subscribe service per message kind, read in
+//! robot-id order and validated on arrival.
+//!
+//! A kind is a [`PeerMessage`]: the beacon now, and the fault detector's behavioural
+//! window later. Adding a kind is an `impl PeerMessage`, one more
+//! [`super::services::create_peer_service`] in the world and one more [`PeerLink`] in
+//! the agent; the tick protocol does not change. Every peer message of tick `t` is in
+//! shared memory before the world publishes observation `t + 1`, so the observation's
+//! event is the only wake-up an agent needs.
+
+use iceoryx2::port::publisher::Publisher;
+use iceoryx2::port::subscriber::Subscriber;
+use iceoryx2::prelude::*;
+use serde::{Deserialize, Serialize};
+use swarm_protocol::ipc as names;
+use swarm_protocol::{Beacon, BehaviouralWindow, RobotId, WINDOW_CAPACITY};
+
+use super::services::{err, service_name, Svc};
+use super::IpcError;
+
+/// A fixed-size message every agent sends to every other agent.
+pub trait PeerMessage: Copy + std::fmt::Debug + ZeroCopySend + 'static {
+    /// The service's kind (see [`names::peer_service`]).
+    const KIND: &'static str;
+    /// The tick it was sent in.
+    fn tick(&self) -> u64;
+    /// Its sender.
+    fn sender(&self) -> RobotId;
+    /// True if every value in it is finite and every count within its capacity.
+    fn is_well_formed(&self) -> bool;
+    /// A value to fill empty slots with (never handed out).
+    fn placeholder() -> Self;
+}
+
+impl PeerMessage for Beacon {
+    const KIND: &'static str = names::BEACON_KIND;
+    fn tick(&self) -> u64 {
+        self.tick
+    }
+    fn sender(&self) -> RobotId {
+        self.robot
+    }
+    fn is_well_formed(&self) -> bool {
+        (self.link_count as usize) <= self.links.len() && self.links().iter().all(|l| l.distance.is_finite())
+    }
+    fn placeholder() -> Self {
+        Beacon::empty(0, 0)
+    }
+}
+
+impl PeerMessage for BehaviouralWindow {
+    const KIND: &'static str = names::WINDOW_KIND;
+    fn tick(&self) -> u64 {
+        self.tick
+    }
+    fn sender(&self) -> RobotId {
+        self.robot
+    }
+    fn is_well_formed(&self) -> bool {
+        (self.len as usize) <= WINDOW_CAPACITY
+            && self.motor().iter().chain(self.sensor()).all(|v| v.is_finite())
+    }
+    fn placeholder() -> Self {
+        BehaviouralWindow::empty(0, 0)
+    }
+}
+
+/// Peer messages an agent refused (never used), by reason.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct PeerRejections {
+    /// Neither of the previous nor of the current tick.
+    pub wrong_tick: u64,
+    /// From a robot id outside `0..N`.
+    pub unknown_robot: u64,
+    /// With a non-finite value or a count past its capacity.
+    pub non_finite: u64,
+    /// A second message of one sender for one tick.
+    pub duplicate: u64,
+}
+
+impl PeerRejections {
+    /// Adds `o` to `self`.
+    pub fn add(&mut self, o: &Self) {
+        self.wrong_tick += o.wrong_tick;
+        self.unknown_robot += o.unknown_robot;
+        self.non_finite += o.non_finite;
+        self.duplicate += o.duplicate;
+    }
+
+    /// All refusals.
+    pub fn total(&self) -> u64 {
+        self.wrong_tick + self.unknown_robot + self.non_finite + self.duplicate
+    }
+}
+
+/// One agent's end of the peer services of kind `M`: a publisher on its group's service,
+/// a subscriber on every group's.
+pub struct PeerLink<M: PeerMessage> {
+    publisher: Publisher<Svc, M, ()>,
+    subscribers: Vec<Subscriber<Svc, M, ()>>,
+    me: RobotId,
+    /// Two banks by tick parity, indexed by sender: a faster agent may already have sent
+    /// tick `t` while this one still reads `t - 1`.
+    banks: [Vec<M>; 2],
+    /// `tick + 1` of the message in each slot of `banks`, 0 if empty.
+    marks: [Vec<u64>; 2],
+    scratch: Vec<M>,
+    /// Refusals so far.
+    pub rejected: PeerRejections,
+    /// Messages published.
+    pub sent: u64,
+    /// Messages received and accepted.
+    pub received: u64,
+}
+
+impl<M: PeerMessage> PeerLink<M> {
+    /// Opens the services the world created, for agent `me` of `n`.
+    pub fn open(node: &Node<Svc>, me: RobotId, n: usize) -> Result<Self, IpcError> {
+        let (groups, per) = names::peer_groups(n);
+        let mut publisher = None;
+        let mut subscribers = Vec::with_capacity(groups);
+        for g in 0..groups {
+            let ps = node
+                .service_builder(&service_name(&names::peer_service(M::KIND, g))?)
+                .publish_subscribe::<M>()
+                .open()
+                .map_err(|e| err(M::KIND, e))?;
+            if g == me as usize / per {
+                publisher =
+                    Some(ps.publisher_builder().max_loaned_samples(1).create().map_err(|e| err(M::KIND, e))?);
+            }
+            subscribers.push(ps.subscriber_builder().create().map_err(|e| err(M::KIND, e))?);
+        }
+        Ok(Self {
+            publisher: publisher.ok_or_else(|| IpcError(format!("robot {me} is in no peer group of {n}")))?,
+            subscribers,
+            me,
+            banks: [vec![M::placeholder(); n], vec![M::placeholder(); n]],
+            marks: [vec![0; n], vec![0; n]],
+            scratch: Vec::with_capacity(n),
+            rejected: PeerRejections::default(),
+            sent: 0,
+            received: 0,
+        })
+    }
+
+    /// Sends `m` to every other agent (and keeps it as this agent's own).
+    pub fn publish(&mut self, m: M) -> Result<(), IpcError> {
+        self.publish_unheld(m)?;
+        self.hold(self.me as usize, &m);
+        Ok(())
+    }
+
+    /// Sends `m` without keeping it as this agent's own (the malformed-message test hook).
+    pub fn publish_unheld(&mut self, m: M) -> Result<(), IpcError> {
+        self.publisher
+            .loan_uninit()
+            .map_err(|e| err(M::KIND, e))?
+            .write_payload(m)
+            .send()
+            .map_err(|e| err(M::KIND, e))?;
+        self.sent += 1;
+        Ok(())
+    }
+
+    fn hold(&mut self, from: usize, m: &M) {
+        let b = (m.tick() % 2) as usize;
+        self.banks[b][from] = *m;
+        self.marks[b][from] = m.tick() + 1;
+    }
+
+    /// Drains what arrived, while this agent is at tick `now`: messages of `now - 1` and
+    /// `now` are kept, anything else is refused and counted.
+    pub fn drain(&mut self, now: u64) -> Result<(), IpcError> {
+        let n = self.banks[0].len();
+        for sub in &self.subscribers {
+            while let Some(s) = sub.receive().map_err(|e| err(M::KIND, e))? {
+                let m: &M = &s;
+                let from = m.sender() as usize;
+                let b = (m.tick() % 2) as usize;
+                if from == self.me as usize {
+                    continue; // our own (a subscriber hears its node's publisher), already held
+                }
+                if from >= n {
+                    self.rejected.unknown_robot += 1;
+                } else if m.tick() > now || m.tick() + 1 < now {
+                    self.rejected.wrong_tick += 1;
+                } else if !m.is_well_formed() {
+                    self.rejected.non_finite += 1;
+                } else if self.marks[b][from] == m.tick() + 1 {
+                    self.rejected.duplicate += 1;
+                } else {
+                    self.received += 1;
+                    self.banks[b][from] = *m;
+                    self.marks[b][from] = m.tick() + 1;
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// The messages of tick `tick`, one per sender that sent one, in robot-id order.
+    pub fn of_tick(&mut self, tick: u64) -> &[M] {
+        let b = (tick % 2) as usize;
+        if self.marks[b].iter().all(|&k| k == tick + 1) {
+            return &self.banks[b];
+        }
+        self.scratch.clear();
+        let present = self.marks[b].iter().map(|&k| k == tick + 1);
+        self.scratch.extend(self.banks[b].iter().zip(present).filter(|(_, p)| *p).map(|(m, _)| *m));
+        &self.scratch
+    }
+}
