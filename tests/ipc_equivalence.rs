@@ -4,7 +4,7 @@
 mod support;
 
 use support::*;
-use swarm_protocol::scenario::{Algorithm, ArenaKind, FaultModel};
+use swarm_protocol::scenario::{Algorithm, ArenaKind, DetectorKind, FaultModel, ResolutionPolicy};
 
 fn assert_same(s: &swarm_protocol::Scenario, seed: u64) -> swarm_orchestrator::TrialResults {
     let ipc = ipc_trial(s, seed);
@@ -38,6 +38,26 @@ fn ipc_equals_inproc_for_every_size_algorithm_and_arena() {
                 assert_eq!(c.processes.iter().filter(|p| p.role.starts_with("agent")).count(), n as usize);
             }
         }
+    }
+}
+
+#[test]
+fn ipc_equals_inproc_with_the_aapd_detector_on() {
+    // Behavioural windows travel over iceoryx2: the suppression term, the detections and
+    // the resolutions must come out bit for bit as in one process.
+    for (n, policy, duration) in
+        [(10, ResolutionPolicy::Predictive, 600.0), (5, ResolutionPolicy::Reactive, 300.0)]
+    {
+        let mut s =
+            scenario(n, Algorithm::Gpf, ArenaKind::Open, FaultModel::All { p_min: 0.05, p_max: 0.15 });
+        s.detector.kind = DetectorKind::Aapd;
+        s.resolution.policy = policy;
+        s.trial.duration_s = duration;
+        let r = assert_same(&s, 22);
+        assert!(!r.detections.is_empty(), "the run must exercise detection ({policy:?})");
+        let c = r.communication.unwrap();
+        let windows = c.services.iter().filter(|x| x.service.starts_with("swarm/peer/window/"));
+        assert!(windows.map(|x| x.messages).sum::<u64>() > 0, "windows went over the bus");
     }
 }
 

@@ -223,7 +223,7 @@ fn supervise(exe: &std::path::Path, run_id: &str, n: usize, handoff: &Handoff) -
 
 fn communication(run_id: &str, n: usize, w: &WorldReport, agents: &[AgentReport], dt: f64) -> Communication {
     use std::mem::size_of;
-    use swarm_protocol::{Beacon, Command, Observation};
+    use swarm_protocol::{Beacon, BehaviouralWindow, Command, Observation};
     let mut services = Vec::with_capacity(2 * n + 3);
     for robot in 0..n {
         let name = names::observation_service(robot as u32);
@@ -259,6 +259,16 @@ fn communication(run_id: &str, n: usize, w: &WorldReport, agents: &[AgentReport]
             messages: beacons,
             bytes: beacons * size_of::<Beacon>() as u64,
         });
+        let windows: u64 =
+            agents.iter().filter(|a| a.robot as usize / per == g).map(|a| a.windows_sent).sum();
+        if windows > 0 {
+            services.push(ServiceLoad {
+                service: names::peer_service(names::WINDOW_KIND, g),
+                pattern: "publish-subscribe".into(),
+                messages: windows,
+                bytes: windows * size_of::<BehaviouralWindow>() as u64,
+            });
+        }
     }
     services.push(ServiceLoad {
         service: names::COMMAND_EVENT.into(),
@@ -267,7 +277,10 @@ fn communication(run_id: &str, n: usize, w: &WorldReport, agents: &[AgentReport]
         bytes: 0,
     });
     let mut rejected = PeerRejections::default();
-    agents.iter().for_each(|a| rejected.add(&a.beacons_rejected));
+    agents.iter().for_each(|a| {
+        rejected.add(&a.beacons_rejected);
+        rejected.add(&a.windows_rejected);
+    });
     let agent_wakeups: u64 = agents.iter().map(|a| a.process.wakeups).sum();
     let mut processes = vec![ProcessFigures::of_self("orchestrator", 0), w.process.clone()];
     processes.extend(agents.iter().map(|a| a.process.clone()));
