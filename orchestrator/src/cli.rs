@@ -35,6 +35,82 @@ pub enum Command {
     Scenario,
     /// Learn the faulty repertoires Y_M and Y_S of the AAPD detector from labelled runs.
     LearnY(LearnArgs),
+    /// Run the paper's experiments and write its tables, figures and REPORT.md, ours beside
+    /// the paper's numbers. Resumable: a rerun with the same --out skips finished trials.
+    Reproduce(ReproduceArgs),
+    /// Combine campaign folders (the shards of `swarm reproduce --shard`) into one.
+    Merge(MergeArgs),
+}
+
+/// `swarm reproduce` experiments.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum ExperimentArg {
+    /// Table Bases: unchecked motor and sensor faults.
+    #[value(name = "table-bases")]
+    TableBases,
+    /// Fig PFDDRAnalysis: the ideal detector over d0 = 0.1 ... 0.9 with T_P* and T_R*.
+    #[value(name = "d0-sweep")]
+    D0Sweep,
+    /// Fig AAPD_Dets: delta at AAPD's detections.
+    #[value(name = "aapd-deltas")]
+    AapdDeltas,
+    /// Fig AAPDAnalysis, Table AAPD: AAPD with T_P and T_R against the best T_R*.
+    #[value(name = "aapd-compare")]
+    AapdCompare,
+    /// All four.
+    All,
+}
+
+/// `--transport` values of a campaign.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum CampaignTransportArg {
+    /// World and agents in one process.
+    Inproc,
+    /// One process per robot (not built yet).
+    Ipc,
+}
+
+/// `swarm reproduce` arguments.
+#[derive(Debug, clap::Args)]
+pub struct ReproduceArgs {
+    /// Which experiment(s).
+    #[arg(value_enum, default_value = "all")]
+    pub what: Vec<ExperimentArg>,
+    /// Replicates per scenario: seeds 1..=R [default: 10, the paper's; 2 with --quick].
+    #[arg(long, value_name = "R")]
+    pub replicates: Option<u64>,
+    /// Trials run at once [default: every core].
+    #[arg(long, value_name = "J")]
+    pub jobs: Option<usize>,
+    /// A first look: 2 replicates.
+    #[arg(long)]
+    pub quick: bool,
+    /// Simulated seconds per trial [default: 900, the paper's].
+    #[arg(long, value_name = "SECONDS", allow_negative_numbers = true)]
+    pub duration: Option<f64>,
+    /// Output folder (reused: finished trials are skipped).
+    #[arg(long, value_name = "DIR", default_value = "reproduce")]
+    pub out: PathBuf,
+    /// Run only the K-th of N disjoint slices; combine the folders with `swarm merge`.
+    #[arg(long, value_name = "K/N", value_parser = crate::campaign::shard::parse_shard)]
+    pub shard: Option<crate::campaign::shard::Shard>,
+    /// How the world and the agents talk.
+    #[arg(long, value_enum, default_value = "inproc")]
+    pub transport: CampaignTransportArg,
+    /// No progress bar.
+    #[arg(long)]
+    pub no_progress: bool,
+}
+
+/// `swarm merge` arguments.
+#[derive(Debug, clap::Args)]
+pub struct MergeArgs {
+    /// Campaign folders to combine.
+    #[arg(required = true, value_name = "DIR")]
+    pub dirs: Vec<PathBuf>,
+    /// Where to write the combined campaign.
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
 }
 
 /// `swarm learn-y` arguments.
@@ -502,6 +578,85 @@ fn learn_y(args: &LearnArgs) -> Result<(), CliError> {
     Ok(())
 }
 
+impl From<crate::campaign::CampaignError> for CliError {
+    fn from(e: crate::campaign::CampaignError) -> Self {
+        match e {
+            crate::campaign::CampaignError::Input(m) => CliError::Input(m),
+            crate::campaign::CampaignError::Run(m) => CliError::Run(m),
+        }
+    }
+}
+
+fn reproduce(args: &ReproduceArgs) -> Result<(), CliError> {
+    use crate::campaign::experiments::Experiment;
+    let transport = match args.transport {
+        CampaignTransportArg::Inproc => Transport::Inproc,
+        CampaignTransportArg::Ipc => {
+            return Err(CliError::Input(
+                "invalid value for `--transport`: got ipc, which is not built yet; accepted: inproc".into(),
+            ))
+        }
+    };
+    let replicates = args.replicates.unwrap_or(if args.quick { 2 } else { 10 });
+    if !(1..=1000).contains(&replicates) {
+        return Err(CliError::Input(format!(
+            "invalid value for `--replicates`: got {replicates}; accepted: an integer in [1, 1000] (seeds above 1000 are for learning)"
+        )));
+    }
+    let jobs = args.jobs.unwrap_or_else(crate::campaign::runner::default_jobs);
+    if jobs == 0 {
+        return Err(CliError::Input("invalid value for `--jobs`: got 0; accepted: an integer >= 1".into()));
+    }
+    let mut experiments = Vec::new();
+    for w in &args.what {
+        match w {
+            ExperimentArg::TableBases => experiments.push(Experiment::TableBases),
+            ExperimentArg::D0Sweep => experiments.push(Experiment::D0Sweep),
+            ExperimentArg::AapdDeltas => experiments.push(Experiment::AapdDeltas),
+            ExperimentArg::AapdCompare => experiments.push(Experiment::AapdCompare),
+            ExperimentArg::All => experiments.extend(Experiment::ALL),
+        }
+    }
+    let campaign = crate::campaign::Campaign {
+        experiments,
+        replicates,
+        duration_s: args.duration.unwrap_or(Scenario::default().trial.duration_s),
+        jobs,
+        out: args.out.clone(),
+        shard: args.shard,
+        transport,
+        progress: !args.no_progress,
+    };
+    let outcome = crate::campaign::reproduce(&campaign)?;
+    let run = &outcome.run;
+    println!(
+        "{} trials run, {} already on record, {} failed, in {:.1} s ({:.1} trials/s) on {jobs} threads",
+        run.ran,
+        run.skipped,
+        run.failures.len(),
+        run.wall_s,
+        run.ran as f64 / run.wall_s.max(1e-9)
+    );
+    if outcome.outputs {
+        println!("report: {}", args.out.join("REPORT.md").display());
+    } else {
+        println!(
+            "shard written to {}; combine the shards with `swarm merge DIR... --out DIR`",
+            args.out.display()
+        );
+    }
+    if !run.failures.is_empty() {
+        let list: Vec<String> =
+            run.failures.iter().map(|f| format!("{} seed {}: {}", f.key, f.seed, f.error)).collect();
+        return Err(CliError::Run(format!(
+            "{} trials failed (rerun with the same --out to retry them):\n  {}",
+            list.len(),
+            list.join("\n  ")
+        )));
+    }
+    Ok(())
+}
+
 /// Writes `bytes` to `path` through a temporary file and a rename, so a reader never sees
 /// half a file.
 pub fn write_atomically(path: &std::path::Path, bytes: &[u8]) -> std::io::Result<()> {
@@ -520,6 +675,17 @@ pub fn main() -> ExitCode {
             Ok(())
         }
         Command::LearnY(args) => learn_y(args),
+        Command::Reproduce(args) => reproduce(args),
+        Command::Merge(args) => {
+            crate::campaign::merge(&args.dirs, &args.out).map_err(CliError::from).map(|()| {
+                println!(
+                    "merged {} folders into {}; report: {}",
+                    args.dirs.len(),
+                    args.out.display(),
+                    args.out.join("REPORT.md").display()
+                );
+            })
+        }
     };
     match outcome {
         Ok(()) => ExitCode::SUCCESS,

@@ -4,9 +4,11 @@
 //! - [`inproc`]: the in-process transport, the world and every agent in one thread;
 //! - [`results`]: the results of a trial, as written to JSON;
 //! - [`learn`]: learning the faulty repertoires `Y_M`, `Y_S` (`swarm learn-y`);
+//! - [`campaign`]: reproducing the paper's experiments (`swarm reproduce`, `swarm merge`);
 //! - [`cli`]: argument parsing and the commands.
 #![warn(missing_docs)]
 
+pub mod campaign;
 pub mod cli;
 pub mod inproc;
 pub mod learn;

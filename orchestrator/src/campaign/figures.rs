@@ -1,0 +1,205 @@
+//! The paper's figures, drawn with plotters as PNG and SVG.
+//!
+//! - `d0-sweep`: median resources per robot against d0 for every setup, T_P* filled and
+//!   T_R* open (Fig PFDDRAnalysis);
+//! - `aapd-deltas`: box plots of the deltas of AAPD's motor and sensor detections, with the
+//!   paper's medians marked (Fig AAPD_Dets);
+//! - `aapd-compare`: T_P, T_R and the best T_R* per setup (Fig AAPDAnalysis).
+
+use std::error::Error;
+use std::path::Path;
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+use super::aggregate::Aggregate;
+use super::experiments::Setup;
+use super::paper;
+
+type Res = Result<(), Box<dyn Error>>;
+
+const FONT: &str = "sans-serif";
+const TP_COLOUR: RGBColor = RGBColor(31, 119, 180);
+const STAR_COLOUR: RGBColor = RGBColor(150, 150, 150);
+
+fn ymax(values: impl Iterator<Item = f64>) -> f64 {
+    (values.fold(0.0f64, f64::max) * 1.15).max(1.0).ceil()
+}
+
+fn sweep<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, agg: &Aggregate) -> Res
+where
+    DB::ErrorType: 'static,
+{
+    root.fill(&WHITE)?;
+    let root = root.titled("Median resources per robot against d0: T_P* filled, T_R* open", (FONT, 24))?;
+    let setups = Setup::all();
+    let top = ymax(agg.sweep.iter().filter_map(|p| p.median));
+    for (i, area) in root.split_evenly((3, 4)).iter().enumerate() {
+        let (row, col) = (i / 4, i % 4);
+        let si = col * 3 + row;
+        let mut chart = ChartBuilder::on(area)
+            .caption(setups[si].label(), (FONT, 16))
+            .margin(8)
+            .x_label_area_size(30)
+            .y_label_area_size(36)
+            .build_cartesian_2d(0.0f64..1.0f64, 0.0f64..top)?;
+        chart.configure_mesh().disable_x_mesh().x_labels(10).y_labels(6).x_desc("d0").draw()?;
+        let w = 0.035;
+        let pts = |pred: bool| agg.sweep.iter().filter(move |p| p.setup == si && p.predictive == pred);
+        chart
+            .draw_series(pts(true).filter_map(|p| {
+                p.median.map(|m| Rectangle::new([(p.d0 - w, 0.0), (p.d0, m)], TP_COLOUR.filled()))
+            }))?
+            .label("T_P*")
+            .legend(|(x, y)| Rectangle::new([(x, y - 5), (x + 12, y + 5)], TP_COLOUR.filled()));
+        chart
+            .draw_series(pts(false).filter_map(|p| {
+                p.median.map(|m| Rectangle::new([(p.d0, 0.0), (p.d0 + w, m)], BLACK.stroke_width(1)))
+            }))?
+            .label("T_R*")
+            .legend(|(x, y)| Rectangle::new([(x, y - 5), (x + 12, y + 5)], BLACK.stroke_width(1)));
+        if i == 0 {
+            chart
+                .configure_series_labels()
+                .position(SeriesLabelPosition::UpperLeft)
+                .background_style(WHITE)
+                .border_style(BLACK)
+                .draw()?;
+        }
+    }
+    root.present()?;
+    Ok(())
+}
+
+fn deltas<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, agg: &Aggregate) -> Res
+where
+    DB::ErrorType: 'static,
+{
+    root.fill(&WHITE)?;
+    let Some(d) = &agg.deltas else { return Ok(()) };
+    let mut chart = ChartBuilder::on(&root)
+        .caption("delta at AAPD's detections, N = 10, GPF, open (red: the paper's median)", (FONT, 18))
+        .margin(12)
+        .x_label_area_size(32)
+        .y_label_area_size(44)
+        .build_cartesian_2d(0.0f64..3.0f64, 0.0f32..1.0f32)?;
+    let names = ["", "motor", "sensor", ""];
+    chart
+        .configure_mesh()
+        .disable_x_mesh()
+        .x_labels(4)
+        .x_label_formatter(&|x| names.get(x.round() as usize).map_or(String::new(), |s| s.to_string()))
+        .y_desc("delta")
+        .draw()?;
+    for (x, values, paper_median) in
+        [(1.0, &d.motor, paper::MEDIAN_DELTA_MOTOR), (2.0, &d.sensor, paper::MEDIAN_DELTA_SENSOR)]
+    {
+        if !values.is_empty() {
+            let q = Quartiles::new(values);
+            chart.draw_series(std::iter::once(Boxplot::new_vertical(x, &q).width(60).style(TP_COLOUR)))?;
+        }
+        let y = paper_median as f32;
+        chart.draw_series(std::iter::once(PathElement::new(
+            vec![(x - 0.3, y), (x + 0.3, y)],
+            RED.stroke_width(2),
+        )))?;
+    }
+    root.present()?;
+    Ok(())
+}
+
+fn compare<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, agg: &Aggregate) -> Res
+where
+    DB::ErrorType: 'static,
+{
+    root.fill(&WHITE)?;
+    let setups = Setup::all();
+    let top = ymax(agg.aapd.iter().flat_map(|a| [a.tp, a.tr, a.best_tr_star.map(|b| b.0)]).flatten());
+    let mut chart = ChartBuilder::on(&root)
+        .caption("Median resources per robot with AAPD: T_P, T_R and the best T_R*", (FONT, 20))
+        .margin(12)
+        .x_label_area_size(36)
+        .y_label_area_size(44)
+        .build_cartesian_2d(-0.5f64..11.5f64, 0.0f64..top)?;
+    let labels: Vec<String> = setups.iter().map(Setup::label).collect();
+    chart
+        .configure_mesh()
+        .disable_x_mesh()
+        .x_labels(12)
+        .x_label_formatter(&|x| {
+            let i = x.round();
+            if (x - i).abs() < 1e-6 && i >= 0.0 {
+                labels.get(i as usize).cloned().unwrap_or_default()
+            } else {
+                String::new()
+            }
+        })
+        .y_desc("median resources per robot")
+        .draw()?;
+    let bar = |i: usize, k: f64, v: f64| {
+        [(i as f64 - 0.4 + k * 0.27, 0.0), (i as f64 - 0.4 + (k + 1.0) * 0.27 - 0.02, v)]
+    };
+    let rows = || agg.aapd.iter();
+    chart
+        .draw_series(
+            rows().filter_map(|a| a.tp.map(|v| Rectangle::new(bar(a.setup, 0.0, v), TP_COLOUR.filled()))),
+        )?
+        .label("T_P")
+        .legend(|(x, y)| Rectangle::new([(x, y - 5), (x + 12, y + 5)], TP_COLOUR.filled()));
+    chart
+        .draw_series(
+            rows().filter_map(|a| a.tr.map(|v| Rectangle::new(bar(a.setup, 1.0, v), BLACK.stroke_width(1)))),
+        )?
+        .label("T_R")
+        .legend(|(x, y)| Rectangle::new([(x, y - 5), (x + 12, y + 5)], BLACK.stroke_width(1)));
+    chart
+        .draw_series(rows().filter_map(|a| {
+            a.best_tr_star.map(|b| Rectangle::new(bar(a.setup, 2.0, b.0), STAR_COLOUR.filled()))
+        }))?
+        .label("best T_R*")
+        .legend(|(x, y)| Rectangle::new([(x, y - 5), (x + 12, y + 5)], STAR_COLOUR.filled()));
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperRight)
+        .background_style(WHITE)
+        .border_style(BLACK)
+        .draw()?;
+    root.present()?;
+    Ok(())
+}
+
+/// Draws one figure as `<stem>.png` and `<stem>.svg` in `dir`.
+fn both(
+    dir: &Path,
+    stem: &str,
+    size: (u32, u32),
+    draw_png: impl Fn(DrawingArea<BitMapBackend, Shift>) -> Res,
+    draw_svg: impl Fn(DrawingArea<SVGBackend, Shift>) -> Res,
+) -> Result<(), String> {
+    let png = dir.join(format!("{stem}.png"));
+    draw_png(BitMapBackend::new(&png, size).into_drawing_area())
+        .map_err(|e| format!("cannot draw {}: {e}", png.display()))?;
+    let svg = dir.join(format!("{stem}.svg"));
+    draw_svg(SVGBackend::new(&svg, size).into_drawing_area())
+        .map_err(|e| format!("cannot draw {}: {e}", svg.display()))?;
+    Ok(())
+}
+
+/// Draws every figure the aggregate has data for into `dir`; returns their stems.
+pub fn draw_all(dir: &Path, agg: &Aggregate) -> Result<Vec<&'static str>, String> {
+    std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
+    let mut made = Vec::new();
+    if agg.sweep.iter().any(|p| p.predictive) {
+        both(dir, "d0-sweep", (1600, 1000), |a| sweep(a, agg), |a| sweep(a, agg))?;
+        made.push("d0-sweep");
+    }
+    if agg.deltas.is_some() {
+        both(dir, "aapd-deltas", (700, 600), |a| deltas(a, agg), |a| deltas(a, agg))?;
+        made.push("aapd-deltas");
+    }
+    if !agg.aapd.is_empty() {
+        both(dir, "aapd-compare", (1600, 600), |a| compare(a, agg), |a| compare(a, agg))?;
+        made.push("aapd-compare");
+    }
+    Ok(made)
+}

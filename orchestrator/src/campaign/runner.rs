@@ -1,0 +1,122 @@
+//! Runs a campaign's trials on a pool of threads, appending each finished trial to the
+//! trials file at once and skipping the trials already there.
+//!
+//! A trial that fails or panics is reported with its scenario key and seed, and the
+//! campaign goes on; nothing already on disk is lost to Ctrl-C or a crash.
+
+use std::collections::HashSet;
+use std::path::Path;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::mpsc;
+use std::time::Instant;
+
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+
+use super::experiments::Job;
+use super::store::{self, TrialRow};
+use crate::trial::{run_trial, Transport};
+
+/// A trial that did not finish.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Failure {
+    /// Its scenario key.
+    pub key: String,
+    /// Its seed.
+    pub seed: u64,
+    /// What went wrong.
+    pub error: String,
+}
+
+/// What a run did.
+#[derive(Clone, Debug, Default)]
+pub struct RunSummary {
+    /// Trials run now.
+    pub ran: usize,
+    /// Trials skipped, already on record.
+    pub skipped: usize,
+    /// Trials that failed.
+    pub failures: Vec<Failure>,
+    /// Wall seconds.
+    pub wall_s: f64,
+}
+
+/// The default `--jobs`: every core.
+pub fn default_jobs() -> usize {
+    std::thread::available_parallelism().map_or(1, |n| n.get())
+}
+
+fn panic_message(p: &(dyn std::any::Any + Send)) -> String {
+    p.downcast_ref::<&str>()
+        .map(|s| s.to_string())
+        .or_else(|| p.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "panicked".into())
+}
+
+/// Runs every job of `jobs` not yet recorded in `trials_path`, on `threads` threads.
+pub fn run(
+    jobs: &[Job],
+    trials_path: &Path,
+    threads: usize,
+    transport: Transport,
+    progress: bool,
+) -> Result<RunSummary, String> {
+    let started = Instant::now();
+    let done: HashSet<(String, u64)> = store::read(trials_path)?.into_keys().collect();
+    let todo: Vec<&Job> = jobs.iter().filter(|j| !done.contains(&(j.key.clone(), j.seed))).collect();
+    let mut summary = RunSummary { skipped: jobs.len() - todo.len(), ..Default::default() };
+    let mut file =
+        store::open_append(trials_path).map_err(|e| format!("cannot open {}: {e}", trials_path.display()))?;
+    let bar = ProgressBar::with_draw_target(
+        Some(todo.len() as u64),
+        if progress { ProgressDrawTarget::stderr() } else { ProgressDrawTarget::hidden() },
+    );
+    bar.set_style(
+        ProgressStyle::with_template(
+            "{elapsed_precise} [{bar:40}] {pos}/{len} trials, {per_sec}, ETA {eta}  {msg}",
+        )
+        .expect("a valid template")
+        .progress_chars("=> "),
+    );
+    let next = AtomicUsize::new(0);
+    let (tx, rx) = mpsc::channel::<Result<TrialRow, Failure>>();
+    std::thread::scope(|scope| -> Result<(), String> {
+        for _ in 0..threads.max(1).min(todo.len().max(1)) {
+            let tx = tx.clone();
+            let (todo, next) = (&todo, &next);
+            scope.spawn(move || loop {
+                let i = next.fetch_add(1, Ordering::Relaxed);
+                let Some(job) = todo.get(i) else { break };
+                let outcome = std::panic::catch_unwind(|| run_trial(&job.scenario, job.seed, transport));
+                let msg = match outcome {
+                    Ok(Ok(r)) => Ok(TrialRow::from_results(&job.key, &r)),
+                    Ok(Err(e)) => Err(e.to_string()),
+                    Err(p) => Err(format!("panic: {}", panic_message(p.as_ref()))),
+                };
+                let msg = msg.map_err(|error| Failure { key: job.key.clone(), seed: job.seed, error });
+                if tx.send(msg).is_err() {
+                    break;
+                }
+            });
+        }
+        drop(tx);
+        for msg in rx {
+            match msg {
+                Ok(row) => {
+                    store::append(&mut file, &row)
+                        .map_err(|e| format!("cannot write {}: {e}", trials_path.display()))?;
+                    summary.ran += 1;
+                }
+                Err(f) => {
+                    bar.println(format!("trial failed: scenario {} seed {}: {}", f.key, f.seed, f.error));
+                    summary.failures.push(f);
+                    bar.set_message(format!("{} failed", summary.failures.len()));
+                }
+            }
+            bar.inc(1);
+        }
+        Ok(())
+    })?;
+    bar.finish_and_clear();
+    summary.wall_s = started.elapsed().as_secs_f64();
+    Ok(summary)
+}
