@@ -127,7 +127,7 @@ pub fn claims(agg: &Aggregate) -> Vec<Claim> {
         }
         out.push(Claim {
             claim: CLAIMS[2],
-            verdict: verdict(stopped.min(milder * 3 / 2), cells),
+            verdict: verdict(stopped.min(milder), cells),
             ours: format!("motor R* <= 1 in {stopped} of {cells} cells; sensor R* above motor R* in {milder} of {cells}"),
             papers: format!("motor R* <= 1 in {pstopped} of {cells}; sensor R* above motor R* in {pmilder} of {cells}"),
         });
