@@ -269,7 +269,9 @@ pub fn pct_cell(v: Option<f64>) -> String {
         None => "--".into(),
         Some(v) => {
             let r = v.round();
-            if r >= 0.0 {
+            if r == 0.0 {
+                "0".into()
+            } else if r > 0.0 {
                 format!("+{r}")
             } else {
                 format!("{r}")
@@ -405,7 +407,7 @@ pub fn tables(agg: &Aggregate) -> Vec<(String, String, String)> {
     }
     if !agg.aapd.is_empty() {
         let mut csv = String::from("algorithm,arena,robots,median_T_P,median_T_R,best_T_R_star,best_d0,ours_vs_T_R_pct,paper_vs_T_R_pct,ours_vs_best_T_R_star_pct,paper_vs_best_T_R_star_pct,trials\n");
-        let mut md = String::from("Median resources per robot with AAPD, and the % difference of T_P's median against T_R's and the best T_R*'s: ours / the paper's.\n\n| setup | T_P | T_R | best T_R* (d0) | T_P vs T_R | T_P vs best T_R* |\n| --- | ---: | ---: | ---: | ---: | ---: |\n");
+        let mut md = String::from("Median resources per robot with AAPD, and the % difference of T_P's median against T_R's and the best T_R*'s: ours / the paper's. The best T_R* is the sweep's highest T_R* median of the setup (the lowest d0 among ties); a % of a zero median is undefined (--).\n\n| setup | T_P | T_R | best T_R* (d0) | T_P vs T_R | T_P vs best T_R* |\n| --- | ---: | ---: | ---: | ---: | ---: |\n");
         for a in &agg.aapd {
             let s = &setups[a.setup];
             let (ptr, pstar) = super::paper::table_aapd(a.setup);
@@ -453,6 +455,7 @@ mod tests {
         assert_eq!(pct(3.0, 0.0), None);
         assert_eq!(pct_cell(Some(64.2)), "+64");
         assert_eq!(pct_cell(Some(-6.0)), "-6");
+        assert_eq!(pct_cell(Some(-0.2)), "0");
         assert_eq!(num(Some(7.5)), "7.5");
     }
 }
