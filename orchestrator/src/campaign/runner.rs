@@ -120,3 +120,46 @@ pub fn run(
     summary.wall_s = started.elapsed().as_secs_f64();
     Ok(summary)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use swarm_protocol::scenario::DetectorKind;
+    use swarm_protocol::Scenario;
+
+    #[test]
+    fn a_failing_or_panicking_trial_is_reported_and_the_others_go_on() {
+        let mut ok = Scenario::default();
+        ok.trial.duration_s = 5.0;
+        ok.trial.robots = 3;
+        let mut too_many = ok.clone();
+        too_many.trial.robots = 1000; // does not fit in the base: an error
+        let mut panics = ok.clone();
+        panics.detector.kind = DetectorKind::Aapd;
+        panics.detector.learned_y = "no-such-file.json".into(); // the agents panic
+        let job =
+            |key: &str, seed, scenario: &Scenario| Job { key: key.into(), seed, scenario: scenario.clone() };
+        let jobs = vec![
+            job("ok", 1, &ok),
+            job("too-many", 1, &too_many),
+            job("panics", 2, &panics),
+            job("ok", 2, &ok),
+        ];
+        let dir = std::env::temp_dir().join(format!("swarm-runner-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("trials.csv");
+        let s = run(&jobs, &path, 2, Transport::Inproc, false).unwrap();
+        assert_eq!(s.ran, 2);
+        let mut failed: Vec<(String, u64)> = s.failures.iter().map(|f| (f.key.clone(), f.seed)).collect();
+        failed.sort();
+        assert_eq!(failed, vec![("panics".to_string(), 2), ("too-many".to_string(), 1)]);
+        assert!(s.failures.iter().any(|f| f.error.starts_with("panic")));
+        let rows = store::read(&path).unwrap();
+        assert_eq!(rows.len(), 2);
+        // A rerun retries only the failed ones.
+        let again = run(&jobs, &path, 1, Transport::Inproc, false).unwrap();
+        assert_eq!((again.ran, again.skipped, again.failures.len()), (0, 2, 2));
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+}
