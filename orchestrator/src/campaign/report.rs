@@ -250,6 +250,67 @@ pub fn claims(agg: &Aggregate) -> Vec<Claim> {
     out
 }
 
+/// Where our Table Bases and Table AAPD differ most from the paper's.
+pub fn differences(agg: &Aggregate) -> String {
+    let setups = Setup::all();
+    let mut md = String::new();
+    if !agg.bases.is_empty() {
+        let mut gaps: Vec<(f64, String)> = Vec::new();
+        let (mut r_gaps, mut star_gaps) = (vec![], vec![]);
+        for c in &agg.bases {
+            let (pr, ps) = paper::TABLE_BASES[c.faults][c.setup];
+            let name = format!("{}, {}", setups[c.setup].label(), super::experiments::BASES_FAULTS[c.faults]);
+            if let Some(r) = c.r {
+                r_gaps.push((r - pr).abs());
+                gaps.push(((r - pr).abs(), format!("{name}, R: {} vs {pr}", num(Some(r)))));
+            }
+            if let (Some(r), Some(p)) = (c.r_star, ps) {
+                star_gaps.push((r - p).abs());
+                gaps.push(((r - p).abs(), format!("{name}, R*: {} vs {p}", num(Some(r)))));
+            }
+        }
+        gaps.sort_by(|a, b| b.0.total_cmp(&a.0).then_with(|| a.1.cmp(&b.1)));
+        let mean = |v: &[f64]| if v.is_empty() { 0.0 } else { v.iter().sum::<f64>() / v.len() as f64 };
+        md += &format!(
+            "## Where we differ most\n\nTable Bases: the mean gap |ours - paper's| is {:.1} resources per robot over the {} `R` cells and {:.1} over the {} `R*` cells. The largest (ours vs the paper's): {}.\n\n",
+            mean(&r_gaps),
+            r_gaps.len(),
+            mean(&star_gaps),
+            star_gaps.len(),
+            gaps.iter().take(6).map(|g| g.1.clone()).collect::<Vec<_>>().join("; ")
+        );
+    }
+    if !agg.aapd.is_empty() {
+        let mut gaps: Vec<(f64, String)> = agg
+            .aapd
+            .iter()
+            .filter_map(|a| {
+                let (p, _) = paper::table_aapd(a.setup);
+                a.vs_tr.zip(p).map(|(o, p)| {
+                    (
+                        (o - p).abs(),
+                        format!(
+                            "{}: {} vs {}",
+                            setups[a.setup].label(),
+                            pct_cell(Some(o)),
+                            pct_cell(Some(p))
+                        ),
+                    )
+                })
+            })
+            .collect();
+        gaps.sort_by(|a, b| b.0.total_cmp(&a.0).then_with(|| a.1.cmp(&b.1)));
+        md += &format!(
+            "Table AAPD, T_P against T_R, the largest gaps (ours vs the paper's): {}.\n\n",
+            gaps.iter().take(4).map(|g| g.1.clone()).collect::<Vec<_>>().join("; ")
+        );
+    }
+    if !md.is_empty() {
+        md += "Known causes: the paper ran Gazebo with its own navigation, whose details it does not publish; ours is a 2-D disc simulator whose controllers are our design (the README's table of interpretations lists each choice with its reason). Two systematic differences stand out: small GPF swarms in the constrained arena collect more in ours, and sensor-afflicted robots (`R*` under sensor faults) collect less; neither cause has been isolated yet (candidates: our avoidance and corridor behaviour, and how fast a shrinking range stops our robots from finding nests).\n\n";
+    }
+    md
+}
+
 /// The whole report, Markdown. `figures` are the stems drawn under `figures/`; `command`
 /// is how to regenerate it.
 pub fn render(
@@ -278,6 +339,7 @@ pub fn render(
         md += &format!("| {} | **{}** | {} | {} |\n", c.claim, c.verdict, c.ours, c.papers);
     }
     md += "\nVerdicts: `holds` in every case counted, `mostly holds` in at least two thirds, `partly holds` in at least one third. Our controllers, arena physics and learned repertoires are not the paper's (the project README lists every interpretation), so cell values differ while the trends are what is compared.\n\n";
+    md += &differences(agg);
     if let Some(t) = table("table-bases") {
         md += "## Table Bases: unchecked faults\n\nFaults: none, or motor (d_l, d_r) or sensor (d_S) of 20, 40, 60 % of the swarm dropping with p = 0.33 per second; no detection.\n\n";
         md += &t;
