@@ -14,8 +14,9 @@ use swarm_protocol::scenario::{
 };
 use swarm_protocol::{ConfigError, Scenario};
 
+use crate::record::{Recorder, Recording};
 use crate::results::TrialResults;
-use crate::trial::{run_trial, Transport};
+use crate::trial::{run_trial, run_trial_observed, Transport};
 
 /// Fault-tolerant foraging swarms after O'Keeffe, "Anticipating Degradation" (RA-L 2025).
 #[derive(Debug, Parser)]
@@ -35,6 +36,41 @@ pub enum Command {
     Scenario,
     /// Learn the faulty repertoires Y_M and Y_S of the AAPD detector from labelled runs.
     LearnY(LearnArgs),
+    /// Draw one frame of a recording (`swarm run --record`) as PNG or SVG.
+    Render(RenderArgs),
+    /// Write a recording as one self-contained HTML page that plays it.
+    Replay(ReplayArgs),
+}
+
+/// `swarm render` arguments.
+#[derive(Debug, clap::Args)]
+pub struct RenderArgs {
+    /// The recording.
+    #[arg(value_name = "FILE.mcap")]
+    pub recording: PathBuf,
+    /// Simulated time of the frame, s (the nearest recorded tick; clamped to the run).
+    #[arg(long, value_name = "SECONDS", default_value_t = 0.0, allow_negative_numbers = true)]
+    pub at: f64,
+    /// The image: `.png` or `.svg`.
+    #[arg(long, value_name = "FRAME.png|FRAME.svg")]
+    pub out: PathBuf,
+    /// Draw every robot's sensing range.
+    #[arg(long)]
+    pub ranges: bool,
+    /// Draw the last SECONDS of every robot's path.
+    #[arg(long, value_name = "SECONDS", num_args = 0..=1, default_missing_value = "20")]
+    pub trails: Option<f64>,
+}
+
+/// `swarm replay` arguments.
+#[derive(Debug, clap::Args)]
+pub struct ReplayArgs {
+    /// The recording.
+    #[arg(value_name = "FILE.mcap")]
+    pub recording: PathBuf,
+    /// The HTML page to write.
+    #[arg(long, value_name = "OUT.html")]
+    pub html: PathBuf,
 }
 
 /// `swarm learn-y` arguments.
@@ -195,6 +231,9 @@ pub struct RunArgs {
     /// Write the results JSON here.
     #[arg(long, value_name = "FILE.json")]
     pub out: Option<PathBuf>,
+    /// Record every tick to this MCAP file (see `swarm render`, `swarm replay`).
+    #[arg(long, value_name = "FILE.mcap")]
+    pub record: Option<PathBuf>,
     /// Print only the one-line summary.
     #[arg(long, short)]
     pub quiet: bool,
@@ -434,7 +473,16 @@ fn run(args: &RunArgs) -> Result<(), CliError> {
         TransportArg::Inproc => Transport::Inproc,
     };
     let started = Instant::now();
-    let results = run_trial(&scenario, args.seed, transport).map_err(|e| CliError::Input(e.to_string()))?;
+    let results = match &args.record {
+        None => run_trial(&scenario, args.seed, transport),
+        Some(path) => {
+            let mut recorder = Recorder::create(path, &scenario, args.seed).map_err(CliError::Run)?;
+            let results = run_trial_observed(&scenario, args.seed, transport, |w| recorder.on_tick(w));
+            recorder.finish().map_err(|e| CliError::Run(format!("--record {}: {e}", path.display())))?;
+            results
+        }
+    }
+    .map_err(|e| CliError::Input(e.to_string()))?;
     let wall = started.elapsed().as_secs_f64();
     print!("{}", summary(&results, wall, args.quiet));
     if let Some(path) = &args.out {
@@ -444,6 +492,56 @@ fn run(args: &RunArgs) -> Result<(), CliError> {
             println!("results written to {}", path.display());
         }
     }
+    if let (Some(path), false) = (&args.record, args.quiet) {
+        println!("recording written to {}", path.display());
+    }
+    Ok(())
+}
+
+fn load_recording(path: &std::path::Path) -> Result<Recording, CliError> {
+    crate::record::read(path).map_err(|e| CliError::Input(format!("invalid recording: {e}")))
+}
+
+fn render(args: &RenderArgs) -> Result<(), CliError> {
+    if !args.at.is_finite() || args.at < 0.0 {
+        return Err(CliError::Input(format!(
+            "invalid value for `--at`: got {}; accepted: seconds >= 0",
+            args.at
+        )));
+    }
+    if let Some(t) = args.trails {
+        if !(t.is_finite() && t >= 0.0) {
+            return Err(CliError::Input(format!(
+                "invalid value for `--trails`: got {t}; accepted: seconds >= 0"
+            )));
+        }
+    }
+    let format = crate::viz::render::ImageFormat::from_path(&args.out).ok_or_else(|| {
+        CliError::Input(format!(
+            "invalid value for `--out`: got {}; accepted: a file name ending in .png or .svg",
+            args.out.display()
+        ))
+    })?;
+    let recording = load_recording(&args.recording)?;
+    let options =
+        crate::viz::render::RenderOptions { ranges: args.ranges, trails_s: args.trails.unwrap_or(0.0) };
+    crate::viz::render::render_file(&recording, args.at, &options, format, &args.out)
+        .map_err(CliError::Run)?;
+    println!("frame at {:.2} s written to {}", recording.frame_at(args.at).t, args.out.display());
+    Ok(())
+}
+
+fn replay(args: &ReplayArgs) -> Result<(), CliError> {
+    let recording = load_recording(&args.recording)?;
+    let html = crate::viz::replay::html(&recording);
+    write_atomically(&args.html, html.as_bytes())
+        .map_err(|e| CliError::Run(format!("cannot write --html {}: {e}", args.html.display())))?;
+    println!(
+        "replay of {:.1} s ({} frames) written to {}",
+        recording.duration_s(),
+        recording.frames.len(),
+        args.html.display()
+    );
     Ok(())
 }
 
@@ -520,6 +618,8 @@ pub fn main() -> ExitCode {
             Ok(())
         }
         Command::LearnY(args) => learn_y(args),
+        Command::Render(args) => render(args),
+        Command::Replay(args) => replay(args),
     };
     match outcome {
         Ok(()) => ExitCode::SUCCESS,

@@ -4,14 +4,18 @@
 //! - [`inproc`]: the in-process transport, the world and every agent in one thread;
 //! - [`results`]: the results of a trial, as written to JSON;
 //! - [`learn`]: learning the faulty repertoires `Y_M`, `Y_S` (`swarm learn-y`);
+//! - [`record`]: recording a trial to MCAP and reading it back;
+//! - [`viz`]: drawing a recorded frame (PNG, SVG) and the HTML replay;
 //! - [`cli`]: argument parsing and the commands.
 #![warn(missing_docs)]
 
 pub mod cli;
 pub mod inproc;
 pub mod learn;
+pub mod record;
 pub mod results;
 pub mod trial;
+pub mod viz;
 
 pub use results::TrialResults;
-pub use trial::{run_trial, Transport, TrialError};
+pub use trial::{run_trial, run_trial_observed, Transport, TrialError};

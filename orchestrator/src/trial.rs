@@ -1,7 +1,7 @@
 //! One trial, from (scenario, seed) to results, over a chosen transport.
 
 use swarm_protocol::Scenario;
-use swarm_world::WorldError;
+use swarm_world::{World, WorldError};
 
 use crate::results::TrialResults;
 
@@ -42,9 +42,20 @@ impl std::error::Error for TrialError {}
 /// assert_eq!(a.ticks, 60);
 /// ```
 pub fn run_trial(scenario: &Scenario, seed: u64, transport: Transport) -> Result<TrialResults, TrialError> {
+    run_trial_observed(scenario, seed, transport, |_| {})
+}
+
+/// Runs one whole trial, calling `on_tick` with the world after every tick (a recorder,
+/// say); the observer only reads, so the results are those of [`run_trial`].
+pub fn run_trial_observed(
+    scenario: &Scenario,
+    seed: u64,
+    transport: Transport,
+    mut on_tick: impl FnMut(&World),
+) -> Result<TrialResults, TrialError> {
     match transport {
         Transport::Inproc => {
-            let world = crate::inproc::run(scenario, seed, |_, _| {}).map_err(TrialError::World)?;
+            let world = crate::inproc::run(scenario, seed, |w, _| on_tick(w)).map_err(TrialError::World)?;
             Ok(TrialResults::from_world(scenario, seed, &world))
         }
     }

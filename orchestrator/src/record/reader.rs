@@ -1,0 +1,92 @@
+//! Reading a recording back: every message in memory, by channel.
+
+use std::path::Path;
+
+use super::messages::*;
+
+/// A whole recording.
+#[derive(Clone, Debug)]
+pub struct Recording {
+    /// The static scene.
+    pub arena: ArenaMsg,
+    /// One frame per tick, in tick order.
+    pub frames: Vec<FrameMsg>,
+    /// Every detection, in order.
+    pub detections: Vec<DetectionMsg>,
+    /// The resolution counters each time they changed.
+    pub resolution: Vec<ResolutionMsg>,
+}
+
+/// Why a recording could not be read.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RecordError(pub String);
+
+impl std::fmt::Display for RecordError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for RecordError {}
+
+impl Recording {
+    /// The frame closest to `seconds` (clamped to the recording).
+    pub fn frame_at(&self, seconds: f64) -> &FrameMsg {
+        let tick = (seconds / self.arena.dt).round().max(0.0) as u64;
+        let i = self.frames.partition_point(|f| f.tick < tick).min(self.frames.len() - 1);
+        &self.frames[i]
+    }
+
+    /// Index of the frame closest to `seconds`.
+    pub fn frame_index_at(&self, seconds: f64) -> usize {
+        let tick = (seconds / self.arena.dt).round().max(0.0) as u64;
+        self.frames.partition_point(|f| f.tick < tick).min(self.frames.len() - 1)
+    }
+
+    /// Simulated seconds the recording covers.
+    pub fn duration_s(&self) -> f64 {
+        self.frames.last().map_or(0.0, |f| f.t)
+    }
+}
+
+/// Reads the recording at `path`.
+pub fn read(path: &Path) -> Result<Recording, RecordError> {
+    let bytes =
+        std::fs::read(path).map_err(|e| RecordError(format!("cannot read {}: {e}", path.display())))?;
+    read_bytes(&bytes).map_err(|e| RecordError(format!("{}: {e}", path.display())))
+}
+
+/// Reads a recording from its bytes.
+pub fn read_bytes(bytes: &[u8]) -> Result<Recording, RecordError> {
+    let bad = |what: String| RecordError(format!("not a complete swarm recording (MCAP): {what}"));
+    let stream = mcap::MessageStream::new(bytes).map_err(|e| bad(e.to_string()))?;
+    let mut arena = None;
+    let mut frames = Vec::new();
+    let mut detections = Vec::new();
+    let mut resolution = Vec::new();
+    for (i, message) in stream.enumerate() {
+        let m = message.map_err(|e| bad(format!("message {i}: {e}")))?;
+        let parse_err = |e: serde_json::Error| bad(format!("message {i} on {}: {e}", m.channel.topic));
+        match m.channel.topic.as_str() {
+            ARENA_TOPIC => {
+                let a: ArenaMsg = serde_json::from_slice(&m.data).map_err(parse_err)?;
+                if a.format != FORMAT {
+                    return Err(bad(format!("format `{}`, expected `{FORMAT}`", a.format)));
+                }
+                arena = Some(a);
+            }
+            BODIES_TOPIC => frames.push(serde_json::from_slice::<FrameMsg>(&m.data).map_err(parse_err)?),
+            DETECTIONS_TOPIC => detections.push(serde_json::from_slice(&m.data).map_err(parse_err)?),
+            RESOLUTION_TOPIC => resolution.push(serde_json::from_slice(&m.data).map_err(parse_err)?),
+            _ => {}
+        }
+    }
+    let arena = arena.ok_or_else(|| bad(format!("no {ARENA_TOPIC} message")))?;
+    if frames.is_empty() {
+        return Err(bad(format!("no {BODIES_TOPIC} message")));
+    }
+    if frames.windows(2).any(|w| w[0].tick >= w[1].tick) {
+        return Err(bad("frames out of tick order".into()));
+    }
+    Ok(Recording { arena, frames, detections, resolution })
+}
