@@ -1,1 +1,357 @@
+//! Seeing a run (issue 6): recording to MCAP, rendering a frame, the HTML replay.
 
+mod support;
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+use support::*;
+use swarm_orchestrator::record::messages::StateMsg;
+use swarm_orchestrator::record::{self, FrameMsg, Recording};
+use swarm_orchestrator::viz::{palette, render, replay};
+
+/// A short degrading run with the ideal detector and reactive resolution (T_R), so that
+/// robots are shut down outside the base and stay there as dark hulks.
+const SHUTDOWN_RUN: &[&str] = &[
+    "run",
+    "-q",
+    "--robots",
+    "8",
+    "--arena",
+    "constrained",
+    "--duration",
+    "60",
+    "--degrade-all",
+    "0.1:0.3",
+    "--detector",
+    "ideal",
+    "--d0",
+    "0.9",
+    "--resolution",
+    "reactive",
+    "--seed",
+    "1",
+];
+
+fn path_str(p: &Path) -> &str {
+    p.to_str().expect("utf-8 temp path")
+}
+
+fn run_ok(args: &[&str]) {
+    let o = swarm(args);
+    assert!(o.status.success(), "swarm {args:?}: {}", String::from_utf8_lossy(&o.stderr));
+}
+
+/// Runs `SHUTDOWN_RUN` with `extra` arguments.
+fn shutdown_run(extra: &[&str]) {
+    let mut args = SHUTDOWN_RUN.to_vec();
+    args.extend_from_slice(extra);
+    run_ok(&args);
+}
+
+fn pixel(img: &image::RgbImage, (x, y): (f64, f64)) -> (u8, u8, u8) {
+    let p = img.get_pixel(x.round() as u32, y.round() as u32);
+    (p[0], p[1], p[2])
+}
+
+fn close(a: (u8, u8, u8), b: (u8, u8, u8), tolerance: i32) -> bool {
+    let d = |x: u8, y: u8| (x as i32 - y as i32).abs();
+    d(a.0, b.0) <= tolerance && d(a.1, b.1) <= tolerance && d(a.2, b.2) <= tolerance
+}
+
+/// A point of the base strip at least `clear` m from every body of `frame`.
+fn free_base_point(rec: &Recording, frame: &FrameMsg, clear: f64) -> (f64, f64) {
+    let y = rec.arena.base_height / 2.0;
+    (1..100)
+        .map(|i| (rec.arena.width * i as f64 / 100.0, y))
+        .find(|&(x, y)| frame.bodies.iter().all(|b| (b.x - x).hypot(b.y - y) > clear))
+        .expect("a free spot in the base")
+}
+
+#[test]
+fn recording_leaves_the_results_unchanged_and_holds_every_tick() {
+    let dir = scratch("viz-record");
+    let (plain, recorded, mcap) = (dir.join("plain.json"), dir.join("recorded.json"), dir.join("run.mcap"));
+    shutdown_run(&["--out", path_str(&plain)]);
+    shutdown_run(&["--out", path_str(&recorded), "--record", path_str(&mcap)]);
+    let a = std::fs::read(&plain).unwrap();
+    assert_eq!(a, std::fs::read(&recorded).unwrap(), "recording changed the results JSON");
+
+    let results: serde_json::Value = serde_json::from_slice(&a).unwrap();
+    let rec = record::read(&mcap).expect("the recording reads back");
+    assert_eq!(rec.frames.len() as u64, results["ticks"].as_u64().unwrap());
+    assert_eq!(rec.frames[0].tick, 1);
+    assert_eq!(rec.frames.last().unwrap().t, 60.0);
+    let detections = results["detections"].as_array().unwrap();
+    assert!(!detections.is_empty(), "the scene should have detections");
+    assert_eq!(rec.detections.len(), detections.len());
+    for (d, j) in rec.detections.iter().zip(detections) {
+        assert_eq!(d.tick, j["tick"].as_u64().unwrap());
+        assert_eq!(d.robot as u64, j["robot"].as_u64().unwrap());
+        assert_eq!(d.kind, j["kind"].as_str().unwrap());
+    }
+    let last = rec.resolution.last().expect("resolution events");
+    assert_eq!(last.shutdowns, results["resolution"]["shutdowns"].as_u64().unwrap());
+    assert_eq!(last.replacements, results["resolution"]["replacements"].as_u64().unwrap());
+    // Every tick holds every slot's robot (a hulk has none).
+    for f in &rec.frames {
+        let mut slots: Vec<u32> = f.bodies.iter().filter_map(|b| b.slot).collect();
+        slots.sort();
+        slots.dedup();
+        assert!(slots.len() <= 8);
+        for b in &f.bodies {
+            assert_eq!(b.slot.is_none(), b.state == StateMsg::Hulk);
+            assert!(b.mode.is_some() || b.slot.is_none());
+        }
+    }
+
+    // Standard viewers need JSON-schema schemas, JSON messages, compressed chunks.
+    let bytes = std::fs::read(&mcap).unwrap();
+    let summary = mcap::Summary::read(&bytes).unwrap().expect("a summary section");
+    let mut topics: Vec<&str> = summary.channels.values().map(|c| c.topic.as_str()).collect();
+    topics.sort();
+    assert_eq!(topics, ["/arena", "/bodies", "/detections", "/resolution"]);
+    for c in summary.channels.values() {
+        assert_eq!(c.message_encoding, "json");
+        let schema = c.schema.as_ref().expect("a schema");
+        assert_eq!(schema.encoding, "jsonschema");
+        let s: serde_json::Value = serde_json::from_slice(&schema.data).unwrap();
+        assert_eq!(s["type"], "object");
+    }
+    assert!(!summary.chunk_indexes.is_empty());
+    assert!(summary.chunk_indexes.iter().all(|c| c.compression == "zstd"));
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+#[test]
+fn a_rendered_frame_shows_nests_base_walls_and_a_dark_shut_down_robot() {
+    let dir = scratch("viz-render");
+    let mcap = dir.join("run.mcap");
+    shutdown_run(&["--record", path_str(&mcap)]);
+    let rec = record::read(&mcap).unwrap();
+    let frame = rec.frames.last().unwrap();
+    let hulks: Vec<_> = frame.bodies.iter().filter(|b| b.state == StateMsg::Hulk).collect();
+    assert!(!hulks.is_empty(), "the scene should leave a shut-down robot outside the base");
+
+    let png = dir.join("frame.png");
+    run_ok(&["render", path_str(&mcap), "--at", "60", "--out", path_str(&png)]);
+    let img = image::open(&png).unwrap().to_rgb8();
+    assert_eq!(img.dimensions(), render::frame_size(&rec));
+    let l = render::layout(&rec);
+    let at = |x: f64, y: f64| pixel(&img, l.to_px_f(x, y));
+    for h in &hulks {
+        assert_eq!(at(h.x, h.y), palette::HULK, "shut-down robot at ({}, {})", h.x, h.y);
+    }
+    for b in frame.bodies.iter().filter(|b| b.state == StateMsg::Active) {
+        assert_eq!(at(b.x, b.y), palette::HEALTHY, "robot {:?} at ({}, {})", b.slot, b.x, b.y);
+    }
+    let r = rec.arena.robot_radius;
+    let free_nest = rec
+        .arena
+        .nests
+        .iter()
+        .find(|n| frame.bodies.iter().all(|b| (b.x - n.x).hypot(b.y - n.y) > 2.0 * r))
+        .expect("a nest with no robot on its centre");
+    assert_eq!(at(free_nest.x, free_nest.y), palette::NEST);
+    let (bx, by) = free_base_point(&rec, frame, 3.0 * r);
+    assert_eq!(at(bx, by), palette::BASE);
+    let block = rec.arena.blocks[0];
+    assert_eq!(at((block[0] + block[2]) / 2.0, (block[1] + block[3]) / 2.0), palette::WALL);
+    // Above the arena, the title; right of it, the legend: both have black text.
+    let dark = |x0: u32, y0: u32, x1: u32, y1: u32| {
+        (x0..x1).flat_map(|x| (y0..y1).map(move |y| (x, y))).any(|(x, y)| img.get_pixel(x, y).0 == [0, 0, 0])
+    };
+    assert!(dark(0, 0, img.width() / 2, render::MARGIN as u32 + 30), "no title");
+    assert!(dark(img.width() - render::LEGEND_W, 60, img.width(), 400), "no legend");
+
+    // The same frame as SVG, with --ranges and --trails.
+    let svg = dir.join("frame.svg");
+    run_ok(&["render", path_str(&mcap), "--at", "60", "--out", path_str(&svg), "--ranges", "--trails", "10"]);
+    let text = std::fs::read_to_string(&svg).unwrap();
+    assert!(text.starts_with("<svg"), "{}", &text[..80.min(text.len())]);
+    assert!(text.contains(&palette::hex(palette::HULK).to_uppercase()));
+    assert!(text.contains(&palette::hex(palette::TRAIL).to_uppercase()));
+
+    let o = swarm(&["render", path_str(&mcap), "--at", "1", "--out", path_str(&dir.join("frame.gif"))]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains(".png or .svg"));
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+#[test]
+fn truncated_or_corrupt_recordings_give_a_clear_error_not_a_panic() {
+    let dir = scratch("viz-corrupt");
+    let mcap = dir.join("run.mcap");
+    run_ok(&["run", "-q", "--robots", "3", "--duration", "20", "--record", path_str(&mcap)]);
+    let bytes = std::fs::read(&mcap).unwrap();
+    assert!(record::read_bytes(&bytes).is_ok());
+    // Every cut loses the footer at least: an error, never a panic.
+    for k in (0..bytes.len()).step_by((bytes.len() / 97).max(1)) {
+        assert!(record::read_bytes(&bytes[..k]).is_err(), "cut at {k} of {} read as complete", bytes.len());
+    }
+    let mut flipped = bytes.clone();
+    let mid = flipped.len() / 2;
+    for b in &mut flipped[mid..mid + 16] {
+        *b ^= 0x5a;
+    }
+    let cases: [(&str, Vec<u8>); 4] = [
+        ("truncated.mcap", bytes[..bytes.len() * 2 / 3].to_vec()),
+        ("flipped.mcap", flipped),
+        ("empty.mcap", Vec::new()),
+        ("text.mcap", b"this is not an MCAP file at all\n".to_vec()),
+    ];
+    for (name, data) in cases {
+        let p = dir.join(name);
+        std::fs::write(&p, data).unwrap();
+        for args in [
+            vec!["render", path_str(&p), "--at", "1", "--out", path_str(&dir.join("f.png"))],
+            vec!["replay", path_str(&p), "--html", path_str(&dir.join("r.html"))],
+        ] {
+            let o = swarm(&args);
+            let stderr = String::from_utf8_lossy(&o.stderr);
+            assert_eq!(o.status.code(), Some(2), "{name} {args:?}: {stderr}");
+            assert!(stderr.contains("invalid recording") && stderr.contains(name), "{name}: {stderr}");
+            assert!(!stderr.contains("panicked"), "{name}: {stderr}");
+        }
+    }
+    let o = swarm(&["replay", path_str(&dir.join("missing.mcap")), "--html", path_str(&dir.join("r.html"))]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("cannot read"));
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+/// The Chromium binary: `$CHROMIUM`, else `chromium` on the PATH. Absent, the test fails
+/// (CI installs it: .ci/run).
+fn chromium() -> PathBuf {
+    let name = std::env::var("CHROMIUM").unwrap_or_else(|_| "chromium".into());
+    let found = std::env::var_os("PATH")
+        .into_iter()
+        .flat_map(|p| std::env::split_paths(&p).collect::<Vec<_>>())
+        .map(|d| d.join(&name))
+        .find(|p| p.is_file())
+        .or_else(|| Some(PathBuf::from(&name)).filter(|p| p.is_absolute() && p.is_file()));
+    found.unwrap_or_else(|| {
+        panic!("headless Chromium (`{name}`) is not installed: this test needs it; `apt-get install -y chromium` (.ci/run does), or set CHROMIUM to its path")
+    })
+}
+
+/// Screenshots `url` in headless Chromium; returns the image and Chromium's stderr.
+fn screenshot(url: &str, dir: &Path, size: (u32, u32)) -> (image::RgbImage, String) {
+    let shot = dir.join("shot.png");
+    let profile = dir.join("chromium-profile");
+    let mut child = Command::new(chromium())
+        .args([
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--disable-background-networking",
+            "--disable-component-update",
+            "--disable-sync",
+            "--no-first-run",
+            "--force-color-profile=srgb",
+            "--hide-scrollbars",
+            "--enable-logging=stderr",
+            "--v=0",
+            "--virtual-time-budget=3000",
+        ])
+        .arg(format!("--user-data-dir={}", profile.display()))
+        .arg(format!("--screenshot={}", shot.display()))
+        .arg(format!("--window-size={},{}", size.0, size.1))
+        .arg(url)
+        .stdin(Stdio::null())
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("chromium starts");
+    let started = Instant::now();
+    loop {
+        if child.try_wait().unwrap().is_some() {
+            break;
+        }
+        if started.elapsed() > Duration::from_secs(120) {
+            let _ = child.kill();
+            panic!("chromium took over 120 s");
+        }
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    let out = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+    let img = image::open(&shot).unwrap_or_else(|e| panic!("no screenshot ({e}); chromium said: {stderr}"));
+    (img.to_rgb8(), stderr)
+}
+
+#[test]
+fn the_html_replay_seeks_and_shows_robots_where_the_recording_puts_them() {
+    let chromium = chromium(); // fail first, and clearly, without it
+    let _ = chromium;
+    let dir = scratch("viz-replay");
+    let (mcap, html) = (dir.join("run.mcap"), dir.join("replay.html"));
+    shutdown_run(&["--record", path_str(&mcap)]);
+    run_ok(&["replay", path_str(&mcap), "--html", path_str(&html)]);
+    let page = std::fs::read_to_string(&html).unwrap();
+    assert!(!page.contains("http://") && !page.contains("https://"), "the page must not reach the network");
+    assert!(!page.contains("<script src") && !page.contains("<link"), "the page must be self-contained");
+
+    let rec = record::read(&mcap).unwrap();
+    let seconds = 45.0;
+    let frame = rec.frame_at(seconds);
+    let url = format!("file://{}#t={seconds}", html.display());
+    let l = replay::layout(&rec);
+    let (canvas_w, canvas_h) =
+        (l.len(rec.arena.width).round() as u32, l.len(rec.arena.height).round() as u32);
+    let (img, stderr) = screenshot(&url, &dir, (canvas_w + 20, canvas_h + 140));
+    for line in stderr.lines().filter(|l| l.contains("CONSOLE")) {
+        assert!(!line.contains("Uncaught") && !line.contains("rror"), "console: {line}");
+    }
+    let (w, h) = img.dimensions();
+    assert_ne!(pixel(&img, ((w - 3) as f64, (h - 3) as f64)), (255, 0, 255), "the page script failed");
+
+    let at = |x: f64, y: f64| pixel(&img, l.to_px_f(x, y));
+    let mut hulks = 0;
+    for b in &frame.bodies {
+        let want = match b.state {
+            StateMsg::Active => palette::HEALTHY,
+            StateMsg::Immobile => palette::IMMOBILE,
+            StateMsg::Hulk => palette::HULK,
+        };
+        hulks += usize::from(b.state == StateMsg::Hulk);
+        let got = at(b.x, b.y);
+        assert!(
+            close(got, want, 6),
+            "robot {:?} ({:?}) at ({}, {}): {got:?}, want {want:?}",
+            b.slot,
+            b.state,
+            b.x,
+            b.y
+        );
+    }
+    assert!(hulks > 0, "the scene should show a shut-down robot");
+    // Where robots stood at the start, and stand no more, is floor or base: the page did
+    // seek.
+    let r = rec.arena.robot_radius;
+    let first = &rec.frames[0];
+    let mut vacated = 0;
+    for b in &first.bodies {
+        if frame.bodies.iter().all(|c| (c.x - b.x).hypot(c.y - b.y) > 3.0 * r) {
+            let got = at(b.x, b.y);
+            assert!(
+                [palette::BASE, palette::FLOOR, palette::TRAIL].iter().any(|c| close(got, *c, 40)),
+                "({}, {}) still shows {got:?}",
+                b.x,
+                b.y
+            );
+            vacated += 1;
+        }
+    }
+    assert!(vacated > 0, "nobody left the start: pick a later time");
+    let nest = rec
+        .arena
+        .nests
+        .iter()
+        .find(|n| frame.bodies.iter().all(|b| (b.x - n.x).hypot(b.y - n.y) > 2.0 * r))
+        .unwrap();
+    let got = at(nest.x, nest.y);
+    assert!(close(got, palette::NEST, 6) || close(got, palette::TRAIL, 40), "nest centre: {got:?}");
+    std::fs::remove_dir_all(dir).unwrap();
+}

@@ -73,6 +73,9 @@ pub fn body_fill(b: &BodyMsg) -> Rgb {
     }
 }
 
+/// A ring around a legend swatch: colour and width.
+type Ring = Option<(Rgb, u32)>;
+
 type DrawResult<DB> = Result<(), DrawingAreaErrorKind<<DB as DrawingBackend>::ErrorType>>;
 
 fn text<DB: DrawingBackend>(
@@ -204,7 +207,7 @@ fn legend<DB: DrawingBackend>(
     let frame = &rec.frames[index];
     let mut y = (MARGIN + TITLE_H) as i32 + 10;
     let step = 30;
-    let swatch = |y: i32, fill: Rgb, ring: Option<(Rgb, u32)>| -> DrawResult<DB> {
+    let swatch = |y: i32, fill: Rgb, ring: Ring| -> DrawResult<DB> {
         disc(area, (x + 9, y + 7), 9.0, rgb(fill).filled())?;
         disc(area, (x + 9, y + 7), 9.0, rgb(palette::WALL).stroke_width(1))?;
         if let Some((c, w)) = ring {
@@ -212,7 +215,7 @@ fn legend<DB: DrawingBackend>(
         }
         Ok(())
     };
-    let entries: [(&str, Rgb, Option<(Rgb, u32)>); 5] = [
+    let entries: [(&str, Rgb, Ring); 5] = [
         ("ROBOT, FREE TO MOVE", palette::HEALTHY, None),
         ("MOTORS FAILED", palette::IMMOBILE, None),
         ("SHUT DOWN (T_R)", palette::HULK, None),
