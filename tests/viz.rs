@@ -301,9 +301,9 @@ fn the_html_replay_seeks_and_shows_robots_where_the_recording_puts_them() {
     let (canvas_w, canvas_h) =
         (l.len(rec.arena.width).round() as u32, l.len(rec.arena.height).round() as u32);
     let (img, stderr) = screenshot(&url, &dir, (canvas_w + 20, canvas_h + 140));
-    for line in stderr.lines().filter(|l| l.contains("CONSOLE")) {
-        assert!(!line.contains("Uncaught") && !line.contains("rror"), "console: {line}");
-    }
+    // The page logs nothing: any console line (an uncaught error above all) is a failure.
+    let console: Vec<&str> = stderr.lines().filter(|l| l.contains(":CONSOLE")).collect();
+    assert!(console.is_empty(), "console output: {console:#?}");
     let (w, h) = img.dimensions();
     assert_ne!(pixel(&img, ((w - 3) as f64, (h - 3) as f64)), (255, 0, 255), "the page script failed");
 
