@@ -236,10 +236,11 @@ fn chromium() -> PathBuf {
     })
 }
 
-/// Screenshots `url` in headless Chromium; returns the image and Chromium's stderr.
-fn screenshot(url: &str, dir: &Path, size: (u32, u32)) -> (image::RgbImage, String) {
-    let shot = dir.join("shot.png");
-    let profile = dir.join("chromium-profile");
+/// Runs headless Chromium on `url` with `extra` flags and a fresh profile in `dir`;
+/// returns its stdout and stderr.
+fn headless(url: &str, dir: &Path, extra: &[String]) -> (String, String) {
+    let profile = dir.join(format!("chromium-profile-{}", extra.len()));
+    let _ = std::fs::remove_dir_all(&profile);
     let mut child = Command::new(chromium())
         .args([
             "--headless",
@@ -256,35 +257,67 @@ fn screenshot(url: &str, dir: &Path, size: (u32, u32)) -> (image::RgbImage, Stri
             "--virtual-time-budget=3000",
         ])
         .arg(format!("--user-data-dir={}", profile.display()))
-        .arg(format!("--screenshot={}", shot.display()))
-        .arg(format!("--window-size={},{}", size.0, size.1))
+        .args(extra)
         .arg(url)
         .stdin(Stdio::null())
-        .stdout(Stdio::null())
+        .stdout(Stdio::piped())
         .stderr(Stdio::piped())
         .spawn()
         .expect("chromium starts");
+    // Read both pipes while waiting, so a chatty Chromium never blocks on a full pipe.
+    let mut out_pipe = child.stdout.take().unwrap();
+    let mut err_pipe = child.stderr.take().unwrap();
+    let out_reader = std::thread::spawn(move || {
+        let mut s = String::new();
+        std::io::Read::read_to_string(&mut out_pipe, &mut s).ok();
+        s
+    });
+    let err_reader = std::thread::spawn(move || {
+        let mut s = String::new();
+        std::io::Read::read_to_string(&mut err_pipe, &mut s).ok();
+        s
+    });
     let started = Instant::now();
-    loop {
-        if child.try_wait().unwrap().is_some() {
-            break;
-        }
+    while child.try_wait().unwrap().is_none() {
         if started.elapsed() > Duration::from_secs(120) {
             let _ = child.kill();
-            panic!("chromium took over 120 s");
+            panic!("chromium took over 120 s on {url}");
         }
         std::thread::sleep(Duration::from_millis(100));
     }
-    let out = child.wait_with_output().unwrap();
-    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+    (out_reader.join().unwrap(), err_reader.join().unwrap())
+}
+
+/// The console lines Chromium logged (the replay page logs none).
+fn console_lines(stderr: &str) -> Vec<&str> {
+    stderr.lines().filter(|l| l.contains(":CONSOLE")).collect()
+}
+
+/// Screenshots `url` in headless Chromium; returns the image and Chromium's stderr.
+fn screenshot(url: &str, dir: &Path, size: (u32, u32)) -> (image::RgbImage, String) {
+    let shot = dir.join("shot.png");
+    let extra = [format!("--screenshot={}", shot.display()), format!("--window-size={},{}", size.0, size.1)];
+    let (_, stderr) = headless(url, dir, &extra);
     let img = image::open(&shot).unwrap_or_else(|e| panic!("no screenshot ({e}); chromium said: {stderr}"));
     (img.to_rgb8(), stderr)
 }
 
+/// The page's DOM after its script ran, and Chromium's stderr.
+fn dump_dom(url: &str, dir: &Path) -> (String, String) {
+    headless(url, dir, &["--dump-dom".to_string()])
+}
+
+/// The text of the element with id `id` in a dumped DOM.
+fn element_text<'a>(dom: &'a str, id: &str) -> &'a str {
+    let at = dom.find(&format!("id=\"{id}\"")).unwrap_or_else(|| panic!("no #{id} in the page"));
+    let open = at + dom[at..].find('>').unwrap() + 1;
+    let close = open + dom[open..].find('<').unwrap();
+    &dom[open..close]
+}
+
 #[test]
 fn the_html_replay_seeks_and_shows_robots_where_the_recording_puts_them() {
-    let chromium = chromium(); // fail first, and clearly, without it
-    let _ = chromium;
+    chromium(); // fail first, and clearly, without it
     let dir = scratch("viz-replay");
     let (mcap, html) = (dir.join("run.mcap"), dir.join("replay.html"));
     shutdown_run(&["--record", path_str(&mcap)]);
@@ -302,8 +335,13 @@ fn the_html_replay_seeks_and_shows_robots_where_the_recording_puts_them() {
         (l.len(rec.arena.width).round() as u32, l.len(rec.arena.height).round() as u32);
     let (img, stderr) = screenshot(&url, &dir, (canvas_w + 20, canvas_h + 140));
     // The page logs nothing: any console line (an uncaught error above all) is a failure.
-    let console: Vec<&str> = stderr.lines().filter(|l| l.contains(":CONSOLE")).collect();
+    let console = console_lines(&stderr);
     assert!(console.is_empty(), "console output: {console:#?}");
+    let (dom, stderr) = dump_dom(&url, &dir);
+    assert!(console_lines(&stderr).is_empty(), "{stderr}");
+    assert_eq!(element_text(&dom, "time"), "45.0 s");
+    assert_eq!(element_text(&dom, "play"), "play", "a seek from the address stays paused");
+    assert!(element_text(&dom, "log").contains("fault detected"), "detections so far are listed");
     let (w, h) = img.dimensions();
     assert_ne!(pixel(&img, ((w - 3) as f64, (h - 3) as f64)), (255, 0, 255), "the page script failed");
 
@@ -353,5 +391,12 @@ fn the_html_replay_seeks_and_shows_robots_where_the_recording_puts_them() {
         .unwrap();
     let got = at(nest.x, nest.y);
     assert!(close(got, palette::NEST, 6) || close(got, palette::TRAIL, 40), "nest centre: {got:?}");
+
+    // `&play` starts playing from the seek: simulated time moves on.
+    let (dom, stderr) = dump_dom(&format!("file://{}#t=10&speed=100&play", html.display()), &dir);
+    assert!(console_lines(&stderr).is_empty(), "{stderr}");
+    assert_eq!(element_text(&dom, "play"), "pause");
+    let shown: f64 = element_text(&dom, "time").trim_end_matches(" s").parse().unwrap();
+    assert!(shown > 10.0, "the replay did not play: it shows {shown} s");
     std::fs::remove_dir_all(dir).unwrap();
 }

@@ -5,7 +5,8 @@
 //! The canvas holds the arena alone, [`ARENA_PX`] pixels along its longer side, at the
 //! page's top-left corner: the world point `(x, y)` is at pixel
 //! `(x * scale, (height - y) * scale)` with `scale = ARENA_PX / max(width, height)`.
-//! `#t=SECONDS` (or `?t=SECONDS`) in the address seeks there on load and stays paused.
+//! `#t=SECONDS` (or `?t=SECONDS`) in the address seeks there on load and stays paused;
+//! `&speed=X` picks a speed of the list and `&play` starts playing.
 //! A script error turns the page magenta and its title to `error: ...`.
 
 use serde_json::{json, Value};
