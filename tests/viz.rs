@@ -77,6 +77,13 @@ fn recording_leaves_the_results_unchanged_and_holds_every_tick() {
     shutdown_run(&["--out", path_str(&recorded), "--record", path_str(&mcap)]);
     let a = std::fs::read(&plain).unwrap();
     assert_eq!(a, std::fs::read(&recorded).unwrap(), "recording changed the results JSON");
+    // The recording is as deterministic as the trial: byte for byte.
+    let again = dir.join("again.mcap");
+    shutdown_run(&["--record", path_str(&again)]);
+    assert!(
+        std::fs::read(&mcap).unwrap() == std::fs::read(&again).unwrap(),
+        "two recordings of one trial differ"
+    );
 
     let results: serde_json::Value = serde_json::from_slice(&a).unwrap();
     let rec = record::read(&mcap).expect("the recording reads back");

@@ -65,7 +65,7 @@ pub fn read_bytes(bytes: &[u8]) -> Result<Recording, RecordError> {
     let mut detections = Vec::new();
     let mut resolution = Vec::new();
     for (i, message) in stream.enumerate() {
-        let m = message.map_err(|e| bad(format!("message {i}: {e}")))?;
+        let m = message.map_err(|e| bad(format!("after {i} messages: {e}")))?;
         let parse_err = |e: serde_json::Error| bad(format!("message {i} on {}: {e}", m.channel.topic));
         match m.channel.topic.as_str() {
             ARENA_TOPIC => {
@@ -89,4 +89,49 @@ pub fn read_bytes(bytes: &[u8]) -> Result<Recording, RecordError> {
         return Err(bad("frames out of tick order".into()));
     }
     Ok(Recording { arena, frames, detections, resolution })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::record::Recorder;
+    use swarm_protocol::Scenario;
+
+    fn recording(seconds: f64) -> (Vec<u8>, Scenario) {
+        let mut s = Scenario::default();
+        s.trial.robots = 3;
+        s.trial.duration_s = seconds;
+        let path = std::env::temp_dir().join(format!("swarm-reader-{}-{seconds}.mcap", std::process::id()));
+        let mut rec = Recorder::create(&path, &s, 5).unwrap();
+        crate::inproc::run(&s, 5, |w, _| rec.on_tick(w)).unwrap();
+        rec.finish().unwrap();
+        let bytes = std::fs::read(&path).unwrap();
+        std::fs::remove_file(&path).unwrap();
+        (bytes, s)
+    }
+
+    #[test]
+    fn a_recording_reads_back_whole_and_frames_are_found_by_time() {
+        let (bytes, s) = recording(5.0);
+        let rec = read_bytes(&bytes).unwrap();
+        assert_eq!(rec.arena.scenario, s);
+        assert_eq!(rec.arena.robots, 3);
+        assert_eq!(rec.frames.len(), 30);
+        assert!(rec.frames.iter().all(|f| f.bodies.len() == 3));
+        assert_eq!(rec.frame_at(0.0).tick, 1);
+        assert_eq!(rec.frame_at(2.0).tick, 12);
+        assert_eq!(rec.frame_at(2.05).tick, 12);
+        assert_eq!(rec.frame_at(99.0).tick, 30);
+        assert_eq!(rec.duration_s(), 5.0);
+        assert!(rec.detections.is_empty() && rec.resolution.is_empty());
+    }
+
+    #[test]
+    fn garbage_is_refused_with_a_reason() {
+        let e = read_bytes(b"\x89MCAP0\r\ngarbage").unwrap_err();
+        assert!(e.0.starts_with("not a complete swarm recording (MCAP): "), "{e}");
+        let (bytes, _) = recording(1.0);
+        let e = read_bytes(&bytes[..bytes.len() - 30]).unwrap_err();
+        assert!(e.0.contains("not a complete swarm recording"), "{e}");
+    }
 }
