@@ -400,10 +400,11 @@ fn the_html_replay_seeks_and_shows_robots_where_the_recording_puts_them() {
     assert!(close(got, palette::NEST, 6) || close(got, palette::TRAIL, 40), "nest centre: {got:?}");
 
     // `&play` starts playing from the seek: simulated time moves on.
-    let (dom, stderr) = dump_dom(&format!("file://{}#t=10&speed=100&play", html.display()), &dir);
+    let (dom, stderr) = dump_dom(&format!("file://{}#t=10&speed=5&play", html.display()), &dir);
     assert!(console_lines(&stderr).is_empty(), "{stderr}");
     assert_eq!(element_text(&dom, "play"), "pause");
     let shown: f64 = element_text(&dom, "time").trim_end_matches(" s").parse().unwrap();
-    assert!(shown > 10.0, "the replay did not play: it shows {shown} s");
+    // 3 s of virtual time at 5x: about 15 simulated seconds on.
+    assert!((20.0..30.0).contains(&shown), "the replay did not play at 5x: it shows {shown} s");
     std::fs::remove_dir_all(dir).unwrap();
 }
