@@ -408,3 +408,15 @@ fn the_html_replay_seeks_and_shows_robots_where_the_recording_puts_them() {
     assert!((20.0..30.0).contains(&shown), "the replay did not play at 5x: it shows {shown} s");
     std::fs::remove_dir_all(dir).unwrap();
 }
+
+#[test]
+fn a_900_s_recording_of_20_robots_stays_small() {
+    let dir = scratch("viz-size");
+    let mcap = dir.join("n20.mcap");
+    run_ok(&["run", "-q", "--robots", "20", "--duration", "900", "--record", path_str(&mcap)]);
+    let mb = std::fs::metadata(&mcap).unwrap().len() as f64 / 1e6;
+    let per_robot_hour = mb / (20.0 * 900.0 / 3600.0);
+    // README: 0.48 MB per robot-hour; a regression past 1 MB fails.
+    assert!(per_robot_hour < 1.0, "{mb:.2} MB, {per_robot_hour:.2} MB per robot-hour");
+    std::fs::remove_dir_all(dir).unwrap();
+}
