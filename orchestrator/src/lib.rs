@@ -6,6 +6,8 @@
 //! - [`results`]: the results of a trial, as written to JSON;
 //! - [`learn`]: learning the faulty repertoires `Y_M`, `Y_S` (`swarm learn-y`);
 //! - [`campaign`]: reproducing the paper's experiments (`swarm reproduce`, `swarm merge`);
+//! - [`record`]: recording a trial to MCAP and reading it back;
+//! - [`viz`]: drawing a recorded frame (PNG, SVG) and the HTML replay;
 //! - [`cli`]: argument parsing and the commands.
 #![warn(missing_docs)]
 
@@ -14,8 +16,10 @@ pub mod cli;
 pub mod inproc;
 pub mod ipc;
 pub mod learn;
+pub mod record;
 pub mod results;
 pub mod trial;
+pub mod viz;
 
 pub use results::TrialResults;
-pub use trial::{run_trial, Transport, TrialError};
+pub use trial::{run_trial, run_trial_observed, Transport, TrialError};
