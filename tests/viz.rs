@@ -75,8 +75,10 @@ fn recording_leaves_the_results_unchanged_and_holds_every_tick() {
     let (plain, recorded, mcap) = (dir.join("plain.json"), dir.join("recorded.json"), dir.join("run.mcap"));
     shutdown_run(&["--out", path_str(&plain)]);
     shutdown_run(&["--out", path_str(&recorded), "--record", path_str(&mcap)]);
-    let a = std::fs::read(&plain).unwrap();
-    assert_eq!(a, std::fs::read(&recorded).unwrap(), "recording changed the results JSON");
+    // The plain run goes over ipc (the default) and a recorded one in-process: without the
+    // ipc-only communication section the two results must be the same bytes.
+    let a = without_communication(&std::fs::read_to_string(&plain).unwrap());
+    assert_eq!(a, std::fs::read_to_string(&recorded).unwrap(), "recording changed the results JSON");
     // The recording is as deterministic as the trial: byte for byte.
     let again = dir.join("again.mcap");
     shutdown_run(&["--record", path_str(&again)]);
@@ -85,7 +87,7 @@ fn recording_leaves_the_results_unchanged_and_holds_every_tick() {
         "two recordings of one trial differ"
     );
 
-    let results: serde_json::Value = serde_json::from_slice(&a).unwrap();
+    let results: serde_json::Value = serde_json::from_str(&a).unwrap();
     let rec = record::read(&mcap).expect("the recording reads back");
     assert_eq!(rec.frames.len() as u64, results["ticks"].as_u64().unwrap());
     assert_eq!(rec.frames[0].tick, 1);
