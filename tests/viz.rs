@@ -101,8 +101,8 @@ fn recording_leaves_the_results_unchanged_and_holds_every_tick() {
         assert_eq!(d.kind, j["kind"].as_str().unwrap());
     }
     let last = rec.resolution.last().expect("resolution events");
-    assert_eq!(last.shutdowns, results["resolution"]["shutdowns"].as_u64().unwrap());
-    assert_eq!(last.replacements, results["resolution"]["replacements"].as_u64().unwrap());
+    assert_eq!(last.counts.shutdowns, results["resolution"]["shutdowns"].as_u64().unwrap());
+    assert_eq!(last.counts.replacements, results["resolution"]["replacements"].as_u64().unwrap());
     // Every tick holds every slot's robot (a hulk has none).
     for f in &rec.frames {
         let mut slots: Vec<u32> = f.bodies.iter().filter_map(|b| b.slot).collect();

@@ -104,6 +104,21 @@ pub struct ResolutionCounts {
     pub replacements: u64,
 }
 
+impl ResolutionCounts {
+    /// The counters of what the world's resolution did.
+    pub fn of(r: &swarm_world::Resolution) -> Self {
+        Self {
+            detections: r.detections.len() as u64,
+            false_detections: r.false_detections,
+            repairs: r.repairs,
+            strandings: r.strandings,
+            shutdowns: r.shutdowns,
+            removals: r.removals,
+            replacements: r.replacements,
+        }
+    }
+}
+
 /// The results of one trial.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct TrialResults {
@@ -216,15 +231,7 @@ impl TrialResults {
                     false_detection: d.false_detection,
                 })
                 .collect(),
-            resolution: ResolutionCounts {
-                detections: res.detections.len() as u64,
-                false_detections: res.false_detections,
-                repairs: res.repairs,
-                strandings: res.strandings,
-                shutdowns: res.shutdowns,
-                removals: res.removals,
-                replacements: res.replacements,
-            },
+            resolution: ResolutionCounts::of(res),
             communication: None,
         }
     }

@@ -8,6 +8,8 @@ use serde_json::{json, Value};
 use swarm_protocol::Scenario;
 use swarm_world::{BodyState, BodyView, DetectionRecord, FaultKind, Resolution, World};
 
+use crate::results::ResolutionCounts;
+
 /// Topic of the arena message.
 pub const ARENA_TOPIC: &str = "/arena";
 /// Topic of the per-tick body states.
@@ -221,40 +223,20 @@ impl DetectionMsg {
 pub struct ResolutionMsg {
     /// The tick.
     pub tick: u64,
-    /// Detections so far.
-    pub detections: u64,
-    /// False detections so far.
-    pub false_detections: u64,
-    /// `T_P` repairs so far.
-    pub repairs: u64,
-    /// `T_P` strandings so far.
-    pub strandings: u64,
-    /// `T_R` shutdowns outside the base so far.
-    pub shutdowns: u64,
-    /// `T_R` removals from the base so far.
-    pub removals: u64,
-    /// `T_R` replacements so far.
-    pub replacements: u64,
+    /// The counters so far (the results' own, flattened beside the tick).
+    #[serde(flatten)]
+    pub counts: ResolutionCounts,
 }
 
 impl ResolutionMsg {
     /// The counters of `r` at `tick`.
     pub fn new(r: &Resolution, tick: u64) -> Self {
-        Self {
-            tick,
-            detections: r.detections.len() as u64,
-            false_detections: r.false_detections,
-            repairs: r.repairs,
-            strandings: r.strandings,
-            shutdowns: r.shutdowns,
-            removals: r.removals,
-            replacements: r.replacements,
-        }
+        Self { tick, counts: ResolutionCounts::of(r) }
     }
 
     /// True if the counters (not the tick) differ.
     pub fn counters_differ(&self, other: &Self) -> bool {
-        Self { tick: 0, ..self.clone() } != Self { tick: 0, ..other.clone() }
+        self.counts != other.counts
     }
 }
 
