@@ -704,8 +704,6 @@ fn learn_y(args: &LearnArgs) -> Result<(), CliError> {
     let scenario = load_config(args.config.as_deref())?;
     for (flag, v) in [
         ("--motor-below", args.motor_below),
-        ("--motor-above", args.motor_above.max(1e-9)),
-        ("--sensor-above", args.sensor_above.max(1e-9)),
         ("--sensor-below", args.sensor_below),
         ("--motor-healthy-above", args.motor_healthy_above),
         ("--sensor-healthy-above", args.sensor_healthy_above),
@@ -714,6 +712,16 @@ fn learn_y(args: &LearnArgs) -> Result<(), CliError> {
         if !(v > 0.0 && v <= 1.0) {
             return Err(CliError::Input(format!(
                 "invalid value for `{flag}`: got {v}; accepted: a number in (0, 1]"
+            )));
+        }
+    }
+    for (flag, above, below) in [
+        ("--motor-above", args.motor_above, args.motor_below),
+        ("--sensor-above", args.sensor_above, args.sensor_below),
+    ] {
+        if !(above >= 0.0 && above < below) {
+            return Err(CliError::Input(format!(
+                "invalid value for `{flag}`: got {above}; accepted: a number in [0, {below}) (below the band's upper end)"
             )));
         }
     }
