@@ -51,7 +51,7 @@ impl ForagingParams {
     /// The parameters of `scenario`.
     pub fn from_scenario(s: &Scenario) -> Self {
         let f = &s.foraging;
-        let ticks = |secs: f64| (secs * s.trial.tick_hz as f64).round() as u64;
+        let ticks = |secs: f64| s.ticks_in(secs);
         Self {
             v_cruise: f.cruise_speed * s.robot.v_max,
             turn_gain: f.turn_gain,

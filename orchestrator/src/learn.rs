@@ -76,7 +76,7 @@ pub fn learn(spec: &LearnSpec, mut progress: impl FnMut(usize, usize)) -> Result
     std::fs::write(&empty, serde_json::to_string(&LearnedY::empty(s.detector.signature_len)).unwrap())
         .map_err(|e| e.to_string())?;
     s.detector.learned_y = empty.to_string_lossy().into_owned();
-    let every = ((s.detector.signature_every_s * s.trial.tick_hz as f64).round() as u64).max(1);
+    let every = s.ticks_in(s.detector.signature_every_s).max(1);
     let det = s.detector.clone();
     let mut motor = Repertoire::new(3);
     let mut sensor = Repertoire::new(1);

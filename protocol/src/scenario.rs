@@ -372,9 +372,14 @@ impl Scenario {
         toml::to_string(self).expect("a scenario serialises")
     }
 
+    /// `seconds` of simulated time as a whole number of ticks (rounded).
+    pub fn ticks_in(&self, seconds: f64) -> u64 {
+        (seconds * self.trial.tick_hz as f64).round() as u64
+    }
+
     /// Number of ticks in one trial.
     pub fn ticks(&self) -> u64 {
-        (self.trial.duration_s * self.trial.tick_hz as f64).round() as u64
+        self.ticks_in(self.trial.duration_s)
     }
 
     /// The tick period `dt`, seconds.

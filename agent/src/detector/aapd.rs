@@ -59,7 +59,7 @@ impl Aapd {
     /// The detector of robot `id`, with the learned faults `learned`.
     pub fn new(id: RobotId, scenario: &Scenario, learned: Arc<LearnedY>) -> Self {
         let d = &scenario.detector;
-        let ticks = |s: f64| ((s * scenario.trial.tick_hz as f64).round() as u64).max(1);
+        let ticks = |s: f64| scenario.ticks_in(s).max(1);
         let timing = Timing {
             signature_len: d.signature_len,
             signature_every: ticks(d.signature_every_s),
