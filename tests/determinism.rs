@@ -68,3 +68,63 @@ fn the_cli_writes_identical_json_twice_and_it_holds_the_required_fields() {
     }
     std::fs::remove_dir_all(dir).unwrap();
 }
+
+/// The results of `s` with its `[communication]` section set to the defaults, so two
+/// exchange policies' results can be compared on everything else.
+fn results_without_exchange(s: &swarm_protocol::Scenario, seed: u64) -> String {
+    let mut r = trial(s, seed);
+    r.scenario.communication = swarm_protocol::Scenario::default().communication;
+    r.to_json()
+}
+
+#[test]
+fn local_exchange_with_a_range_past_the_arena_equals_global_bit_for_bit() {
+    use swarm_protocol::scenario::{DetectorKind, ResolutionPolicy};
+    use swarm_protocol::Exchange;
+    // Every combination that reads beacons or windows: LPF networking, gamma, the LPF
+    // rule of X_M, and the AAPD suppression term, under T_P.
+    for (k, (alg, arena)) in [
+        (Algorithm::Gpf, ArenaKind::Open),
+        (Algorithm::Lpf, ArenaKind::Open),
+        (Algorithm::Lpf, ArenaKind::Constrained),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        let mut s = scenario(10, alg, arena, FaultModel::All { p_min: 0.05, p_max: 0.15 });
+        s.trial.duration_s = 400.0;
+        s.detector.kind = DetectorKind::Aapd;
+        s.resolution.policy = ResolutionPolicy::Predictive;
+        let global = results_without_exchange(&s, 60 + k as u64);
+        s.communication.exchange = Exchange::Local;
+        s.communication.range_m = 14.2; // past the 10 m x 10 m arena's diagonal
+        assert_eq!(results_without_exchange(&s, 60 + k as u64), global, "{alg:?} {arena:?}");
+        // a short range does change what the agents hear, and so the trial
+        s.communication.range_m = 1.0;
+        assert_ne!(results_without_exchange(&s, 60 + k as u64), global, "{alg:?} {arena:?}");
+    }
+}
+
+#[test]
+fn under_local_exchange_an_agent_hears_only_robots_within_range() {
+    use swarm_protocol::Exchange;
+    let mut s = scenario(20, Algorithm::Gpf, ArenaKind::Open, FaultModel::None);
+    s.trial.duration_s = 60.0;
+    s.communication.exchange = Exchange::Local;
+    s.communication.range_m = 3.0;
+    let mut checked = 0;
+    swarm_orchestrator::inproc::run(&s, 4, |world, _| {
+        let bodies = world.bodies();
+        let at = |slot: u32| bodies.iter().find(|b| b.slot == Some(slot)).unwrap().pose;
+        for obs in world.observations() {
+            for j in 0..20 {
+                let (a, b) = (at(obs.robot), at(j));
+                let d = ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt();
+                assert_eq!(obs.hears(j), d <= 3.0, "robot {} and {j} at {d} m", obs.robot);
+                checked += 1;
+            }
+        }
+    })
+    .unwrap();
+    assert_eq!(checked, 360 * 20 * 20);
+}

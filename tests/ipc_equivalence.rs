@@ -139,3 +139,24 @@ fn the_cli_defaults_to_ipc_and_reports_the_load() {
     assert!(v.get("communication").is_none());
     std::fs::remove_dir_all(dir).unwrap();
 }
+
+#[test]
+fn ipc_equals_inproc_under_local_exchange_and_delivers_the_same() {
+    // The radio filter runs in both transports from the world's marks: a short range
+    // (robots drift in and out of it) must still give the inproc trial bit for bit, and
+    // both must hand the agents the same beacons and windows.
+    let mut s = scenario(10, Algorithm::Lpf, ArenaKind::Open, FaultModel::All { p_min: 0.05, p_max: 0.15 });
+    s.detector.kind = DetectorKind::Aapd;
+    s.resolution.policy = ResolutionPolicy::Predictive;
+    s.trial.duration_s = 320.0;
+    s.communication.exchange = swarm_protocol::Exchange::Local;
+    s.communication.range_m = 3.0;
+    let r = assert_same(&s, 31);
+    let (_, figures) = swarm_orchestrator::inproc::run_measured(&s, 31, |_, _| {}).unwrap();
+    let c = r.communication.unwrap();
+    assert_eq!(c.delivered, figures.delivered);
+    // fewer than the 9 others per tick of global exchange, but some
+    let global_beacons = 9 * 10 * (r.ticks - 1);
+    assert!(c.delivered.beacons > 0 && c.delivered.beacons < global_beacons, "{:?}", c.delivered);
+    assert!(c.delivered.windows > 0 && c.delivered.windows < 9 * 10, "{:?}", c.delivered);
+}

@@ -194,7 +194,7 @@ mod tests {
         // The names iceoryx2 compares when a service is opened: moving a type must not
         // silently make the world and the agents incompatible.
         unsafe {
-            assert_eq!(<crate::Observation as ZeroCopySend>::type_name(), "swarm.Observation.v1");
+            assert_eq!(<crate::Observation as ZeroCopySend>::type_name(), "swarm.Observation.v2");
             assert_eq!(<crate::Command as ZeroCopySend>::type_name(), "swarm.Command.v1");
             assert_eq!(<crate::Beacon as ZeroCopySend>::type_name(), "swarm.Beacon.v1");
         }

@@ -5,7 +5,8 @@
 //!   validated field by field.
 //! - [`message`]: the fixed-size, `#[repr(C)]`, pointer-free messages of the tick
 //!   protocol: [`Observation`] (world to agent), [`Command`] (agent to world) and
-//!   [`Beacon`] (agent to agents).
+//!   [`Beacon`] and [`BehaviouralWindow`] (agent to agents).
+//! - [`radio`]: who hears whom (the `global` and `local` window-exchange policies).
 //! - [`error`]: configuration errors that name the field and the accepted values.
 //!
 //! The protocol crate holds data only: no physics, no control logic.
@@ -15,16 +16,18 @@ pub mod angle;
 pub mod error;
 pub mod ipc;
 pub mod message;
+pub mod radio;
 pub mod scenario;
 pub mod seed;
 
 pub use error::ConfigError;
 pub use message::{
     Action, Beacon, BehaviouralWindow, Command, ControllerMode, NestReading, Observation, ObstacleReading,
-    RobotReading, SensedLink, MAX_BEACON_LINKS, MAX_OBSTACLES, MAX_SENSED_ROBOTS, NEST_COUNT,
+    RobotReading, SensedLink, MAX_BEACON_LINKS, MAX_OBSTACLES, MAX_SENSED_ROBOTS, NEST_COUNT, RADIO_WORDS,
     WINDOW_CAPACITY,
 };
-pub use scenario::{Algorithm, ArenaKind, FaultModel, Scenario};
+pub use radio::Broadcast;
+pub use scenario::{Algorithm, ArenaKind, Exchange, FaultModel, Scenario};
 
 /// Index of a robot slot, 0-based. A slot keeps its number (and its resource count)
 /// across repairs and replacements.

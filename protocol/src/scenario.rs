@@ -320,6 +320,27 @@ pub struct ResolutionConfig {
     pub policy: ResolutionPolicy,
 }
 
+/// Which agents' beacons and behavioural windows `W_j` reach a robot (beyond the paper).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Exchange {
+    /// Every robot hears every robot: the paper's suppression by all `N - 1` windows.
+    Global,
+    /// A robot hears only the robots within `communication.range_m` (`R_c`) of it this
+    /// tick: suppression by the neighbourhood.
+    Local,
+}
+
+/// `[communication]` (beyond the paper).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CommunicationConfig {
+    /// The window-exchange policy.
+    pub exchange: Exchange,
+    /// The radio range `R_c` of [`Exchange::Local`], m.
+    pub range_m: f64,
+}
+
 /// One trial's complete description (the seed is given beside it).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -344,6 +365,8 @@ pub struct Scenario {
     pub sensing: SensingConfig,
     /// `[metrics]`
     pub metrics: MetricsConfig,
+    /// `[communication]`
+    pub communication: CommunicationConfig,
 }
 
 impl Default for Scenario {
@@ -415,6 +438,7 @@ impl Scenario {
         range("arena.base_height", a.base_height, 0.0, a.height, false)?;
         range("arena.nest_radius", a.nest_radius, 0.0, a.width.min(a.height), false)?;
         range("arena.scale", a.scale, 0.1, 100.0, true)?;
+        range("communication.range_m", self.communication.range_m, 0.0, 100_000.0, false)?;
         if a.nests.len() != crate::NEST_COUNT {
             return Err(ConfigError::new(
                 "arena.nests",

@@ -13,6 +13,7 @@ use crate::collision;
 use crate::degradation::{degrade_once, Coefficients, LEFT, RIGHT, SENSOR};
 use crate::drive::{integrate, wheel_speed_limit, wrap_angle, DiffDrive};
 use crate::power::PowerModel;
+use crate::radio;
 use crate::sensing::{self, sensing_range, Seen};
 
 /// Why a world could not be built.
@@ -591,6 +592,13 @@ impl World {
                 if body.solid() { sensing_range(self.r_max, body.coefficients.get(SENSOR)) } else { 0.0 };
             sensing::sense(&self.arena, &self.seen, b, body.theta, self.radius, range, obs);
         }
+        let positions: Vec<Option<Point2<f64>>> = self
+            .slot_body
+            .iter()
+            .map(|&b| Some(self.bodies[b].pos).filter(|_| self.bodies[b].solid()))
+            .collect();
+        let c = &self.scenario.communication;
+        radio::mark_heard(c.exchange, c.range_m, &positions, &mut self.observations);
     }
 
     /// Number of coefficient levels (`1 / step`).

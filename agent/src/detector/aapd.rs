@@ -53,6 +53,8 @@ pub struct Aapd {
     x_motor: Repertoire,
     x_sensor: Repertoire,
     window: BehaviouralWindow,
+    window_matches: u64,
+    suppressing_windows: u64,
 }
 
 impl Aapd {
@@ -80,7 +82,21 @@ impl Aapd {
             x_motor: Repertoire::new(3),
             x_sensor: Repertoire::new(1),
             window: BehaviouralWindow::empty(0, id),
+            window_matches: 0,
+            suppressing_windows: 0,
         }
+    }
+
+    /// Evaluations of `m(p_i, W)` against windows (its own `W_0` and the others' `W_j`)
+    /// in population updates so far: the detector's compute, `|X| (1 + |W_j|)` per
+    /// repertoire and update (a reset does not clear it).
+    pub fn window_matches(&self) -> u64 {
+        self.window_matches
+    }
+
+    /// Others' windows `W_j` used in suppression so far, summed over updates.
+    pub fn suppressing_windows(&self) -> u64 {
+        self.suppressing_windows
     }
 
     /// Forgets all behavioural data and both repertoires (a repaired or new robot).
@@ -167,6 +183,12 @@ impl Aapd {
                 |w: &&BehaviouralWindow| w.robot != self.id && w.tick + 1 == t && w.len == self.window.len;
             let others: Vec<&BehaviouralWindow> = windows.iter().filter(fresh).collect();
             let sensor: Vec<&[f64]> = others.iter().map(|w| w.sensor()).collect();
+            let per_member = 1 + others.len() as u64;
+            self.suppressing_windows += others.len() as u64;
+            self.window_matches += self.x_sensor.members().len() as u64 * per_member;
+            if motor_active {
+                self.window_matches += self.x_motor.members().len() as u64 * per_member;
+            }
             if self.x_sensor.update(self.window.sensor(), &sensor, &self.cfg.sensor) {
                 out.detection |= detection::SENSOR;
             }

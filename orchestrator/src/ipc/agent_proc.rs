@@ -2,13 +2,14 @@
 //! observation service, the peer (beacon) service and the command service.
 //!
 //! Per tick: wake on the observation's event, read observation `t`, take the beacons of
-//! `t - 1` in robot-id order, step, publish beacon `t`, then command `t`, then wake the
+//! `t - 1` it hears (see [`swarm_protocol::radio`]) in robot-id order, step, publish beacon `t`, then command `t`, then wake the
 //! world.
 
 use std::time::Duration;
 
 use swarm_agent::Agent;
 use swarm_protocol::ipc::{self as names, event, read_frame, write_frame, Handoff, HELLO_TICK};
+use swarm_protocol::radio::{heard, Deliveries};
 use swarm_protocol::scenario::DetectorKind;
 use swarm_protocol::{Beacon, BehaviouralWindow, Command, RobotId};
 
@@ -54,6 +55,8 @@ pub fn main(robot: RobotId) -> Result<(), IpcError> {
 
     let mut wakeups = 0u64;
     let mut stop = false;
+    let mut delivered = Deliveries::default();
+    let (mut beacons_heard, mut windows_heard) = (Vec::new(), Vec::new());
     while !stop && !orphaned.stop() {
         ports
             .obs_listen
@@ -81,6 +84,9 @@ pub fn main(robot: RobotId) -> Result<(), IpcError> {
                 (_, None) => (beacons.of_tick(t - 1), &[]),
                 (_, Some(w)) => (beacons.of_tick(t - 1), w.of_tick(t - 1)),
             };
+            delivered.count(&obs, bs, ws);
+            let bs = heard(&obs, bs, &mut beacons_heard);
+            let ws = heard(&obs, ws, &mut windows_heard);
             let out = agent.step(&obs, bs, ws);
             if out.publishes_window {
                 if let (Some(link), Some(w)) = (windows.as_mut(), agent.window()) {
@@ -109,6 +115,7 @@ pub fn main(robot: RobotId) -> Result<(), IpcError> {
         windows_sent: windows.as_ref().map_or(0, |w| w.sent),
         windows_received: windows.as_ref().map_or(0, |w| w.received),
         windows_rejected: windows.as_ref().map(|w| w.rejected).unwrap_or_default(),
+        delivered,
         process: ProcessFigures::of_self(&names::agent_node(robot), wakeups),
     };
     drop(beacons);

@@ -6,7 +6,10 @@
 
 use serde::{Deserialize, Serialize};
 
+use swarm_protocol::radio::Deliveries;
+
 use super::peer::PeerRejections;
+use super::services::SharedMemory;
 
 /// Messages and bytes sent on one service.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -176,6 +179,10 @@ pub struct Communication {
     pub rejected_peer_messages: PeerRejections,
     /// Commands from agents declared dead, dropped unapplied.
     pub commands_from_dead_agents: u64,
+    /// Beacons and windows of others handed to the agents that reported, summed.
+    pub delivered: Deliveries,
+    /// The run's shared memory at the end of the tick loop (all ports still open).
+    pub shared_memory: SharedMemory,
 }
 
 impl Communication {
@@ -199,7 +206,8 @@ impl Communication {
         let mut out = format!(
             "ipc: {} ticks in {:.3} s wall ({:.0}x real time); tick latency p50 {:.1} us, p99 {:.1} us, max {:.1} us; \
              {:.2} wake-ups per tick\n\
-             ipc: {} samples, {:.1} MB published; world {:.2} CPU s, {} MB peak RSS; per agent {:.3} CPU s, {:.1} MB peak RSS\n",
+             ipc: {} samples, {:.1} MB published; world {:.2} CPU s, {} MB peak RSS; per agent {:.3} CPU s, {:.1} MB peak RSS\n\
+             ipc: shared memory {:.1} MB reserved, {:.1} MB touched, in {} files\n",
             self.ticks,
             self.wall_s,
             self.real_time_factor,
@@ -213,6 +221,9 @@ impl Communication {
             world.map_or(0, |w| w.peak_rss_kb / 1024),
             mean(&|p| p.cpu_s),
             mean(&|p| p.peak_rss_kb as f64) / 1024.0,
+            self.shared_memory.allocated_bytes as f64 / 1e6,
+            self.shared_memory.resident_bytes as f64 / 1e6,
+            self.shared_memory.files,
         );
         for d in &self.deaths {
             out.push_str(&format!("ipc: agent of robot {} {} at tick {}\n", d.robot, d.cause, d.tick));
@@ -256,6 +267,8 @@ pub struct WorldReport {
     pub deaths: Vec<Death>,
     /// The world process's own figures.
     pub process: ProcessFigures,
+    /// The run's shared memory at the end of the tick loop.
+    pub shared_memory: SharedMemory,
 }
 
 /// What an agent process reports at its end (bincode, on its stdout).
@@ -279,6 +292,8 @@ pub struct AgentReport {
     pub windows_received: u64,
     /// Windows refused.
     pub windows_rejected: PeerRejections,
+    /// Beacons and windows of others handed to its agent (after the radio's filter).
+    pub delivered: Deliveries,
     /// The agent process's own figures.
     pub process: ProcessFigures,
 }

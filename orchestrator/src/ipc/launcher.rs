@@ -9,6 +9,7 @@ use std::sync::mpsc;
 use std::time::{Duration, Instant};
 
 use swarm_protocol::ipc::{read_frame, write_frame, Handoff, STOP_BYTE};
+use swarm_protocol::radio::Deliveries;
 use swarm_protocol::{ipc as names, Scenario};
 
 use super::figures::{AgentReport, Communication, ProcessFigures, ServiceLoad, Wakeups, WorldReport};
@@ -302,5 +303,10 @@ fn communication(run_id: &str, n: usize, w: &WorldReport, agents: &[AgentReport]
         deaths: w.deaths.clone(),
         rejected_peer_messages: rejected,
         commands_from_dead_agents: w.commands_from_dead,
+        delivered: agents.iter().fold(Deliveries::default(), |mut d, a| {
+            d.add(&a.delivered);
+            d
+        }),
+        shared_memory: w.shared_memory,
     }
 }

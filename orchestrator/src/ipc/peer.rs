@@ -13,19 +13,17 @@ use iceoryx2::port::subscriber::Subscriber;
 use iceoryx2::prelude::*;
 use serde::{Deserialize, Serialize};
 use swarm_protocol::ipc as names;
-use swarm_protocol::{Beacon, BehaviouralWindow, RobotId, WINDOW_CAPACITY};
+use swarm_protocol::{Beacon, BehaviouralWindow, Broadcast, RobotId, WINDOW_CAPACITY};
 
 use super::services::{err, service_name, Svc};
 use super::IpcError;
 
 /// A fixed-size message every agent sends to every other agent.
-pub trait PeerMessage: Copy + std::fmt::Debug + ZeroCopySend + 'static {
+pub trait PeerMessage: Broadcast + std::fmt::Debug + ZeroCopySend + 'static {
     /// The service's kind (see [`names::peer_service`]).
     const KIND: &'static str;
     /// The tick it was sent in.
     fn tick(&self) -> u64;
-    /// Its sender.
-    fn sender(&self) -> RobotId;
     /// True if every value in it is finite and every count within its capacity.
     fn is_well_formed(&self) -> bool;
     /// A value to fill empty slots with (never handed out).
@@ -36,9 +34,6 @@ impl PeerMessage for Beacon {
     const KIND: &'static str = names::BEACON_KIND;
     fn tick(&self) -> u64 {
         self.tick
-    }
-    fn sender(&self) -> RobotId {
-        self.robot
     }
     fn is_well_formed(&self) -> bool {
         (self.link_count as usize) <= self.links.len() && self.links().iter().all(|l| l.distance.is_finite())
@@ -52,9 +47,6 @@ impl PeerMessage for BehaviouralWindow {
     const KIND: &'static str = names::WINDOW_KIND;
     fn tick(&self) -> u64 {
         self.tick
-    }
-    fn sender(&self) -> RobotId {
-        self.robot
     }
     fn is_well_formed(&self) -> bool {
         (self.len as usize) <= WINDOW_CAPACITY

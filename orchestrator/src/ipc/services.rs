@@ -335,6 +335,34 @@ pub fn clean_up_run(run_id: &str) -> Vec<PathBuf> {
     leftovers(run_id)
 }
 
+/// What the run's files hold in shared memory (and its root directory) right now: the
+/// sizes iceoryx2 allocated, and the pages actually touched.
+pub fn shared_memory_footprint(run_id: &str) -> SharedMemory {
+    use std::os::unix::fs::MetadataExt;
+    let mut out = SharedMemory::default();
+    for path in leftovers(run_id) {
+        let Ok(m) = std::fs::symlink_metadata(&path) else { continue };
+        if m.is_file() {
+            out.files += 1;
+            out.allocated_bytes += m.len();
+            out.resident_bytes += m.blocks() * 512;
+        }
+    }
+    out
+}
+
+/// The shared-memory footprint of a run (see [`shared_memory_footprint`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct SharedMemory {
+    /// Files of the run (segments, node and service files).
+    pub files: u64,
+    /// Their sizes, summed: what iceoryx2 reserved.
+    pub allocated_bytes: u64,
+    /// Their allocated blocks, summed: the pages actually touched (tmpfs allocates on
+    /// first write).
+    pub resident_bytes: u64,
+}
+
 /// Every file of the run still in /dev/shm or under its root directory.
 pub fn leftovers(run_id: &str) -> Vec<PathBuf> {
     let prefix = run_prefix(run_id);

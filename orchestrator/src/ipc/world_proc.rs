@@ -19,7 +19,7 @@ use swarm_protocol::{Command, RobotId};
 use swarm_world::World;
 
 use super::figures::{Death, Latency, ProcessFigures, WorldReport};
-use super::services::{err, make_node, run_config, sweep_nodes, WorldPorts};
+use super::services::{err, make_node, run_config, shared_memory_footprint, sweep_nodes, WorldPorts};
 use super::IpcError;
 use crate::results::TrialResults;
 
@@ -234,6 +234,8 @@ pub fn main() -> Result<(), IpcError> {
         latency_ns.push(t0.elapsed().as_nanos() as u64);
     }
     let wall_s = started.elapsed().as_secs_f64();
+    // Measured while every agent's ports still exist.
+    let shared_memory = shared_memory_footprint(&h.run_id);
     let results = TrialResults::from_world(&scenario, h.seed, &world);
 
     // Ask every agent to exit, until no agent node is alive (a stopped one never will:
@@ -264,6 +266,7 @@ pub fn main() -> Result<(), IpcError> {
         commands_from_dead,
         deaths,
         process: ProcessFigures::of_self("world", wakeups),
+        shared_memory,
     };
     drop(ports);
     drop(node);

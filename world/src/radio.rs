@@ -1,0 +1,60 @@
+//! The medium between the agents: which robots hear which this tick, written into each
+//! observation's [`Observation::radio`] (see [`swarm_protocol::radio`]).
+
+use nalgebra::Point2;
+use swarm_protocol::{Exchange, Observation, RobotId};
+
+/// Marks in `observations[i]` the robots slot `i` hears. `positions[i]` is slot `i`'s
+/// position, `None` while its body is not in the arena (a waiting replacement).
+///
+/// `Global`: everyone hears everyone. `Local`: slots `i` and `j` hear each other when both
+/// are in the arena within `range` of each other (a slot in the arena hears itself).
+///
+/// ```
+/// use nalgebra::Point2;
+/// use swarm_protocol::{Exchange, Observation};
+/// use swarm_world::radio::mark_heard;
+/// let at = [Some(Point2::new(0.0, 0.0)), Some(Point2::new(3.0, 0.0)), Some(Point2::new(9.0, 0.0))];
+/// let mut obs: Vec<Observation> = (0..3).map(|i| Observation::empty(0, i)).collect();
+/// mark_heard(Exchange::Local, 5.0, &at, &mut obs);
+/// assert!(obs[0].hears(1) && !obs[0].hears(2) && obs[2].radio_count == 1);
+/// mark_heard(Exchange::Global, 5.0, &at, &mut obs);
+/// assert!(obs[0].hears(2) && obs[2].radio_count == 3);
+/// ```
+pub fn mark_heard(
+    exchange: Exchange,
+    range: f64,
+    positions: &[Option<Point2<f64>>],
+    observations: &mut [Observation],
+) {
+    let n = positions.len().min(observations.len());
+    for obs in observations.iter_mut() {
+        obs.clear_heard();
+    }
+    match exchange {
+        Exchange::Global => {
+            let mut all = Observation::empty(0, 0);
+            for j in 0..n {
+                all.set_heard(j as RobotId);
+            }
+            for obs in &mut observations[..n] {
+                obs.radio = all.radio;
+                obs.radio_count = all.radio_count;
+            }
+        }
+        Exchange::Local => {
+            let r2 = range * range;
+            for i in 0..n {
+                let Some(pi) = positions[i] else { continue };
+                observations[i].set_heard(i as RobotId);
+                for j in i + 1..n {
+                    let Some(pj) = positions[j] else { continue };
+                    if (pi - pj).norm_squared() <= r2 {
+                        observations[i].set_heard(j as RobotId);
+                        observations[j].set_heard(i as RobotId);
+                    }
+                }
+            }
+        }
+    }
+}
