@@ -39,6 +39,11 @@ pub enum Command {
     /// Benchmark the ipc transport: N = 5 ... 100 over 60 simulated seconds, and an event
     /// ping-pong round trip as the floor.
     BenchIpc(BenchArgs),
+    /// Scaling and communication-load study: every N over both transports and both
+    /// window-exchange policies, the analytic load model beside the measurement, and the
+    /// global-versus-local trade-off in detection quality. Writes CSV, Markdown, PNG/SVG
+    /// plots and COMMUNICATION.md. Resumable: a rerun with the same --out skips finished runs.
+    Scale(ScaleArgs),
     /// (internal) The world process of an ipc run.
     #[command(name = "__world", hide = true)]
     InternalWorld,
@@ -77,6 +82,66 @@ pub struct BenchArgs {
     /// Seed.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
+}
+
+/// `--exchange` values of `swarm scale`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum ExchangeArg {
+    /// Every robot hears every robot (the paper).
+    Global,
+    /// Only robots within --range of each other hear each other.
+    Local,
+}
+
+/// `swarm scale` arguments.
+#[derive(Debug, clap::Args)]
+pub struct ScaleArgs {
+    /// Swarm sizes of the grid, comma-separated (each in [1, 1000]).
+    #[arg(long, value_delimiter = ',', default_values_t = [5u32, 10, 20, 50, 100, 200])]
+    pub robots: Vec<u32>,
+    /// Transports of the grid, comma-separated.
+    #[arg(long, value_enum, value_delimiter = ',', default_values_t = [CampaignTransportArg::Ipc, CampaignTransportArg::Inproc])]
+    pub transport: Vec<CampaignTransportArg>,
+    /// Window-exchange policies, comma-separated.
+    #[arg(long, value_enum, value_delimiter = ',', default_values_t = [ExchangeArg::Global, ExchangeArg::Local])]
+    pub exchange: Vec<ExchangeArg>,
+    /// Radio ranges R_c of the local policy, metres, comma-separated (each in (0, 100000]).
+    #[arg(long = "range", value_name = "R_C", value_delimiter = ',', default_values_t = [5.0], allow_negative_numbers = true)]
+    pub ranges: Vec<f64>,
+    /// Seeds 1..=S per grid point.
+    #[arg(long, value_name = "S", default_value_t = 3)]
+    pub seeds: u64,
+    /// Simulated seconds per grid trial.
+    #[arg(long, value_name = "SECONDS", default_value_t = 60.0, allow_negative_numbers = true)]
+    pub duration: f64,
+    /// Keep this many robots per paper-sized (10 m x 10 m) arena: the arena of N robots is
+    /// scaled by sqrt(N / D) (arena.scale). 0: the paper's arena at every size.
+    #[arg(long, value_name = "D", default_value_t = 10)]
+    pub density_robots: u32,
+    /// Swarm sizes of the trade-off study (degrading swarms, AAPD, T_P), comma-separated.
+    #[arg(long, value_delimiter = ',', default_values_t = [10u32, 20, 50])]
+    pub trade_off_robots: Vec<u32>,
+    /// Seeds 1..=S of the trade-off study.
+    #[arg(long, value_name = "S", default_value_t = 6)]
+    pub trade_off_seeds: u64,
+    /// Simulated seconds per trade-off trial.
+    #[arg(long, value_name = "SECONDS", default_value_t = 900.0, allow_negative_numbers = true)]
+    pub trade_off_duration: f64,
+    /// Skip the trade-off study.
+    #[arg(long)]
+    pub no_trade_off: bool,
+    /// Output folder (reused: finished runs are skipped).
+    #[arg(long, value_name = "DIR", default_value = "scale")]
+    pub out: PathBuf,
+    /// Where to write COMMUNICATION.md [default: <out>/COMMUNICATION.md].
+    #[arg(long, value_name = "FILE")]
+    pub doc: Option<PathBuf>,
+    /// Wall milliseconds after which a silent agent of an ipc run counts as dead.
+    #[arg(long, value_name = "MS", default_value_t = 10_000)]
+    pub agent_timeout_ms: u64,
+    /// No progress lines.
+    #[arg(long)]
+    pub no_progress: bool,
 }
 
 /// `swarm reproduce` experiments.
@@ -765,6 +830,117 @@ impl From<crate::campaign::CampaignError> for CliError {
     }
 }
 
+fn scale_study(args: &ScaleArgs) -> Result<crate::scale::ScaleStudy, CliError> {
+    use crate::scale::measure::StudyTransport;
+    use crate::scale::policy::{Policy, PolicyStudy};
+    use swarm_protocol::Exchange;
+    let bad = |flag: &str, accepted: &str, got: String| {
+        CliError::Input(format!("invalid value for `{flag}`: got {got}; accepted: {accepted}"))
+    };
+    for (flag, list) in [("--robots", &args.robots), ("--trade-off-robots", &args.trade_off_robots)] {
+        if list.is_empty() && flag == "--robots" {
+            return Err(bad(flag, "at least one swarm size", "none".into()));
+        }
+        if let Some(n) = list.iter().find(|n| !(1..=1000).contains(*n)) {
+            return Err(bad(flag, "swarm sizes in [1, 1000]", n.to_string()));
+        }
+    }
+    if let Some(r) = args.ranges.iter().find(|r| !(r.is_finite() && **r > 0.0 && **r <= 100_000.0)) {
+        return Err(bad("--range", "radio ranges in (0, 100000] metres", r.to_string()));
+    }
+    for (flag, v) in [("--duration", args.duration), ("--trade-off-duration", args.trade_off_duration)] {
+        if !(v.is_finite() && v > 0.0 && v <= 86_400.0) {
+            return Err(bad(flag, "simulated seconds in (0, 86400]", v.to_string()));
+        }
+    }
+    for (flag, v) in [("--seeds", args.seeds), ("--trade-off-seeds", args.trade_off_seeds)] {
+        if v == 0 {
+            return Err(bad(flag, "at least 1 seed", "0".into()));
+        }
+    }
+    if args.transport.is_empty() || args.exchange.is_empty() {
+        return Err(bad("--transport / --exchange", "at least one value each", "none".into()));
+    }
+    let mut policies = Vec::new();
+    for e in &args.exchange {
+        match e {
+            ExchangeArg::Global => policies.push(Policy { exchange: Exchange::Global, range_m: 0.0 }),
+            ExchangeArg::Local => {
+                policies.extend(args.ranges.iter().map(|&r| Policy { exchange: Exchange::Local, range_m: r }))
+            }
+        }
+    }
+    policies.dedup();
+    let density = (args.density_robots > 0).then_some(args.density_robots);
+    let trade_off = (!args.no_trade_off && !args.trade_off_robots.is_empty()).then(|| PolicyStudy {
+        policies: policies.clone(),
+        robots: args.trade_off_robots.clone(),
+        seeds: args.trade_off_seeds,
+        duration_s: args.trade_off_duration,
+        density_robots: density,
+    });
+    // as typed, but with paths under the working directory relative to it (a committed
+    // report must not name this machine's folders)
+    let cwd = std::env::current_dir().ok().map(|d| format!("{}/", d.display()));
+    let command = std::env::args()
+        .enumerate()
+        .map(|(i, a)| match (i, &cwd) {
+            (0, _) => "swarm".to_string(),
+            (_, Some(c)) => a.strip_prefix(c.as_str()).map_or(a.clone(), str::to_string),
+            _ => a,
+        })
+        .collect::<Vec<_>>()
+        .join(" ");
+    Ok(crate::scale::ScaleStudy {
+        robots: args.robots.clone(),
+        transports: args
+            .transport
+            .iter()
+            .map(|t| match t {
+                CampaignTransportArg::Inproc => StudyTransport::Inproc,
+                CampaignTransportArg::Ipc => StudyTransport::Ipc,
+            })
+            .collect(),
+        policies,
+        seeds: args.seeds,
+        duration_s: args.duration,
+        density_robots: density,
+        trade_off,
+        out: args.out.clone(),
+        doc: args.doc.clone().unwrap_or_else(|| args.out.join("COMMUNICATION.md")),
+        command,
+        agent_timeout_ms: args.agent_timeout_ms,
+        progress: !args.no_progress,
+    })
+}
+
+fn scale(args: &ScaleArgs) -> Result<(), CliError> {
+    let study = scale_study(args)?;
+    // every scenario of the grid must be valid before the first trial runs
+    for &n in &study.robots {
+        for p in &study.policies {
+            let s = crate::scale::grid_scenario(&study, n, p);
+            s.validate().map_err(|e| CliError::Input(format!("N = {n}: {e}")))?;
+            swarm_world::World::new(&s, 1).map_err(|e| CliError::Input(format!("N = {n}: {e}")))?;
+        }
+    }
+    let o = crate::scale::run(&study).map_err(CliError::Run)?;
+    let exact = o.points.iter().filter(|p| p.model_exact).count();
+    println!(
+        "{} grid points ({exact} with the model's counts exact), {} trade-off cells",
+        o.points.len(),
+        o.trade_off.len()
+    );
+    for f in &o.written {
+        println!("wrote {}", f.display());
+    }
+    if o.failures.is_empty() {
+        Ok(())
+    } else {
+        Err(CliError::Run(format!("{} runs failed: {}", o.failures.len(), o.failures.join("; "))))
+    }
+}
+
 fn reproduce(args: &ReproduceArgs) -> Result<(), CliError> {
     use crate::campaign::experiments::Experiment;
     let transport = match args.transport {
@@ -858,6 +1034,7 @@ pub fn main() -> ExitCode {
             crate::ipc::bench::pong_main(run_id).map_err(|e| CliError::Run(e.to_string()))
         }
         Command::Reproduce(args) => reproduce(args),
+        Command::Scale(args) => scale(args),
         Command::Merge(args) => {
             crate::campaign::merge(&args.dirs, &args.out).map_err(CliError::from).map(|()| {
                 println!(

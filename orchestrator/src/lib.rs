@@ -18,6 +18,7 @@ pub mod ipc;
 pub mod learn;
 pub mod record;
 pub mod results;
+pub mod scale;
 pub mod trial;
 pub mod viz;
 

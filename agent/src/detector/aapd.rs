@@ -55,6 +55,7 @@ pub struct Aapd {
     window: BehaviouralWindow,
     window_matches: u64,
     suppressing_windows: u64,
+    updates: u64,
 }
 
 impl Aapd {
@@ -84,6 +85,7 @@ impl Aapd {
             window: BehaviouralWindow::empty(0, id),
             window_matches: 0,
             suppressing_windows: 0,
+            updates: 0,
         }
     }
 
@@ -97,6 +99,11 @@ impl Aapd {
     /// Others' windows `W_j` used in suppression so far, summed over updates.
     pub fn suppressing_windows(&self) -> u64 {
         self.suppressing_windows
+    }
+
+    /// Population updates so far (a reset does not clear it).
+    pub fn updates(&self) -> u64 {
+        self.updates
     }
 
     /// Forgets all behavioural data and both repertoires (a repaired or new robot).
@@ -184,6 +191,7 @@ impl Aapd {
             let others: Vec<&BehaviouralWindow> = windows.iter().filter(fresh).collect();
             let sensor: Vec<&[f64]> = others.iter().map(|w| w.sensor()).collect();
             let per_member = 1 + others.len() as u64;
+            self.updates += 1;
             self.suppressing_windows += others.len() as u64;
             self.window_matches += self.x_sensor.members().len() as u64 * per_member;
             if motor_active {

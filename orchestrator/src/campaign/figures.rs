@@ -16,7 +16,7 @@ use super::aggregate::Aggregate;
 use super::experiments::Setup;
 use super::paper;
 
-type Res = Result<(), Box<dyn Error>>;
+pub(crate) type Res = Result<(), Box<dyn Error>>;
 
 const FONT: &str = "sans-serif";
 const TP_COLOUR: RGBColor = RGBColor(31, 119, 180);
@@ -169,7 +169,7 @@ where
 }
 
 /// Draws one figure as `<stem>.png` and `<stem>.svg` in `dir`.
-fn both(
+pub(crate) fn both(
     dir: &Path,
     stem: &str,
     size: (u32, u32),

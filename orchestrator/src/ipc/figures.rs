@@ -183,6 +183,8 @@ pub struct Communication {
     pub delivered: Deliveries,
     /// The run's shared memory at the end of the tick loop (all ports still open).
     pub shared_memory: SharedMemory,
+    /// Stop notifications of the world at the end (not in `services`).
+    pub stop_notifications: u64,
 }
 
 impl Communication {
@@ -257,8 +259,11 @@ pub struct WorldReport {
     pub latency: Latency,
     /// Observations published, per robot.
     pub observations_sent: Vec<u64>,
-    /// Notifications sent on each robot's observation event service.
+    /// Data notifications sent on each robot's observation event service.
     pub observation_notifies: Vec<u64>,
+    /// Stop notifications sent on the observation event services, summed (repeated
+    /// every 20 ms until the agents are gone, so not a fixed number).
+    pub stop_notifies: u64,
     /// Commands received (all, valid or not).
     pub commands_received: u64,
     /// Commands from agents declared dead.

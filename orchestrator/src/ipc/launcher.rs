@@ -308,5 +308,6 @@ fn communication(run_id: &str, n: usize, w: &WorldReport, agents: &[AgentReport]
             d
         }),
         shared_memory: w.shared_memory,
+        stop_notifications: w.stop_notifies,
     }
 }

@@ -241,10 +241,11 @@ pub fn main() -> Result<(), IpcError> {
     // Ask every agent to exit, until no agent node is alive (a stopped one never will:
     // the orchestrator kills it after a grace period).
     let stop_deadline = Instant::now() + Duration::from_millis(1000);
+    let mut stop_notifies = 0u64;
     loop {
-        for (notifier, count) in ports.obs_notify.iter().zip(observation_notifies.iter_mut()) {
+        for notifier in &ports.obs_notify {
             if notifier.notify_with_custom_event_id(EventId::new(event::STOP)).is_ok() {
-                *count += 1;
+                stop_notifies += 1;
             }
         }
         std::thread::sleep(Duration::from_millis(20));
@@ -262,6 +263,7 @@ pub fn main() -> Result<(), IpcError> {
         latency: Latency::of(&mut latency_ns),
         observations_sent,
         observation_notifies,
+        stop_notifies,
         commands_received,
         commands_from_dead,
         deaths,

@@ -1,0 +1,255 @@
+//! One point of the scaling grid: a trial of `N` robots over one transport and exchange
+//! policy, reduced to the figures the study plots, with the analytic model's counts
+//! beside the measured ones.
+
+use std::time::Instant;
+
+use serde::{Deserialize, Serialize};
+use swarm_protocol::{Exchange, Scenario};
+
+use super::model::{run_model, Hearing, RunModel};
+use crate::inproc::run_measured;
+use crate::ipc::{launcher, IpcOptions};
+use crate::trial::TrialError;
+
+/// The transports the study compares.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum StudyTransport {
+    /// One thread.
+    Inproc,
+    /// One process per robot over iceoryx2.
+    Ipc,
+}
+
+impl StudyTransport {
+    /// Its name on the command line and in the CSV.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Inproc => "inproc",
+            Self::Ipc => "ipc",
+        }
+    }
+}
+
+/// What one trial of the grid measured. Figures a transport cannot measure are `None`
+/// (an in-process run has no wake-ups, processes or shared memory).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Point {
+    /// Robots.
+    pub n: u32,
+    /// `inproc` or `ipc`.
+    pub transport: String,
+    /// `global` or `local`.
+    pub exchange: String,
+    /// `R_c`, m (local only).
+    pub range_m: Option<f64>,
+    /// The arena's scale factor.
+    pub arena_scale: f64,
+    /// Seed.
+    pub seed: u64,
+    /// Ticks simulated.
+    pub ticks: u64,
+    /// Wall seconds of the tick loop.
+    pub wall_s: f64,
+    /// Simulated seconds per wall second.
+    pub real_time_factor: f64,
+    /// Tick latency, wall, median and 99th percentile (us).
+    pub tick_p50_us: f64,
+    /// See `tick_p50_us`.
+    pub tick_p99_us: f64,
+    /// Wake-ups of all processes per tick (ipc).
+    pub wakeups_per_tick: Option<f64>,
+    /// Samples published per tick, all services (ipc).
+    pub messages_per_tick: Option<f64>,
+    /// Payload bytes published per tick per robot, all services (ipc).
+    pub published_bytes_per_tick_per_robot: Option<f64>,
+    /// Beacon and window bytes handed to a robot per tick (what it hears).
+    pub delivered_bytes_per_tick_per_robot: f64,
+    /// Others a robot hears per tick, mean (the world's radio marks).
+    pub neighbours: f64,
+    /// CPU microseconds per agent per tick, start-up included (ipc).
+    pub cpu_per_agent_per_tick_us: Option<f64>,
+    /// CPU seconds of the world process (ipc).
+    pub world_cpu_s: Option<f64>,
+    /// Peak RSS of an agent process, mean, MB (ipc).
+    pub agent_rss_mb: Option<f64>,
+    /// Shared memory iceoryx2 reserved, MB (ipc).
+    pub shm_reserved_mb: Option<f64>,
+    /// Shared memory actually touched, MB (ipc).
+    pub shm_touched_mb: Option<f64>,
+    /// Window matches `m(p, W)` per robot per population update (AAPD).
+    pub matches_per_update: f64,
+    /// Others' windows in the suppression term per robot per update (AAPD).
+    pub suppressors_per_update: f64,
+    /// Wall microseconds of an agent's step on an update tick (AAPD; timed in an
+    /// in-process run of the same trial, for either transport).
+    pub update_step_us: Option<f64>,
+    /// Agents the world gave up on (ipc).
+    pub deaths: usize,
+    /// The model's counts equal the measured ones (ipc; inproc counts deliveries only).
+    pub model_exact: bool,
+    /// What differed, if anything.
+    pub model_mismatch: String,
+}
+
+/// An in-process run of `s`: the world's radio marks per tick, what the agents'
+/// detectors counted, the wall time of every tick, and the run's own figures.
+struct InprocRun {
+    hearing: Hearing,
+    matches_per_update: f64,
+    suppressors_per_update: f64,
+    tick_ns: Vec<u64>,
+    figures: crate::inproc::InprocFigures,
+}
+
+fn inproc_run(s: &Scenario, seed: u64) -> Result<InprocRun, TrialError> {
+    // tick 0 hands nothing over; ticks 1.. are marked in the observations each step makes
+    let mut others_heard = vec![0u64];
+    let mut det = (0u64, 0u64, 0u64);
+    let mut tick_ns = Vec::with_capacity(s.ticks() as usize);
+    let mut last = Instant::now();
+    let (_, figures) = run_measured(s, seed, |w, agents| {
+        let now = Instant::now();
+        tick_ns.push((now - last).as_nanos() as u64);
+        last = now;
+        others_heard.push(w.observations().iter().map(|o| o.radio_count.saturating_sub(1) as u64).sum());
+        det = agents.iter().filter_map(|a| a.detector()).fold((0, 0, 0), |d, x| {
+            (d.0 + x.window_matches(), d.1 + x.suppressing_windows(), d.2 + x.updates())
+        });
+    })
+    .map_err(TrialError::World)?;
+    others_heard.truncate(s.ticks() as usize);
+    let per = |v: u64| if det.2 == 0 { 0.0 } else { v as f64 / det.2 as f64 };
+    Ok(InprocRun {
+        hearing: Hearing { others_heard },
+        matches_per_update: per(det.0),
+        suppressors_per_update: per(det.1),
+        tick_ns,
+        figures,
+    })
+}
+
+/// Runs one point.
+pub fn measure(
+    s: &Scenario,
+    seed: u64,
+    transport: StudyTransport,
+    ipc: &IpcOptions,
+) -> Result<Point, TrialError> {
+    let n = s.trial.robots as u64;
+    let mut run = inproc_run(s, seed)?;
+    let model = run_model(s, &run.hearing);
+    let mut p = Point {
+        n: s.trial.robots,
+        transport: transport.name().into(),
+        exchange: match s.communication.exchange {
+            Exchange::Global => "global".into(),
+            Exchange::Local => "local".into(),
+        },
+        range_m: (s.communication.exchange == Exchange::Local).then_some(s.communication.range_m),
+        arena_scale: s.arena.scale,
+        seed,
+        ticks: s.ticks(),
+        neighbours: run.hearing.mean_neighbours(n),
+        matches_per_update: run.matches_per_update,
+        suppressors_per_update: run.suppressors_per_update,
+        // the detector's compute is the same in either transport; timed in one thread
+        update_step_us: (run.figures.update_steps > 0)
+            .then(|| run.figures.update_step_ns as f64 / run.figures.update_steps as f64 / 1e3),
+        ..Point::default()
+    };
+    let per_robot_tick = |v: u64| v as f64 / (n * s.ticks()).max(1) as f64;
+    match transport {
+        StudyTransport::Inproc => {
+            let f = run.figures;
+            let l = crate::ipc::figures::Latency::of(&mut run.tick_ns);
+            p.wall_s = f.wall_s;
+            p.real_time_factor = s.trial.duration_s / f.wall_s.max(1e-9);
+            (p.tick_p50_us, p.tick_p99_us) = (l.p50_us, l.p99_us);
+            p.delivered_bytes_per_tick_per_robot = per_robot_tick(delivered_bytes(&f.delivered));
+            let mismatch = compare_deliveries(&model, &f.delivered);
+            p.model_exact = mismatch.is_empty();
+            p.model_mismatch = mismatch;
+        }
+        StudyTransport::Ipc => {
+            let out = launcher::run(s, seed, ipc).map_err(TrialError::Ipc)?;
+            let c = out.results.communication.expect("an ipc run reports its communication");
+            p.wall_s = c.wall_s;
+            p.real_time_factor = c.real_time_factor;
+            (p.tick_p50_us, p.tick_p99_us) = (c.tick_latency.p50_us, c.tick_latency.p99_us);
+            p.wakeups_per_tick = Some(c.wakeups.per_tick);
+            let pubsub = c.services.iter().filter(|x| x.pattern == "publish-subscribe");
+            let (msgs, bytes) = pubsub.fold((0, 0), |a, x| (a.0 + x.messages, a.1 + x.bytes));
+            p.messages_per_tick = Some(msgs as f64 / c.ticks.max(1) as f64);
+            p.published_bytes_per_tick_per_robot = Some(per_robot_tick(bytes));
+            p.delivered_bytes_per_tick_per_robot = per_robot_tick(delivered_bytes(&c.delivered));
+            let agents: Vec<_> = c.processes.iter().filter(|x| x.role.starts_with("agent")).collect();
+            let mean = |f: &dyn Fn(&crate::ipc::figures::ProcessFigures) -> f64| {
+                agents.iter().map(|a| f(a)).sum::<f64>() / agents.len().max(1) as f64
+            };
+            p.cpu_per_agent_per_tick_us = Some(mean(&|a| a.cpu_s) / c.ticks.max(1) as f64 * 1e6);
+            p.agent_rss_mb = Some(mean(&|a| a.peak_rss_kb as f64) / 1024.0);
+            p.world_cpu_s = c.processes.iter().find(|x| x.role == "world").map(|w| w.cpu_s);
+            p.shm_reserved_mb = Some(c.shared_memory.allocated_bytes as f64 / 1e6);
+            p.shm_touched_mb = Some(c.shared_memory.resident_bytes as f64 / 1e6);
+            p.deaths = c.deaths.len();
+            let mismatch = compare_ipc(&model, &c);
+            p.model_exact = mismatch.is_empty();
+            p.model_mismatch = mismatch;
+        }
+    }
+    Ok(p)
+}
+
+fn delivered_bytes(d: &swarm_protocol::radio::Deliveries) -> u64 {
+    use std::mem::size_of;
+    d.beacons * size_of::<swarm_protocol::Beacon>() as u64
+        + d.windows * size_of::<swarm_protocol::BehaviouralWindow>() as u64
+}
+
+fn compare_deliveries(m: &RunModel, d: &swarm_protocol::radio::Deliveries) -> String {
+    let mut out = Vec::new();
+    if m.beacons_delivered.messages != d.beacons {
+        out.push(format!("beacons delivered: model {} measured {}", m.beacons_delivered.messages, d.beacons));
+    }
+    if m.windows_delivered.messages != d.windows {
+        out.push(format!("windows delivered: model {} measured {}", m.windows_delivered.messages, d.windows));
+    }
+    out.join("; ")
+}
+
+/// Every count of the ipc run's `communication` section the model predicts, compared.
+pub fn compare_ipc(m: &RunModel, c: &crate::ipc::Communication) -> String {
+    let sum = |prefix: &str, pattern: &str| {
+        c.services.iter().filter(|x| x.pattern == pattern && x.service.starts_with(prefix)).fold(
+            super::model::Load::default(),
+            |a, x| super::model::Load { messages: a.messages + x.messages, bytes: a.bytes + x.bytes },
+        )
+    };
+    use swarm_protocol::ipc as names;
+    let peer = |kind: &str| names::peer_service(kind, 0).trim_end_matches('0').to_string();
+    let checks = [
+        ("observations", m.observations, sum("swarm/obs/", "publish-subscribe")),
+        ("commands", m.commands, sum("swarm/cmd/", "publish-subscribe")),
+        ("beacons", m.beacons, sum(&peer(names::BEACON_KIND), "publish-subscribe")),
+        ("windows", m.windows, sum(&peer(names::WINDOW_KIND), "publish-subscribe")),
+    ];
+    let mut out: Vec<String> = checks
+        .iter()
+        .filter(|(_, a, b)| a != b)
+        .map(|(what, a, b)| format!("{what}: model {a:?} measured {b:?}"))
+        .collect();
+    let events = [
+        ("observation events", m.observation_events, sum("swarm/obs/", "event").messages),
+        ("command events", m.command_events, sum(names::COMMAND_EVENT, "event").messages),
+    ];
+    out.extend(
+        events.iter().filter(|(_, a, b)| a != b).map(|(w, a, b)| format!("{w}: model {a} measured {b}")),
+    );
+    let d = compare_deliveries(m, &c.delivered);
+    if !d.is_empty() {
+        out.push(d);
+    }
+    out.join("; ")
+}

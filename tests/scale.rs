@@ -1,0 +1,134 @@
+//! The scaling and communication-load study: the analytic model against real ipc runs,
+//! and `swarm scale` end to end.
+
+mod support;
+
+use support::*;
+use swarm_orchestrator::scale::measure::compare_ipc;
+use swarm_orchestrator::scale::model::{run_model, window_ticks, Hearing};
+use swarm_protocol::scenario::{Algorithm, ArenaKind, DetectorKind, FaultModel};
+use swarm_protocol::Exchange;
+
+/// The world's radio marks of a run, from an in-process run of the same trial.
+fn hearing(s: &swarm_protocol::Scenario, seed: u64) -> Hearing {
+    let mut others_heard = vec![0];
+    swarm_orchestrator::inproc::run(s, seed, |w, _| {
+        others_heard.push(w.observations().iter().map(|o| o.radio_count as u64 - 1).sum());
+    })
+    .unwrap();
+    others_heard.truncate(s.ticks() as usize);
+    Hearing { others_heard }
+}
+
+#[test]
+fn the_analytic_model_gives_the_measured_counts_exactly() {
+    for (exchange, range) in [(Exchange::Global, 5.0), (Exchange::Local, 2.5)] {
+        let mut s = scenario(6, Algorithm::Gpf, ArenaKind::Open, FaultModel::None);
+        s.detector.kind = DetectorKind::Aapd;
+        s.trial.duration_s = 110.0; // 660 ticks: windows at ticks 299 and 599
+        s.communication.exchange = exchange;
+        s.communication.range_m = range;
+        assert_eq!(window_ticks(&s), vec![299, 599]);
+        let h = if exchange == Exchange::Global { Hearing::global(6, s.ticks()) } else { hearing(&s, 12) };
+        let model = run_model(&s, &h);
+        let r = ipc_trial(&s, 12);
+        let c = r.communication.as_ref().unwrap();
+        assert!(c.deaths.is_empty());
+        assert_eq!(compare_ipc(&model, c), "", "{exchange:?}");
+        // the numbers themselves, for the global run, from the protocol alone
+        if exchange == Exchange::Global {
+            assert_eq!(model.observations.messages, 6 * 660);
+            assert_eq!(model.commands.messages, 6 * 661);
+            assert_eq!(model.beacons_delivered.messages, 6 * 5 * 659);
+            assert_eq!(model.windows_delivered.messages, 2 * 6 * 5);
+            assert_eq!(c.delivered.windows, 60);
+        } else {
+            // a 2.5 m radio in a 10 m arena hears fewer than all the others
+            assert!(c.delivered.beacons < 6 * 5 * 659 && c.delivered.beacons > 0, "{:?}", c.delivered);
+        }
+        // bytes follow from the sizes
+        let window_bytes = c.services.iter().filter(|x| x.service.starts_with("swarm/peer/window/"));
+        assert_eq!(window_bytes.map(|x| x.bytes).sum::<u64>(), model.windows.bytes);
+        assert_eq!(model.windows.bytes, 12 * std::mem::size_of::<swarm_protocol::BehaviouralWindow>() as u64);
+        assert!(c.shared_memory.allocated_bytes > 0 && c.shared_memory.resident_bytes > 0);
+        assert!(c.shared_memory.resident_bytes <= c.shared_memory.allocated_bytes);
+    }
+}
+
+#[test]
+fn the_study_command_produces_every_output_and_resumes() {
+    let dir = scratch("scale");
+    let out = dir.join("study");
+    let doc = dir.join("docs").join("COMMUNICATION.md");
+    let args = [
+        "scale",
+        "--robots",
+        "3,5",
+        "--seeds",
+        "1",
+        "--duration",
+        "60",
+        "--range",
+        "3",
+        "--trade-off-robots",
+        "5",
+        "--trade-off-seeds",
+        "1",
+        "--trade-off-duration",
+        "120",
+        "--out",
+        out.to_str().unwrap(),
+        "--doc",
+        doc.to_str().unwrap(),
+        "--no-progress",
+    ];
+    let o = swarm(&args);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(stdout.contains("8 grid points (8 with the model's counts exact)"), "{stdout}");
+    for f in
+        ["scale.csv", "trade-off.csv", "scale.md", "scale.png", "scale.svg", "trade-off.png", "trade-off.svg"]
+    {
+        let p = out.join(f);
+        assert!(
+            std::fs::metadata(&p).map(|m| m.len() > 100).unwrap_or(false),
+            "{} missing or empty",
+            p.display()
+        );
+    }
+    image::open(out.join("scale.png")).expect("a PNG");
+    // 2 sizes x 2 transports x 2 policies, one seed each
+    let csv = std::fs::read_to_string(out.join("scale.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 1 + 8, "{csv}");
+    assert!(csv.lines().skip(1).all(|l| l.contains(",true,")), "every row agrees with the model: {csv}");
+    let trade = std::fs::read_to_string(out.join("trade-off.csv")).unwrap();
+    assert_eq!(trade.lines().count(), 1 + 2);
+    let md = std::fs::read_to_string(&doc).unwrap();
+    for needle in [
+        "## Findings",
+        "## Trade-off",
+        "## Growth exponents",
+        "## Model against measurement",
+        "swarm scale --robots 3,5",
+    ] {
+        assert!(md.contains(needle), "COMMUNICATION.md lacks {needle}");
+    }
+    // figures are linked relative to the document, never by this machine's paths
+    assert!(md.contains("](../study/scale.png)"), "{md}");
+    assert!(!md.contains(&format!("]({}", dir.to_str().unwrap())), "{md}");
+
+    // a rerun finds every point on record and runs none
+    let before = std::fs::read_to_string(out.join("points.jsonl")).unwrap();
+    let o = swarm(&args);
+    assert!(o.status.success());
+    assert_eq!(std::fs::read_to_string(out.join("points.jsonl")).unwrap(), before);
+
+    // bad input names the flag and the accepted range, and runs nothing
+    let o = swarm(&["scale", "--robots", "0,5", "--out", out.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("--robots") && err.contains("[1, 1000]"), "{err}");
+    let o = swarm(&["scale", "--range", "-1", "--out", out.to_str().unwrap()]);
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--range"));
+    std::fs::remove_dir_all(dir).unwrap();
+}
