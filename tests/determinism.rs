@@ -120,7 +120,7 @@ fn under_local_exchange_an_agent_hears_only_robots_within_range() {
             for j in 0..20 {
                 let (a, b) = (at(obs.robot), at(j));
                 let d = ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt();
-                assert_eq!(obs.hears(j), d <= 3.0, "robot {} and {j} at {d} m", obs.robot);
+                assert_eq!(obs.radio.hears(j), d <= 3.0, "robot {} and {j} at {d} m", obs.robot);
                 checked += 1;
             }
         }

@@ -158,5 +158,6 @@ fn ipc_equals_inproc_under_local_exchange_and_delivers_the_same() {
     // fewer than the 9 others per tick of global exchange, but some
     let global_beacons = 9 * 10 * (r.ticks - 1);
     assert!(c.delivered.beacons > 0 && c.delivered.beacons < global_beacons, "{:?}", c.delivered);
-    assert!(c.delivered.windows > 0 && c.delivered.windows < 9 * 10, "{:?}", c.delivered);
+    let sent: u64 = c.services.iter().filter(|x| x.service.starts_with("swarm/peer/window/")).map(|x| x.messages).sum();
+    assert!(c.delivered.windows > 0 && c.delivered.windows < 9 * sent, "{:?} of {sent} windows", c.delivered);
 }

@@ -9,13 +9,12 @@ use swarm_orchestrator::scale::model::{run_model, window_ticks, Hearing};
 use swarm_protocol::scenario::{Algorithm, ArenaKind, DetectorKind, FaultModel};
 use swarm_protocol::Exchange;
 
-/// The world's radio marks of a run, from an in-process run of the same trial.
+/// The world's radio marks of a run, read off every observation of an in-process run of
+/// the same trial (tick 0's from the world before its first step).
 fn hearing(s: &swarm_protocol::Scenario, seed: u64) -> Hearing {
-    let mut others_heard = vec![0];
-    swarm_orchestrator::inproc::run(s, seed, |w, _| {
-        others_heard.push(w.observations().iter().map(|o| o.radio_count as u64 - 1).sum());
-    })
-    .unwrap();
+    let count = |w: &swarm_world::World| w.observations().iter().map(|o| o.radio.count as u64 - 1).sum();
+    let mut others_heard = vec![count(&swarm_world::World::new(s, seed).unwrap())];
+    swarm_orchestrator::inproc::run(s, seed, |w, _| others_heard.push(count(w))).unwrap();
     others_heard.truncate(s.ticks() as usize);
     Hearing { others_heard }
 }

@@ -5,15 +5,18 @@ use std::time::Instant;
 
 use swarm_agent::Agent;
 use swarm_protocol::radio::{heard, Deliveries};
-use swarm_protocol::{Beacon, BehaviouralWindow, Command, Scenario};
+use swarm_protocol::{Beacon, BehaviouralWindow, Command, Radio, Scenario};
 use swarm_world::{World, WorldError};
 
 /// What an in-process run measured beside the world: the medium's deliveries and the
 /// cost of the agents' steps on detector-update ticks.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct InprocFigures {
     /// Beacons and windows handed to agents (see [`Deliveries`]).
     pub delivered: Deliveries,
+    /// Per tick `t`, the others each robot's radio reached at `t`, summed over robots
+    /// (what the messages sent at `t` are delivered to).
+    pub others_heard: Vec<u64>,
     /// Agent steps on ticks where the AAPD detector updates its populations (0 without it).
     pub update_steps: u64,
     /// Wall nanoseconds of those steps, summed.
@@ -25,7 +28,8 @@ pub struct InprocFigures {
 /// Runs a whole trial in this thread and returns the world at its end.
 ///
 /// One tick: every agent, in robot-id order, reads its observation of `t` and the
-/// beacons (and behavioural windows) of `t - 1` that it hears ([`heard`]), and answers
+/// beacons (and behavioural windows) of `t - 1` that reached it ([`heard`], with its
+/// radio of `t - 1`), and answers
 /// with its command, beacon and, when due, window of `t`; the world then applies all
 /// commands and steps. `on_tick` sees the world and the agents after every step.
 pub fn run(
@@ -52,6 +56,8 @@ pub fn run_measured(
     let (mut beacons_heard, mut windows_heard) = (Vec::new(), Vec::new());
     let mut commands: Vec<Command> = Vec::with_capacity(n as usize);
     let mut figures = InprocFigures::default();
+    // each agent's radio when the messages it reads now were sent
+    let mut radio_prev = vec![Radio::default(); n as usize];
     let aapd = scenario.detector.kind == swarm_protocol::scenario::DetectorKind::Aapd;
     let update_every = scenario.ticks_in(scenario.detector.update_every_s).max(1);
     let start = Instant::now();
@@ -60,10 +66,14 @@ pub fn run_measured(
         beacons_next.clear();
         windows_next.clear();
         let timed = aapd && t > 0 && t % update_every == 0;
-        for (agent, obs) in agents.iter_mut().zip(world.observations()) {
-            figures.delivered.count(obs, &beacons_prev, &windows_prev);
-            let bs = heard(obs, &beacons_prev, &mut beacons_heard);
-            let ws = heard(obs, &windows_prev, &mut windows_heard);
+        figures
+            .others_heard
+            .push(world.observations().iter().map(|o| o.radio.count.saturating_sub(1) as u64).sum());
+        for ((agent, obs), radio) in agents.iter_mut().zip(world.observations()).zip(radio_prev.iter_mut()) {
+            figures.delivered.count(obs.robot, radio, &beacons_prev, &windows_prev);
+            let bs = heard(radio, &beacons_prev, &mut beacons_heard);
+            let ws = heard(radio, &windows_prev, &mut windows_heard);
+            *radio = obs.radio;
             let clock = timed.then(Instant::now);
             let out = agent.step(obs, bs, ws);
             if let Some(c) = clock {

@@ -23,8 +23,8 @@ pub mod seed;
 pub use error::ConfigError;
 pub use message::{
     Action, Beacon, BehaviouralWindow, Command, ControllerMode, NestReading, Observation, ObstacleReading,
-    RobotReading, SensedLink, MAX_BEACON_LINKS, MAX_OBSTACLES, MAX_SENSED_ROBOTS, NEST_COUNT, RADIO_WORDS,
-    WINDOW_CAPACITY,
+    Radio, RobotReading, SensedLink, MAX_BEACON_LINKS, MAX_OBSTACLES, MAX_SENSED_ROBOTS, NEST_COUNT,
+    RADIO_WORDS, WINDOW_CAPACITY,
 };
 pub use radio::Broadcast;
 pub use scenario::{Algorithm, ArenaKind, Exchange, FaultModel, Scenario};

@@ -24,7 +24,7 @@ pub const MAX_BEACON_LINKS: usize = 64;
 pub const NEST_COUNT: usize = 3;
 /// Capacity of a [`BehaviouralWindow`], samples (the paper's `|W|` = 300).
 pub const WINDOW_CAPACITY: usize = 300;
-/// Words of [`Observation::radio`]: one bit per robot slot, for up to 1,024 robots
+/// Words of a [`Radio`]: one bit per robot slot, for up to 1,024 robots
 /// (`trial.robots` is at most 1,000).
 pub const RADIO_WORDS: usize = 16;
 
@@ -134,13 +134,47 @@ pub struct Observation {
     pub robots: [RobotReading; MAX_SENSED_ROBOTS],
     /// The nests, in the scenario's order.
     pub nests: [NestReading; NEST_COUNT],
-    /// Number of bits set in `radio`.
-    pub radio_count: u32,
+    /// Whom this robot's radio reaches this tick, both ways: what it and they send now
+    /// (see [`crate::radio`]).
+    pub radio: Radio,
+}
+
+/// A set of robot slots: whom a robot's radio reaches at one tick (itself included).
+///
+/// ```
+/// use swarm_protocol::Radio;
+/// let mut r = Radio::default();
+/// assert!(!r.hears(70));
+/// r.insert(70);
+/// r.insert(70);
+/// assert!(r.hears(70) && !r.hears(6) && r.count == 1);
+/// ```
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, ZeroCopySend)]
+pub struct Radio {
+    /// Bit `j % 64` of word `j / 64` is set for robot `j`.
+    pub words: [u64; RADIO_WORDS],
+    /// Number of bits set.
+    pub count: u32,
     /// Explicit padding.
     pub _pad: u32,
-    /// Bit `j % 64` of word `j / 64` is set if this robot hears robot `j`'s beacon and
-    /// window of the previous tick (see [`crate::radio`]); its own bit is set too.
-    pub radio: [u64; RADIO_WORDS],
+}
+
+impl Radio {
+    /// True if robot `j` is in the set.
+    pub fn hears(&self, j: RobotId) -> bool {
+        let j = j as usize;
+        j < 64 * RADIO_WORDS && self.words[j / 64] & (1 << (j % 64)) != 0
+    }
+
+    /// Adds robot `j` (below `64 * RADIO_WORDS`).
+    pub fn insert(&mut self, j: RobotId) {
+        let (w, b) = (j as usize / 64, j as usize % 64);
+        if self.words[w] & (1 << b) == 0 {
+            self.words[w] |= 1 << b;
+            self.count += 1;
+        }
+    }
 }
 
 impl Observation {
@@ -158,39 +192,8 @@ impl Observation {
             obstacles: [ObstacleReading::default(); MAX_OBSTACLES],
             robots: [RobotReading::default(); MAX_SENSED_ROBOTS],
             nests: [NestReading::default(); NEST_COUNT],
-            radio_count: 0,
-            _pad: 0,
-            radio: [0; RADIO_WORDS],
+            radio: Radio::default(),
         }
-    }
-
-    /// True if this robot hears robot `j` (see [`Observation::radio`]).
-    ///
-    /// ```
-    /// use swarm_protocol::Observation;
-    /// let mut obs = Observation::empty(0, 1);
-    /// assert!(!obs.hears(70));
-    /// obs.set_heard(70);
-    /// assert!(obs.hears(70) && !obs.hears(6) && obs.radio_count == 1);
-    /// ```
-    pub fn hears(&self, j: RobotId) -> bool {
-        let j = j as usize;
-        j < 64 * RADIO_WORDS && self.radio[j / 64] & (1 << (j % 64)) != 0
-    }
-
-    /// Marks robot `j` as heard (`j` below `64 * RADIO_WORDS`).
-    pub fn set_heard(&mut self, j: RobotId) {
-        let (w, b) = (j as usize / 64, j as usize % 64);
-        if self.radio[w] & (1 << b) == 0 {
-            self.radio[w] |= 1 << b;
-            self.radio_count += 1;
-        }
-    }
-
-    /// Marks nobody as heard.
-    pub fn clear_heard(&mut self) {
-        self.radio = [0; RADIO_WORDS];
-        self.radio_count = 0;
     }
 
     /// True if the flag bit `flag` (from [`obs_flags`]) is set.
@@ -445,11 +448,10 @@ mod tests {
                 + 24 * MAX_OBSTACLES
                 + 32 * MAX_SENSED_ROBOTS
                 + 32 * NEST_COUNT
-                + 4
-                + 4
-                + 8 * RADIO_WORDS
+                + std::mem::size_of::<Radio>()
         );
         assert_eq!(std::mem::size_of::<Beacon>() % 8, 0);
+        assert_eq!(std::mem::size_of::<Radio>(), 8 * RADIO_WORDS + 8);
     }
 
     #[test]

@@ -1,13 +1,16 @@
 //! Who hears whom: the window-exchange policy (`communication.exchange`) as the medium
 //! between the agents.
 //!
-//! The world knows where every robot is, so it marks in each [`Observation`] the robots
-//! whose beacons and behavioural windows `W_j` of the previous tick reach this one
-//! ([`Observation::radio`]): all of them under `global` (the paper), those within `R_c`
-//! under `local`. Both transports hand an agent only what it hears, through [`heard`], so
-//! the in-process and the multi-process runs stay equal bit for bit.
+//! The world knows where every robot is, so it marks in each [`Observation`] of tick `t`
+//! whom the robot's radio reaches at `t` ([`Observation::radio`], a [`Radio`]): every
+//! robot under `global` (the paper), those within `R_c` under `local`. A beacon or window
+//! sent at `t` reaches the robots within range *when it is sent*, as a broadcast does;
+//! the receiver reads it at `t + 1` and filters it with the radio of its own observation
+//! of `t` (the relation is symmetric). Both transports hand an agent only what reached
+//! it, through [`heard`], so the in-process and the multi-process runs stay equal bit
+//! for bit.
 
-use crate::{Beacon, BehaviouralWindow, Observation, RobotId};
+use crate::{Beacon, BehaviouralWindow, Radio, RobotId};
 
 /// A message an agent broadcasts to the others.
 pub trait Broadcast: Copy {
@@ -27,32 +30,33 @@ impl Broadcast for BehaviouralWindow {
     }
 }
 
-/// The messages of `all` whose senders the robot of `obs` hears, in their order: `all`
-/// itself if it hears every one, else a copy of those in `scratch`.
+/// The messages of `sent` (all of one tick) that reached a robot whose radio at that
+/// tick was `radio`, in their order: `sent` itself if every one did, else a copy of those
+/// in `scratch`.
 ///
 /// ```
-/// use swarm_protocol::{radio::heard, Beacon, Observation};
-/// let all = [Beacon::empty(0, 0), Beacon::empty(0, 1), Beacon::empty(0, 2)];
-/// let mut obs = Observation::empty(1, 0);
-/// obs.set_heard(0);
-/// obs.set_heard(2);
+/// use swarm_protocol::{radio::heard, Beacon, Radio};
+/// let sent = [Beacon::empty(0, 0), Beacon::empty(0, 1), Beacon::empty(0, 2)];
+/// let mut radio = Radio::default();
+/// radio.insert(0);
+/// radio.insert(2);
 /// let mut scratch = Vec::new();
-/// let ids: Vec<u32> = heard(&obs, &all, &mut scratch).iter().map(|b| b.robot).collect();
+/// let ids: Vec<u32> = heard(&radio, &sent, &mut scratch).iter().map(|b| b.robot).collect();
 /// assert_eq!(ids, [0, 2]);
 /// ```
-pub fn heard<'a, M: Broadcast>(obs: &Observation, all: &'a [M], scratch: &'a mut Vec<M>) -> &'a [M] {
-    if all.iter().all(|m| obs.hears(m.sender())) {
-        return all;
+pub fn heard<'a, M: Broadcast>(radio: &Radio, sent: &'a [M], scratch: &'a mut Vec<M>) -> &'a [M] {
+    if sent.iter().all(|m| radio.hears(m.sender())) {
+        return sent;
     }
     scratch.clear();
-    scratch.extend(all.iter().filter(|m| obs.hears(m.sender())).copied());
+    scratch.extend(sent.iter().filter(|m| radio.hears(m.sender())).copied());
     scratch
 }
 
-/// Number of the messages of `all` from other robots that the robot of `obs` hears: what
-/// the medium delivers to it (its own is not a delivery).
-pub fn delivered<M: Broadcast>(obs: &Observation, all: &[M]) -> u64 {
-    all.iter().filter(|m| m.sender() != obs.robot && obs.hears(m.sender())).count() as u64
+/// Number of the messages of `sent` from robots other than `me` that reached `me` (whose
+/// radio was `radio`): what the medium delivers to it (its own is not a delivery).
+pub fn delivered<M: Broadcast>(me: RobotId, radio: &Radio, sent: &[M]) -> u64 {
+    sent.iter().filter(|m| m.sender() != me && radio.hears(m.sender())).count() as u64
 }
 
 /// Broadcasts the medium delivered to receivers over a run (a receiver's own message is
@@ -66,10 +70,11 @@ pub struct Deliveries {
 }
 
 impl Deliveries {
-    /// Counts what the robot of `obs` is handed of `beacons` and `windows`.
-    pub fn count(&mut self, obs: &Observation, beacons: &[Beacon], windows: &[BehaviouralWindow]) {
-        self.beacons += delivered(obs, beacons);
-        self.windows += delivered(obs, windows);
+    /// Counts what `me`, with radio `radio` when they were sent, is handed of `beacons`
+    /// and `windows`.
+    pub fn count(&mut self, me: RobotId, radio: &Radio, beacons: &[Beacon], windows: &[BehaviouralWindow]) {
+        self.beacons += delivered(me, radio, beacons);
+        self.windows += delivered(me, radio, windows);
     }
 
     /// Adds `o` to `self`.

@@ -1,8 +1,8 @@
-//! The medium between the agents: which robots hear which this tick, written into each
+//! The medium between the agents: whose radio reaches whom this tick, written into each
 //! observation's [`Observation::radio`] (see [`swarm_protocol::radio`]).
 
 use nalgebra::Point2;
-use swarm_protocol::{Exchange, Observation, RobotId};
+use swarm_protocol::{Exchange, Observation, Radio, RobotId};
 
 /// Marks in `observations[i]` the robots slot `i` hears. `positions[i]` is slot `i`'s
 /// position, `None` while its body is not in the arena (a waiting replacement).
@@ -17,9 +17,9 @@ use swarm_protocol::{Exchange, Observation, RobotId};
 /// let at = [Some(Point2::new(0.0, 0.0)), Some(Point2::new(3.0, 0.0)), Some(Point2::new(9.0, 0.0))];
 /// let mut obs: Vec<Observation> = (0..3).map(|i| Observation::empty(0, i)).collect();
 /// mark_heard(Exchange::Local, 5.0, &at, &mut obs);
-/// assert!(obs[0].hears(1) && !obs[0].hears(2) && obs[2].radio_count == 1);
+/// assert!(obs[0].radio.hears(1) && !obs[0].radio.hears(2) && obs[2].radio.count == 1);
 /// mark_heard(Exchange::Global, 5.0, &at, &mut obs);
-/// assert!(obs[0].hears(2) && obs[2].radio_count == 3);
+/// assert!(obs[0].radio.hears(2) && obs[2].radio.count == 3);
 /// ```
 pub fn mark_heard(
     exchange: Exchange,
@@ -29,29 +29,28 @@ pub fn mark_heard(
 ) {
     let n = positions.len().min(observations.len());
     for obs in observations.iter_mut() {
-        obs.clear_heard();
+        obs.radio = Radio::default();
     }
     match exchange {
         Exchange::Global => {
-            let mut all = Observation::empty(0, 0);
+            let mut all = Radio::default();
             for j in 0..n {
-                all.set_heard(j as RobotId);
+                all.insert(j as RobotId);
             }
             for obs in &mut observations[..n] {
-                obs.radio = all.radio;
-                obs.radio_count = all.radio_count;
+                obs.radio = all;
             }
         }
         Exchange::Local => {
             let r2 = range * range;
             for i in 0..n {
                 let Some(pi) = positions[i] else { continue };
-                observations[i].set_heard(i as RobotId);
+                observations[i].radio.insert(i as RobotId);
                 for j in i + 1..n {
                     let Some(pj) = positions[j] else { continue };
                     if (pi - pj).norm_squared() <= r2 {
-                        observations[i].set_heard(j as RobotId);
-                        observations[j].set_heard(i as RobotId);
+                        observations[i].radio.insert(j as RobotId);
+                        observations[j].radio.insert(i as RobotId);
                     }
                 }
             }

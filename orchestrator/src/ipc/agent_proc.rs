@@ -2,7 +2,7 @@
 //! observation service, the peer (beacon) service and the command service.
 //!
 //! Per tick: wake on the observation's event, read observation `t`, take the beacons of
-//! `t - 1` it hears (see [`swarm_protocol::radio`]) in robot-id order, step, publish beacon `t`, then command `t`, then wake the
+//! `t - 1` that reached it (see [`swarm_protocol::radio`]) in robot-id order, step, publish beacon `t`, then command `t`, then wake the
 //! world.
 
 use std::time::Duration;
@@ -57,6 +57,8 @@ pub fn main(robot: RobotId) -> Result<(), IpcError> {
     let mut stop = false;
     let mut delivered = Deliveries::default();
     let (mut beacons_heard, mut windows_heard) = (Vec::new(), Vec::new());
+    // this robot's radio when the messages it reads now were sent (the previous tick)
+    let mut radio_prev = swarm_protocol::Radio::default();
     while !stop && !orphaned.stop() {
         ports
             .obs_listen
@@ -84,9 +86,10 @@ pub fn main(robot: RobotId) -> Result<(), IpcError> {
                 (_, None) => (beacons.of_tick(t - 1), &[]),
                 (_, Some(w)) => (beacons.of_tick(t - 1), w.of_tick(t - 1)),
             };
-            delivered.count(&obs, bs, ws);
-            let bs = heard(&obs, bs, &mut beacons_heard);
-            let ws = heard(&obs, ws, &mut windows_heard);
+            delivered.count(robot, &radio_prev, bs, ws);
+            let bs = heard(&radio_prev, bs, &mut beacons_heard);
+            let ws = heard(&radio_prev, ws, &mut windows_heard);
+            radio_prev = obs.radio;
             let out = agent.step(&obs, bs, ws);
             if out.publishes_window {
                 if let (Some(link), Some(w)) = (windows.as_mut(), agent.window()) {

@@ -104,25 +104,21 @@ struct InprocRun {
 }
 
 fn inproc_run(s: &Scenario, seed: u64) -> Result<InprocRun, TrialError> {
-    // tick 0 hands nothing over; ticks 1.. are marked in the observations each step makes
-    let mut others_heard = vec![0u64];
     let mut det = (0u64, 0u64, 0u64);
     let mut tick_ns = Vec::with_capacity(s.ticks() as usize);
     let mut last = Instant::now();
-    let (_, figures) = run_measured(s, seed, |w, agents| {
+    let (_, figures) = run_measured(s, seed, |_, agents| {
         let now = Instant::now();
         tick_ns.push((now - last).as_nanos() as u64);
         last = now;
-        others_heard.push(w.observations().iter().map(|o| o.radio_count.saturating_sub(1) as u64).sum());
         det = agents.iter().filter_map(|a| a.detector()).fold((0, 0, 0), |d, x| {
             (d.0 + x.window_matches(), d.1 + x.suppressing_windows(), d.2 + x.updates())
         });
     })
     .map_err(TrialError::World)?;
-    others_heard.truncate(s.ticks() as usize);
     let per = |v: u64| if det.2 == 0 { 0.0 } else { v as f64 / det.2 as f64 };
     Ok(InprocRun {
-        hearing: Hearing { others_heard },
+        hearing: Hearing { others_heard: figures.others_heard.clone() },
         matches_per_update: per(det.0),
         suppressors_per_update: per(det.1),
         tick_ns,
@@ -162,7 +158,7 @@ pub fn measure(
     let per_robot_tick = |v: u64| v as f64 / (n * s.ticks()).max(1) as f64;
     match transport {
         StudyTransport::Inproc => {
-            let f = run.figures;
+            let f = &run.figures;
             let l = crate::ipc::figures::Latency::of(&mut run.tick_ns);
             p.wall_s = f.wall_s;
             p.real_time_factor = s.trial.duration_s / f.wall_s.max(1e-9);

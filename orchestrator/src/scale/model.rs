@@ -45,10 +45,11 @@ pub struct RunModel {
     pub beacons: Load,
     /// Windows published: `N` per round (AAPD only).
     pub windows: Load,
-    /// Beacons handed to other agents: `sum over t in 1..T of sum_i |H_i(t)|`, `H_i(t)` the
-    /// others robot `i` hears at `t` (`N - 1` each under global).
+    /// Beacons handed to other agents: `sum over t in 0..T-1 of sum_i |H_i(t)|`, `H_i(t)`
+    /// the others robot `i`'s radio reaches at `t` (`N - 1` each under global): a beacon
+    /// sent at `t` is read at `t + 1`, so the last tick's are never handed over.
     pub beacons_delivered: Load,
-    /// Windows handed to other agents: the same sum over the ticks that follow a round.
+    /// Windows handed to other agents: the same sum over the ticks windows are sent at.
     pub windows_delivered: Load,
 }
 
@@ -63,7 +64,8 @@ pub fn window_ticks(s: &Scenario) -> Vec<u64> {
     (0..s.ticks()).filter(|t| (t + 1) % u == 0 && t + 1 >= w).collect()
 }
 
-/// Who hears whom over a run, as the world marked it ([`swarm_protocol::radio`]).
+/// Whose radio reached whom over a run, as the world marked it
+/// ([`swarm_protocol::radio`]).
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Hearing {
     /// `sum_i |H_i(t)|` for every tick `t` (others only).
@@ -76,13 +78,13 @@ impl Hearing {
         Self { others_heard: vec![n * n.saturating_sub(1); ticks as usize] }
     }
 
-    /// Mean others heard per robot and tick, over ticks `1..T` (those that hand over).
+    /// Mean others reached per robot and tick.
     pub fn mean_neighbours(&self, n: u64) -> f64 {
-        let t = self.others_heard.len().saturating_sub(1);
+        let t = self.others_heard.len();
         if t == 0 || n == 0 {
             return 0.0;
         }
-        self.others_heard[1..].iter().sum::<u64>() as f64 / (t as f64 * n as f64)
+        self.others_heard.iter().sum::<u64>() as f64 / (t as f64 * n as f64)
     }
 }
 
@@ -111,9 +113,9 @@ pub fn run_model(s: &Scenario, hearing: &Hearing) -> RunModel {
         command_events: n * (t + 1),
         beacons: Load::of::<Beacon>(n * t),
         windows: Load::of::<BehaviouralWindow>(n * rounds.len() as u64),
-        beacons_delivered: Load::of::<Beacon>((1..t).map(heard_at).sum()),
+        beacons_delivered: Load::of::<Beacon>((0..t.saturating_sub(1)).map(heard_at).sum()),
         windows_delivered: Load::of::<BehaviouralWindow>(
-            rounds.iter().filter(|&&r| r + 1 < t).map(|&r| heard_at(r + 1)).sum(),
+            rounds.iter().filter(|&&r| r + 1 < t).map(|&r| heard_at(r)).sum(),
         ),
     }
 }
