@@ -158,6 +158,32 @@ fn ipc_equals_inproc_under_local_exchange_and_delivers_the_same() {
     // fewer than the 9 others per tick of global exchange, but some
     let global_beacons = 9 * 10 * (r.ticks - 1);
     assert!(c.delivered.beacons > 0 && c.delivered.beacons < global_beacons, "{:?}", c.delivered);
-    let sent: u64 = c.services.iter().filter(|x| x.service.starts_with("swarm/peer/window/")).map(|x| x.messages).sum();
+    let sent: u64 =
+        c.services.iter().filter(|x| x.service.starts_with("swarm/peer/window/")).map(|x| x.messages).sum();
     assert!(c.delivered.windows > 0 && c.delivered.windows < 9 * sent, "{:?} of {sent} windows", c.delivered);
+}
+
+#[test]
+fn cell_routing_of_local_exchange_gives_the_inproc_trial_with_moves_replacements_and_scaled_arenas() {
+    // Under local exchange the agents publish on the service of the arena cell they are
+    // in and subscribe to the cells within reach, re-subscribing as they move: every
+    // message that reached a robot must still arrive. T_R replaces robots (waiting
+    // replacements listen on the base's cells); a scaled arena has many cells.
+    let mut a = scenario(10, Algorithm::Gpf, ArenaKind::Open, FaultModel::All { p_min: 0.05, p_max: 0.15 });
+    a.detector.kind = DetectorKind::Aapd;
+    a.resolution.policy = ResolutionPolicy::Reactive;
+    a.trial.duration_s = 400.0;
+    a.communication.exchange = swarm_protocol::Exchange::Local;
+    a.communication.range_m = 2.0;
+    let r = assert_same(&a, 41);
+    assert!(r.resolution.replacements > 0, "the run must exercise replacements: {:?}", r.resolution);
+    let mut b = scenario(40, Algorithm::Lpf, ArenaKind::Open, FaultModel::None);
+    b.detector.kind = DetectorKind::Aapd;
+    b.trial.duration_s = 120.0;
+    b.arena.scale = 2.0;
+    b.communication.exchange = swarm_protocol::Exchange::Local;
+    b.communication.range_m = 3.0;
+    let r = assert_same(&b, 42);
+    let c = r.communication.unwrap();
+    assert!(c.services.iter().any(|s| s.service == "swarm/peer/beacon/cell/*"), "{:?}", c.services);
 }

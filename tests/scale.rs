@@ -50,7 +50,7 @@ fn the_analytic_model_gives_the_measured_counts_exactly() {
         assert_eq!(window_bytes.map(|x| x.bytes).sum::<u64>(), model.windows.bytes);
         assert_eq!(model.windows.bytes, 12 * std::mem::size_of::<swarm_protocol::BehaviouralWindow>() as u64);
         assert!(c.shared_memory.allocated_bytes > 0 && c.shared_memory.resident_bytes > 0);
-        assert!(c.shared_memory.resident_bytes <= c.shared_memory.allocated_bytes);
+        // (touched can exceed reserved: tmpfs counts whole pages of small files)
     }
 }
 

@@ -8,7 +8,7 @@
 use std::time::Duration;
 
 use swarm_agent::Agent;
-use swarm_protocol::ipc::{self as names, event, read_frame, write_frame, Handoff, HELLO_TICK};
+use swarm_protocol::ipc::{self as names, event, read_frame, write_frame, CellGrid, Handoff, HELLO_TICK};
 use swarm_protocol::radio::{heard, Deliveries};
 use swarm_protocol::scenario::DetectorKind;
 use swarm_protocol::{Beacon, BehaviouralWindow, Command, RobotId};
@@ -32,10 +32,11 @@ pub fn main(robot: RobotId) -> Result<(), IpcError> {
     let cfg = run_config(&h.run_id)?;
     let node = make_node(&cfg, &names::agent_node(robot))?;
     let timeout = Duration::from_secs(30) + Duration::from_millis(100 * n as u64);
-    let ports = AgentPorts::open(&node, &cfg, robot, n, timeout)?;
-    let mut beacons = super::services::retry(timeout, || PeerLink::<Beacon>::open(&node, robot, n))?;
+    let cells = CellGrid::of(&scenario);
+    let ports = AgentPorts::open(&node, &cfg, robot, n, cells, timeout)?;
+    let mut beacons = super::services::retry(timeout, || PeerLink::<Beacon>::open(&node, robot, n, cells))?;
     let mut windows = if scenario.detector.kind == DetectorKind::Aapd {
-        Some(super::services::retry(timeout, || PeerLink::<BehaviouralWindow>::open(&node, robot, n))?)
+        Some(super::services::retry(timeout, || PeerLink::<BehaviouralWindow>::open(&node, robot, n, cells))?)
     } else {
         None
     };
@@ -49,6 +50,7 @@ pub fn main(robot: RobotId) -> Result<(), IpcError> {
         commands_sent += 1;
         Ok(())
     };
+    let startup_cpu_s = super::figures::cpu_seconds();
     send(Command::idle(HELLO_TICK, robot))?;
     ports.cmd_notify.notify().map_err(|e| err("notify world", e))?;
     command_notifies += 1;
@@ -72,7 +74,6 @@ pub fn main(robot: RobotId) -> Result<(), IpcError> {
             )
             .map_err(|e| err("waiting for an observation", e))?;
         wakeups += 1;
-        let mut answered = false;
         while let Some(s) = ports.obs_sub.receive().map_err(|e| err("receiving an observation", e))? {
             let obs = *s;
             drop(s);
@@ -91,6 +92,12 @@ pub fn main(robot: RobotId) -> Result<(), IpcError> {
             let ws = heard(&radio_prev, ws, &mut windows_heard);
             radio_prev = obs.radio;
             let out = agent.step(&obs, bs, ws);
+            // local exchange: send from this tick's cell, hear the next tick's neighbours
+            let pose = Some([obs.pose[0], obs.pose[1]]);
+            beacons.follow(pose, t)?;
+            if let Some(w) = windows.as_mut() {
+                w.follow(pose, t)?;
+            }
             if out.publishes_window {
                 if let (Some(link), Some(w)) = (windows.as_mut(), agent.window()) {
                     link.publish(*w)?;
@@ -101,9 +108,9 @@ pub fn main(robot: RobotId) -> Result<(), IpcError> {
             }
             beacons.publish(out.beacon)?;
             send(out.command)?;
-            answered = true;
-        }
-        if answered {
+            // one wake-up per command: the world may take this command by polling and
+            // publish the next observation before this notification, so one wake of
+            // this agent can answer two ticks
             ports.cmd_notify.notify().map_err(|e| err("notify world", e))?;
             command_notifies += 1;
         }
@@ -119,7 +126,10 @@ pub fn main(robot: RobotId) -> Result<(), IpcError> {
         windows_received: windows.as_ref().map_or(0, |w| w.received),
         windows_rejected: windows.as_ref().map(|w| w.rejected).unwrap_or_default(),
         delivered,
-        process: ProcessFigures::of_self(&names::agent_node(robot), wakeups),
+        process: ProcessFigures {
+            startup_cpu_s,
+            ..ProcessFigures::of_self(&names::agent_node(robot), wakeups)
+        },
     };
     drop(beacons);
     drop(windows);

@@ -33,6 +33,9 @@ pub struct ProcessFigures {
     pub pid: u32,
     /// CPU seconds (`/proc/self/task/*/schedstat`, see [`cpu_seconds`]).
     pub cpu_s: f64,
+    /// Of them, CPU seconds before its first tick (opening its services).
+    #[serde(default)]
+    pub startup_cpu_s: f64,
     /// Peak resident set size, kB (`VmHWM` of `/proc/self/status`).
     pub peak_rss_kb: u64,
     /// Times it woke from a wait.
@@ -46,6 +49,7 @@ impl ProcessFigures {
             role: role.to_string(),
             pid: std::process::id(),
             cpu_s: cpu_seconds(),
+            startup_cpu_s: 0.0,
             peak_rss_kb: peak_rss_kb(),
             wakeups,
         }

@@ -139,7 +139,9 @@ pub fn run(scenario: &Scenario, seed: u64, opts: &IpcOptions) -> Result<IpcOutco
     }
     let mut results: TrialResults = serde_json::from_str(&world_report.results_json)
         .map_err(|e| IpcError(format!("bad results from the world: {e}")))?;
-    results.communication = Some(communication(&run_id, n, &world_report, &agent_reports, scenario.dt()));
+    let cells = swarm_protocol::ipc::CellGrid::of(scenario).is_some();
+    results.communication =
+        Some(communication(&run_id, n, &world_report, &agent_reports, scenario.dt(), cells));
     Ok(IpcOutcome { results })
 }
 
@@ -222,7 +224,14 @@ fn supervise(exe: &std::path::Path, run_id: &str, n: usize, handoff: &Handoff) -
     Ok((report, agent_reports))
 }
 
-fn communication(run_id: &str, n: usize, w: &WorldReport, agents: &[AgentReport], dt: f64) -> Communication {
+fn communication(
+    run_id: &str,
+    n: usize,
+    w: &WorldReport,
+    agents: &[AgentReport],
+    dt: f64,
+    cells: bool,
+) -> Communication {
     use std::mem::size_of;
     use swarm_protocol::{Beacon, BehaviouralWindow, Command, Observation};
     let mut services = Vec::with_capacity(2 * n + 3);
@@ -250,12 +259,21 @@ fn communication(run_id: &str, n: usize, w: &WorldReport, agents: &[AgentReport]
             bytes: a.commands_sent * size_of::<Command>() as u64,
         });
     }
-    let (groups, per) = names::peer_groups(n);
+    // per group service under global exchange; under local, summed over the cell services
+    // (an agent publishes on the cell it is in, which changes)
+    let (groups, per) = if cells { (1, n.max(1)) } else { names::peer_groups(n) };
+    let peer_name = |kind: &str, g: usize| {
+        if cells {
+            names::peer_cell_service(kind, 0).replace("/0", "/*")
+        } else {
+            names::peer_service(kind, g)
+        }
+    };
     for g in 0..groups {
         let beacons: u64 =
             agents.iter().filter(|a| a.robot as usize / per == g).map(|a| a.beacons_sent).sum();
         services.push(ServiceLoad {
-            service: names::peer_service(names::BEACON_KIND, g),
+            service: peer_name(names::BEACON_KIND, g),
             pattern: "publish-subscribe".into(),
             messages: beacons,
             bytes: beacons * size_of::<Beacon>() as u64,
@@ -264,7 +282,7 @@ fn communication(run_id: &str, n: usize, w: &WorldReport, agents: &[AgentReport]
             agents.iter().filter(|a| a.robot as usize / per == g).map(|a| a.windows_sent).sum();
         if windows > 0 {
             services.push(ServiceLoad {
-                service: names::peer_service(names::WINDOW_KIND, g),
+                service: peer_name(names::WINDOW_KIND, g),
                 pattern: "publish-subscribe".into(),
                 messages: windows,
                 bytes: windows * size_of::<BehaviouralWindow>() as u64,

@@ -12,10 +12,12 @@ use iceoryx2::port::publisher::Publisher;
 use iceoryx2::port::subscriber::Subscriber;
 use iceoryx2::prelude::*;
 use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
 use swarm_protocol::ipc as names;
+use swarm_protocol::ipc::CellGrid;
 use swarm_protocol::{Beacon, BehaviouralWindow, Broadcast, RobotId, WINDOW_CAPACITY};
 
-use super::services::{err, service_name, Svc};
+use super::services::{err, service_name, Held, Svc};
 use super::IpcError;
 
 /// A fixed-size message every agent sends to every other agent.
@@ -85,11 +87,81 @@ impl PeerRejections {
     }
 }
 
-/// One agent's end of the peer services of kind `M`: a publisher on its group's service,
-/// a subscriber on every group's.
-pub struct PeerLink<M: PeerMessage> {
-    publisher: Publisher<Svc, M, ()>,
-    subscribers: Vec<Subscriber<Svc, M, ()>>,
+/// How an agent's peer messages travel.
+enum Route<'n, M: PeerMessage> {
+    /// `global`: a publisher on its group's service, a subscriber on every group's.
+    Groups { publisher: Publisher<Svc, M, ()>, subscribers: Vec<Subscriber<Svc, M, ()>> },
+    /// `local`: a publisher on the service of the cell it is in, subscribers on the cells
+    /// within reach (see [`CellGrid`]), opened as it moves.
+    Cells(Box<CellRoute<'n, M>>),
+}
+
+struct CellRoute<'n, M: PeerMessage> {
+    node: &'n Node<Svc>,
+    grid: CellGrid,
+    /// The cell published on now.
+    here: usize,
+    /// Publishers by cell, with the last tick each was used in.
+    publishers: BTreeMap<usize, (Publisher<Svc, M, ()>, u64)>,
+    subscribers: BTreeMap<usize, Subscriber<Svc, M, ()>>,
+    /// Services opened so far.
+    opens: u64,
+}
+
+impl<M: PeerMessage> CellRoute<'_, M> {
+    fn service(&mut self, cell: usize) -> Result<Held<M>, IpcError> {
+        self.opens += 1;
+        self.node
+            .service_builder(&service_name(&names::peer_cell_service(M::KIND, cell))?)
+            .publish_subscribe::<M>()
+            .open()
+            .map_err(|e| err(M::KIND, e))
+    }
+
+    /// Subscribes to what `pose` needs and drops what it no longer does; moves the
+    /// publisher to the cell of `pose`; drops publishers unused for `IDLE_TICKS`.
+    fn follow(&mut self, pose: Option<[f64; 2]>, tick: u64) -> Result<(), IpcError> {
+        let kept = self.grid.kept(pose);
+        self.subscribers.retain(|c, _| kept.binary_search(c).is_ok());
+        for c in self.grid.subscribed(pose) {
+            if !self.subscribers.contains_key(&c) {
+                let sub = self.service(c)?.subscriber_builder().create().map_err(|e| err(M::KIND, e))?;
+                self.subscribers.insert(c, sub);
+            }
+        }
+        if let Some([x, y]) = pose.filter(|[x, y]| self.grid.contains(*x, *y)) {
+            self.here = self.grid.cell_of(x, y);
+        }
+        // a sample of tick t is drained by every receiver by tick t + 2
+        self.publishers.retain(|_, (_, last)| *last + IDLE_TICKS > tick);
+        Ok(())
+    }
+
+    fn publisher(&mut self, tick: u64) -> Result<&Publisher<Svc, M, ()>, IpcError> {
+        let here = self.here;
+        if !self.publishers.contains_key(&here) {
+            let p = self
+                .service(here)?
+                .publisher_builder()
+                .max_loaned_samples(1)
+                .create()
+                .map_err(|e| err(M::KIND, e))?;
+            self.publishers.insert(here, (p, tick));
+        }
+        let entry = self.publishers.get_mut(&here).expect("just inserted");
+        entry.1 = entry.1.max(tick);
+        Ok(&entry.0)
+    }
+}
+
+/// A cell publisher unused for this many ticks is dropped: every receiver has drained
+/// its last sample by then (lockstep: what is sent at `t` is read at `t + 1`).
+const IDLE_TICKS: u64 = 4;
+
+/// One agent's end of the peer services of kind `M`: by group under `global` exchange,
+/// by arena cell under `local`.
+pub struct PeerLink<'n, M: PeerMessage> {
+    route: Route<'n, M>,
     me: RobotId,
     /// Two banks by tick parity, indexed by sender: a faster agent may already have sent
     /// tick `t` while this one still reads `t - 1`.
@@ -105,27 +177,55 @@ pub struct PeerLink<M: PeerMessage> {
     pub received: u64,
 }
 
-impl<M: PeerMessage> PeerLink<M> {
-    /// Opens the services the world created, for agent `me` of `n`.
-    pub fn open(node: &Node<Svc>, me: RobotId, n: usize) -> Result<Self, IpcError> {
-        let (groups, per) = names::peer_groups(n);
-        let mut publisher = None;
-        let mut subscribers = Vec::with_capacity(groups);
-        for g in 0..groups {
-            let ps = node
-                .service_builder(&service_name(&names::peer_service(M::KIND, g))?)
-                .publish_subscribe::<M>()
-                .open()
-                .map_err(|e| err(M::KIND, e))?;
-            if g == me as usize / per {
-                publisher =
-                    Some(ps.publisher_builder().max_loaned_samples(1).create().map_err(|e| err(M::KIND, e))?);
+impl<'n, M: PeerMessage> PeerLink<'n, M> {
+    /// Opens the services the world created, for agent `me` of `n`: the group services,
+    /// or (with a cell grid) the cells of the base, where every robot starts.
+    pub fn open(
+        node: &'n Node<Svc>,
+        me: RobotId,
+        n: usize,
+        cells: Option<CellGrid>,
+    ) -> Result<Self, IpcError> {
+        let route = match cells {
+            None => {
+                let (groups, per) = names::peer_groups(n);
+                let mut publisher = None;
+                let mut subscribers = Vec::with_capacity(groups);
+                for g in 0..groups {
+                    let ps = node
+                        .service_builder(&service_name(&names::peer_service(M::KIND, g))?)
+                        .publish_subscribe::<M>()
+                        .open()
+                        .map_err(|e| err(M::KIND, e))?;
+                    if g == me as usize / per {
+                        publisher = Some(
+                            ps.publisher_builder()
+                                .max_loaned_samples(1)
+                                .create()
+                                .map_err(|e| err(M::KIND, e))?,
+                        );
+                    }
+                    subscribers.push(ps.subscriber_builder().create().map_err(|e| err(M::KIND, e))?);
+                }
+                let publisher =
+                    publisher.ok_or_else(|| IpcError(format!("robot {me} is in no peer group of {n}")))?;
+                Route::Groups { publisher, subscribers }
             }
-            subscribers.push(ps.subscriber_builder().create().map_err(|e| err(M::KIND, e))?);
-        }
+            Some(grid) => {
+                let mut r = CellRoute {
+                    node,
+                    grid,
+                    here: 0,
+                    publishers: BTreeMap::new(),
+                    subscribers: BTreeMap::new(),
+                    opens: 0,
+                };
+                r.follow(None, 0)?;
+                Route::Cells(Box::new(r))
+            }
+        };
         Ok(Self {
-            publisher: publisher.ok_or_else(|| IpcError(format!("robot {me} is in no peer group of {n}")))?,
-            subscribers,
+            route,
             me,
             banks: [vec![M::placeholder(); n], vec![M::placeholder(); n]],
             marks: [vec![0; n], vec![0; n]],
@@ -134,6 +234,25 @@ impl<M: PeerMessage> PeerLink<M> {
             sent: 0,
             received: 0,
         })
+    }
+
+    /// Under `local` exchange, routes by the robot's position `pose` at `tick` (`None` or
+    /// outside the arena: not in it): what it sends from now goes to its cell's service,
+    /// and it subscribes to the cells it must hear from at the next tick. Call it after
+    /// [`Self::drain`] and before [`Self::publish`]. Nothing to do under `global`.
+    pub fn follow(&mut self, pose: Option<[f64; 2]>, tick: u64) -> Result<(), IpcError> {
+        match &mut self.route {
+            Route::Groups { .. } => Ok(()),
+            Route::Cells(r) => r.follow(pose, tick),
+        }
+    }
+
+    /// Services opened after start-up (`local` exchange), and subscriptions held now.
+    pub fn cell_figures(&self) -> (u64, usize) {
+        match &self.route {
+            Route::Groups { .. } => (0, 0),
+            Route::Cells(r) => (r.opens, r.subscribers.len()),
+        }
     }
 
     /// Sends `m` to every other agent (and keeps it as this agent's own).
@@ -145,7 +264,11 @@ impl<M: PeerMessage> PeerLink<M> {
 
     /// Sends `m` without keeping it as this agent's own (the malformed-message test hook).
     pub fn publish_unheld(&mut self, m: M) -> Result<(), IpcError> {
-        self.publisher
+        let publisher = match &mut self.route {
+            Route::Groups { publisher, .. } => &*publisher,
+            Route::Cells(r) => r.publisher(m.tick())?,
+        };
+        publisher
             .loan_uninit()
             .map_err(|e| err(M::KIND, e))?
             .write_payload(m)
@@ -165,7 +288,11 @@ impl<M: PeerMessage> PeerLink<M> {
     /// `now` are kept, anything else is refused and counted.
     pub fn drain(&mut self, now: u64) -> Result<(), IpcError> {
         let n = self.banks[0].len();
-        for sub in &self.subscribers {
+        let subscribers: Box<dyn Iterator<Item = &Subscriber<Svc, M, ()>>> = match &self.route {
+            Route::Groups { subscribers, .. } => Box::new(subscribers.iter()),
+            Route::Cells(r) => Box::new(r.subscribers.values()),
+        };
+        for sub in subscribers {
             while let Some(s) = sub.receive().map_err(|e| err(M::KIND, e))? {
                 let m: &M = &s;
                 let from = m.sender() as usize;

@@ -11,7 +11,7 @@ use iceoryx2::port::notifier::Notifier;
 use iceoryx2::port::publisher::Publisher;
 use iceoryx2::port::subscriber::Subscriber;
 use iceoryx2::prelude::*;
-use swarm_protocol::ipc::{self as names, event, run_prefix};
+use swarm_protocol::ipc::{self as names, event, run_prefix, CellGrid};
 use swarm_protocol::{Beacon, BehaviouralWindow, Command, Observation, RobotId};
 
 use super::peer::PeerMessage;
@@ -103,8 +103,14 @@ pub struct WorldPorts {
 }
 
 impl WorldPorts {
-    /// Creates every service of a run of `n` robots, with explicit limits.
-    pub fn create(node: &Node<Svc>, n: usize, with_windows: bool) -> Result<Self, IpcError> {
+    /// Creates every service of a run of `n` robots, with explicit limits; the peer
+    /// services by group, or by arena cell when `cells` is given (`local` exchange).
+    pub fn create(
+        node: &Node<Svc>,
+        n: usize,
+        with_windows: bool,
+        cells: Option<CellGrid>,
+    ) -> Result<Self, IpcError> {
         let mut obs_pub = Vec::with_capacity(n);
         let mut obs_notify = Vec::with_capacity(n);
         let mut cmd_sub = Vec::with_capacity(n);
@@ -179,29 +185,47 @@ impl WorldPorts {
         // last, so that an agent that finds the last one finds them all
         // Windows first: agents wait for the last beacon service, created last.
         let windows = if with_windows {
-            create_peer_services::<BehaviouralWindow>(node, n, WINDOW_DEPTH)?
+            create_peer_services::<BehaviouralWindow>(node, n, WINDOW_DEPTH, cells)?
         } else {
             Vec::new()
         };
-        let peer = create_peer_services::<Beacon>(node, n, QUEUE_DEPTH)?;
+        let peer = create_peer_services::<Beacon>(node, n, QUEUE_DEPTH, cells)?;
         Ok(Self { obs_pub, obs_notify, cmd_sub, cmd_listen, _peer: peer, _windows: windows })
     }
 }
 
-/// Creates the peer services of message kind `M`, one per group of senders (see
-/// [`names::peer_groups`]): the group's agents publish, every agent subscribes; the world
-/// holds them (one more node) so they outlive any agent.
+/// The name of the peer service of kind `M` an agent waits for: the one created last.
+pub fn last_peer_service(kind: &str, n: usize, cells: Option<CellGrid>) -> String {
+    match cells {
+        None => names::peer_service(kind, names::peer_groups(n).0 - 1),
+        Some(g) => names::peer_cell_service(kind, g.len() - 1),
+    }
+}
+
+/// Creates the peer services of message kind `M`: one per group of senders (see
+/// [`names::peer_groups`]; the group's agents publish, every agent subscribes), or one per
+/// arena cell (any agent may publish on it or subscribe to it). The world holds them
+/// (one more node) so they outlive any agent.
 pub fn create_peer_services<M: PeerMessage>(
     node: &Node<Svc>,
     n: usize,
     depth: usize,
+    cells: Option<CellGrid>,
 ) -> Result<Vec<Held<M>>, IpcError> {
     let (groups, per) = names::peer_groups(n);
-    (0..groups)
+    let (count, publishers) = match cells {
+        None => (groups, per),
+        Some(g) => (g.len(), n),
+    };
+    (0..count)
         .map(|g| {
-            node.service_builder(&service_name(&names::peer_service(M::KIND, g))?)
+            let name = match cells {
+                None => names::peer_service(M::KIND, g),
+                Some(_) => names::peer_cell_service(M::KIND, g),
+            };
+            node.service_builder(&service_name(&name)?)
                 .publish_subscribe::<M>()
-                .max_publishers(per)
+                .max_publishers(publishers)
                 .max_subscribers(n)
                 .max_nodes(n + 1)
                 .history_size(0)
@@ -234,9 +258,10 @@ impl AgentPorts {
         cfg: &Config,
         robot: RobotId,
         n: usize,
+        cells: Option<CellGrid>,
         timeout: Duration,
     ) -> Result<Self, IpcError> {
-        let last = service_name(&names::peer_service(names::BEACON_KIND, names::peer_groups(n).0 - 1))?;
+        let last = service_name(&last_peer_service(names::BEACON_KIND, n, cells))?;
         let start = Instant::now();
         // a cheap check; formatting a failed open's error is not (it prints the config)
         while !Svc::does_exist(&last, cfg, MessagingPattern::PublishSubscribe).unwrap_or(false)

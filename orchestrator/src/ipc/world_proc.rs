@@ -85,7 +85,12 @@ pub fn main() -> Result<(), IpcError> {
     let n = scenario.trial.robots as usize;
     let cfg = run_config(&h.run_id)?;
     let node = make_node(&cfg, names::WORLD_NODE)?;
-    let ports = WorldPorts::create(&node, n, scenario.detector.kind == DetectorKind::Aapd)?;
+    let ports = WorldPorts::create(
+        &node,
+        n,
+        scenario.detector.kind == DetectorKind::Aapd,
+        swarm_protocol::ipc::CellGrid::of(&scenario),
+    )?;
     let mut world = World::new(&scenario, h.seed).map_err(|e| IpcError(e.to_string()))?;
     let agent_timeout = Duration::from_millis(h.agent_timeout_ms.max(1));
     let min_tick_wall =
@@ -148,6 +153,7 @@ pub fn main() -> Result<(), IpcError> {
     let mut have = vec![false; n];
     let mut interrupted = false;
     let started = Instant::now();
+    let startup_cpu_s = super::figures::cpu_seconds();
     for tick in 0..scenario.ticks() {
         if stop.stop() {
             interrupted = true;
@@ -267,7 +273,7 @@ pub fn main() -> Result<(), IpcError> {
         commands_received,
         commands_from_dead,
         deaths,
-        process: ProcessFigures::of_self("world", wakeups),
+        process: ProcessFigures { startup_cpu_s, ..ProcessFigures::of_self("world", wakeups) },
         shared_memory,
     };
     drop(ports);

@@ -126,14 +126,46 @@ pub fn communication_md(
     md += "- What a robot *sends* per tick does not grow with N under either policy (one command, one \
            beacon, a window every 50 s); what it is *handed* grows with the robots it hears: N - 1 under \
            global, its neighbourhood under local, which stays about constant when the density does.\n";
-    md += "- **What local does not remove in the ipc transport.** iceoryx2's publish-subscribe has no \
-           addressing: every beacon and window sample is still queued (an 8-byte offset, zero-copy) to \
-           every agent subscribed to its sender's peer service, and every agent still drains them; the \
-           radio filter is applied when the agent reads them. So under local the bytes an agent reads and \
-           the detector's compute follow the neighbourhood, while the queue work and the wake-ups still \
-           grow with N (see CPU per agent). Routing by neighbourhood (peer services per arena cell, \
-           re-subscribed as robots move) would remove that; it is not built.\n\n";
-
+    md += "- **How local travels in the ipc transport.** Agents leave the group services for \
+           per-cell ones: the arena is cut into square cells of side at least R_c + 1 m \
+           (`swarm_protocol::ipc::CellGrid`, at most 32 a side); an agent publishes on the service of \
+           its cell and subscribes to the cells within R_c + 1 m of it, re-subscribing as it moves. \
+           A message sent at t is read at t + 1, so subscriptions made at t - 1 must cover every \
+           sender it can hear at t: the metre covers three ticks of motion (3.7 cm each) with room to \
+           spare, and a test checks the cover. The radio filter then drops what came from a cell but \
+           not from within R_c. Robots not in the arena (before their first observation, or waiting \
+           as a replacement) listen on every cell within reach of the base, where they appear.\n";
+    let at = |t: &str, pol: &str, n: u32, f: fn(&Point) -> Option<f64>| {
+        median_f64(
+            &points
+                .iter()
+                .filter(|p| p.transport == t && policy_of(p) == pol && p.n == n)
+                .filter_map(f)
+                .collect::<Vec<_>>(),
+        )
+    };
+    if let Some(nmax) = biggest {
+        for l in study.policies.iter().filter(|p| p.exchange == swarm_protocol::Exchange::Local) {
+            let (g, l) = ("global", l.label());
+            let f = |v: Option<f64>| v.map_or("-".into(), |x| format!("{x:.3}"));
+            md += &format!(
+                "- **At N = {nmax} over ipc, {l} against global:** CPU per agent per tick {} against {} us; \
+                 x real time {} against {}; shared memory reserved {} against {} MB; agent start-up CPU {} \
+                 against {} s (it opens more services at start: every cell within reach of the base).\n",
+                f(at("ipc", &l, nmax, |p| p.cpu_per_agent_per_tick_us)),
+                f(at("ipc", g, nmax, |p| p.cpu_per_agent_per_tick_us)),
+                f(at("ipc", &l, nmax, |p| Some(p.real_time_factor))),
+                f(at("ipc", g, nmax, |p| Some(p.real_time_factor))),
+                f(at("ipc", &l, nmax, |p| p.shm_reserved_mb)),
+                f(at("ipc", g, nmax, |p| p.shm_reserved_mb)),
+                f(at("ipc", &l, nmax, |p| p.agent_startup_cpu_s)),
+                f(at("ipc", g, nmax, |p| p.agent_startup_cpu_s)),
+            );
+        }
+    }
+    md += "- What still grows with N under either policy: every tick wakes N agent processes, which \
+           share the machine's cores, caches and scheduler; per-agent CPU rises with N even where the \
+           messages an agent handles do not.\n\n";
     if !trade_off.is_empty() {
         md += "## Trade-off: global against local exchange\n\n";
         md +=
@@ -187,7 +219,8 @@ pub fn communication_md(
            | bytes sent / tick / robot | payload bytes published on every service (observations included), per tick and robot (ipc) |\n\
            | bytes handed / tick / robot | beacons and windows of others given to an agent after the radio filter, times their sizes (both transports, equal) |\n\
            | neighbours | others a robot hears per tick, from the world's radio marks |\n\
-           | CPU / agent / tick | CPU time of each agent process (`/proc/self/task/*/schedstat`, start-up included) over ticks (ipc) |\n\
+           | CPU / agent / tick | CPU time of each agent process in the tick loop (`/proc/self/task/*/schedstat`, less its CPU before its hello) over ticks (ipc) |\n\
+           | agent start-up CPU | an agent's CPU time before its hello: opening its services (ipc) |\n\
            | shared memory | sizes (reserved) and allocated blocks (touched) of the run's files in /dev/shm, measured by the world at the end of the tick loop with every port open (ipc) |\n\
            | m(p, W) per update | evaluations of the matching specificity against windows (own and others') per robot and population update: `|X| (1 + k)` per repertoire |\n\
            | agent step on an update tick | wall time of an agent's whole step on a tick where the detector updates its populations, timed in one thread |\n\n\

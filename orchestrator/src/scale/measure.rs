@@ -68,8 +68,10 @@ pub struct Point {
     pub delivered_bytes_per_tick_per_robot: f64,
     /// Others a robot hears per tick, mean (the world's radio marks).
     pub neighbours: f64,
-    /// CPU microseconds per agent per tick, start-up included (ipc).
+    /// CPU microseconds per agent per tick in the tick loop, start-up excluded (ipc).
     pub cpu_per_agent_per_tick_us: Option<f64>,
+    /// CPU seconds of an agent's start-up (opening its services), mean (ipc).
+    pub agent_startup_cpu_s: Option<f64>,
     /// CPU seconds of the world process (ipc).
     pub world_cpu_s: Option<f64>,
     /// Peak RSS of an agent process, mean, MB (ipc).
@@ -184,7 +186,9 @@ pub fn measure(
             let mean = |f: &dyn Fn(&crate::ipc::figures::ProcessFigures) -> f64| {
                 agents.iter().map(|a| f(a)).sum::<f64>() / agents.len().max(1) as f64
             };
-            p.cpu_per_agent_per_tick_us = Some(mean(&|a| a.cpu_s) / c.ticks.max(1) as f64 * 1e6);
+            p.cpu_per_agent_per_tick_us =
+                Some(mean(&|a| a.cpu_s - a.startup_cpu_s) / c.ticks.max(1) as f64 * 1e6);
+            p.agent_startup_cpu_s = Some(mean(&|a| a.startup_cpu_s));
             p.agent_rss_mb = Some(mean(&|a| a.peak_rss_kb as f64) / 1024.0);
             p.world_cpu_s = c.processes.iter().find(|x| x.role == "world").map(|w| w.cpu_s);
             p.shm_reserved_mb = Some(c.shared_memory.allocated_bytes as f64 / 1e6);

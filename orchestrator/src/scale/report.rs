@@ -46,6 +46,7 @@ pub const METRICS: &[Metric] = &[
         label: "CPU / agent / tick (us)",
         get: |p| p.cpu_per_agent_per_tick_us,
     },
+    Metric { name: "agent_startup_cpu_s", label: "agent start-up CPU (s)", get: |p| p.agent_startup_cpu_s },
     Metric { name: "shm_reserved_mb", label: "shared memory reserved (MB)", get: |p| p.shm_reserved_mb },
     Metric { name: "shm_touched_mb", label: "shared memory touched (MB)", get: |p| p.shm_touched_mb },
     Metric {
@@ -126,7 +127,7 @@ fn to_csv<T: serde::Serialize>(rows: &[T]) -> String {
 
 /// The grid table (medians over seeds) in Markdown.
 pub fn grid_table(points: &[Point]) -> String {
-    let shown = [0usize, 1, 2, 3, 4, 5, 6, 7, 8, 10, 11];
+    let shown = [0usize, 1, 2, 3, 4, 5, 6, 7, 8, 9, 11, 12];
     let mut md = String::from("| transport | exchange | N | neighbours |");
     for &i in &shown {
         md += &format!(" {} |", METRICS[i].label);
@@ -274,7 +275,7 @@ where
 {
     root.fill(&WHITE)?;
     let med = medians(points);
-    let panels = root.split_evenly((3, 4));
+    let panels = root.split_evenly((4, 4));
     for (i, (panel, m)) in panels.iter().zip(METRICS).enumerate() {
         let series: Vec<(String, Vec<(f64, f64)>)> = med
             .iter()
@@ -451,7 +452,7 @@ pub fn write_all(
     };
     write(&out.join("scale.md"), &format!("# swarm scale\n\n{tables}{trade}"))?;
     if !points.is_empty() {
-        both(out, "scale", (1800, 1200), |a| grid_figure(a, points), |a| grid_figure(a, points))?;
+        both(out, "scale", (1800, 1600), |a| grid_figure(a, points), |a| grid_figure(a, points))?;
         written.push(out.join("scale.png"));
         written.push(out.join("scale.svg"));
     }
