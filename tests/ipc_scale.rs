@@ -1,4 +1,5 @@
-//! A hundred agent processes.
+//! A hundred and two hundred agent processes (one after the other: together they would
+//! need more memory than a CI machine has).
 
 mod support;
 
@@ -6,7 +7,7 @@ use support::*;
 use swarm_protocol::scenario::{Algorithm, ArenaKind, FaultModel};
 
 #[test]
-fn a_hundred_agent_processes_complete_a_short_run() {
+fn a_hundred_and_then_two_hundred_agent_processes_complete_a_short_run() {
     let mut s = scenario(100, Algorithm::Gpf, ArenaKind::Open, FaultModel::None);
     s.trial.duration_s = 10.0;
     let r = ipc_trial(&s, 5);
@@ -16,4 +17,20 @@ fn a_hundred_agent_processes_complete_a_short_run() {
     assert_eq!(c.processes.iter().filter(|p| p.role.starts_with("agent")).count(), 100);
     assert!(leftovers(&c.run_id).is_empty());
     assert_eq!(without_communication(&r.to_json()), trial(&s, 5).to_json());
+
+    // Two hundred, with local exchange routed by arena cell, in an arena scaled to keep
+    // the paper's density.
+    let mut s = scenario(200, Algorithm::Gpf, ArenaKind::Open, FaultModel::None);
+    s.trial.duration_s = 10.0;
+    s.arena.scale = (200.0f64 / 10.0).sqrt();
+    s.detector.kind = swarm_protocol::scenario::DetectorKind::Aapd;
+    s.communication.exchange = swarm_protocol::Exchange::Local;
+    s.communication.range_m = 5.0;
+    let r = ipc_trial(&s, 6);
+    let c = r.communication.as_ref().unwrap();
+    assert!(c.deaths.is_empty(), "{:?}", c.deaths);
+    assert_eq!(c.processes.iter().filter(|p| p.role.starts_with("agent")).count(), 200);
+    assert!(c.shared_memory.allocated_bytes > 0);
+    assert!(leftovers(&c.run_id).is_empty());
+    assert_eq!(without_communication(&r.to_json()), trial(&s, 6).to_json());
 }

@@ -934,6 +934,10 @@ fn scale(args: &ScaleArgs) -> Result<(), CliError> {
     for f in &o.written {
         println!("wrote {}", f.display());
     }
+    if o.interrupted {
+        eprintln!("the outputs hold the runs that finished; run the same command again to go on");
+        return Err(CliError::Interrupted);
+    }
     if o.failures.is_empty() {
         Ok(())
     } else {

@@ -66,9 +66,14 @@ pub fn peer_cell_service(kind: &str, cell: usize) -> String {
 }
 
 /// How far past `R_c` an agent subscribes, m: it subscribes at tick `t - 1` for what is
-/// sent at `t`, and robots move at most `v_max / tick_hz` (3.7 cm) per tick, so a metre
-/// covers the way it and the senders move in between with room for contact pushes.
+/// sent at `t`, robots move at most `v_max / tick_hz` (3.7 cm) per tick, and a sender
+/// keeps publishing on a cell it has just left for up to [`CELL_HYSTERESIS_M`]; a metre
+/// covers both with room for contact pushes.
 pub const CELL_MARGIN_M: f64 = 1.0;
+
+/// A sender keeps publishing on its cell until it is this far outside it, m: a robot
+/// waiting on a cell border would otherwise switch services every tick.
+pub const CELL_HYSTERESIS_M: f64 = 0.5;
 
 /// The arena cut into square cells for routing `local` exchange: a robot publishes on
 /// the service of the cell it is in and subscribes to the cells within
@@ -146,6 +151,23 @@ impl CellGrid {
         self.row(y) * self.cols + self.col(x)
     }
 
+    /// Distance from `(x, y)` to the square of `cell`, m (0 inside it).
+    pub fn distance_to(&self, cell: usize, x: f64, y: f64) -> f64 {
+        let (x0, y0) = ((cell % self.cols) as f64 * self.size, (cell / self.cols) as f64 * self.size);
+        let dx = (x0 - x).max(0.0).max(x - (x0 + self.size));
+        let dy = (y0 - y).max(0.0).max(y - (y0 + self.size));
+        (dx * dx + dy * dy).sqrt()
+    }
+
+    /// The cell a sender at `(x, y)` publishes on, having published on `current`: it stays
+    /// until it is [`CELL_HYSTERESIS_M`] outside it.
+    pub fn sending_cell(&self, current: Option<usize>, x: f64, y: f64) -> usize {
+        match current {
+            Some(c) if c < self.len() && self.distance_to(c, x, y) <= CELL_HYSTERESIS_M => c,
+            _ => self.cell_of(x, y),
+        }
+    }
+
     /// The cells whose square lies within `r` of `(x, y)`, in index order.
     pub fn cells_near(&self, x: f64, y: f64, r: f64) -> Vec<usize> {
         let mut out = Vec::new();
@@ -153,10 +175,7 @@ impl CellGrid {
         let (r0, r1) = (self.row(y - r), self.row(y + r));
         for row in r0..=r1 {
             for col in c0..=c1 {
-                let (x0, y0) = (col as f64 * self.size, row as f64 * self.size);
-                let dx = (x0 - x).max(0.0).max(x - (x0 + self.size));
-                let dy = (y0 - y).max(0.0).max(y - (y0 + self.size));
-                if dx * dx + dy * dy <= r * r {
+                if self.distance_to(row * self.cols + col, x, y) <= r {
                     out.push(row * self.cols + col);
                 }
             }
@@ -262,6 +281,10 @@ pub struct Handoff {
     pub inject_bad_at_tick: u64,
     /// The world runs at most this many times real time (0 = as fast as it can).
     pub max_speed: f64,
+    /// Under `local` exchange, every robot's position at tick 0 (the world is
+    /// deterministic, so the orchestrator knows them): an agent subscribes to the cells
+    /// around its own before its first observation. Empty under `global`.
+    pub initial_positions: Vec<[f64; 2]>,
 }
 
 impl Handoff {
@@ -274,6 +297,7 @@ impl Handoff {
             agent_timeout_ms,
             inject_bad_at_tick: 0,
             max_speed: 0.0,
+            initial_positions: Vec::new(),
         }
     }
 

@@ -34,9 +34,13 @@ pub fn main(robot: RobotId) -> Result<(), IpcError> {
     let timeout = Duration::from_secs(30) + Duration::from_millis(100 * n as u64);
     let cells = CellGrid::of(&scenario);
     let ports = AgentPorts::open(&node, &cfg, robot, n, cells, timeout)?;
-    let mut beacons = super::services::retry(timeout, || PeerLink::<Beacon>::open(&node, robot, n, cells))?;
+    let start = h.initial_positions.get(robot as usize).copied();
+    let mut beacons =
+        super::services::retry(timeout, || PeerLink::<Beacon>::open(&node, robot, n, cells, start))?;
     let mut windows = if scenario.detector.kind == DetectorKind::Aapd {
-        Some(super::services::retry(timeout, || PeerLink::<BehaviouralWindow>::open(&node, robot, n, cells))?)
+        Some(super::services::retry(timeout, || {
+            PeerLink::<BehaviouralWindow>::open(&node, robot, n, cells, start)
+        })?)
     } else {
         None
     };

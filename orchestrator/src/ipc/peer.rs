@@ -99,8 +99,8 @@ enum Route<'n, M: PeerMessage> {
 struct CellRoute<'n, M: PeerMessage> {
     node: &'n Node<Svc>,
     grid: CellGrid,
-    /// The cell published on now.
-    here: usize,
+    /// The cell published on now (`None` before the robot is first in the arena).
+    here: Option<usize>,
     /// Publishers by cell, with the last tick each was used in.
     publishers: BTreeMap<usize, (Publisher<Svc, M, ()>, u64)>,
     subscribers: BTreeMap<usize, Subscriber<Svc, M, ()>>,
@@ -130,15 +130,15 @@ impl<M: PeerMessage> CellRoute<'_, M> {
             }
         }
         if let Some([x, y]) = pose.filter(|[x, y]| self.grid.contains(*x, *y)) {
-            self.here = self.grid.cell_of(x, y);
+            self.here = Some(self.grid.sending_cell(self.here, x, y));
         }
-        // a sample of tick t is drained by every receiver by tick t + 2
         self.publishers.retain(|_, (_, last)| *last + IDLE_TICKS > tick);
         Ok(())
     }
 
     fn publisher(&mut self, tick: u64) -> Result<&Publisher<Svc, M, ()>, IpcError> {
-        let here = self.here;
+        // not yet in the arena: nobody's radio reaches it, any cell will do
+        let here = self.here.unwrap_or(0);
         if !self.publishers.contains_key(&here) {
             let p = self
                 .service(here)?
@@ -154,9 +154,12 @@ impl<M: PeerMessage> CellRoute<'_, M> {
     }
 }
 
-/// A cell publisher unused for this many ticks is dropped: every receiver has drained
-/// its last sample by then (lockstep: what is sent at `t` is read at `t + 1`).
-const IDLE_TICKS: u64 = 4;
+/// A cell publisher unused for this many ticks is dropped. At least 3: every receiver
+/// has drained its last sample by then (lockstep: what is sent at `t` is read at
+/// `t + 1`). Far more, so a window publisher (used every 300 ticks) and a robot going
+/// back and forth between two cells keep theirs: creating one maps a new segment into
+/// every subscriber.
+const IDLE_TICKS: u64 = 1000;
 
 /// One agent's end of the peer services of kind `M`: by group under `global` exchange,
 /// by arena cell under `local`.
@@ -179,12 +182,14 @@ pub struct PeerLink<'n, M: PeerMessage> {
 
 impl<'n, M: PeerMessage> PeerLink<'n, M> {
     /// Opens the services the world created, for agent `me` of `n`: the group services,
-    /// or (with a cell grid) the cells of the base, where every robot starts.
+    /// or (with a cell grid) the cells around `start`, the robot's position at tick 0
+    /// (every cell within reach of the base if it is not given).
     pub fn open(
         node: &'n Node<Svc>,
         me: RobotId,
         n: usize,
         cells: Option<CellGrid>,
+        start: Option<[f64; 2]>,
     ) -> Result<Self, IpcError> {
         let route = match cells {
             None => {
@@ -215,12 +220,12 @@ impl<'n, M: PeerMessage> PeerLink<'n, M> {
                 let mut r = CellRoute {
                     node,
                     grid,
-                    here: 0,
+                    here: None,
                     publishers: BTreeMap::new(),
                     subscribers: BTreeMap::new(),
                     opens: 0,
                 };
-                r.follow(None, 0)?;
+                r.follow(start, 0)?;
                 Route::Cells(Box::new(r))
             }
         };

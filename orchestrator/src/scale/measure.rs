@@ -128,13 +128,38 @@ fn inproc_run(s: &Scenario, seed: u64) -> Result<InprocRun, TrialError> {
     })
 }
 
+/// Why a point has no figures.
+#[derive(Debug)]
+pub enum MeasureError {
+    /// The trial could not run.
+    Trial(TrialError),
+    /// Ctrl-C (or SIGTERM) stopped the ipc trial: its figures are partial, and the study
+    /// stops.
+    Interrupted,
+}
+
+impl std::fmt::Display for MeasureError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            MeasureError::Trial(e) => e.fmt(f),
+            MeasureError::Interrupted => write!(f, "interrupted"),
+        }
+    }
+}
+
+impl From<TrialError> for MeasureError {
+    fn from(e: TrialError) -> Self {
+        MeasureError::Trial(e)
+    }
+}
+
 /// Runs one point.
 pub fn measure(
     s: &Scenario,
     seed: u64,
     transport: StudyTransport,
     ipc: &IpcOptions,
-) -> Result<Point, TrialError> {
+) -> Result<Point, MeasureError> {
     let n = s.trial.robots as u64;
     let mut run = inproc_run(s, seed)?;
     let model = run_model(s, &run.hearing);
@@ -173,6 +198,9 @@ pub fn measure(
         StudyTransport::Ipc => {
             let out = launcher::run(s, seed, ipc).map_err(TrialError::Ipc)?;
             let c = out.results.communication.expect("an ipc run reports its communication");
+            if c.interrupted {
+                return Err(MeasureError::Interrupted);
+            }
             p.wall_s = c.wall_s;
             p.real_time_factor = c.real_time_factor;
             (p.tick_p50_us, p.tick_p99_us) = (c.tick_latency.p50_us, c.tick_latency.p99_us);

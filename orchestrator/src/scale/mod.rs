@@ -111,6 +111,8 @@ pub struct Outcome {
     pub failures: Vec<String>,
     /// Files written.
     pub written: Vec<PathBuf>,
+    /// Ctrl-C stopped the study: the outputs hold what finished before it.
+    pub interrupted: bool,
 }
 
 /// Runs the study and writes every output.
@@ -143,6 +145,7 @@ pub fn run(study: &ScaleStudy) -> Result<Outcome, String> {
         }
     }
     let mut failures = Vec::new();
+    let mut interrupted = false;
     let total = todo.len();
     for (i, (s, t, seed, label)) in todo.into_iter().enumerate() {
         let what = format!("N = {} {} {label} seed {seed}", s.trial.robots, t.name());
@@ -163,6 +166,11 @@ pub fn run(study: &ScaleStudy) -> Result<Outcome, String> {
                 file.flush().map_err(|e| format!("cannot write {}: {e}", store.display()))?;
                 points.push(p);
             }
+            Err(measure::MeasureError::Interrupted) => {
+                eprintln!("[{}/{total}] {what}: interrupted; the study stops, keeping what finished", i + 1);
+                interrupted = true;
+                break;
+            }
             Err(e) => {
                 eprintln!("[{}/{total}] {what}: failed: {e}", i + 1);
                 failures.push(format!("{what}: {e}"));
@@ -170,7 +178,7 @@ pub fn run(study: &ScaleStudy) -> Result<Outcome, String> {
         }
     }
     let mut trade_off = Vec::new();
-    if let Some(po) = &study.trade_off {
+    if let Some(po) = study.trade_off.as_ref().filter(|_| !interrupted) {
         let (rows, failed) = policy::run(po, &study.out.join("policy-trials.csv"), study.progress)?;
         if failed > 0 {
             failures.push(format!("{failed} trade-off trials failed (see above); their cells pool the rest"));
@@ -197,5 +205,5 @@ pub fn run(study: &ScaleStudy) -> Result<Outcome, String> {
         wanted.contains(&point_key(p.n, &p.transport, &policy_of(p), p.seed, p.ticks as f64, p.arena_scale))
     });
     let written = report::write_all(study, &points, &trade_off, &failures)?;
-    Ok(Outcome { points, trade_off, failures, written })
+    Ok(Outcome { points, trade_off, failures, written, interrupted })
 }
