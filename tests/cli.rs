@@ -86,3 +86,39 @@ fn the_printed_scenario_is_the_default_and_a_config_overrides_it() {
     assert!(String::from_utf8_lossy(&o.stdout).contains("N=3"));
     std::fs::remove_dir_all(dir).unwrap();
 }
+
+#[test]
+fn run_takes_the_exchange_policy_and_refuses_a_bad_range_naming_the_flag() {
+    let dir = scratch("cli-exchange");
+    let out = dir.join("r.json");
+    let o = swarm(&[
+        "run",
+        "--transport",
+        "inproc",
+        "--robots",
+        "5",
+        "--duration",
+        "10",
+        "--exchange",
+        "local",
+        "--range",
+        "3",
+        "--arena-scale",
+        "1.5",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&std::fs::read(&out).unwrap()).unwrap();
+    assert_eq!(v["scenario"]["communication"]["exchange"], "local");
+    assert_eq!(v["scenario"]["communication"]["range_m"], 3.0);
+    assert_eq!(v["scenario"]["arena"]["scale"], 1.5);
+    let o = swarm(&["run", "--transport", "inproc", "--exchange", "local", "--range", "0"]);
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("communication.range_m") && err.contains("--range") && err.contains("(0, 100000]"),
+        "{err}"
+    );
+    std::fs::remove_dir_all(dir).unwrap();
+}

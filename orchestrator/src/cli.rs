@@ -400,6 +400,16 @@ pub struct RunArgs {
     /// What happens to a robot detected as faulty [default: none].
     #[arg(long, value_enum)]
     pub resolution: Option<ResolutionArg>,
+    /// Whose beacons and windows reach a robot [default: global, the paper's].
+    #[arg(long, value_enum)]
+    pub exchange: Option<ExchangeArg>,
+    /// The radio range R_c of --exchange local, metres [default: 5], in (0, 100000].
+    #[arg(long = "range", value_name = "R_C", allow_negative_numbers = true)]
+    pub range: Option<f64>,
+    /// Scale the arena (and its nests and blocks) by this factor, in [0.1, 100]
+    /// [default: 1, the paper's 10 m x 10 m].
+    #[arg(long, value_name = "K", allow_negative_numbers = true)]
+    pub arena_scale: Option<f64>,
     /// How the world and the agents talk.
     #[arg(long, value_enum, default_value = "ipc")]
     pub transport: TransportArg,
@@ -487,6 +497,8 @@ impl From<ConfigError> for CliError {
             "trial.robots" => " (--robots)",
             "trial.duration_s" => " (--duration)",
             "detector.d0" => " (--d0)",
+            "communication.range_m" => " (--range)",
+            "arena.scale" => " (--arena-scale)",
             f if f.starts_with("degradation.faults") => " (--faults / --degrade-all)",
             _ => "",
         };
@@ -551,6 +563,18 @@ pub fn scenario_from_args(args: &RunArgs) -> Result<Scenario, CliError> {
             ResolutionArg::Predictive => ResolutionPolicy::Predictive,
             ResolutionArg::Reactive => ResolutionPolicy::Reactive,
         };
+    }
+    if let Some(e) = args.exchange {
+        scenario.communication.exchange = match e {
+            ExchangeArg::Global => swarm_protocol::Exchange::Global,
+            ExchangeArg::Local => swarm_protocol::Exchange::Local,
+        };
+    }
+    if let Some(r) = args.range {
+        scenario.communication.range_m = r;
+    }
+    if let Some(k) = args.arena_scale {
+        scenario.arena.scale = k;
     }
     scenario.validate()?;
     check_learned_y(&scenario)?;

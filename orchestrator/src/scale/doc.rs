@@ -87,9 +87,9 @@ pub fn communication_md(
             |f: fn(&Point) -> Option<f64>| median_f64(&at.iter().filter_map(|p| f(p)).collect::<Vec<_>>());
         md += &format!(
             "- **Largest swarm across processes: N = {nmax}.** {ok} of {} ipc runs completed with every agent \
-             alive ({} ticks each), at a median {:.1}x real time, tick p50 {:.0} us and p99 {:.0} us. The run's \
-             shared memory: {:.0} MB reserved by iceoryx2, {:.0} MB of it touched (median); each agent process \
-             peaked at {:.1} MB RSS.\n",
+             alive ({} ticks each); medians over every policy: {:.1}x real time, tick p50 {:.0} us and p99 \
+             {:.0} us; the run's shared memory {:.0} MB reserved by iceoryx2, {:.0} MB of it touched; each agent \
+             process peaked at {:.1} MB RSS. Per policy: the grid table.\n",
             at.len(),
             at.first().map_or(0, |p| p.ticks),
             med(|p| Some(p.real_time_factor)).unwrap_or(0.0),
@@ -125,7 +125,10 @@ pub fn communication_md(
     }
     md += "- What a robot *sends* per tick does not grow with N under either policy (one command, one \
            beacon, a window every 50 s); what it is *handed* grows with the robots it hears: N - 1 under \
-           global, its neighbourhood under local, which stays about constant when the density does.\n";
+           global, its neighbourhood under local. The neighbourhood is not quite constant at constant \
+           density: every robot starts in the base strip, and in a short run most are still in or near \
+           it, so the crowd there grows with N (compare the measured neighbours with the uniform-spread \
+           prediction in the model table).\n";
     md += "- **How local travels in the ipc transport.** Agents leave the group services for \
            per-cell ones: the arena is cut into square cells of side at least R_c + 1 m \
            (`swarm_protocol::ipc::CellGrid`, at most 32 a side); an agent publishes on the service of \
@@ -147,17 +150,23 @@ pub fn communication_md(
     if let Some(nmax) = biggest {
         for l in study.policies.iter().filter(|p| p.exchange == swarm_protocol::Exchange::Local) {
             let (g, l) = ("global", l.label());
-            let f = |v: Option<f64>| v.map_or("-".into(), |x| format!("{x:.3}"));
+            let f = |v: Option<f64>| match v {
+                None => "-".to_string(),
+                Some(x) if x < 1.0 => format!("{x:.3}"),
+                Some(x) => format!("{x:.1}"),
+            };
             md += &format!(
                 "- **At N = {nmax} over ipc, {l} against global:** CPU per agent per tick {} against {} us; \
-                 x real time {} against {}; shared memory reserved {} against {} MB; agent start-up CPU {} \
-                 against {} s (it opens more services at start: every cell within reach of the base).\n",
+                 x real time {} against {}; shared memory reserved {} against {} MB, touched {} against {} MB; \
+                 agent start-up CPU {} against {} s.\n",
                 f(at("ipc", &l, nmax, |p| p.cpu_per_agent_per_tick_us)),
                 f(at("ipc", g, nmax, |p| p.cpu_per_agent_per_tick_us)),
                 f(at("ipc", &l, nmax, |p| Some(p.real_time_factor))),
                 f(at("ipc", g, nmax, |p| Some(p.real_time_factor))),
                 f(at("ipc", &l, nmax, |p| p.shm_reserved_mb)),
                 f(at("ipc", g, nmax, |p| p.shm_reserved_mb)),
+                f(at("ipc", &l, nmax, |p| p.shm_touched_mb)),
+                f(at("ipc", g, nmax, |p| p.shm_touched_mb)),
                 f(at("ipc", &l, nmax, |p| p.agent_startup_cpu_s)),
                 f(at("ipc", g, nmax, |p| p.agent_startup_cpu_s)),
             );
@@ -197,6 +206,16 @@ pub fn communication_md(
                 );
             }
         }
+        md += "\nHow to read it. The suppression term `k1 sum_j m(p_i, W_j)` grows with the number of \
+                windows a robot hears: other robots' normal behaviour is what keeps a signature of normal \
+                behaviour from growing. With many windows (global, large N) the populations are held down \
+                until a fault is deep, so detections come late (low delta) or not at all; with few (a short \
+                R_c) they are held down too little, and healthy robots are flagged (high delta, false \
+                detections in the fault-free swarm). The paper's parameters (k1, k2, k3) were set for swarms \
+                of 5 to 20 robots that all hear each other; how many windows a robot hears shifts that \
+                balance, which the table shows. \
+                Resources per robot fall with N here because the arena grows with it (constant density): \
+                the nests are farther from the base.\n";
         md += &format!("\n![trade-off]({link}/trade-off.png)\n\n");
     }
 

@@ -23,11 +23,10 @@ use std::collections::HashSet;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-use swarm_protocol::scenario::DetectorKind;
 use swarm_protocol::{Exchange, Scenario};
 
 use measure::{Point, StudyTransport};
-use policy::{arena_scale, Policy, PolicyRow, PolicyStudy};
+use policy::{Policy, PolicyRow, PolicyStudy};
 
 use crate::ipc::IpcOptions;
 
@@ -60,16 +59,9 @@ pub struct ScaleStudy {
     pub progress: bool,
 }
 
-/// The scenario of a grid point: the default (GPF, open, fault-free) with the AAPD
-/// detector on, so windows travel, in an arena scaled for constant density.
+/// The scenario of a grid point (see [`policy::study_scenario`]).
 pub fn grid_scenario(study: &ScaleStudy, n: u32, policy: &Policy) -> Scenario {
-    let mut s = Scenario::default();
-    s.trial.robots = n;
-    s.trial.duration_s = study.duration_s;
-    s.arena.scale = arena_scale(n, study.density_robots);
-    s.detector.kind = DetectorKind::Aapd;
-    policy.apply(&mut s);
-    s
+    policy::study_scenario(n, study.duration_s, study.density_robots, policy)
 }
 
 fn point_key(n: u32, transport: &str, policy: &str, seed: u64, duration_s: f64, scale: f64) -> String {

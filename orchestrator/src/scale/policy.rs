@@ -107,18 +107,26 @@ pub fn arena_scale(n: u32, density_robots: Option<u32>) -> f64 {
     density_robots.map_or(1.0, |d| (n as f64 / d as f64).sqrt())
 }
 
-fn scenario(n: u32, study: &PolicyStudy, policy: &Policy, degrading: bool) -> Scenario {
+/// The study's base scenario: the default (GPF, open, fault-free) with `n` robots, the
+/// AAPD detector on (so windows travel) and `policy`, in an arena scaled for
+/// `density_robots` robots per paper arena.
+pub fn study_scenario(n: u32, duration_s: f64, density_robots: Option<u32>, policy: &Policy) -> Scenario {
     let mut s = Scenario::default();
     s.trial.robots = n;
-    s.trial.duration_s = study.duration_s;
-    s.arena.scale = arena_scale(n, study.density_robots);
+    s.trial.duration_s = duration_s;
+    s.arena.scale = arena_scale(n, density_robots);
     s.detector.kind = DetectorKind::Aapd;
+    policy.apply(&mut s);
+    s
+}
+
+fn scenario(n: u32, study: &PolicyStudy, policy: &Policy, degrading: bool) -> Scenario {
+    let mut s = study_scenario(n, study.duration_s, study.density_robots, policy);
     if degrading {
         // the paper's AAPD_Dets setup: every coefficient degrading, T_P
         s.degradation.faults = FaultModel::All { p_min: 0.01, p_max: 0.15 };
         s.resolution.policy = ResolutionPolicy::Predictive;
     }
-    policy.apply(&mut s);
     s
 }
 

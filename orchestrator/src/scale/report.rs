@@ -364,7 +364,7 @@ where
         if log {
             let y0 = rows.iter().filter_map(get).fold(f64::MAX, f64::min).max(1.0) * 0.5;
             let mut c = b.build_cartesian_2d(x, (y0..y1 * 2.0).log_scale())?;
-            c.configure_mesh().x_desc("N").draw()?;
+            c.configure_mesh().x_desc("N").y_labels(5).draw()?;
             draw_policies(&mut c, rows, &policies, get)?;
             c.configure_series_labels().background_style(WHITE.mix(0.8)).border_style(BLACK).draw()?;
         } else {
