@@ -70,9 +70,9 @@ pub fn run_measured(
             .others_heard
             .push(world.observations().iter().map(|o| o.radio.count.saturating_sub(1) as u64).sum());
         for ((agent, obs), radio) in agents.iter_mut().zip(world.observations()).zip(radio_prev.iter_mut()) {
-            figures.delivered.count(obs.robot, radio, &beacons_prev, &windows_prev);
             let bs = heard(radio, &beacons_prev, &mut beacons_heard);
             let ws = heard(radio, &windows_prev, &mut windows_heard);
+            figures.delivered.count(obs.robot, bs, ws);
             *radio = obs.radio;
             let clock = timed.then(Instant::now);
             let out = agent.step(obs, bs, ws);

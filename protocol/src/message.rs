@@ -156,8 +156,9 @@ pub struct Radio {
     pub words: [u64; RADIO_WORDS],
     /// Number of bits set.
     pub count: u32,
-    /// Explicit padding.
-    pub _pad: u32,
+    /// 1 if it reaches every robot of the swarm (`global` exchange): a shortcut for
+    /// [`crate::radio::heard`]; the bits are set as well.
+    pub everyone: u32,
 }
 
 impl Radio {

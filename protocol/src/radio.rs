@@ -45,7 +45,7 @@ impl Broadcast for BehaviouralWindow {
 /// assert_eq!(ids, [0, 2]);
 /// ```
 pub fn heard<'a, M: Broadcast>(radio: &Radio, sent: &'a [M], scratch: &'a mut Vec<M>) -> &'a [M] {
-    if sent.iter().all(|m| radio.hears(m.sender())) {
+    if radio.everyone != 0 || sent.iter().all(|m| radio.hears(m.sender())) {
         return sent;
     }
     scratch.clear();
@@ -53,10 +53,12 @@ pub fn heard<'a, M: Broadcast>(radio: &Radio, sent: &'a [M], scratch: &'a mut Ve
     scratch
 }
 
-/// Number of the messages of `sent` from robots other than `me` that reached `me` (whose
-/// radio was `radio`): what the medium delivers to it (its own is not a delivery).
-pub fn delivered<M: Broadcast>(me: RobotId, radio: &Radio, sent: &[M]) -> u64 {
-    sent.iter().filter(|m| m.sender() != me && radio.hears(m.sender())).count() as u64
+/// Number of the messages of `heard` (what [`heard`] handed `me`, in robot-id order)
+/// that came from other robots: what the medium delivered to it (its own is not a
+/// delivery).
+pub fn delivered<M: Broadcast>(me: RobotId, heard: &[M]) -> u64 {
+    let own = heard.binary_search_by_key(&me, |m| m.sender()).is_ok();
+    (heard.len() - own as usize) as u64
 }
 
 /// Broadcasts the medium delivered to receivers over a run (a receiver's own message is
@@ -70,11 +72,10 @@ pub struct Deliveries {
 }
 
 impl Deliveries {
-    /// Counts what `me`, with radio `radio` when they were sent, is handed of `beacons`
-    /// and `windows`.
-    pub fn count(&mut self, me: RobotId, radio: &Radio, beacons: &[Beacon], windows: &[BehaviouralWindow]) {
-        self.beacons += delivered(me, radio, beacons);
-        self.windows += delivered(me, radio, windows);
+    /// Counts what `me` was handed ([`heard`]) of the beacons and windows of one tick.
+    pub fn count(&mut self, me: RobotId, beacons: &[Beacon], windows: &[BehaviouralWindow]) {
+        self.beacons += delivered(me, beacons);
+        self.windows += delivered(me, windows);
     }
 
     /// Adds `o` to `self`.

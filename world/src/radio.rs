@@ -33,7 +33,7 @@ pub fn mark_heard(
     }
     match exchange {
         Exchange::Global => {
-            let mut all = Radio::default();
+            let mut all = Radio { everyone: 1, ..Radio::default() };
             for j in 0..n {
                 all.insert(j as RobotId);
             }

@@ -91,9 +91,9 @@ pub fn main(robot: RobotId) -> Result<(), IpcError> {
                 (_, None) => (beacons.of_tick(t - 1), &[]),
                 (_, Some(w)) => (beacons.of_tick(t - 1), w.of_tick(t - 1)),
             };
-            delivered.count(robot, &radio_prev, bs, ws);
             let bs = heard(&radio_prev, bs, &mut beacons_heard);
             let ws = heard(&radio_prev, ws, &mut windows_heard);
+            delivered.count(robot, bs, ws);
             radio_prev = obs.radio;
             let out = agent.step(&obs, bs, ws);
             // local exchange: send from this tick's cell, hear the next tick's neighbours
