@@ -131,3 +131,62 @@ fn the_study_command_produces_every_output_and_resumes() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("--range"));
     std::fs::remove_dir_all(dir).unwrap();
 }
+
+#[test]
+fn an_interrupted_study_keeps_every_finished_point_and_a_rerun_finishes_it() {
+    use std::os::unix::process::ExitStatusExt;
+    let dir = scratch("scale-interrupt");
+    let out = dir.join("study");
+    let args = [
+        "scale",
+        "--robots",
+        "5",
+        "--transport",
+        "ipc",
+        "--exchange",
+        "global",
+        "--seeds",
+        "24",
+        "--duration",
+        "60",
+        "--no-trade-off",
+        "--no-progress",
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    let store = out.join("points.jsonl");
+    let lines = || std::fs::read_to_string(&store).map(|s| s.lines().count()).unwrap_or(0);
+    let mut child = std::process::Command::new(swarm_bin())
+        .args(args)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let start = std::time::Instant::now();
+    while lines() < 2 && start.elapsed() < std::time::Duration::from_secs(120) {
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    // SAFETY: a plain kill(2) of our own child.
+    unsafe { libc::kill(child.id() as i32, libc::SIGINT) };
+    let status = child.wait().unwrap();
+    // stopped in order during an ipc trial (130), or by the default action between them
+    assert!(status.code() == Some(130) || status.signal() == Some(libc::SIGINT), "{status:?}");
+    let kept = lines();
+    assert!((2..24).contains(&kept), "{kept} points kept of 24");
+    let text = std::fs::read_to_string(&store).unwrap();
+    assert!(
+        text.lines().all(|l| serde_json::from_str::<serde_json::Value>(l).is_ok()),
+        "a torn line: {text}"
+    );
+    // the rerun runs only what is missing
+    let o = swarm(&args);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = std::fs::read_to_string(&store).unwrap();
+    let mut seeds: Vec<u64> = text
+        .lines()
+        .map(|l| serde_json::from_str::<serde_json::Value>(l).unwrap()["seed"].as_u64().unwrap())
+        .collect();
+    seeds.sort_unstable();
+    assert_eq!(seeds, (1..=24).collect::<Vec<u64>>());
+    std::fs::remove_dir_all(dir).unwrap();
+}

@@ -241,11 +241,14 @@ pub fn communication_md(
            | CPU / agent / tick | CPU time of each agent process in the tick loop (`/proc/self/task/*/schedstat`, less its CPU before its hello) over ticks (ipc) |\n\
            | agent start-up CPU | an agent's CPU time before its hello: opening its services (ipc) |\n\
            | shared memory | sizes (reserved) and allocated blocks (touched) of the run's files in /dev/shm, measured by the world at the end of the tick loop with every port open (ipc) |\n\
-           | m(p, W) per update | evaluations of the matching specificity against windows (own and others') per robot and population update: `|X| (1 + k)` per repertoire |\n\
+           | m(p, W) per update | evaluations of the matching specificity against windows (own and others') per robot and population update: (members of X) x (1 + k) per repertoire, k the windows heard |\n\
            | agent step on an update tick | wall time of an agent's whole step on a tick where the detector updates its populations, timed in one thread |\n\n\
            The model: `orchestrator/src/scale/model.rs`. Per tick the world publishes N observations and the agents \
            N commands and N beacons; every 50 s every agent publishes a window; a message of tick t is handed at t + 1 \
-           to every robot that hears its sender. Growth exponents are least-squares slopes of log(median) on log(N).\n";
+           to every robot that hears its sender. Its whole-run counts are compared exactly (\"runs with exact counts\"); \
+           its per-tick and per-round columns are the steady state (a window every U ticks), which a short run's mean \
+           misses by a little (its first window goes out at tick 299, its last tick's messages are never handed over, \
+           each agent sends one hello). Growth exponents are least-squares slopes of log(median) on log(N).\n";
     if !failures.is_empty() {
         md += "\n## Failures\n\n";
         for f in failures {

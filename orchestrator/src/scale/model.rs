@@ -136,6 +136,9 @@ pub struct PerRobot {
     pub delivered_bytes_per_round: f64,
     /// Bytes the world publishes to it per tick (its observation).
     pub observation_bytes_per_tick: f64,
+    /// Samples published on its behalf per tick: its observation, command and beacon,
+    /// plus `1 / U` of a window.
+    pub sent_messages_per_tick: f64,
 }
 
 /// The steady-state per-robot load of `s` when each robot hears `k` others.
@@ -162,6 +165,7 @@ pub fn per_robot(s: &Scenario, k: f64) -> PerRobot {
         sent_bytes_per_round: u * (cmd + beacon) + window,
         delivered_bytes_per_round: k * (u * beacon + window),
         observation_bytes_per_tick: size_of::<Observation>() as f64,
+        sent_messages_per_tick: 3.0 + if window > 0.0 { 1.0 / u } else { 0.0 },
     }
 }
 

@@ -181,8 +181,8 @@ pub fn exponent_table(points: &[Point]) -> String {
 /// per robot per tick and per 50 s round.
 pub fn model_table(study: &ScaleStudy, points: &[Point]) -> String {
     let mut md = String::from(
-        "| transport | exchange | N | runs with exact counts | neighbours (measured) | neighbours (uniform-spread prediction) | bytes handed / robot / tick: model | measured (run mean) | bytes handed / robot / 50 s round: model | bytes sent / robot / tick: model | measured |\n\
-         | --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |\n",
+        "| transport | exchange | N | runs with exact counts | neighbours (measured) | neighbours (uniform-spread prediction) | bytes handed / robot / tick: model | measured (run mean) | bytes handed / robot / 50 s round: model | bytes sent / robot / tick: model | measured | messages / tick: model | measured |\n\
+         | --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |\n",
     );
     let mut groups: BTreeMap<(String, String, u32), Vec<&Point>> = BTreeMap::new();
     for p in points {
@@ -205,8 +205,10 @@ pub fn model_table(study: &ScaleStudy, points: &[Point]) -> String {
         // what a robot publishes, plus its observation from the world
         let sent_model =
             if t == "ipc" { Some(m.sent_bytes_per_tick + m.observation_bytes_per_tick) } else { None };
+        let msgs = median_f64(&ps.iter().filter_map(|p| p.messages_per_tick).collect::<Vec<_>>());
+        let msgs_model = (t == "ipc").then_some(n as f64 * m.sent_messages_per_tick);
         md += &format!(
-            "| {t} | {pol} | {n} | {}/{} | {} | {} | {} | {} | {} | {} | {} |\n",
+            "| {t} | {pol} | {n} | {}/{} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n",
             ps.iter().filter(|p| p.model_exact).count(),
             ps.len(),
             cell(Some(k)),
@@ -216,6 +218,8 @@ pub fn model_table(study: &ScaleStudy, points: &[Point]) -> String {
             cell(Some(m.delivered_bytes_per_round)),
             cell(sent_model),
             cell(sent),
+            cell(msgs_model),
+            cell(msgs),
         );
     }
     md
