@@ -177,6 +177,13 @@ fn cell_routing_of_local_exchange_gives_the_inproc_trial_with_moves_replacements
     a.communication.range_m = 2.0;
     let r = assert_same(&a, 41);
     assert!(r.resolution.replacements > 0, "the run must exercise replacements: {:?}", r.resolution);
+    // a lost message would not always change the results, but always the deliveries
+    let (_, f) = swarm_orchestrator::inproc::run_measured(&a, 41, |_, _| {}).unwrap();
+    let c = r.communication.as_ref().unwrap();
+    assert_eq!(c.delivered, f.delivered);
+    // robots moved between cells: agents opened cells after their start-up ones
+    let start_cells = 2 * 10 * 9; // at most 9 cells around a start, two kinds, ten agents
+    assert!(c.cell_opens > start_cells, "{} cell opens", c.cell_opens);
     let mut b = scenario(40, Algorithm::Lpf, ArenaKind::Open, FaultModel::None);
     b.detector.kind = DetectorKind::Aapd;
     b.trial.duration_s = 120.0;
@@ -186,4 +193,6 @@ fn cell_routing_of_local_exchange_gives_the_inproc_trial_with_moves_replacements
     let r = assert_same(&b, 42);
     let c = r.communication.unwrap();
     assert!(c.services.iter().any(|s| s.service == "swarm/peer/beacon/cell/*"), "{:?}", c.services);
+    let (_, f) = swarm_orchestrator::inproc::run_measured(&b, 42, |_, _| {}).unwrap();
+    assert_eq!(c.delivered, f.delivered);
 }

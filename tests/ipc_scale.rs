@@ -21,7 +21,7 @@ fn a_hundred_and_then_two_hundred_agent_processes_complete_a_short_run() {
     // Two hundred, with local exchange routed by arena cell, in an arena scaled to keep
     // the paper's density.
     let mut s = scenario(200, Algorithm::Gpf, ArenaKind::Open, FaultModel::None);
-    s.trial.duration_s = 10.0;
+    s.trial.duration_s = 51.0; // windows go out at tick 299
     s.arena.scale = (200.0f64 / 10.0).sqrt();
     s.detector.kind = swarm_protocol::scenario::DetectorKind::Aapd;
     s.communication.exchange = swarm_protocol::Exchange::Local;
@@ -31,6 +31,8 @@ fn a_hundred_and_then_two_hundred_agent_processes_complete_a_short_run() {
     assert!(c.deaths.is_empty(), "{:?}", c.deaths);
     assert_eq!(c.processes.iter().filter(|p| p.role.starts_with("agent")).count(), 200);
     assert!(c.shared_memory.allocated_bytes > 0);
+    let windows = c.services.iter().find(|x| x.service == "swarm/peer/window/cell/*");
+    assert_eq!(windows.map(|w| w.messages), Some(200), "{:?}", c.services);
     assert!(leftovers(&c.run_id).is_empty());
     assert_eq!(without_communication(&r.to_json()), trial(&s, 6).to_json());
 }

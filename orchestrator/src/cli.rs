@@ -894,7 +894,8 @@ fn scale_study(args: &ScaleArgs) -> Result<crate::scale::ScaleStudy, CliError> {
             }
         }
     }
-    policies.dedup();
+    let mut seen = std::collections::HashSet::new();
+    policies.retain(|p| seen.insert(p.label()));
     let density = (args.density_robots > 0).then_some(args.density_robots);
     let trade_off = (!args.no_trade_off && !args.trade_off_robots.is_empty()).then(|| PolicyStudy {
         policies: policies.clone(),

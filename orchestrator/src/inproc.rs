@@ -60,12 +60,14 @@ pub fn run_measured(
     let mut radio_prev = vec![Radio::default(); n as usize];
     let aapd = scenario.detector.kind == swarm_protocol::scenario::DetectorKind::Aapd;
     let update_every = scenario.ticks_in(scenario.detector.update_every_s).max(1);
+    let window_len = scenario.detector.window_len as u64;
     let start = Instant::now();
     for t in 0..scenario.ticks() {
         commands.clear();
         beacons_next.clear();
         windows_next.clear();
-        let timed = aapd && t > 0 && t % update_every == 0;
+        // the ticks the detector updates at: a whole period and a full window behind
+        let timed = aapd && t > 0 && t % update_every == 0 && t >= window_len;
         figures
             .others_heard
             .push(world.observations().iter().map(|o| o.radio.count.saturating_sub(1) as u64).sum());

@@ -247,14 +247,25 @@ pub mod event {
     pub const STOP: usize = 2;
     /// Emitted by iceoryx2 to a service's listeners when a dead notifier was cleaned up.
     pub const NOTIFIER_DEAD: usize = 3;
+    /// The world lets an agent that re-subscribed (see
+    /// [`super::RESUBSCRIBED_TICK`]) go on with its tick (on an observation event service).
+    pub const GO: usize = 4;
     /// The largest event id in use (the services' `event_id_max_value`).
-    pub const MAX: usize = 3;
+    pub const MAX: usize = 4;
 }
 
 /// The `tick` of the hello command an agent sends once all its ports exist (with
 /// history 0, anything published before the world's subscriber connects would be lost,
 /// so the world starts tick 0 only after every hello).
 pub const HELLO_TICK: u64 = u64::MAX;
+
+/// The `tick` of the command an agent sends, under `local` exchange, once it has
+/// re-subscribed after an observation with [`crate::message::obs_flags::RESET`]: a
+/// repaired robot, or a replacement that appeared elsewhere in one tick. The agent then
+/// waits for [`event::GO`]: the world sends it once every such agent has re-subscribed,
+/// and publishes the other robots' observations of the tick only then, so that no
+/// message of the tick goes out before the new subscriptions exist.
+pub const RESUBSCRIBED_TICK: u64 = u64::MAX - 1;
 
 /// The iceoryx2 prefix of a run: every shared-memory segment, socket and file of the run
 /// starts with it, so two runs never see each other.

@@ -8,7 +8,10 @@
 use std::time::Duration;
 
 use swarm_agent::Agent;
-use swarm_protocol::ipc::{self as names, event, read_frame, write_frame, CellGrid, Handoff, HELLO_TICK};
+use swarm_protocol::ipc::{
+    self as names, event, read_frame, write_frame, CellGrid, Handoff, HELLO_TICK, RESUBSCRIBED_TICK,
+};
+use swarm_protocol::message::obs_flags;
 use swarm_protocol::radio::{heard, Deliveries};
 use swarm_protocol::scenario::DetectorKind;
 use swarm_protocol::{Beacon, BehaviouralWindow, Command, RobotId};
@@ -86,6 +89,34 @@ pub fn main(robot: RobotId) -> Result<(), IpcError> {
             if let Some(w) = windows.as_mut() {
                 w.drain(t)?;
             }
+            if cells.is_some() && obs.has(obs_flags::RESET) {
+                // possibly somewhere else now (a replacement placed in the base): hear the
+                // new neighbourhood before anyone sends this tick (the world waits for it)
+                let pose = Some([obs.pose[0], obs.pose[1]]);
+                beacons.follow(pose, t)?;
+                if let Some(w) = windows.as_mut() {
+                    w.follow(pose, t)?;
+                }
+                send(Command::idle(RESUBSCRIBED_TICK, robot))?;
+                ports.cmd_notify.notify().map_err(|e| err("notify world", e))?;
+                command_notifies += 1;
+                // another re-subscribing agent must not send before this one hears it
+                let mut go = false;
+                while !go && !stop && !orphaned.stop() {
+                    ports
+                        .obs_listen
+                        .timed_wait(
+                            |a| match a.id.as_value() {
+                                event::GO => go = true,
+                                event::STOP => stop = true,
+                                _ => {}
+                            },
+                            SLICE,
+                        )
+                        .map_err(|e| err("waiting to go on", e))?;
+                    wakeups += 1;
+                }
+            }
             let (bs, ws): (&[Beacon], &[BehaviouralWindow]) = match (t, windows.as_mut()) {
                 (0, _) => (&[], &[]),
                 (_, None) => (beacons.of_tick(t - 1), &[]),
@@ -130,6 +161,7 @@ pub fn main(robot: RobotId) -> Result<(), IpcError> {
         windows_received: windows.as_ref().map_or(0, |w| w.received),
         windows_rejected: windows.as_ref().map(|w| w.rejected).unwrap_or_default(),
         delivered,
+        cell_opens: beacons.cell_figures().0 + windows.as_ref().map_or(0, |w| w.cell_figures().0),
         process: ProcessFigures {
             startup_cpu_s,
             ..ProcessFigures::of_self(&names::agent_node(robot), wakeups)

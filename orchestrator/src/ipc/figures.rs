@@ -189,6 +189,8 @@ pub struct Communication {
     pub shared_memory: SharedMemory,
     /// Stop notifications of the world at the end (not in `services`).
     pub stop_notifications: u64,
+    /// Cell services the agents opened (local exchange), start-up included, summed.
+    pub cell_opens: u64,
 }
 
 impl Communication {
@@ -303,6 +305,8 @@ pub struct AgentReport {
     pub windows_rejected: PeerRejections,
     /// Beacons and windows of others handed to its agent (after the radio's filter).
     pub delivered: Deliveries,
+    /// Cell services it opened (local exchange), start-up included.
+    pub cell_opens: u64,
     /// The agent process's own figures.
     pub process: ProcessFigures,
 }

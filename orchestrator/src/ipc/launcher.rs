@@ -331,5 +331,6 @@ fn communication(
         }),
         shared_memory: w.shared_memory,
         stop_notifications: w.stop_notifies,
+        cell_opens: agents.iter().map(|a| a.cell_opens).sum(),
     }
 }

@@ -252,7 +252,8 @@ impl<'n, M: PeerMessage> PeerLink<'n, M> {
         }
     }
 
-    /// Services opened after start-up (`local` exchange), and subscriptions held now.
+    /// Cell services opened so far, start-up included (`local` exchange), and
+    /// subscriptions held now.
     pub fn cell_figures(&self) -> (u64, usize) {
         match &self.route {
             Route::Groups { .. } => (0, 0),

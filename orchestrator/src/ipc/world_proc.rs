@@ -12,7 +12,9 @@ use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use iceoryx2::prelude::*;
-use swarm_protocol::ipc::{self as names, event, read_frame, write_frame, Handoff, HELLO_TICK, STOP_BYTE};
+use swarm_protocol::ipc::{
+    self as names, event, read_frame, write_frame, Handoff, HELLO_TICK, RESUBSCRIBED_TICK, STOP_BYTE,
+};
 use swarm_protocol::message::{Action, ControllerMode};
 use swarm_protocol::scenario::DetectorKind;
 use swarm_protocol::{Command, RobotId};
@@ -93,6 +95,7 @@ pub fn main() -> Result<(), IpcError> {
     )?;
     let mut world = World::new(&scenario, h.seed).map_err(|e| IpcError(e.to_string()))?;
     let agent_timeout = Duration::from_millis(h.agent_timeout_ms.max(1));
+    let local = swarm_protocol::ipc::CellGrid::of(&scenario).is_some();
     let min_tick_wall =
         if h.max_speed > 0.0 { Duration::from_secs_f64(scenario.dt() / h.max_speed) } else { Duration::ZERO };
 
@@ -160,17 +163,60 @@ pub fn main() -> Result<(), IpcError> {
             break;
         }
         let t0 = Instant::now();
-        for (robot, obs) in world.observations().iter().enumerate() {
-            if !live[robot] {
-                continue;
-            }
-            let sample = ports.obs_pub[robot].loan_uninit().map_err(|e| err("loan observation", e))?;
-            sample.write_payload(*obs).send().map_err(|e| err("send observation", e))?;
-            observations_sent[robot] += 1;
-            ports.obs_notify[robot].notify().map_err(|e| err("notify agent", e))?;
-            observation_notifies[robot] += 1;
-        }
         wire.clear();
+        // Local exchange: a robot that was reset (repaired, or replaced and placed
+        // elsewhere) re-subscribes to the cells around it before anyone sends this tick.
+        let first: Vec<bool> = world
+            .observations()
+            .iter()
+            .map(|o| local && o.has(swarm_protocol::message::obs_flags::RESET))
+            .collect();
+        for phase in [true, false] {
+            let mut waiting = vec![false; n];
+            for (robot, obs) in world.observations().iter().enumerate() {
+                if !live[robot] || first[robot] != phase {
+                    continue;
+                }
+                let sample = ports.obs_pub[robot].loan_uninit().map_err(|e| err("loan observation", e))?;
+                sample.write_payload(*obs).send().map_err(|e| err("send observation", e))?;
+                observations_sent[robot] += 1;
+                ports.obs_notify[robot].notify().map_err(|e| err("notify agent", e))?;
+                observation_notifies[robot] += 1;
+                waiting[robot] = phase;
+            }
+            let deadline = Instant::now() + agent_timeout;
+            while waiting.iter().any(|w| *w) && Instant::now() < deadline {
+                ports
+                    .cmd_listen
+                    .timed_wait(|_| {}, SLICE)
+                    .map_err(|e| err("waiting for re-subscriptions", e))?;
+                wakeups += 1;
+                for (r, sub) in ports.cmd_sub.iter().enumerate() {
+                    if !waiting[r] {
+                        continue;
+                    }
+                    // up to the re-subscription only: the agent's command of the tick comes
+                    // after it, on the same channel, and belongs to the loop below
+                    while let Some(s) = sub.receive().map_err(|e| err("receiving re-subscriptions", e))? {
+                        commands_received += 1;
+                        if s.tick == RESUBSCRIBED_TICK && s.robot as usize == r {
+                            waiting[r] = false;
+                            break;
+                        }
+                        wire.push(*s); // malformed: the world refuses and counts it
+                    }
+                }
+            }
+            if phase {
+                for (robot, notifier) in ports.obs_notify.iter().enumerate() {
+                    if first[robot] && live[robot] {
+                        notifier
+                            .notify_with_custom_event_id(EventId::new(event::GO))
+                            .map_err(|e| err("go", e))?;
+                    }
+                }
+            }
+        }
         have.iter_mut().for_each(|h| *h = false);
         let mut need = live.iter().filter(|l| **l).count();
         let mut got = 0;

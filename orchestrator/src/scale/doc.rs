@@ -71,13 +71,16 @@ pub fn communication_md(
     );
 
     md += "## Findings\n\n";
-    let exact = points.iter().filter(|p| p.model_exact).count();
+    let ipc: Vec<&Point> = points.iter().filter(|p| p.transport == "ipc").collect();
+    let exact = ipc.iter().filter(|p| p.model_exact).count();
+    let equal = ipc.iter().filter(|p| p.equals_inproc == Some(true)).count();
     md += &format!(
         "- **Model.** The analytic model's whole-run counts (observations, commands with hellos, beacons, \
          windows, event notifications, and the beacons and windows handed to each agent) equal the \
-         measured ones in {exact} of {} runs{}.\n",
-        points.len(),
-        if exact == points.len() { "" } else { " (see the mismatch column of scale.csv)" }
+         measured ones in {exact} of {} ipc runs{}. The results of {equal} of them equal their in-process \
+         trial's byte for byte.\n",
+        ipc.len(),
+        if exact == ipc.len() { "" } else { " (see the mismatch column of scale.csv)" }
     );
     let biggest = points.iter().filter(|p| p.transport == "ipc").map(|p| p.n).max();
     if let Some(nmax) = biggest {
@@ -134,10 +137,13 @@ pub fn communication_md(
            (`swarm_protocol::ipc::CellGrid`, at most 32 a side); an agent publishes on the service of \
            its cell and subscribes to the cells within R_c + 1 m of it, re-subscribing as it moves. \
            A message sent at t is read at t + 1, so subscriptions made at t - 1 must cover every \
-           sender it can hear at t: the metre covers three ticks of motion (3.7 cm each) with room to \
-           spare, and a test checks the cover. The radio filter then drops what came from a cell but \
-           not from within R_c. Robots not in the arena (before their first observation, or waiting \
-           as a replacement) listen on every cell within reach of the base, where they appear.\n";
+           sender it can hear at t: the metre covers one tick of the receiver's motion (3.7 cm) and the \
+           0.5 m a sender may stay on a cell it has just left, with room for contact pushes; a unit \
+           test checks the cover. A robot that was reset (repaired, or a replacement placed in the \
+           base) re-subscribes before the world releases the tick to the others. The radio filter then \
+           drops what came from a cell but not from within R_c. Agents start on the cells around their \
+           spawn positions (in the hand-off); a replacement waiting outside the arena listens on every \
+           cell within reach of the base.\n";
     let at = |t: &str, pol: &str, n: u32, f: fn(&Point) -> Option<f64>| {
         median_f64(
             &points
@@ -180,7 +186,8 @@ pub fn communication_md(
         md +=
             "Same seeds for every policy. Degrading swarms: every coefficient of every robot degrades with \
                 p ~ U[0.01, 0.15] (the paper's AAPD_Dets setup), AAPD with T_P. False detections: the same \
-                swarms fault-free, no resolution. Load: one degrading trial (seed 1).\n\n";
+                swarms fault-free, also with T_P (a falsely detected robot goes home, is repaired and \
+                can be detected again). Load: one degrading trial (seed 1).\n\n";
         md += &super::report::trade_off_table(trade_off);
         md += "\n";
         let first = |label: &str, n: u32| trade_off.iter().find(|r| r.policy == label && r.n == n);

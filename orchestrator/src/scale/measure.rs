@@ -91,6 +91,9 @@ pub struct Point {
     pub deaths: usize,
     /// The model's counts equal the measured ones (ipc; inproc counts deliveries only).
     pub model_exact: bool,
+    /// The ipc trial's results equal the in-process trial's, byte for byte (ipc only).
+    #[serde(default)]
+    pub equals_inproc: Option<bool>,
     /// What differed, if anything.
     pub model_mismatch: String,
 }
@@ -103,13 +106,15 @@ struct InprocRun {
     suppressors_per_update: f64,
     tick_ns: Vec<u64>,
     figures: crate::inproc::InprocFigures,
+    /// The trial's results JSON.
+    results_json: String,
 }
 
 fn inproc_run(s: &Scenario, seed: u64) -> Result<InprocRun, TrialError> {
     let mut det = (0u64, 0u64, 0u64);
     let mut tick_ns = Vec::with_capacity(s.ticks() as usize);
     let mut last = Instant::now();
-    let (_, figures) = run_measured(s, seed, |_, agents| {
+    let (world, figures) = run_measured(s, seed, |_, agents| {
         let now = Instant::now();
         tick_ns.push((now - last).as_nanos() as u64);
         last = now;
@@ -125,6 +130,7 @@ fn inproc_run(s: &Scenario, seed: u64) -> Result<InprocRun, TrialError> {
         suppressors_per_update: per(det.1),
         tick_ns,
         figures,
+        results_json: crate::results::TrialResults::from_world(s, seed, &world).to_json(),
     })
 }
 
@@ -186,7 +192,9 @@ pub fn measure(
     match transport {
         StudyTransport::Inproc => {
             let f = &run.figures;
-            let l = crate::ipc::figures::Latency::of(&mut run.tick_ns);
+            // the first sample also holds building the world and the agents
+            let skip = 1.min(run.tick_ns.len());
+            let l = crate::ipc::figures::Latency::of(&mut run.tick_ns[skip..]);
             p.wall_s = f.wall_s;
             p.real_time_factor = s.trial.duration_s / f.wall_s.max(1e-9);
             (p.tick_p50_us, p.tick_p99_us) = (l.p50_us, l.p99_us);
@@ -197,6 +205,9 @@ pub fn measure(
         }
         StudyTransport::Ipc => {
             let out = launcher::run(s, seed, ipc).map_err(TrialError::Ipc)?;
+            let mut plain = out.results.clone();
+            plain.communication = None;
+            p.equals_inproc = Some(plain.to_json() == run.results_json);
             let c = out.results.communication.expect("an ipc run reports its communication");
             if c.interrupted {
                 return Err(MeasureError::Interrupted);

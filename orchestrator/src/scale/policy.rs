@@ -70,7 +70,7 @@ pub struct PolicyRow {
     pub sensor_delta_median: Option<f64>,
     /// Its interquartile range.
     pub sensor_delta_iqr: Option<[f64; 2]>,
-    /// False detections per robot-hour in a fault-free swarm.
+    /// False detections per robot-hour in a fault-free swarm with T_P.
     pub false_per_robot_hour: f64,
     /// Fault-free robot-hours behind it.
     pub fault_free_robot_hours: f64,
@@ -122,16 +122,27 @@ pub fn study_scenario(n: u32, duration_s: f64, density_robots: Option<u32>, poli
 
 fn scenario(n: u32, study: &PolicyStudy, policy: &Policy, degrading: bool) -> Scenario {
     let mut s = study_scenario(n, study.duration_s, study.density_robots, policy);
+    // T_P in both: a detected robot is repaired and starts a new life, so a healthy one
+    // can be falsely detected again (without resolution a body records each kind once,
+    // which would cap the false-detection rate at 2 per robot and trial)
+    s.resolution.policy = ResolutionPolicy::Predictive;
     if degrading {
-        // the paper's AAPD_Dets setup: every coefficient degrading, T_P
+        // the paper's AAPD_Dets setup: every coefficient degrading
         s.degradation.faults = FaultModel::All { p_min: 0.01, p_max: 0.15 };
-        s.resolution.policy = ResolutionPolicy::Predictive;
     }
     s
 }
 
-fn key(policy: &Policy, n: u32, degrading: bool) -> String {
-    format!("policy/{}/n{n}/{}", policy.label(), if degrading { "degrading-tp" } else { "fault-free" })
+/// The key of a cell's trials: everything the study varies, so a rerun with another
+/// duration or density into the same folder runs its own trials.
+fn key(study: &PolicyStudy, policy: &Policy, n: u32, degrading: bool) -> String {
+    format!(
+        "policy/{}/n{n}/{}/{}s/scale{}",
+        policy.label(),
+        if degrading { "degrading-tp" } else { "fault-free-tp" },
+        study.duration_s,
+        arena_scale(n, study.density_robots)
+    )
 }
 
 /// Every trial of the study.
@@ -142,7 +153,7 @@ pub fn jobs(study: &PolicyStudy) -> Vec<Job> {
             for degrading in [true, false] {
                 let scenario = scenario(n, study, policy, degrading);
                 for seed in 1..=study.seeds {
-                    v.push(Job { key: key(policy, n, degrading), seed, scenario: scenario.clone() });
+                    v.push(Job { key: key(study, policy, n, degrading), seed, scenario: scenario.clone() });
                 }
             }
         }
@@ -176,14 +187,14 @@ fn row(study: &PolicyStudy, policy: &Policy, n: u32, rows: &Rows) -> Result<Poli
     let (mut motor, mut sensor, mut resources, mut totals, mut trials) = (vec![], vec![], vec![], vec![], 0);
     let (mut false_free, mut free_trials) = (0u64, 0usize);
     for seed in 1..=study.seeds {
-        if let Some(r) = rows.get(&(key(policy, n, true), seed)) {
+        if let Some(r) = rows.get(&(key(study, policy, n, true), seed)) {
             trials += 1;
             motor.extend(&r.motor_deltas);
             sensor.extend(&r.sensor_deltas);
             resources.extend(&r.resources);
             totals.push(r.total_resources);
         }
-        if let Some(r) = rows.get(&(key(policy, n, false), seed)) {
+        if let Some(r) = rows.get(&(key(study, policy, n, false), seed)) {
             free_trials += 1;
             false_free += r.counts[1];
         }
