@@ -9,14 +9,10 @@ use swarm_orchestrator::scale::model::{run_model, window_ticks, Hearing};
 use swarm_protocol::scenario::{Algorithm, ArenaKind, DetectorKind, FaultModel};
 use swarm_protocol::Exchange;
 
-/// The world's radio marks of a run, read off every observation of an in-process run of
-/// the same trial (tick 0's from the world before its first step).
+/// The world's radio marks of a run, from an in-process run of the same trial.
 fn hearing(s: &swarm_protocol::Scenario, seed: u64) -> Hearing {
-    let count = |w: &swarm_world::World| w.observations().iter().map(|o| o.radio.count as u64 - 1).sum();
-    let mut others_heard = vec![count(&swarm_world::World::new(s, seed).unwrap())];
-    swarm_orchestrator::inproc::run(s, seed, |w, _| others_heard.push(count(w))).unwrap();
-    others_heard.truncate(s.ticks() as usize);
-    Hearing { others_heard }
+    let (_, figures) = swarm_orchestrator::inproc::run_measured(s, seed, |_, _| {}).unwrap();
+    Hearing { others_heard: figures.others_heard }
 }
 
 #[test]

@@ -4,7 +4,7 @@
 use nalgebra::Point2;
 use swarm_protocol::{Exchange, Observation, Radio, RobotId};
 
-/// Marks in `observations[i]` the robots slot `i` hears. `positions[i]` is slot `i`'s
+/// Marks in `observations[i]` the robots slot `i` hears. `position(i)` is slot `i`'s
 /// position, `None` while its body is not in the arena (a waiting replacement).
 ///
 /// `Global`: everyone hears everyone. `Local`: slots `i` and `j` hear each other when both
@@ -16,18 +16,18 @@ use swarm_protocol::{Exchange, Observation, Radio, RobotId};
 /// use swarm_world::radio::mark_heard;
 /// let at = [Some(Point2::new(0.0, 0.0)), Some(Point2::new(3.0, 0.0)), Some(Point2::new(9.0, 0.0))];
 /// let mut obs: Vec<Observation> = (0..3).map(|i| Observation::empty(0, i)).collect();
-/// mark_heard(Exchange::Local, 5.0, &at, &mut obs);
+/// mark_heard(Exchange::Local, 5.0, |i| at[i], &mut obs);
 /// assert!(obs[0].radio.hears(1) && !obs[0].radio.hears(2) && obs[2].radio.count == 1);
-/// mark_heard(Exchange::Global, 5.0, &at, &mut obs);
+/// mark_heard(Exchange::Global, 5.0, |i| at[i], &mut obs);
 /// assert!(obs[0].radio.hears(2) && obs[2].radio.count == 3);
 /// ```
 pub fn mark_heard(
     exchange: Exchange,
     range: f64,
-    positions: &[Option<Point2<f64>>],
+    position: impl Fn(usize) -> Option<Point2<f64>>,
     observations: &mut [Observation],
 ) {
-    let n = positions.len().min(observations.len());
+    let n = observations.len();
     for obs in observations.iter_mut() {
         obs.radio = Radio::default();
     }
@@ -44,10 +44,10 @@ pub fn mark_heard(
         Exchange::Local => {
             let r2 = range * range;
             for i in 0..n {
-                let Some(pi) = positions[i] else { continue };
+                let Some(pi) = position(i) else { continue };
                 observations[i].radio.insert(i as RobotId);
                 for j in i + 1..n {
-                    let Some(pj) = positions[j] else { continue };
+                    let Some(pj) = position(j) else { continue };
                     if (pi - pj).norm_squared() <= r2 {
                         observations[i].radio.insert(j as RobotId);
                         observations[j].radio.insert(i as RobotId);

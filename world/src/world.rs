@@ -592,13 +592,11 @@ impl World {
                 if body.solid() { sensing_range(self.r_max, body.coefficients.get(SENSOR)) } else { 0.0 };
             sensing::sense(&self.arena, &self.seen, b, body.theta, self.radius, range, obs);
         }
-        let positions: Vec<Option<Point2<f64>>> = self
-            .slot_body
-            .iter()
-            .map(|&b| Some(self.bodies[b].pos).filter(|_| self.bodies[b].solid()))
-            .collect();
+        let (bodies, slot_body) = (&self.bodies, &self.slot_body);
+        let position =
+            |slot: usize| Some(bodies[slot_body[slot]].pos).filter(|_| bodies[slot_body[slot]].solid());
         let c = &self.scenario.communication;
-        radio::mark_heard(c.exchange, c.range_m, &positions, &mut self.observations);
+        radio::mark_heard(c.exchange, c.range_m, position, &mut self.observations);
     }
 
     /// Number of coefficient levels (`1 / step`).

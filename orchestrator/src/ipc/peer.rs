@@ -294,11 +294,12 @@ impl<'n, M: PeerMessage> PeerLink<'n, M> {
     /// `now` are kept, anything else is refused and counted.
     pub fn drain(&mut self, now: u64) -> Result<(), IpcError> {
         let n = self.banks[0].len();
-        let subscribers: Box<dyn Iterator<Item = &Subscriber<Svc, M, ()>>> = match &self.route {
-            Route::Groups { subscribers, .. } => Box::new(subscribers.iter()),
-            Route::Cells(r) => Box::new(r.subscribers.values()),
+        // one of the two is empty; chained, so no allocation per tick
+        let (groups, cells) = match &self.route {
+            Route::Groups { subscribers, .. } => (subscribers.as_slice(), None),
+            Route::Cells(r) => (&[][..], Some(r.subscribers.values())),
         };
-        for sub in subscribers {
+        for sub in groups.iter().chain(cells.into_iter().flatten()) {
             while let Some(s) = sub.receive().map_err(|e| err(M::KIND, e))? {
                 let m: &M = &s;
                 let from = m.sender() as usize;

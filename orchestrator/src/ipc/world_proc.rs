@@ -154,6 +154,8 @@ pub fn main() -> Result<(), IpcError> {
     let mut latency_ns: Vec<u64> = Vec::with_capacity(scenario.ticks() as usize);
     let mut wire: Vec<Command> = Vec::with_capacity(2 * n);
     let mut have = vec![false; n];
+    // robots that re-subscribe first this tick (local exchange), and those not yet done
+    let (mut first, mut waiting) = (vec![false; n], vec![false; n]);
     let mut interrupted = false;
     let started = Instant::now();
     let startup_cpu_s = super::figures::cpu_seconds();
@@ -166,13 +168,15 @@ pub fn main() -> Result<(), IpcError> {
         wire.clear();
         // Local exchange: a robot that was reset (repaired, or replaced and placed
         // elsewhere) re-subscribes to the cells around it before anyone sends this tick.
-        let first: Vec<bool> = world
-            .observations()
-            .iter()
-            .map(|o| local && o.has(swarm_protocol::message::obs_flags::RESET))
-            .collect();
+        for (f, o) in first.iter_mut().zip(world.observations()) {
+            *f = local && o.has(swarm_protocol::message::obs_flags::RESET);
+        }
+        let resets = first.iter().any(|f| *f);
         for phase in [true, false] {
-            let mut waiting = vec![false; n];
+            if phase && !resets {
+                continue;
+            }
+            waiting.fill(false);
             for (robot, obs) in world.observations().iter().enumerate() {
                 if !live[robot] || first[robot] != phase {
                     continue;

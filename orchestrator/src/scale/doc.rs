@@ -5,6 +5,7 @@ use std::path::Path;
 use super::fit::{growth_exponent, median_f64};
 use super::measure::Point;
 use super::policy::PolicyRow;
+use super::report::median_at;
 use super::{policy_of, ScaleStudy};
 
 fn series_exponent(
@@ -19,14 +20,7 @@ fn series_exponent(
     ns.dedup();
     let pts: Vec<(f64, f64)> = ns
         .iter()
-        .filter_map(|&n| {
-            let v: Vec<f64> = points
-                .iter()
-                .filter(|p| p.transport == transport && policy_of(p) == policy && p.n == n)
-                .filter_map(get)
-                .collect();
-            median_f64(&v).map(|m| (n as f64, m))
-        })
+        .filter_map(|&n| median_at(points, transport, policy, n, get).map(|m| (n as f64, m)))
         .collect();
     growth_exponent(&pts)
 }
@@ -144,15 +138,7 @@ pub fn communication_md(
            drops what came from a cell but not from within R_c. Agents start on the cells around their \
            spawn positions (in the hand-off); a replacement waiting outside the arena listens on every \
            cell within reach of the base.\n";
-    let at = |t: &str, pol: &str, n: u32, f: fn(&Point) -> Option<f64>| {
-        median_f64(
-            &points
-                .iter()
-                .filter(|p| p.transport == t && policy_of(p) == pol && p.n == n)
-                .filter_map(f)
-                .collect::<Vec<_>>(),
-        )
-    };
+    let at = |t: &str, pol: &str, n: u32, f: fn(&Point) -> Option<f64>| median_at(points, t, pol, n, f);
     if let Some(nmax) = biggest {
         for l in study.policies.iter().filter(|p| p.exchange == swarm_protocol::Exchange::Local) {
             let (g, l) = ("global", l.label());

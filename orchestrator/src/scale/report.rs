@@ -125,6 +125,23 @@ fn to_csv<T: serde::Serialize>(rows: &[T]) -> String {
     out
 }
 
+/// The median over seeds of `get` for one transport, policy and `n` (`None` if no point
+/// of them has the figure).
+pub fn median_at(
+    points: &[Point],
+    transport: &str,
+    policy: &str,
+    n: u32,
+    get: fn(&Point) -> Option<f64>,
+) -> Option<f64> {
+    let v: Vec<f64> = points
+        .iter()
+        .filter(|p| p.transport == transport && policy_of(p) == policy && p.n == n)
+        .filter_map(get)
+        .collect();
+    median_f64(&v)
+}
+
 /// The grid table (medians over seeds) in Markdown.
 pub fn grid_table(points: &[Point]) -> String {
     let shown = [0usize, 1, 2, 3, 4, 5, 6, 7, 8, 9, 11, 12];
@@ -135,17 +152,12 @@ pub fn grid_table(points: &[Point]) -> String {
     md += "\n| --- | --- | ---: | ---: |";
     md += &" ---: |".repeat(shown.len());
     md.push('\n');
-    let neighbours = |t: &str, pol: &str, n: u32| {
-        let v: Vec<f64> = points
-            .iter()
-            .filter(|p| p.transport == t && policy_of(p) == pol && p.n == n)
-            .map(|p| p.neighbours)
-            .collect();
-        median_f64(&v)
-    };
     for ((t, pol), by_n) in medians(points) {
         for (n, v) in by_n {
-            md += &format!("| {t} | {pol} | {n} | {} |", cell(neighbours(&t, &pol, n)));
+            md += &format!(
+                "| {t} | {pol} | {n} | {} |",
+                cell(median_at(points, &t, &pol, n, |p| Some(p.neighbours)))
+            );
             for &i in &shown {
                 md += &format!(" {} |", cell(v[i]));
             }
