@@ -128,3 +128,55 @@ fn under_local_exchange_an_agent_hears_only_robots_within_range() {
     .unwrap();
     assert_eq!(checked, 360 * 20 * 20);
 }
+
+/// The three scenarios whose results JSON the pinned fingerprint covers: each touches a
+/// different part of the model (AAPD with `T_P`; the ideal detector with `T_R`, LPF in
+/// corridors and sensor noise; local exchange with the `heard` suppression).
+fn fingerprint_scenarios() -> Vec<(swarm_protocol::Scenario, u64)> {
+    use swarm_protocol::scenario::{DetectorKind, NoiseConfig, ResolutionPolicy, Suppression};
+    let all = FaultModel::All { p_min: 0.01, p_max: 0.15 };
+    let mut a = scenario(10, Algorithm::Gpf, ArenaKind::Open, all.clone());
+    a.trial.duration_s = 600.0;
+    a.detector.kind = DetectorKind::Aapd;
+    a.resolution.policy = ResolutionPolicy::Predictive;
+    let mut b = scenario(10, Algorithm::Lpf, ArenaKind::Constrained, all.clone());
+    b.trial.duration_s = 600.0;
+    b.detector.kind = DetectorKind::Ideal;
+    b.resolution.policy = ResolutionPolicy::Reactive;
+    b.noise = NoiseConfig::TURTLEBOT3;
+    let mut c = scenario(20, Algorithm::Gpf, ArenaKind::Open, all);
+    c.trial.duration_s = 400.0;
+    c.detector.kind = DetectorKind::Aapd;
+    c.detector.suppression = Suppression::Heard;
+    c.resolution.policy = ResolutionPolicy::Predictive;
+    c.communication.exchange = swarm_protocol::Exchange::Local;
+    c.communication.range_m = 3.0;
+    vec![(a, 1), (b, 2), (c, 3)]
+}
+
+/// FNV-1a, 64 bits: a stable digest without a dependency (it guards against accidents,
+/// not adversaries).
+fn fnv1a(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, b| (h ^ *b as u64).wrapping_mul(0x0100_0000_01b3))
+}
+
+/// Any change to what a trial computes changes this digest. An intended change updates
+/// tests/data/fingerprint.txt in the same commit: run this test with
+/// `SWARM_UPDATE_FINGERPRINT=1` and commit the file it writes.
+#[test]
+fn the_results_of_three_fixed_scenarios_match_the_pinned_fingerprint() {
+    let lines: Vec<String> = fingerprint_scenarios()
+        .iter()
+        .map(|(s, seed)| format!("{:016x}", fnv1a(trial(s, *seed).to_json().as_bytes())))
+        .collect();
+    let got = lines.join("\n") + "\n";
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../tests/data/fingerprint.txt");
+    if std::env::var_os("SWARM_UPDATE_FINGERPRINT").is_some() {
+        std::fs::write(&path, &got).unwrap();
+    }
+    let pinned = std::fs::read_to_string(&path).expect("tests/data/fingerprint.txt is committed");
+    assert_eq!(
+        got, pinned,
+        "the results changed; if that is intended, rerun with SWARM_UPDATE_FINGERPRINT=1 and commit the file"
+    );
+}
