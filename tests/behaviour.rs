@@ -4,9 +4,7 @@
 //! robot slot of every replicate goes into one pool, and the median of the pool is "the
 //! median resources per robot".
 
-mod support;
-
-use support::*;
+use crate::support::*;
 use swarm_protocol::scenario::{Algorithm, ArenaKind, FaultModel};
 
 const SEEDS: std::ops::RangeInclusive<u64> = 1..=5;

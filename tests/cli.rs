@@ -1,8 +1,6 @@
 //! The `swarm` command line: defaults, config files and bad input.
 
-mod support;
-
-use support::*;
+use crate::support::*;
 use swarm_protocol::Scenario;
 
 fn assert_input_error(args: &[&str], must_mention: &[&str]) {

@@ -1,8 +1,6 @@
 //! A (scenario, seed) pair fixes a trial bit for bit.
 
-mod support;
-
-use support::*;
+use crate::support::*;
 use swarm_protocol::scenario::{Algorithm, ArenaKind, FaultModel};
 
 #[test]
@@ -37,8 +35,11 @@ fn the_cli_writes_identical_json_twice_and_it_holds_the_required_fields() {
             path.to_str().unwrap(),
         ]);
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-        // `run` defaults to the ipc transport, whose wall-clock figures are not deterministic
-        without_communication(&std::fs::read_to_string(path).unwrap()).into_bytes()
+        // `run` defaults to the ipc transport, whose wall-clock figures (the report's
+        // communication section) are not deterministic; the results are
+        let report = read_report(&path);
+        assert!(report.communication.is_some(), "an ipc run reports its communication");
+        report.results.to_json().into_bytes()
     };
     let a = out("a.json", "5");
     assert_eq!(a, out("b.json", "5"));
@@ -170,7 +171,7 @@ fn the_results_of_three_fixed_scenarios_match_the_pinned_fingerprint() {
         .map(|(s, seed)| format!("{:016x}", fnv1a(trial(s, *seed).to_json().as_bytes())))
         .collect();
     let got = lines.join("\n") + "\n";
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../tests/data/fingerprint.txt");
+    let path = repo_root().join("tests/data/fingerprint.txt");
     if std::env::var_os("SWARM_UPDATE_FINGERPRINT").is_some() {
         std::fs::write(&path, &got).unwrap();
     }

@@ -1,22 +1,19 @@
 //! The ipc transport gives the inproc results, byte for byte (the ipc-only
 //! `communication` section aside), and refuses malformed messages.
 
-mod support;
-
-use support::*;
+use crate::support::*;
 use swarm_protocol::scenario::{
     Algorithm, ArenaKind, DetectorKind, FaultModel, ResolutionPolicy, Suppression,
 };
 
-fn assert_same(s: &swarm_protocol::Scenario, seed: u64) -> swarm_orchestrator::TrialResults {
+fn assert_same(s: &swarm_protocol::Scenario, seed: u64) -> swarm_orchestrator::RunReport {
     let ipc = ipc_trial(s, seed);
     let c = ipc.communication.as_ref().expect("ipc results carry a communication section");
     assert!(c.deaths.is_empty() && !c.interrupted, "{c:?}");
     assert!(leftovers(&c.run_id).is_empty(), "run {} left {:?}", c.run_id, leftovers(&c.run_id));
     let inproc = trial(s, seed);
-    assert!(inproc.communication.is_none());
-    let (a, b) = (without_communication(&ipc.to_json()), inproc.to_json());
-    assert!(a == b, "ipc and inproc differ for {:?}", s.trial);
+    assert!(ipc.results == inproc, "ipc and inproc differ for {:?}", s.trial);
+    assert_eq!(ipc.results.to_json(), inproc.to_json());
     ipc
 }
 
@@ -36,7 +33,9 @@ fn ipc_equals_inproc_for_every_size_algorithm_and_arena() {
                 let c = r.communication.unwrap();
                 // every robot's observation went out once per tick
                 let obs = c.services.iter().filter(|x| x.service.starts_with("swarm/obs/"));
-                assert!(obs.filter(|x| x.pattern == "publish-subscribe").all(|x| x.messages == r.ticks));
+                assert!(obs
+                    .filter(|x| x.pattern == "publish-subscribe")
+                    .all(|x| x.messages == r.results.ticks));
                 assert_eq!(c.processes.iter().filter(|p| p.role.starts_with("agent")).count(), n as usize);
             }
         }
@@ -56,7 +55,7 @@ fn ipc_equals_inproc_with_the_aapd_detector_on() {
         s.resolution.policy = policy;
         s.trial.duration_s = duration;
         let r = assert_same(&s, 22);
-        assert!(!r.detections.is_empty(), "the run must exercise detection ({policy:?})");
+        assert!(!r.results.detections.is_empty(), "the run must exercise detection ({policy:?})");
         let c = r.communication.unwrap();
         let windows = c.services.iter().filter(|x| x.service.starts_with("swarm/peer/window/"));
         assert!(windows.map(|x| x.messages).sum::<u64>() > 0, "windows went over the bus");
@@ -88,8 +87,8 @@ fn two_runs_at_the_same_time_give_what_each_gives_alone() {
     let tb = std::thread::spawn(move || ipc_trial(&sb, 4));
     let (ra, rb) = (ta.join().unwrap(), tb.join().unwrap());
     assert_ne!(ra.communication.as_ref().unwrap().run_id, rb.communication.as_ref().unwrap().run_id);
-    assert_eq!(without_communication(&ra.to_json()), trial(&a, 3).to_json());
-    assert_eq!(without_communication(&rb.to_json()), trial(&b, 4).to_json());
+    assert_eq!(ra.results, trial(&a, 3));
+    assert_eq!(rb.results, trial(&b, 4));
 }
 
 #[test]
@@ -98,7 +97,7 @@ fn malformed_commands_and_beacons_are_refused_and_counted_never_applied() {
     let mut s = scenario(n, Algorithm::Lpf, ArenaKind::Open, FaultModel::None);
     s.trial.duration_s = 20.0;
     let opts = swarm_orchestrator::ipc::IpcOptions { inject_bad_at_tick: 30, ..ipc_options() };
-    let ipc = swarm_orchestrator::run_trial(&s, 8, swarm_orchestrator::Transport::Ipc(opts)).unwrap();
+    let ipc = swarm_orchestrator::run_trial(&s, 8, &swarm_orchestrator::RunOptions::ipc(opts)).unwrap();
     let mut expected = trial(&s, 8);
     // at tick 30 every agent sent one command each with a wrong tick, an unknown robot id
     // and a non-finite velocity before its real one: the world refused them all
@@ -106,7 +105,7 @@ fn malformed_commands_and_beacons_are_refused_and_counted_never_applied() {
     r.wrong_tick += n as u64;
     r.unknown_robot += n as u64;
     r.non_finite += n as u64;
-    assert_eq!(ipc.rejected_messages, expected.rejected_messages);
+    assert_eq!(ipc.results.rejected_messages, expected.rejected_messages);
     // ... and every agent refused the other agents' three bad beacons (and the one of its
     // own that claims an unknown sender: a subscriber hears its own node's publisher too)
     let c = ipc.communication.as_ref().unwrap();
@@ -114,10 +113,9 @@ fn malformed_commands_and_beacons_are_refused_and_counted_never_applied() {
     let (others, all) = ((n * (n - 1)) as u64, (n * n) as u64);
     assert_eq!((b.wrong_tick, b.unknown_robot, b.non_finite, b.duplicate), (others, all, others, 0), "{b:?}");
     // nothing of it was applied: the trial is the inproc one
-    let mut ipc_plain = ipc.clone();
-    ipc_plain.communication = None;
+    let mut ipc_plain = ipc.results.clone();
     ipc_plain.rejected_messages = expected.rejected_messages;
-    assert_eq!(ipc_plain.to_json(), expected.to_json());
+    assert_eq!(ipc_plain, expected);
     assert!(leftovers(&c.run_id).is_empty());
 }
 
@@ -171,12 +169,12 @@ fn ipc_equals_inproc_under_local_exchange_and_delivers_the_same() {
     let r = assert_same(&s, 31);
     let mut paper = s.clone();
     paper.detector.suppression = Suppression::Sum;
-    assert_ne!(trial(&paper, 31).to_json(), without_communication(&r.to_json()), "heard weighs suppression");
+    assert_ne!(trial(&paper, 31), r.results, "heard weighs suppression");
     let (_, figures) = swarm_orchestrator::inproc::run_measured(&s, 31, |_, _| {}).unwrap();
     let c = r.communication.unwrap();
     assert_eq!(c.delivered, figures.delivered);
     // fewer than the 9 others per tick of global exchange, but some
-    let global_beacons = 9 * 10 * (r.ticks - 1);
+    let global_beacons = 9 * 10 * (r.results.ticks - 1);
     assert!(c.delivered.beacons > 0 && c.delivered.beacons < global_beacons, "{:?}", c.delivered);
     let sent: u64 =
         c.services.iter().filter(|x| x.service.starts_with("swarm/peer/window/")).map(|x| x.messages).sum();
@@ -196,7 +194,11 @@ fn cell_routing_of_local_exchange_gives_the_inproc_trial_with_moves_replacements
     a.communication.exchange = swarm_protocol::Exchange::Local;
     a.communication.range_m = 2.0;
     let r = assert_same(&a, 41);
-    assert!(r.resolution.replacements > 0, "the run must exercise replacements: {:?}", r.resolution);
+    assert!(
+        r.results.resolution.replacements > 0,
+        "the run must exercise replacements: {:?}",
+        r.results.resolution
+    );
     // a lost message would not always change the results, but always the deliveries
     let (_, f) = swarm_orchestrator::inproc::run_measured(&a, 41, |_, _| {}).unwrap();
     let c = r.communication.as_ref().unwrap();

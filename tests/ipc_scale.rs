@@ -1,9 +1,7 @@
 //! A hundred and two hundred agent processes (one after the other: together they would
 //! need more memory than a CI machine has).
 
-mod support;
-
-use support::*;
+use crate::support::*;
 use swarm_protocol::scenario::{Algorithm, ArenaKind, FaultModel};
 
 #[test]
@@ -13,10 +11,10 @@ fn a_hundred_and_then_two_hundred_agent_processes_complete_a_short_run() {
     let r = ipc_trial(&s, 5);
     let c = r.communication.as_ref().unwrap();
     assert!(c.deaths.is_empty(), "{:?}", c.deaths);
-    assert_eq!(r.ticks, 60);
+    assert_eq!(r.results.ticks, 60);
     assert_eq!(c.processes.iter().filter(|p| p.role.starts_with("agent")).count(), 100);
     assert!(leftovers(&c.run_id).is_empty());
-    assert_eq!(without_communication(&r.to_json()), trial(&s, 5).to_json());
+    assert_eq!(r.results, trial(&s, 5));
 
     // Two hundred, with local exchange routed by arena cell, in an arena scaled to keep
     // the paper's density.
@@ -34,5 +32,5 @@ fn a_hundred_and_then_two_hundred_agent_processes_complete_a_short_run() {
     let windows = c.services.iter().find(|x| x.service == "swarm/peer/window/cell/*");
     assert_eq!(windows.map(|w| w.messages), Some(200), "{:?}", c.services);
     assert!(leftovers(&c.run_id).is_empty());
-    assert_eq!(without_communication(&r.to_json()), trial(&s, 6).to_json());
+    assert_eq!(r.results, trial(&s, 6));
 }

@@ -1,12 +1,10 @@
 //! Supervision with real processes and real signals: a killed agent, a stopped agent,
 //! a killed world, Ctrl-C. Each run must end as described and leave nothing behind.
 
-mod support;
-
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
-use support::*;
+use crate::support::*;
 
 /// Ticks of a supervised run: 240 simulated seconds.
 const TICKS: u64 = 1440;

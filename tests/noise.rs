@@ -1,9 +1,7 @@
 //! `[noise]`: off is the noiseless trial byte for byte, on is seeded, and only the
 //! readings an agent sees are noisy (the world keeps the ground truth).
 
-mod support;
-
-use support::*;
+use crate::support::*;
 use swarm_orchestrator::TrialResults;
 use swarm_protocol::scenario::{
     Algorithm, ArenaKind, DetectorKind, FaultModel, NoiseConfig, ResolutionPolicy,

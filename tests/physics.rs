@@ -1,11 +1,9 @@
 //! Physics invariants over long runs: no robot ever overlaps a robot or a wall, and every
 //! robot stays inside the arena, whatever it is commanded.
 
-mod support;
-
+use crate::support::*;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use support::*;
 use swarm_protocol::scenario::{Algorithm, ArenaKind, FaultModel};
 use swarm_protocol::{Command, ControllerMode};
 use swarm_world::World;

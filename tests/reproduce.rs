@@ -1,13 +1,11 @@
 //! `swarm reproduce` and `swarm merge` end to end, on tiny campaigns (short trials).
 
-mod support;
-
 use std::path::Path;
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-use support::{scratch, swarm, swarm_bin};
-use swarm_orchestrator::campaign::report::CLAIMS;
+use crate::support::{scratch, swarm, swarm_bin};
+use swarm_studies::campaign::report::CLAIMS;
 
 fn s(p: &Path) -> &str {
     p.to_str().unwrap()

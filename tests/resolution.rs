@@ -1,8 +1,6 @@
 //! Fault detection and resolution, in the world and across the whole system.
 
-mod support;
-
-use support::*;
+use crate::support::*;
 use swarm_protocol::scenario::{Algorithm, ArenaKind, DetectorKind, FaultModel, ResolutionPolicy};
 use swarm_protocol::{Command, ControllerMode, Scenario};
 use swarm_world::degradation::{LEFT, RIGHT, SENSOR};
@@ -236,7 +234,7 @@ fn the_committed_learned_repertoires_are_what_learn_y_makes_by_default() {
     let out = dir.join("y.json");
     let o = swarm(&["learn-y", "--out", out.to_str().unwrap()]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let committed = concat!(env!("CARGO_MANIFEST_DIR"), "/../agent/data/learned-y.json");
+    let committed = repo_root().join("agent/data/learned-y.json");
     assert_eq!(std::fs::read(out).unwrap(), std::fs::read(committed).unwrap());
     std::fs::remove_dir_all(dir).unwrap();
 }

@@ -1,13 +1,11 @@
 //! The scaling and communication-load study: the analytic model against real ipc runs,
 //! and `swarm scale` end to end.
 
-mod support;
-
-use support::*;
-use swarm_orchestrator::scale::measure::compare_ipc;
-use swarm_orchestrator::scale::model::{run_model, window_ticks, Hearing};
+use crate::support::*;
 use swarm_protocol::scenario::{Algorithm, ArenaKind, DetectorKind, FaultModel};
 use swarm_protocol::Exchange;
+use swarm_studies::scale::measure::compare_ipc;
+use swarm_studies::scale::model::{run_model, window_ticks, Hearing};
 
 /// The world's radio marks of a run, from an in-process run of the same trial.
 fn hearing(s: &swarm_protocol::Scenario, seed: u64) -> Hearing {

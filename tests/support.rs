@@ -1,16 +1,20 @@
 //! Helpers shared by the whole-system tests.
-#![allow(dead_code)] // each test binary uses its own subset
 
 use std::path::PathBuf;
 use std::process::{Command, Output};
 
-use swarm_orchestrator::{run_trial, Transport, TrialResults};
+use swarm_orchestrator::{run_trial, RunOptions, RunReport, TrialResults};
 use swarm_protocol::scenario::{Algorithm, ArenaKind, FaultModel};
 use swarm_protocol::Scenario;
 
 /// The `swarm` binary Cargo built for these tests.
 pub fn swarm_bin() -> PathBuf {
     PathBuf::from(env!("CARGO_BIN_EXE_swarm"))
+}
+
+/// The repository's root folder.
+pub fn repo_root() -> PathBuf {
+    PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."))
 }
 
 /// Runs `swarm` with `args` and returns its output.
@@ -38,7 +42,7 @@ pub fn scenario(robots: u32, algorithm: Algorithm, arena: ArenaKind, faults: Fau
 
 /// Runs one in-process trial.
 pub fn trial(s: &Scenario, seed: u64) -> TrialResults {
-    run_trial(s, seed, Transport::Inproc).expect("trial runs")
+    run_trial(s, seed, &RunOptions::inproc()).expect("trial runs").results
 }
 
 /// The median of a pool of counts (as the paper pools every slot of every replicate).
@@ -48,8 +52,8 @@ pub fn pooled_median(pool: &[u32]) -> f64 {
 
 /// Runs one trial over the ipc transport (a generous agent timeout: the tests share
 /// two cores, and an equivalence test must not lose an agent to a slow scheduler).
-pub fn ipc_trial(s: &Scenario, seed: u64) -> TrialResults {
-    run_trial(s, seed, Transport::Ipc(ipc_options())).expect("ipc trial runs")
+pub fn ipc_trial(s: &Scenario, seed: u64) -> RunReport {
+    run_trial(s, seed, &RunOptions::ipc(ipc_options())).expect("ipc trial runs")
 }
 
 /// ipc options for tests: the `swarm` binary Cargo built, a generous agent timeout.
@@ -61,12 +65,10 @@ pub fn ipc_options() -> swarm_orchestrator::ipc::IpcOptions {
     }
 }
 
-/// Results JSON without the ipc-only `communication` section.
-pub fn without_communication(json: &str) -> String {
-    match json.find(",\n  \"communication\"") {
-        Some(i) => format!("{}\n}}\n", &json[..i]),
-        None => json.to_string(),
-    }
+/// The run report `swarm run --out` wrote to `path`.
+pub fn read_report(path: &std::path::Path) -> RunReport {
+    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    serde_json::from_str(&text).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
 }
 
 /// Files of the ipc run `run_id` still in /dev/shm or under its iceoryx2 root.

@@ -1,15 +1,13 @@
 //! Seeing a run (issue 6): recording to MCAP, rendering a frame, the HTML replay.
 
-mod support;
-
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-use support::*;
-use swarm_orchestrator::record::messages::StateMsg;
-use swarm_orchestrator::record::{self, FrameMsg, Recording};
-use swarm_orchestrator::viz::{palette, render, replay};
+use crate::support::*;
+use swarm_viz::record::messages::StateMsg;
+use swarm_viz::record::{self, FrameMsg, Recording};
+use swarm_viz::{palette, render, replay};
 
 /// A short degrading run with the ideal detector and reactive resolution (T_R), so that
 /// robots are shut down outside the base and stay there as dark hulks.
@@ -77,8 +75,10 @@ fn recording_leaves_the_results_unchanged_and_holds_every_tick() {
     shutdown_run(&["--out", path_str(&recorded), "--record", path_str(&mcap)]);
     // The plain run goes over ipc (the default) and a recorded one in-process: without the
     // ipc-only communication section the two results must be the same bytes.
-    let a = without_communication(&std::fs::read_to_string(&plain).unwrap());
-    assert_eq!(a, std::fs::read_to_string(&recorded).unwrap(), "recording changed the results JSON");
+    let recorded_text = std::fs::read_to_string(&recorded).unwrap();
+    assert_eq!(read_report(&plain).results, read_report(&recorded).results, "recording changed the results");
+    let a = read_report(&plain).results.to_json();
+    assert_eq!(a, recorded_text, "an in-process report is its results' JSON, byte for byte");
     // The recording is as deterministic as the trial: byte for byte.
     let again = dir.join("again.mcap");
     shutdown_run(&["--record", path_str(&again)]);

@@ -8,7 +8,7 @@
 
 use std::time::Instant;
 
-use swarm_orchestrator::{run_trial, Transport};
+use swarm_orchestrator::{run_trial, RunOptions};
 use swarm_protocol::scenario::{Algorithm, ArenaKind, DetectorKind, FaultModel, ResolutionPolicy};
 use swarm_protocol::Scenario;
 
@@ -51,8 +51,8 @@ fn main() {
                 let mut times: Vec<f64> = (0..runs)
                     .map(|i| {
                         let t = Instant::now();
-                        let r = run_trial(&s, 1 + i as u64, Transport::Inproc).unwrap();
-                        std::hint::black_box(r.total_resources);
+                        let r = run_trial(&s, 1 + i as u64, &RunOptions::inproc()).unwrap();
+                        std::hint::black_box(r.results.total_resources);
                         t.elapsed().as_secs_f64()
                     })
                     .collect();

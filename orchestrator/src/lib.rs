@@ -1,26 +1,24 @@
-//! Runs trials and reports on them: the library behind the `swarm` CLI.
+//! The runtime: one trial from (scenario, seed), in one thread or one process per robot.
 //!
-//! - [`trial`]: one trial from (scenario, seed), over a [`trial::Transport`];
+//! - [`trial`]: one trial over a chosen [`Transport`];
 //! - [`inproc`]: the in-process transport, the world and every agent in one thread;
-//! - [`ipc`]: the multi-process transport, one process per robot over iceoryx2;
-//! - [`results`]: the results of a trial, as written to JSON;
-//! - [`learn`]: learning the faulty repertoires `Y_M`, `Y_S` (`swarm learn-y`);
-//! - [`campaign`]: reproducing the paper's experiments (`swarm reproduce`, `swarm merge`);
-//! - [`record`]: recording a trial to MCAP and reading it back;
-//! - [`viz`]: drawing a recorded frame (PNG, SVG) and the HTML replay;
-//! - [`cli`]: argument parsing and the commands.
+//! - [`ipc`]: the multi-process transport, one world process and one process per robot
+//!   over iceoryx2, with its launcher and supervision;
+//! - [`results`]: the deterministic results of a trial;
+//! - [`report`]: a run's report: the results and, apart, the ipc-only communication;
+//! - [`files`]: writing outputs so that a reader never sees half a file.
+//!
+//! The studies over many trials (`swarm-studies`), the recording and drawing of a trial
+//! (`swarm-viz`) and the `swarm` command line (`swarm-cli`) build on this crate.
 #![warn(missing_docs)]
 
-pub mod campaign;
-pub mod cli;
+pub mod files;
 pub mod inproc;
 pub mod ipc;
-pub mod learn;
-pub mod record;
+pub mod report;
 pub mod results;
-pub mod scale;
 pub mod trial;
-pub mod viz;
 
+pub use report::RunReport;
 pub use results::TrialResults;
-pub use trial::{run_trial, run_trial_observed, Transport, TrialError};
+pub use trial::{run_trial, run_trial_observed, RunOptions, Transport, TrialError};

@@ -148,10 +148,6 @@ pub struct TrialResults {
     pub detections: Vec<DetectionResult>,
     /// What fault resolution did.
     pub resolution: ResolutionCounts,
-    /// ipc runs only: communication load, deaths, refused beacons (wall-clock figures,
-    /// so not deterministic). Without it, ipc and inproc results are byte-identical.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub communication: Option<crate::ipc::Communication>,
 }
 
 /// The median of `values` (the mean of the middle two for an even count); `None` if empty.
@@ -232,7 +228,6 @@ impl TrialResults {
                 })
                 .collect(),
             resolution: ResolutionCounts::of(res),
-            communication: None,
         }
     }
 

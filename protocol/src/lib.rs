@@ -14,7 +14,6 @@
 
 pub mod angle;
 pub mod error;
-pub mod ipc;
 pub mod message;
 pub mod radio;
 pub mod scenario;

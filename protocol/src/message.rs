@@ -9,7 +9,11 @@
 //! agent; each agent reads it and the [`Beacon`]s the others published at `t - 1`, then
 //! publishes its own beacon for `t` and its [`Command`] for `t`; the world applies all
 //! commands of `t` and steps to `t + 1`.
+//!
+//! With the `zero-copy` feature (the runtime enables it) every message also derives
+//! iceoryx2's `ZeroCopySend`, with a versioned type name the processes compare.
 
+#[cfg(feature = "zero-copy")]
 use iceoryx2::prelude::ZeroCopySend;
 
 use crate::RobotId;
@@ -48,8 +52,8 @@ pub mod obs_flags {
 /// The closest point of one obstacle feature (a wall, a wall block or a robot), as a
 /// 360 degree range sensor reports it.
 #[repr(C)]
-#[derive(Clone, Copy, Debug, Default, PartialEq, ZeroCopySend)]
-#[type_name("swarm.ObstacleReading.v1")]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[cfg_attr(feature = "zero-copy", derive(ZeroCopySend), type_name("swarm.ObstacleReading.v1"))]
 pub struct ObstacleReading {
     /// Free distance from the robot's body surface to the obstacle's surface, metres.
     pub distance: f64,
@@ -68,8 +72,8 @@ impl ObstacleReading {
 
 /// A robot sensed with line of sight, within this robot's degraded range `r`.
 #[repr(C)]
-#[derive(Clone, Copy, Debug, Default, PartialEq, ZeroCopySend)]
-#[type_name("swarm.RobotReading.v1")]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[cfg_attr(feature = "zero-copy", derive(ZeroCopySend), type_name("swarm.RobotReading.v1"))]
 pub struct RobotReading {
     /// The sensed robot's slot.
     pub id: RobotId,
@@ -83,8 +87,8 @@ pub struct RobotReading {
 
 /// One resource nest, if sensed.
 #[repr(C)]
-#[derive(Clone, Copy, Debug, Default, PartialEq, ZeroCopySend)]
-#[type_name("swarm.NestReading.v1")]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[cfg_attr(feature = "zero-copy", derive(ZeroCopySend), type_name("swarm.NestReading.v1"))]
 pub struct NestReading {
     /// 1 if the nest is within range `r` with line of sight, else 0.
     pub visible: u32,
@@ -108,8 +112,8 @@ impl NestReading {
 /// The degradation coefficients are not in it: an agent sees their effects only as a
 /// real robot would (a shorter sensing range, slower wheels, more power drawn).
 #[repr(C)]
-#[derive(Clone, Copy, Debug, PartialEq, ZeroCopySend)]
-#[type_name("swarm.Observation.v2")]
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "zero-copy", derive(ZeroCopySend), type_name("swarm.Observation.v2"))]
 pub struct Observation {
     /// The tick this observation belongs to.
     pub tick: u64,
@@ -150,7 +154,8 @@ pub struct Observation {
 /// assert!(r.hears(70) && !r.hears(6) && r.count == 1);
 /// ```
 #[repr(C)]
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, ZeroCopySend)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[cfg_attr(feature = "zero-copy", derive(ZeroCopySend))]
 pub struct Radio {
     /// Bit `j % 64` of word `j / 64` is set for robot `j`.
     pub words: [u64; RADIO_WORDS],
@@ -286,8 +291,8 @@ pub mod detection {
 
 /// Agent to world, once per tick.
 #[repr(C)]
-#[derive(Clone, Copy, Debug, PartialEq, ZeroCopySend)]
-#[type_name("swarm.Command.v1")]
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "zero-copy", derive(ZeroCopySend), type_name("swarm.Command.v1"))]
 pub struct Command {
     /// The tick this command answers.
     pub tick: u64,
@@ -328,8 +333,8 @@ impl Command {
 
 /// One robot sensed by the beacon's sender.
 #[repr(C)]
-#[derive(Clone, Copy, Debug, Default, PartialEq, ZeroCopySend)]
-#[type_name("swarm.SensedLink.v1")]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[cfg_attr(feature = "zero-copy", derive(ZeroCopySend), type_name("swarm.SensedLink.v1"))]
 pub struct SensedLink {
     /// The sensed robot.
     pub id: RobotId,
@@ -344,8 +349,8 @@ pub struct SensedLink {
 /// LPF networking and the sensor feature `gamma` of the fault detector are computed from
 /// these alone, never from the world's ground truth.
 #[repr(C)]
-#[derive(Clone, Copy, Debug, PartialEq, ZeroCopySend)]
-#[type_name("swarm.Beacon.v1")]
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "zero-copy", derive(ZeroCopySend), type_name("swarm.Beacon.v1"))]
 pub struct Beacon {
     /// The tick it was sent in.
     pub tick: u64,
@@ -392,8 +397,8 @@ impl Beacon {
 /// Dimension-major: `motor[..3 * len]` is `v[0..len]`, then `omega[0..len]`, then
 /// `dP[0..len]` (each normalised to [0, 1]); `sensor[..len]` is `gamma / r_max`.
 #[repr(C)]
-#[derive(Clone, Copy, Debug, PartialEq, ZeroCopySend)]
-#[type_name("swarm.BehaviouralWindow.v1")]
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "zero-copy", derive(ZeroCopySend), type_name("swarm.BehaviouralWindow.v1"))]
 pub struct BehaviouralWindow {
     /// The tick it was sent in.
     pub tick: u64,

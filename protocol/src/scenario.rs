@@ -21,6 +21,7 @@ pub const DEFAULT_SCENARIO_TOML: &str = include_str!("default_scenario.toml");
 
 /// Foraging algorithm (the paper's Algorithms 1 and 2).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 #[serde(rename_all = "lowercase")]
 pub enum Algorithm {
     /// Global Positioning Foraging: every robot knows its global pose.
@@ -31,6 +32,7 @@ pub enum Algorithm {
 
 /// Which arena.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 #[serde(rename_all = "lowercase")]
 pub enum ArenaKind {
     /// Walls and nests only (the paper's "empty" environment).
@@ -249,6 +251,7 @@ pub struct MetricsConfig {
 
 /// Which fault detector runs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 #[serde(rename_all = "lowercase")]
 pub enum DetectorKind {
     /// No detection.
@@ -261,6 +264,7 @@ pub enum DetectorKind {
 
 /// What happens to a robot detected as faulty.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 #[serde(rename_all = "lowercase")]
 pub enum ResolutionPolicy {
     /// Unchecked: detections are recorded, nothing is done.
@@ -307,6 +311,7 @@ pub struct PopulationConfig {
 /// `m (1 + k3 m_Y - k1 (N - 1)) - k2`: the paper's `k1` balances that near `N = 10`.
 /// The normalised variants keep the weight of the whole sum what it is at `N_ref`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 #[serde(rename_all = "lowercase")]
 pub enum Suppression {
     /// `k1 sum_j m(p_i, W_j)`: the paper's equation, whatever the swarm's size.
@@ -409,6 +414,7 @@ pub struct ResolutionConfig {
 
 /// Which agents' beacons and behavioural windows `W_j` reach a robot (beyond the paper).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 #[serde(rename_all = "lowercase")]
 pub enum Exchange {
     /// Every robot hears every robot: the paper's suppression by all `N - 1` windows.

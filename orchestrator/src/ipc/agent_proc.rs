@@ -7,10 +7,10 @@
 
 use std::time::Duration;
 
+use super::cells::CellGrid;
+use super::control::{read_frame, write_frame, Handoff};
+use super::names::{self, event, HELLO_TICK, RESUBSCRIBED_TICK};
 use swarm_agent::Agent;
-use swarm_protocol::ipc::{
-    self as names, event, read_frame, write_frame, CellGrid, Handoff, HELLO_TICK, RESUBSCRIBED_TICK,
-};
 use swarm_protocol::message::obs_flags;
 use swarm_protocol::radio::{heard, Deliveries};
 use swarm_protocol::scenario::DetectorKind;

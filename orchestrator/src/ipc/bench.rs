@@ -12,7 +12,6 @@ use swarm_protocol::Scenario;
 use super::figures::Latency;
 use super::services::{clean_up_run, err, make_node, run_config, service_name, Svc};
 use super::{IpcError, IpcOptions};
-use crate::trial::{run_trial, Transport};
 
 /// One row of the table.
 #[derive(Clone, Debug)]
@@ -123,8 +122,7 @@ pub fn run(ns: &[u32], duration_s: f64, seed: u64) -> Result<Vec<BenchRow>, IpcE
         let mut s = Scenario::default();
         s.trial.robots = n;
         s.trial.duration_s = duration_s;
-        let r = run_trial(&s, seed, Transport::Ipc(IpcOptions::default()))
-            .map_err(|e| IpcError(e.to_string()))?;
+        let r = super::launcher::run(&s, seed, &IpcOptions::default())?;
         let c = r.communication.expect("ipc results carry figures");
         let agents: Vec<f64> =
             c.processes.iter().filter(|p| p.role.starts_with("agent")).map(|p| p.cpu_s).collect();

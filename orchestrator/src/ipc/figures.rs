@@ -155,10 +155,10 @@ pub struct Wakeups {
 }
 
 /// The `communication` section of an ipc run's results.
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Communication {
     /// Always `ipc`.
-    pub transport: String,
+    pub transport: crate::Transport,
     /// The run's id (its iceoryx2 prefix is `sw_<id>_`).
     pub run_id: String,
     /// The run was stopped early (Ctrl-C): the results are partial.
@@ -253,7 +253,7 @@ impl Communication {
 /// What the world process reports at its end (bincode, on its stdout).
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct WorldReport {
-    /// The trial's results as JSON (see [`swarm_protocol::ipc::Handoff`] for why JSON).
+    /// The trial's results as JSON (see [`super::control::Handoff`] for why JSON).
     pub results_json: String,
     /// Stopped early on request.
     pub interrupted: bool,

@@ -8,14 +8,17 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc;
 use std::time::{Duration, Instant};
 
-use swarm_protocol::ipc::{read_frame, write_frame, Handoff, STOP_BYTE};
+use super::cells::CellGrid;
+use super::control::{read_frame, write_frame, Handoff, STOP_BYTE};
+use super::names;
 use swarm_protocol::radio::Deliveries;
-use swarm_protocol::{ipc as names, Scenario};
+use swarm_protocol::Scenario;
 
 use super::figures::{AgentReport, Communication, ProcessFigures, ServiceLoad, Wakeups, WorldReport};
 use super::peer::PeerRejections;
 use super::services::clean_up_run;
 use super::{IpcError, IpcOptions};
+use crate::report::RunReport;
 use crate::results::TrialResults;
 
 static INTERRUPTED: AtomicBool = AtomicBool::new(false);
@@ -106,14 +109,8 @@ impl Proc {
     }
 }
 
-/// What an ipc run gives back.
-pub struct IpcOutcome {
-    /// The results, with the `communication` section filled in.
-    pub results: TrialResults,
-}
-
 /// Runs one trial over the ipc transport.
-pub fn run(scenario: &Scenario, seed: u64, opts: &IpcOptions) -> Result<IpcOutcome, IpcError> {
+pub fn run(scenario: &Scenario, seed: u64, opts: &IpcOptions) -> Result<RunReport, IpcError> {
     let exe = match &opts.exe {
         Some(p) => p.clone(),
         None => {
@@ -127,7 +124,7 @@ pub fn run(scenario: &Scenario, seed: u64, opts: &IpcOptions) -> Result<IpcOutco
     let mut handoff = Handoff::new(&run_id, seed, scenario, opts.agent_timeout_ms);
     handoff.inject_bad_at_tick = opts.inject_bad_at_tick;
     handoff.max_speed = opts.max_speed;
-    if swarm_protocol::ipc::CellGrid::of(scenario).is_some() {
+    if CellGrid::of(scenario).is_some() {
         let world = swarm_world::World::new(scenario, seed).map_err(|e| IpcError(e.to_string()))?;
         handoff.initial_positions = world.observations().iter().map(|o| [o.pose[0], o.pose[1]]).collect();
     }
@@ -141,12 +138,11 @@ pub fn run(scenario: &Scenario, seed: u64, opts: &IpcOptions) -> Result<IpcOutco
     if !left.is_empty() {
         return Err(IpcError(format!("run {run_id} left iceoryx2 files behind: {left:?}")));
     }
-    let mut results: TrialResults = serde_json::from_str(&world_report.results_json)
+    let results: TrialResults = serde_json::from_str(&world_report.results_json)
         .map_err(|e| IpcError(format!("bad results from the world: {e}")))?;
-    let cells = swarm_protocol::ipc::CellGrid::of(scenario).is_some();
-    results.communication =
-        Some(communication(&run_id, n, &world_report, &agent_reports, scenario.dt(), cells));
-    Ok(IpcOutcome { results })
+    let cells = CellGrid::of(scenario).is_some();
+    let communication = communication(&run_id, n, &world_report, &agent_reports, scenario.dt(), cells);
+    Ok(RunReport { results, communication: Some(communication) })
 }
 
 type Reports = (WorldReport, Vec<AgentReport>);
@@ -308,7 +304,7 @@ fn communication(
     let mut processes = vec![ProcessFigures::of_self("orchestrator", 0), w.process.clone()];
     processes.extend(agents.iter().map(|a| a.process.clone()));
     Communication {
-        transport: "ipc".into(),
+        transport: crate::Transport::Ipc,
         run_id: run_id.into(),
         interrupted: w.interrupted,
         ticks: w.ticks,

@@ -2,6 +2,9 @@
 //! talking over iceoryx2 shared memory in lockstep (see `docs/IPC.md`).
 //!
 //! One concept per module:
+//! - [`names`]: what the processes agree on by name (services, nodes, events, ticks);
+//! - [`cells`]: the arena's cells that route `local` exchange;
+//! - [`control`]: the hand-off and report frames on the children's stdin and stdout;
 //! - [`services`]: a run's isolated iceoryx2 configuration, every service with its
 //!   limits, the ports of each process, and the cleanup of what a run leaves;
 //! - [`peer`]: agent-to-agents messages (beacons now, behavioural windows later);
@@ -13,8 +16,11 @@
 
 pub mod agent_proc;
 pub mod bench;
+pub mod cells;
+pub mod control;
 pub mod figures;
 pub mod launcher;
+pub mod names;
 pub mod peer;
 pub mod services;
 pub mod world_proc;

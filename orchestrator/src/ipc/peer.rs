@@ -8,13 +8,13 @@
 //! shared memory before the world publishes observation `t + 1`, so the observation's
 //! event is the only wake-up an agent needs.
 
+use super::cells::CellGrid;
+use super::names;
 use iceoryx2::port::publisher::Publisher;
 use iceoryx2::port::subscriber::Subscriber;
 use iceoryx2::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
-use swarm_protocol::ipc as names;
-use swarm_protocol::ipc::CellGrid;
 use swarm_protocol::{Beacon, BehaviouralWindow, Broadcast, RobotId, WINDOW_CAPACITY};
 
 use super::services::{err, service_name, Held, Svc};

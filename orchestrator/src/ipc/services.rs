@@ -5,13 +5,14 @@
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
+use super::cells::CellGrid;
+use super::names::{self, event, run_prefix};
 use iceoryx2::node::NodeView;
 use iceoryx2::port::listener::Listener;
 use iceoryx2::port::notifier::Notifier;
 use iceoryx2::port::publisher::Publisher;
 use iceoryx2::port::subscriber::Subscriber;
 use iceoryx2::prelude::*;
-use swarm_protocol::ipc::{self as names, event, run_prefix, CellGrid};
 use swarm_protocol::{Beacon, BehaviouralWindow, Command, Observation, RobotId};
 
 use super::peer::PeerMessage;

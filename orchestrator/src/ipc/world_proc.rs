@@ -11,10 +11,10 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
+use super::cells::CellGrid;
+use super::control::{read_frame, write_frame, Handoff, STOP_BYTE};
+use super::names::{self, event, HELLO_TICK, RESUBSCRIBED_TICK};
 use iceoryx2::prelude::*;
-use swarm_protocol::ipc::{
-    self as names, event, read_frame, write_frame, Handoff, HELLO_TICK, RESUBSCRIBED_TICK, STOP_BYTE,
-};
 use swarm_protocol::message::{Action, ControllerMode};
 use swarm_protocol::scenario::DetectorKind;
 use swarm_protocol::{Command, RobotId};
@@ -87,15 +87,11 @@ pub fn main() -> Result<(), IpcError> {
     let n = scenario.trial.robots as usize;
     let cfg = run_config(&h.run_id)?;
     let node = make_node(&cfg, names::WORLD_NODE)?;
-    let ports = WorldPorts::create(
-        &node,
-        n,
-        scenario.detector.kind == DetectorKind::Aapd,
-        swarm_protocol::ipc::CellGrid::of(&scenario),
-    )?;
+    let ports =
+        WorldPorts::create(&node, n, scenario.detector.kind == DetectorKind::Aapd, CellGrid::of(&scenario))?;
     let mut world = World::new(&scenario, h.seed).map_err(|e| IpcError(e.to_string()))?;
     let agent_timeout = Duration::from_millis(h.agent_timeout_ms.max(1));
-    let local = swarm_protocol::ipc::CellGrid::of(&scenario).is_some();
+    let local = CellGrid::of(&scenario).is_some();
     let min_tick_wall =
         if h.max_speed > 0.0 { Duration::from_secs_f64(scenario.dt() / h.max_speed) } else { Duration::ZERO };
 

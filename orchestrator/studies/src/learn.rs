@@ -90,7 +90,7 @@ pub fn learn(spec: &LearnSpec, mut progress: impl FnMut(usize, usize)) -> Result
     let runs: Vec<(u64, &Scenario)> =
         spec.seeds.iter().flat_map(|&seed| [(seed, &s), (seed, &healthy_run)]).collect();
     for (i, &(seed, scenario)) in runs.iter().enumerate() {
-        let run = crate::inproc::run(scenario, seed, |world, agents| {
+        let run = swarm_orchestrator::inproc::run(scenario, seed, |world, agents| {
             if !world.tick().is_multiple_of(every) {
                 return;
             }

@@ -1,5 +1,7 @@
 //! `swarm`: run trials of fault-tolerant foraging swarms. See `swarm --help`.
 
+mod cli;
+
 fn main() -> std::process::ExitCode {
-    swarm_orchestrator::cli::main()
+    cli::main()
 }

@@ -7,10 +7,11 @@ use super::measure::Point;
 use super::policy::PolicyRow;
 use super::report::median_at;
 use super::{policy_of, ScaleStudy};
+use swarm_orchestrator::Transport;
 
 fn series_exponent(
     points: &[Point],
-    transport: &str,
+    transport: Transport,
     policy: &str,
     get: fn(&Point) -> Option<f64>,
 ) -> Option<f64> {
@@ -65,7 +66,7 @@ pub fn communication_md(
     );
 
     md += "## Findings\n\n";
-    let ipc: Vec<&Point> = points.iter().filter(|p| p.transport == "ipc").collect();
+    let ipc: Vec<&Point> = points.iter().filter(|p| p.transport == Transport::Ipc).collect();
     let exact = ipc.iter().filter(|p| p.model_exact).count();
     let equal = ipc.iter().filter(|p| p.equals_inproc == Some(true)).count();
     md += &format!(
@@ -76,9 +77,10 @@ pub fn communication_md(
         ipc.len(),
         if exact == ipc.len() { "" } else { " (see the mismatch column of scale.csv)" }
     );
-    let biggest = points.iter().filter(|p| p.transport == "ipc").map(|p| p.n).max();
+    let biggest = points.iter().filter(|p| p.transport == Transport::Ipc).map(|p| p.n).max();
     if let Some(nmax) = biggest {
-        let at: Vec<&Point> = points.iter().filter(|p| p.transport == "ipc" && p.n == nmax).collect();
+        let at: Vec<&Point> =
+            points.iter().filter(|p| p.transport == Transport::Ipc && p.n == nmax).collect();
         let ok = at.iter().filter(|p| p.deaths == 0).count();
         let med =
             |f: fn(&Point) -> Option<f64>| median_f64(&at.iter().filter_map(|p| f(p)).collect::<Vec<_>>());
@@ -104,15 +106,15 @@ pub fn communication_md(
                 "- **{} {label}:** bytes handed to a robot per tick grow as N^{}, window matches per update \
                  as N^{}, the agent's step on an update tick as N^{}, wall time per tick as N^{}{}.\n",
                 t.name(),
-                b(series_exponent(points, t.name(), &label, |p| Some(p.delivered_bytes_per_tick_per_robot))),
-                b(series_exponent(points, t.name(), &label, |p| Some(p.matches_per_update))),
-                b(series_exponent(points, t.name(), &label, |p| p.update_step_us)),
-                b(series_exponent(points, t.name(), &label, |p| Some(1.0 / p.real_time_factor.max(1e-12)))),
-                if t.name() == "ipc" {
+                b(series_exponent(points, *t, &label, |p| Some(p.delivered_bytes_per_tick_per_robot))),
+                b(series_exponent(points, *t, &label, |p| Some(p.matches_per_update))),
+                b(series_exponent(points, *t, &label, |p| p.update_step_us)),
+                b(series_exponent(points, *t, &label, |p| Some(1.0 / p.real_time_factor.max(1e-12)))),
+                if *t == Transport::Ipc {
                     format!(
                         ", CPU per agent per tick as N^{}, shared memory as N^{}",
-                        b(series_exponent(points, "ipc", &label, |p| p.cpu_per_agent_per_tick_us)),
-                        b(series_exponent(points, "ipc", &label, |p| p.shm_reserved_mb))
+                        b(series_exponent(points, Transport::Ipc, &label, |p| p.cpu_per_agent_per_tick_us)),
+                        b(series_exponent(points, Transport::Ipc, &label, |p| p.shm_reserved_mb))
                     )
                 } else {
                     String::new()
@@ -128,7 +130,7 @@ pub fn communication_md(
            prediction in the model table).\n";
     md += "- **How local travels in the ipc transport.** Agents leave the group services for \
            per-cell ones: the arena is cut into square cells of side at least R_c + 1 m \
-           (`swarm_protocol::ipc::CellGrid`, at most 32 a side); an agent publishes on the service of \
+           (`swarm_orchestrator::ipc::cells::CellGrid`, at most 32 a side); an agent publishes on the service of \
            its cell and subscribes to the cells within R_c + 1 m of it, re-subscribing as it moves. \
            A message sent at t is read at t + 1, so subscriptions made at t - 1 must cover every \
            sender it can hear at t: the metre covers one tick of the receiver's motion (3.7 cm) and the \
@@ -138,7 +140,7 @@ pub fn communication_md(
            drops what came from a cell but not from within R_c. Agents start on the cells around their \
            spawn positions (in the hand-off); a replacement waiting outside the arena listens on every \
            cell within reach of the base.\n";
-    let at = |t: &str, pol: &str, n: u32, f: fn(&Point) -> Option<f64>| median_at(points, t, pol, n, f);
+    let at = |t: Transport, pol: &str, n: u32, f: fn(&Point) -> Option<f64>| median_at(points, t, pol, n, f);
     if let Some(nmax) = biggest {
         for l in study.policies.iter().filter(|p| p.exchange == swarm_protocol::Exchange::Local) {
             let (g, l) = ("global", l.label());
@@ -151,16 +153,16 @@ pub fn communication_md(
                 "- **At N = {nmax} over ipc, {l} against global:** CPU per agent per tick {} against {} us; \
                  x real time {} against {}; shared memory reserved {} against {} MB, touched {} against {} MB; \
                  agent start-up CPU {} against {} s.\n",
-                f(at("ipc", &l, nmax, |p| p.cpu_per_agent_per_tick_us)),
-                f(at("ipc", g, nmax, |p| p.cpu_per_agent_per_tick_us)),
-                f(at("ipc", &l, nmax, |p| Some(p.real_time_factor))),
-                f(at("ipc", g, nmax, |p| Some(p.real_time_factor))),
-                f(at("ipc", &l, nmax, |p| p.shm_reserved_mb)),
-                f(at("ipc", g, nmax, |p| p.shm_reserved_mb)),
-                f(at("ipc", &l, nmax, |p| p.shm_touched_mb)),
-                f(at("ipc", g, nmax, |p| p.shm_touched_mb)),
-                f(at("ipc", &l, nmax, |p| p.agent_startup_cpu_s)),
-                f(at("ipc", g, nmax, |p| p.agent_startup_cpu_s)),
+                f(at(Transport::Ipc, &l, nmax, |p| p.cpu_per_agent_per_tick_us)),
+                f(at(Transport::Ipc, g, nmax, |p| p.cpu_per_agent_per_tick_us)),
+                f(at(Transport::Ipc, &l, nmax, |p| Some(p.real_time_factor))),
+                f(at(Transport::Ipc, g, nmax, |p| Some(p.real_time_factor))),
+                f(at(Transport::Ipc, &l, nmax, |p| p.shm_reserved_mb)),
+                f(at(Transport::Ipc, g, nmax, |p| p.shm_reserved_mb)),
+                f(at(Transport::Ipc, &l, nmax, |p| p.shm_touched_mb)),
+                f(at(Transport::Ipc, g, nmax, |p| p.shm_touched_mb)),
+                f(at(Transport::Ipc, &l, nmax, |p| p.agent_startup_cpu_s)),
+                f(at(Transport::Ipc, g, nmax, |p| p.agent_startup_cpu_s)),
             );
         }
     }

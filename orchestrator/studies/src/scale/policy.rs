@@ -12,14 +12,14 @@ use serde::{Deserialize, Serialize};
 use swarm_protocol::scenario::{DetectorKind, FaultModel, ResolutionPolicy, Suppression};
 use swarm_protocol::{Exchange, Scenario};
 
-use super::measure::{measure, StudyTransport};
+use super::measure::measure;
 use crate::campaign::aggregate::{summary, Summary};
 use crate::campaign::experiments::Job;
 use crate::campaign::runner;
 use crate::campaign::store::{self, Rows};
-use crate::ipc::IpcOptions;
-use crate::results::median;
-use crate::Transport;
+use swarm_orchestrator::ipc::IpcOptions;
+use swarm_orchestrator::results::median;
+use swarm_orchestrator::{RunOptions, Transport};
 
 /// A window-exchange policy of the study.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -192,7 +192,7 @@ pub fn run(
     progress: bool,
 ) -> Result<(Vec<PolicyRow>, usize), String> {
     let jobs = jobs(study);
-    let summary = runner::run(&jobs, trials_csv, runner::default_jobs(), Transport::Inproc, progress)?;
+    let summary = runner::run(&jobs, trials_csv, runner::default_jobs(), &RunOptions::inproc(), progress)?;
     let rows = store::read(trials_csv)?;
     let mut out = Vec::new();
     for policy in &study.policies {
@@ -233,13 +233,9 @@ fn row(
     }
     let hours = free_trials as f64 * n as f64 * study.duration_s / 3600.0;
     // the load of the exchange, from one degrading trial (the same seed for every policy)
-    let load = measure(
-        &scenario(n, study, policy, suppression, true),
-        1,
-        StudyTransport::Inproc,
-        &IpcOptions::default(),
-    )
-    .map_err(|e| format!("policy {} N = {n}: {e}", label(policy, suppression)))?;
+    let load =
+        measure(&scenario(n, study, policy, suppression, true), 1, Transport::Inproc, &IpcOptions::default())
+            .map_err(|e| format!("policy {} N = {n}: {e}", label(policy, suppression)))?;
     let (ms, ss) = (summary(&motor), summary(&sensor));
     Ok(PolicyRow {
         policy: label(policy, suppression),

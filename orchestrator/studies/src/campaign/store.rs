@@ -8,7 +8,7 @@ use std::collections::BTreeMap;
 use std::io::Write;
 use std::path::Path;
 
-use crate::results::TrialResults;
+use swarm_orchestrator::results::TrialResults;
 
 /// The raw data file's name inside `--out`.
 pub const TRIALS_CSV: &str = "trials.csv";
@@ -180,7 +180,7 @@ pub fn write_sorted(path: &Path, rows: &Rows) -> std::io::Result<()> {
         text.push_str(&row.to_line());
         text.push('\n');
     }
-    crate::cli::write_atomically(path, text.as_bytes())
+    swarm_orchestrator::files::write_atomically(path, text.as_bytes())
 }
 
 #[cfg(test)]

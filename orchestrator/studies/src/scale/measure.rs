@@ -8,29 +8,10 @@ use serde::{Deserialize, Serialize};
 use swarm_protocol::{Exchange, Scenario};
 
 use super::model::{run_model, Hearing, RunModel};
-use crate::inproc::run_measured;
-use crate::ipc::{launcher, IpcOptions};
-use crate::trial::TrialError;
-
-/// The transports the study compares.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "lowercase")]
-pub enum StudyTransport {
-    /// One thread.
-    Inproc,
-    /// One process per robot over iceoryx2.
-    Ipc,
-}
-
-impl StudyTransport {
-    /// Its name on the command line and in the CSV.
-    pub fn name(self) -> &'static str {
-        match self {
-            Self::Inproc => "inproc",
-            Self::Ipc => "ipc",
-        }
-    }
-}
+use swarm_orchestrator::inproc::run_measured;
+use swarm_orchestrator::ipc::{launcher, IpcOptions};
+use swarm_orchestrator::trial::TrialError;
+use swarm_orchestrator::Transport;
 
 /// What one trial of the grid measured. Figures a transport cannot measure are `None`
 /// (an in-process run has no wake-ups, processes or shared memory).
@@ -38,8 +19,8 @@ impl StudyTransport {
 pub struct Point {
     /// Robots.
     pub n: u32,
-    /// `inproc` or `ipc`.
-    pub transport: String,
+    /// The transport.
+    pub transport: Transport,
     /// `global` or `local`.
     pub exchange: String,
     /// `R_c`, m (local only).
@@ -105,7 +86,7 @@ struct InprocRun {
     matches_per_update: f64,
     suppressors_per_update: f64,
     tick_ns: Vec<u64>,
-    figures: crate::inproc::InprocFigures,
+    figures: swarm_orchestrator::inproc::InprocFigures,
     /// The trial's results JSON.
     results_json: String,
 }
@@ -130,7 +111,7 @@ fn inproc_run(s: &Scenario, seed: u64) -> Result<InprocRun, TrialError> {
         suppressors_per_update: per(det.1),
         tick_ns,
         figures,
-        results_json: crate::results::TrialResults::from_world(s, seed, &world).to_json(),
+        results_json: swarm_orchestrator::results::TrialResults::from_world(s, seed, &world).to_json(),
     })
 }
 
@@ -163,7 +144,7 @@ impl From<TrialError> for MeasureError {
 pub fn measure(
     s: &Scenario,
     seed: u64,
-    transport: StudyTransport,
+    transport: Transport,
     ipc: &IpcOptions,
 ) -> Result<Point, MeasureError> {
     let n = s.trial.robots as u64;
@@ -171,7 +152,7 @@ pub fn measure(
     let model = run_model(s, &run.hearing);
     let mut p = Point {
         n: s.trial.robots,
-        transport: transport.name().into(),
+        transport,
         exchange: match s.communication.exchange {
             Exchange::Global => "global".into(),
             Exchange::Local => "local".into(),
@@ -190,11 +171,11 @@ pub fn measure(
     };
     let per_robot_tick = |v: u64| v as f64 / (n * s.ticks()).max(1) as f64;
     match transport {
-        StudyTransport::Inproc => {
+        Transport::Inproc => {
             let f = &run.figures;
             // the first sample also holds building the world and the agents
             let skip = 1.min(run.tick_ns.len());
-            let l = crate::ipc::figures::Latency::of(&mut run.tick_ns[skip..]);
+            let l = swarm_orchestrator::ipc::figures::Latency::of(&mut run.tick_ns[skip..]);
             p.wall_s = f.wall_s;
             p.real_time_factor = s.trial.duration_s / f.wall_s.max(1e-9);
             (p.tick_p50_us, p.tick_p99_us) = (l.p50_us, l.p99_us);
@@ -203,12 +184,10 @@ pub fn measure(
             p.model_exact = mismatch.is_empty();
             p.model_mismatch = mismatch;
         }
-        StudyTransport::Ipc => {
+        Transport::Ipc => {
             let out = launcher::run(s, seed, ipc).map_err(TrialError::Ipc)?;
-            let mut plain = out.results.clone();
-            plain.communication = None;
-            p.equals_inproc = Some(plain.to_json() == run.results_json);
-            let c = out.results.communication.expect("an ipc run reports its communication");
+            p.equals_inproc = Some(out.results.to_json() == run.results_json);
+            let c = out.communication.expect("an ipc run reports its communication");
             if c.interrupted {
                 return Err(MeasureError::Interrupted);
             }
@@ -222,7 +201,7 @@ pub fn measure(
             p.published_bytes_per_tick_per_robot = Some(per_robot_tick(bytes));
             p.delivered_bytes_per_tick_per_robot = per_robot_tick(delivered_bytes(&c.delivered));
             let agents: Vec<_> = c.processes.iter().filter(|x| x.role.starts_with("agent")).collect();
-            let mean = |f: &dyn Fn(&crate::ipc::figures::ProcessFigures) -> f64| {
+            let mean = |f: &dyn Fn(&swarm_orchestrator::ipc::figures::ProcessFigures) -> f64| {
                 agents.iter().map(|a| f(a)).sum::<f64>() / agents.len().max(1) as f64
             };
             p.cpu_per_agent_per_tick_us =
@@ -259,14 +238,14 @@ fn compare_deliveries(m: &RunModel, d: &swarm_protocol::radio::Deliveries) -> St
 }
 
 /// Every count of the ipc run's `communication` section the model predicts, compared.
-pub fn compare_ipc(m: &RunModel, c: &crate::ipc::Communication) -> String {
+pub fn compare_ipc(m: &RunModel, c: &swarm_orchestrator::ipc::Communication) -> String {
     let sum = |prefix: &str, pattern: &str| {
         c.services.iter().filter(|x| x.pattern == pattern && x.service.starts_with(prefix)).fold(
             super::model::Load::default(),
             |a, x| super::model::Load { messages: a.messages + x.messages, bytes: a.bytes + x.bytes },
         )
     };
-    use swarm_protocol::ipc as names;
+    use swarm_orchestrator::ipc::names;
     let peer = |kind: &str| names::peer_service(kind, 0).trim_end_matches('0').to_string();
     let checks = [
         ("observations", m.observations, sum("swarm/obs/", "publish-subscribe")),

@@ -103,7 +103,7 @@ mod tests {
         s.trial.duration_s = seconds;
         let path = std::env::temp_dir().join(format!("swarm-reader-{}-{seconds}.mcap", std::process::id()));
         let mut rec = Recorder::create(&path, &s, 5).unwrap();
-        crate::inproc::run(&s, 5, |w, _| rec.on_tick(w)).unwrap();
+        swarm_orchestrator::inproc::run(&s, 5, |w, _| rec.on_tick(w)).unwrap();
         rec.finish().unwrap();
         let bytes = std::fs::read(&path).unwrap();
         std::fs::remove_file(&path).unwrap();

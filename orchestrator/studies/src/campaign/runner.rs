@@ -14,7 +14,7 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use super::experiments::Job;
 use super::store::{self, TrialRow};
-use crate::trial::{run_trial, Transport};
+use swarm_orchestrator::{run_trial, RunOptions};
 
 /// A trial that did not finish.
 #[derive(Clone, Debug, PartialEq)]
@@ -57,7 +57,7 @@ pub fn run(
     jobs: &[Job],
     trials_path: &Path,
     threads: usize,
-    transport: Transport,
+    options: &RunOptions,
     progress: bool,
 ) -> Result<RunSummary, String> {
     let started = Instant::now();
@@ -82,14 +82,13 @@ pub fn run(
     std::thread::scope(|scope| -> Result<(), String> {
         for _ in 0..threads.max(1).min(todo.len().max(1)) {
             let tx = tx.clone();
-            let (todo, next, transport) = (&todo, &next, &transport);
+            let (todo, next) = (&todo, &next);
             scope.spawn(move || loop {
                 let i = next.fetch_add(1, Ordering::Relaxed);
                 let Some(job) = todo.get(i) else { break };
-                let outcome =
-                    std::panic::catch_unwind(|| run_trial(&job.scenario, job.seed, transport.clone()));
+                let outcome = std::panic::catch_unwind(|| run_trial(&job.scenario, job.seed, options));
                 let msg = match outcome {
-                    Ok(Ok(r)) => Ok(TrialRow::from_results(&job.key, &r)),
+                    Ok(Ok(r)) => Ok(TrialRow::from_results(&job.key, &r.results)),
                     Ok(Err(e)) => Err(e.to_string()),
                     Err(p) => Err(format!("panic: {}", panic_message(p.as_ref()))),
                 };
@@ -150,7 +149,7 @@ mod tests {
         let _ = std::fs::remove_dir_all(&dir);
         std::fs::create_dir_all(&dir).unwrap();
         let path = dir.join("trials.csv");
-        let s = run(&jobs, &path, 2, Transport::Inproc, false).unwrap();
+        let s = run(&jobs, &path, 2, &RunOptions::inproc(), false).unwrap();
         assert_eq!(s.ran, 2);
         let mut failed: Vec<(String, u64)> = s.failures.iter().map(|f| (f.key.clone(), f.seed)).collect();
         failed.sort();
@@ -159,7 +158,7 @@ mod tests {
         let rows = store::read(&path).unwrap();
         assert_eq!(rows.len(), 2);
         // A rerun retries only the failed ones.
-        let again = run(&jobs, &path, 1, Transport::Inproc, false).unwrap();
+        let again = run(&jobs, &path, 1, &RunOptions::inproc(), false).unwrap();
         assert_eq!((again.ran, again.skipped, again.failures.len()), (0, 2, 2));
         let _ = std::fs::remove_dir_all(&dir);
     }

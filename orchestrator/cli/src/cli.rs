@@ -13,11 +13,11 @@ use swarm_protocol::scenario::{
     Algorithm, ArenaKind, DetectorKind, FaultModel, NoiseConfig, ResolutionPolicy, Suppression,
     DEFAULT_SCENARIO_TOML,
 };
-use swarm_protocol::{ConfigError, Scenario};
+use swarm_protocol::{ConfigError, Exchange, Scenario};
 
-use crate::record::{Recorder, Recording};
-use crate::results::TrialResults;
-use crate::trial::{run_trial, run_trial_observed, Transport};
+use swarm_orchestrator::results::TrialResults;
+use swarm_orchestrator::{run_trial, run_trial_observed, RunOptions, RunReport, Transport};
+use swarm_viz::record::{Recorder, Recording};
 
 /// Fault-tolerant foraging swarms after O'Keeffe, "Anticipating Degradation" (RA-L 2025).
 #[derive(Debug, Parser)]
@@ -85,15 +85,6 @@ pub struct BenchArgs {
     pub seed: u64,
 }
 
-/// `--exchange` values of `swarm scale`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-pub enum ExchangeArg {
-    /// Every robot hears every robot (the paper).
-    Global,
-    /// Only robots within --range of each other hear each other.
-    Local,
-}
-
 /// `swarm scale` arguments.
 #[derive(Debug, clap::Args)]
 pub struct ScaleArgs {
@@ -101,11 +92,11 @@ pub struct ScaleArgs {
     #[arg(long, value_delimiter = ',', default_values_t = [5u32, 10, 20, 50, 100, 200])]
     pub robots: Vec<u32>,
     /// Transports of the grid, comma-separated.
-    #[arg(long, value_enum, value_delimiter = ',', default_values_t = [CampaignTransportArg::Ipc, CampaignTransportArg::Inproc])]
-    pub transport: Vec<CampaignTransportArg>,
+    #[arg(long, value_enum, value_delimiter = ',', default_values_t = [Transport::Ipc, Transport::Inproc])]
+    pub transport: Vec<Transport>,
     /// Window-exchange policies, comma-separated.
-    #[arg(long, value_enum, value_delimiter = ',', default_values_t = [ExchangeArg::Global, ExchangeArg::Local])]
-    pub exchange: Vec<ExchangeArg>,
+    #[arg(long, value_enum, value_delimiter = ',', default_values_t = [Exchange::Global, Exchange::Local])]
+    pub exchange: Vec<Exchange>,
     /// Radio ranges R_c of the local policy, metres, comma-separated (each in (0, 100000]).
     #[arg(long = "range", value_name = "R_C", value_delimiter = ',', default_values_t = [5.0], allow_negative_numbers = true)]
     pub ranges: Vec<f64>,
@@ -130,7 +121,7 @@ pub struct ScaleArgs {
     pub trade_off_duration: f64,
     /// AAPD suppression variants of the trade-off study, comma-separated: sum (the
     /// paper's), swarm, heard.
-    #[arg(long, value_name = "VARIANTS", value_delimiter = ',', value_parser = parse_suppression, default_values = ["sum", "heard"])]
+    #[arg(long, value_enum, value_name = "VARIANTS", value_delimiter = ',', default_values_t = [Suppression::Sum, Suppression::Heard])]
     pub trade_off_suppression: Vec<Suppression>,
     /// Skip the trade-off study.
     #[arg(long)]
@@ -172,15 +163,6 @@ pub enum ExperimentArg {
     All,
 }
 
-/// `--transport` values of a campaign.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-pub enum CampaignTransportArg {
-    /// World and agents in one process.
-    Inproc,
-    /// One process per robot over iceoryx2 (the same results, slower).
-    Ipc,
-}
-
 /// `swarm reproduce` arguments.
 #[derive(Debug, clap::Args)]
 pub struct ReproduceArgs {
@@ -203,11 +185,11 @@ pub struct ReproduceArgs {
     #[arg(long, value_name = "DIR", default_value = "reproduce")]
     pub out: PathBuf,
     /// Run only the K-th of N disjoint slices; combine the folders with `swarm merge`.
-    #[arg(long, value_name = "K/N", value_parser = crate::campaign::shard::parse_shard)]
-    pub shard: Option<crate::campaign::shard::Shard>,
+    #[arg(long, value_name = "K/N", value_parser = swarm_studies::campaign::shard::parse_shard)]
+    pub shard: Option<swarm_studies::campaign::shard::Shard>,
     /// How the world and the agents talk.
-    #[arg(long, value_enum, default_value = "inproc")]
-    pub transport: CampaignTransportArg,
+    #[arg(long, value_enum, default_value_t = Transport::Inproc)]
+    pub transport: Transport,
     /// No progress bar.
     #[arg(long)]
     pub no_progress: bool,
@@ -321,55 +303,6 @@ pub fn parse_seeds(s: &str) -> Result<SeedList, String> {
     Ok(SeedList(seeds))
 }
 
-/// `--algorithm` values.
-#[derive(Clone, Copy, Debug, ValueEnum)]
-pub enum AlgorithmArg {
-    /// Global Positioning Foraging (Algorithm 1).
-    Gpf,
-    /// Local Positioning Foraging (Algorithm 2).
-    Lpf,
-}
-
-/// `--arena` values.
-#[derive(Clone, Copy, Debug, ValueEnum)]
-pub enum ArenaArg {
-    /// Walls and nests only.
-    Open,
-    /// Three corridors between base and nests.
-    Constrained,
-}
-
-/// `--detector` values.
-#[derive(Clone, Copy, Debug, ValueEnum)]
-pub enum DetectorArg {
-    /// No fault detection.
-    None,
-    /// A fault the tick any coefficient drops below --d0.
-    Ideal,
-    /// The paper's immune-inspired detector, run by every agent.
-    Aapd,
-}
-
-/// `--resolution` values.
-#[derive(Clone, Copy, Debug, ValueEnum)]
-pub enum ResolutionArg {
-    /// Detected robots carry on (the paper's unchecked baseline).
-    None,
-    /// T_P: return to the base for repair.
-    Predictive,
-    /// T_R: shut down; a replacement spawns in the base.
-    Reactive,
-}
-
-/// `--transport` values.
-#[derive(Clone, Copy, Debug, ValueEnum)]
-pub enum TransportArg {
-    /// One world process and one process per robot over iceoryx2 shared memory.
-    Ipc,
-    /// World and agents in one process (the fast path for campaigns).
-    Inproc,
-}
-
 /// `--noise` levels of `swarm run`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub enum NoiseArg {
@@ -390,10 +323,10 @@ pub struct RunArgs {
     pub robots: Option<u32>,
     /// Foraging algorithm [default: gpf].
     #[arg(long, value_enum)]
-    pub algorithm: Option<AlgorithmArg>,
+    pub algorithm: Option<Algorithm>,
     /// Arena [default: open].
     #[arg(long, value_enum)]
-    pub arena: Option<ArenaArg>,
+    pub arena: Option<ArenaKind>,
     /// Seed of every random choice in the trial.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
@@ -411,21 +344,21 @@ pub struct RunArgs {
     pub degrade_all: Option<FaultModel>,
     /// Fault detector [default: none].
     #[arg(long, value_enum)]
-    pub detector: Option<DetectorArg>,
+    pub detector: Option<DetectorKind>,
     /// Threshold of the ideal detector: a fault when any coefficient drops below it.
     #[arg(long, value_name = "X", allow_negative_numbers = true)]
     pub d0: Option<f64>,
     /// What happens to a robot detected as faulty [default: none].
     #[arg(long, value_enum)]
-    pub resolution: Option<ResolutionArg>,
+    pub resolution: Option<ResolutionPolicy>,
     /// AAPD's suppression term: sum (the paper's k1 sum_j m(p_i, W_j)), swarm (k1 scaled
     /// by (N_ref - 1) / (N - 1)) or heard (by (N_ref - 1) / the windows received)
     /// [default: sum].
-    #[arg(long, value_name = "VARIANT", value_parser = parse_suppression)]
+    #[arg(long, value_enum, value_name = "VARIANT")]
     pub suppression: Option<Suppression>,
     /// Whose beacons and windows reach a robot [default: global, the paper's].
     #[arg(long, value_enum)]
-    pub exchange: Option<ExchangeArg>,
+    pub exchange: Option<Exchange>,
     /// The radio range R_c of --exchange local, metres [default: 5], in (0, 100000].
     #[arg(long = "range", value_name = "R_C", allow_negative_numbers = true)]
     pub range: Option<f64>,
@@ -437,9 +370,9 @@ pub struct RunArgs {
     /// hardware-based reference); other levels go in the `[noise]` section of --config.
     #[arg(long, value_enum, value_name = "LEVEL")]
     pub noise: Option<NoiseArg>,
-    /// How the world and the agents talk.
-    #[arg(long, value_enum, default_value = "ipc")]
-    pub transport: TransportArg,
+    /// How the world and the agents talk [default: ipc; inproc with --record].
+    #[arg(long, value_enum)]
+    pub transport: Option<Transport>,
     /// ipc: an agent silent for this many wall-clock milliseconds is treated as dead.
     #[arg(long, value_name = "MS", default_value_t = 2000)]
     pub agent_timeout_ms: u64,
@@ -507,10 +440,6 @@ pub fn parse_degrade_all(s: &str) -> Result<FaultModel, String> {
     Ok(FaultModel::All { p_min, p_max })
 }
 
-fn parse_suppression(s: &str) -> Result<Suppression, String> {
-    s.parse()
-}
-
 /// A failure of a command, with the exit status it deserves.
 #[derive(Debug)]
 pub enum CliError {
@@ -558,16 +487,10 @@ pub fn scenario_from_args(args: &RunArgs) -> Result<Scenario, CliError> {
         scenario.trial.robots = n;
     }
     if let Some(a) = args.algorithm {
-        scenario.trial.algorithm = match a {
-            AlgorithmArg::Gpf => Algorithm::Gpf,
-            AlgorithmArg::Lpf => Algorithm::Lpf,
-        };
+        scenario.trial.algorithm = a;
     }
     if let Some(a) = args.arena {
-        scenario.trial.arena = match a {
-            ArenaArg::Open => ArenaKind::Open,
-            ArenaArg::Constrained => ArenaKind::Constrained,
-        };
+        scenario.trial.arena = a;
     }
     if let Some(d) = args.duration {
         scenario.trial.duration_s = d;
@@ -579,30 +502,19 @@ pub fn scenario_from_args(args: &RunArgs) -> Result<Scenario, CliError> {
         scenario.degradation.faults = f;
     }
     if let Some(d) = args.detector {
-        scenario.detector.kind = match d {
-            DetectorArg::None => DetectorKind::None,
-            DetectorArg::Ideal => DetectorKind::Ideal,
-            DetectorArg::Aapd => DetectorKind::Aapd,
-        };
+        scenario.detector.kind = d;
     }
     if let Some(d0) = args.d0 {
         scenario.detector.d0 = d0;
     }
     if let Some(r) = args.resolution {
-        scenario.resolution.policy = match r {
-            ResolutionArg::None => ResolutionPolicy::None,
-            ResolutionArg::Predictive => ResolutionPolicy::Predictive,
-            ResolutionArg::Reactive => ResolutionPolicy::Reactive,
-        };
+        scenario.resolution.policy = r;
     }
     if let Some(v) = args.suppression {
         scenario.detector.suppression = v;
     }
     if let Some(e) = args.exchange {
-        scenario.communication.exchange = match e {
-            ExchangeArg::Global => swarm_protocol::Exchange::Global,
-            ExchangeArg::Local => swarm_protocol::Exchange::Local,
-        };
+        scenario.communication.exchange = e;
     }
     if let Some(r) = args.range {
         scenario.communication.range_m = r;
@@ -732,49 +644,57 @@ fn run(args: &RunArgs) -> Result<(), CliError> {
             args.agent_timeout_ms
         )));
     }
-    let transport = match args.transport {
-        TransportArg::Inproc => Transport::Inproc,
-        TransportArg::Ipc => Transport::Ipc(crate::ipc::IpcOptions {
+    // A recording reads the world every tick, which lives in this process only in-process.
+    let transport = match (args.transport, &args.record) {
+        (Some(Transport::Ipc), Some(_)) => return Err(CliError::Input(
+            "--record needs --transport inproc: the recorder reads the world every tick, in this process \
+                 (the results are the same as over ipc)"
+                .into(),
+        )),
+        (Some(t), _) => t,
+        (None, Some(_)) => Transport::Inproc,
+        (None, None) => Transport::Ipc,
+    };
+    let options = RunOptions {
+        transport,
+        ipc: swarm_orchestrator::ipc::IpcOptions {
             agent_timeout_ms: args.agent_timeout_ms,
             max_speed: args.max_speed,
             inject_bad_at_tick: args.inject_bad_at_tick,
             exe: None,
-        }),
+        },
     };
     let started = Instant::now();
-    // A recording observes the world tick by tick, which lives in this process only with
-    // inproc; ipc gives the same results, so a recorded run is an inproc one.
-    let transport = if args.record.is_some() { Transport::Inproc } else { transport };
-    let results = match &args.record {
-        None => run_trial(&scenario, args.seed, transport),
+    let report = match &args.record {
+        None => run_trial(&scenario, args.seed, &options),
         Some(path) => {
             let mut recorder = Recorder::create(path, &scenario, args.seed).map_err(CliError::Run)?;
-            let results = run_trial_observed(&scenario, args.seed, transport, |w| recorder.on_tick(w));
+            let results = run_trial_observed(&scenario, args.seed, |w| recorder.on_tick(w));
             recorder.finish().map_err(|e| CliError::Run(format!("--record {}: {e}", path.display())))?;
-            results
+            results.map(RunReport::of)
         }
     }
     .map_err(|e| match e {
-        crate::trial::TrialError::World(e) => CliError::Input(e.to_string()),
-        crate::trial::TrialError::Ipc(e) => CliError::Run(e.to_string()),
+        swarm_orchestrator::trial::TrialError::World(e) => CliError::Input(e.to_string()),
+        swarm_orchestrator::trial::TrialError::Ipc(e) => CliError::Run(e.to_string()),
     })?;
     let wall = started.elapsed().as_secs_f64();
-    print!("{}", summary(&results, wall, args.quiet));
-    let interrupted = results.communication.as_ref().is_some_and(|c| c.interrupted);
-    if let Some(c) = &results.communication {
+    print!("{}", summary(&report.results, wall, args.quiet));
+    let interrupted = report.communication.as_ref().is_some_and(|c| c.interrupted);
+    if let Some(c) = &report.communication {
         if !args.quiet || interrupted || !c.deaths.is_empty() {
             print!("{}", c.summary());
         }
     }
     if let Some(path) = &args.out {
-        write_atomically(path, results.to_json().as_bytes())
+        write_atomically(path, report.to_json().as_bytes())
             .map_err(|e| CliError::Run(format!("cannot write --out {}: {e}", path.display())))?;
         if !args.quiet {
             println!("results written to {}", path.display());
         }
     }
     if let (Some(path), false) = (&args.record, args.quiet) {
-        println!("recording written to {} (in-process run)", path.display());
+        println!("recording written to {}", path.display());
     }
     if interrupted {
         return Err(CliError::Interrupted);
@@ -783,7 +703,7 @@ fn run(args: &RunArgs) -> Result<(), CliError> {
 }
 
 fn load_recording(path: &std::path::Path) -> Result<Recording, CliError> {
-    crate::record::read(path).map_err(|e| CliError::Input(format!("invalid recording: {e}")))
+    swarm_viz::record::read(path).map_err(|e| CliError::Input(format!("invalid recording: {e}")))
 }
 
 fn render(args: &RenderArgs) -> Result<(), CliError> {
@@ -800,7 +720,7 @@ fn render(args: &RenderArgs) -> Result<(), CliError> {
             )));
         }
     }
-    let format = crate::viz::render::ImageFormat::from_path(&args.out).ok_or_else(|| {
+    let format = swarm_viz::render::ImageFormat::from_path(&args.out).ok_or_else(|| {
         CliError::Input(format!(
             "invalid value for `--out`: got {}; accepted: a file name ending in .png or .svg",
             args.out.display()
@@ -808,8 +728,8 @@ fn render(args: &RenderArgs) -> Result<(), CliError> {
     })?;
     let recording = load_recording(&args.recording)?;
     let options =
-        crate::viz::render::RenderOptions { ranges: args.ranges, trails_s: args.trails.unwrap_or(0.0) };
-    crate::viz::render::render_file(&recording, args.at, &options, format, &args.out)
+        swarm_viz::render::RenderOptions { ranges: args.ranges, trails_s: args.trails.unwrap_or(0.0) };
+    swarm_viz::render::render_file(&recording, args.at, &options, format, &args.out)
         .map_err(CliError::Run)?;
     println!("frame at {:.2} s written to {}", recording.frame_at(args.at).t, args.out.display());
     Ok(())
@@ -817,7 +737,7 @@ fn render(args: &RenderArgs) -> Result<(), CliError> {
 
 fn replay(args: &ReplayArgs) -> Result<(), CliError> {
     let recording = load_recording(&args.recording)?;
-    let html = crate::viz::replay::html(&recording);
+    let html = swarm_viz::replay::html(&recording);
     write_atomically(&args.html, html.as_bytes())
         .map_err(|e| CliError::Run(format!("cannot write --html {}: {e}", args.html.display())))?;
     println!(
@@ -854,7 +774,7 @@ fn learn_y(args: &LearnArgs) -> Result<(), CliError> {
             )));
         }
     }
-    let spec = crate::learn::LearnSpec {
+    let spec = swarm_studies::learn::LearnSpec {
         scenario,
         seeds: args.seeds.0.clone(),
         motor_above: args.motor_above,
@@ -868,7 +788,7 @@ fn learn_y(args: &LearnArgs) -> Result<(), CliError> {
         self_tolerance: args.self_tolerance,
     };
     let started = Instant::now();
-    let y = crate::learn::learn(&spec, |done, all| eprint!("\rlearning: {done}/{all} runs"))
+    let y = swarm_studies::learn::learn(&spec, |done, all| eprint!("\rlearning: {done}/{all} runs"))
         .map_err(CliError::Run)?;
     eprintln!();
     let text = serde_json::to_string_pretty(&y).expect("serialises") + "\n";
@@ -885,19 +805,17 @@ fn learn_y(args: &LearnArgs) -> Result<(), CliError> {
     Ok(())
 }
 
-impl From<crate::campaign::CampaignError> for CliError {
-    fn from(e: crate::campaign::CampaignError) -> Self {
+impl From<swarm_studies::campaign::CampaignError> for CliError {
+    fn from(e: swarm_studies::campaign::CampaignError) -> Self {
         match e {
-            crate::campaign::CampaignError::Input(m) => CliError::Input(m),
-            crate::campaign::CampaignError::Run(m) => CliError::Run(m),
+            swarm_studies::campaign::CampaignError::Input(m) => CliError::Input(m),
+            swarm_studies::campaign::CampaignError::Run(m) => CliError::Run(m),
         }
     }
 }
 
-fn scale_study(args: &ScaleArgs) -> Result<crate::scale::ScaleStudy, CliError> {
-    use crate::scale::measure::StudyTransport;
-    use crate::scale::policy::{Policy, PolicyStudy};
-    use swarm_protocol::Exchange;
+fn scale_study(args: &ScaleArgs) -> Result<swarm_studies::scale::ScaleStudy, CliError> {
+    use swarm_studies::scale::policy::{Policy, PolicyStudy};
     let bad = |flag: &str, accepted: &str, got: String| {
         CliError::Input(format!("invalid value for `{flag}`: got {got}; accepted: {accepted}"))
     };
@@ -928,8 +846,8 @@ fn scale_study(args: &ScaleArgs) -> Result<crate::scale::ScaleStudy, CliError> {
     let mut policies = Vec::new();
     for e in &args.exchange {
         match e {
-            ExchangeArg::Global => policies.push(Policy { exchange: Exchange::Global, range_m: 0.0 }),
-            ExchangeArg::Local => {
+            Exchange::Global => policies.push(Policy { exchange: Exchange::Global, range_m: 0.0 }),
+            Exchange::Local => {
                 policies.extend(args.ranges.iter().map(|&r| Policy { exchange: Exchange::Local, range_m: r }))
             }
         }
@@ -957,16 +875,9 @@ fn scale_study(args: &ScaleArgs) -> Result<crate::scale::ScaleStudy, CliError> {
         })
         .collect::<Vec<_>>()
         .join(" ");
-    Ok(crate::scale::ScaleStudy {
+    Ok(swarm_studies::scale::ScaleStudy {
         robots: args.robots.clone(),
-        transports: args
-            .transport
-            .iter()
-            .map(|t| match t {
-                CampaignTransportArg::Inproc => StudyTransport::Inproc,
-                CampaignTransportArg::Ipc => StudyTransport::Ipc,
-            })
-            .collect(),
+        transports: args.transport.clone(),
         policies,
         seeds: args.seeds,
         duration_s: args.duration,
@@ -985,12 +896,12 @@ fn scale(args: &ScaleArgs) -> Result<(), CliError> {
     // every scenario of the grid must be valid before the first trial runs
     for &n in &study.robots {
         for p in &study.policies {
-            let s = crate::scale::grid_scenario(&study, n, p);
+            let s = swarm_studies::scale::grid_scenario(&study, n, p);
             s.validate().map_err(|e| CliError::Input(format!("N = {n}: {e}")))?;
             swarm_world::World::new(&s, 1).map_err(|e| CliError::Input(format!("N = {n}: {e}")))?;
         }
     }
-    let o = crate::scale::run(&study).map_err(CliError::Run)?;
+    let o = swarm_studies::scale::run(&study).map_err(CliError::Run)?;
     let exact = o.points.iter().filter(|p| p.model_exact).count();
     println!(
         "{} grid points ({exact} with the model's counts exact), {} trade-off cells",
@@ -1012,18 +923,14 @@ fn scale(args: &ScaleArgs) -> Result<(), CliError> {
 }
 
 fn reproduce(args: &ReproduceArgs) -> Result<(), CliError> {
-    use crate::campaign::experiments::Experiment;
-    let transport = match args.transport {
-        CampaignTransportArg::Inproc => Transport::Inproc,
-        CampaignTransportArg::Ipc => Transport::Ipc(crate::ipc::IpcOptions::default()),
-    };
+    use swarm_studies::campaign::experiments::Experiment;
     let replicates = args.replicates.unwrap_or(if args.quick { 2 } else { 10 });
     if !(1..=1000).contains(&replicates) {
         return Err(CliError::Input(format!(
             "invalid value for `--replicates`: got {replicates}; accepted: an integer in [1, 1000] (seeds above 1000 are for learning)"
         )));
     }
-    let jobs = args.jobs.unwrap_or_else(crate::campaign::runner::default_jobs);
+    let jobs = args.jobs.unwrap_or_else(swarm_studies::campaign::runner::default_jobs);
     if jobs == 0 {
         return Err(CliError::Input("invalid value for `--jobs`: got 0; accepted: an integer >= 1".into()));
     }
@@ -1038,17 +945,17 @@ fn reproduce(args: &ReproduceArgs) -> Result<(), CliError> {
             ExperimentArg::All => experiments.extend(Experiment::ALL),
         }
     }
-    let campaign = crate::campaign::Campaign {
+    let campaign = swarm_studies::campaign::Campaign {
         experiments,
         replicates,
         duration_s: args.duration.unwrap_or(Scenario::default().trial.duration_s),
         jobs,
         out: args.out.clone(),
         shard: args.shard,
-        transport,
+        run: RunOptions { transport: args.transport, ..RunOptions::default() },
         progress: !args.no_progress,
     };
-    let outcome = crate::campaign::reproduce(&campaign)?;
+    let outcome = swarm_studies::campaign::reproduce(&campaign)?;
     let run = &outcome.run;
     println!(
         "{} trials run, {} already on record, {} failed, in {:.1} s ({:.1} trials/s) on {jobs} threads",
@@ -1096,18 +1003,18 @@ pub fn main() -> ExitCode {
             Ok(())
         }
         Command::LearnY(args) => learn_y(args),
-        Command::BenchIpc(b) => crate::ipc::bench::run(&b.robots, b.duration, b.seed)
+        Command::BenchIpc(b) => swarm_orchestrator::ipc::bench::run(&b.robots, b.duration, b.seed)
             .map(|_| ())
             .map_err(|e| CliError::Run(e.to_string())),
-        Command::InternalWorld => return crate::ipc::world_main(),
-        Command::InternalAgent { robot } => return crate::ipc::agent_main(*robot),
+        Command::InternalWorld => return swarm_orchestrator::ipc::world_main(),
+        Command::InternalAgent { robot } => return swarm_orchestrator::ipc::agent_main(*robot),
         Command::InternalPong { run_id } => {
-            crate::ipc::bench::pong_main(run_id).map_err(|e| CliError::Run(e.to_string()))
+            swarm_orchestrator::ipc::bench::pong_main(run_id).map_err(|e| CliError::Run(e.to_string()))
         }
         Command::Reproduce(args) => reproduce(args),
         Command::Scale(args) => scale(args),
         Command::Merge(args) => {
-            crate::campaign::merge(&args.dirs, &args.out).map_err(CliError::from).map(|()| {
+            swarm_studies::campaign::merge(&args.dirs, &args.out).map_err(CliError::from).map(|()| {
                 println!(
                     "merged {} folders into {}; report: {}",
                     args.dirs.len(),

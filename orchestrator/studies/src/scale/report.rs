@@ -13,6 +13,7 @@ use super::model::{per_robot, predicted_neighbours};
 use super::policy::PolicyRow;
 use super::{grid_scenario, policy_of, ScaleStudy};
 use crate::campaign::figures::{both, Res};
+use swarm_orchestrator::Transport;
 
 /// A metric of the grid: its column, its label, and how to read it off a point.
 pub struct Metric {
@@ -58,13 +59,13 @@ pub const METRICS: &[Metric] = &[
 ];
 
 /// A series: one transport and one policy.
-type SeriesKey = (String, String);
+type SeriesKey = (Transport, String);
 
 /// Medians over seeds: series -> N -> metric index -> median.
 fn medians(points: &[Point]) -> BTreeMap<SeriesKey, BTreeMap<u32, Vec<Option<f64>>>> {
     let mut groups: BTreeMap<SeriesKey, BTreeMap<u32, Vec<&Point>>> = BTreeMap::new();
     for p in points {
-        groups.entry((p.transport.clone(), policy_of(p))).or_default().entry(p.n).or_default().push(p);
+        groups.entry((p.transport, policy_of(p))).or_default().entry(p.n).or_default().push(p);
     }
     groups
         .into_iter()
@@ -129,7 +130,7 @@ fn to_csv<T: serde::Serialize>(rows: &[T]) -> String {
 /// of them has the figure).
 pub fn median_at(
     points: &[Point],
-    transport: &str,
+    transport: Transport,
     policy: &str,
     n: u32,
     get: fn(&Point) -> Option<f64>,
@@ -156,7 +157,7 @@ pub fn grid_table(points: &[Point]) -> String {
         for (n, v) in by_n {
             md += &format!(
                 "| {t} | {pol} | {n} | {} |",
-                cell(median_at(points, &t, &pol, n, |p| Some(p.neighbours)))
+                cell(median_at(points, t, &pol, n, |p| Some(p.neighbours)))
             );
             for &i in &shown {
                 md += &format!(" {} |", cell(v[i]));
@@ -196,9 +197,9 @@ pub fn model_table(study: &ScaleStudy, points: &[Point]) -> String {
         "| transport | exchange | N | runs with exact counts | neighbours (measured) | neighbours (uniform-spread prediction) | bytes handed / robot / tick: model | measured (run mean) | bytes handed / robot / 50 s round: model | bytes sent / robot / tick: model | measured | messages / tick: model | measured |\n\
          | --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |\n",
     );
-    let mut groups: BTreeMap<(String, String, u32), Vec<&Point>> = BTreeMap::new();
+    let mut groups: BTreeMap<(Transport, String, u32), Vec<&Point>> = BTreeMap::new();
     for p in points {
-        groups.entry((p.transport.clone(), policy_of(p), p.n)).or_default().push(p);
+        groups.entry((p.transport, policy_of(p), p.n)).or_default().push(p);
     }
     for ((t, pol, n), ps) in groups {
         let policy = study.policies.iter().find(|q| q.label() == pol).copied().unwrap_or(study.policies[0]);
@@ -215,10 +216,13 @@ pub fn model_table(study: &ScaleStudy, points: &[Point]) -> String {
         let sent =
             median_f64(&ps.iter().filter_map(|p| p.published_bytes_per_tick_per_robot).collect::<Vec<_>>());
         // what a robot publishes, plus its observation from the world
-        let sent_model =
-            if t == "ipc" { Some(m.sent_bytes_per_tick + m.observation_bytes_per_tick) } else { None };
+        let sent_model = if t == Transport::Ipc {
+            Some(m.sent_bytes_per_tick + m.observation_bytes_per_tick)
+        } else {
+            None
+        };
         let msgs = median_f64(&ps.iter().filter_map(|p| p.messages_per_tick).collect::<Vec<_>>());
-        let msgs_model = (t == "ipc").then_some(n as f64 * m.sent_messages_per_tick);
+        let msgs_model = (t == Transport::Ipc).then_some(n as f64 * m.sent_messages_per_tick);
         md += &format!(
             "| {t} | {pol} | {n} | {}/{} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n",
             ps.iter().filter(|p| p.model_exact).count(),
@@ -508,7 +512,7 @@ mod tests {
 
     #[test]
     fn csv_has_a_header_and_one_line_per_row() {
-        let p = Point { n: 5, transport: "ipc".into(), ..Point::default() };
+        let p = Point { n: 5, transport: Transport::Ipc, ..Point::default() };
         let csv = to_csv(&[p.clone(), p]);
         assert_eq!(csv.lines().count(), 3);
         assert!(csv.starts_with("transport,exchange,range_m,n,seed,"), "{csv}");

@@ -8,7 +8,7 @@ use serde_json::{json, Value};
 use swarm_protocol::Scenario;
 use swarm_world::{BodyState, BodyView, DetectionRecord, FaultKind, Resolution, World};
 
-use crate::results::ResolutionCounts;
+use swarm_orchestrator::results::ResolutionCounts;
 
 /// Topic of the arena message.
 pub const ARENA_TOPIC: &str = "/arena";

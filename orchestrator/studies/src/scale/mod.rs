@@ -25,10 +25,11 @@ use std::path::{Path, PathBuf};
 
 use swarm_protocol::{Exchange, Scenario};
 
-use measure::{Point, StudyTransport};
+use measure::Point;
 use policy::{Policy, PolicyRow, PolicyStudy};
+use swarm_orchestrator::Transport;
 
-use crate::ipc::IpcOptions;
+use swarm_orchestrator::ipc::IpcOptions;
 
 /// Everything `swarm scale` varies.
 #[derive(Clone, Debug)]
@@ -36,7 +37,7 @@ pub struct ScaleStudy {
     /// Swarm sizes of the grid.
     pub robots: Vec<u32>,
     /// Transports of the grid.
-    pub transports: Vec<StudyTransport>,
+    pub transports: Vec<Transport>,
     /// Exchange policies of the grid.
     pub policies: Vec<Policy>,
     /// Seeds `1..=seeds` per grid point.
@@ -64,7 +65,7 @@ pub fn grid_scenario(study: &ScaleStudy, n: u32, policy: &Policy) -> Scenario {
     policy::study_scenario(n, study.duration_s, study.density_robots, policy)
 }
 
-fn point_key(n: u32, transport: &str, policy: &str, seed: u64, duration_s: f64, scale: f64) -> String {
+fn point_key(n: u32, transport: Transport, policy: &str, seed: u64, duration_s: f64, scale: f64) -> String {
     format!("{n}/{transport}/{policy}/{seed}/{duration_s}/{scale}")
 }
 
@@ -114,7 +115,7 @@ pub fn run(study: &ScaleStudy) -> Result<Outcome, String> {
     let mut points = read_points(&store)?;
     let done: HashSet<String> = points
         .iter()
-        .map(|p| point_key(p.n, &p.transport, &policy_of(p), p.seed, p.ticks as f64, p.arena_scale))
+        .map(|p| point_key(p.n, p.transport, &policy_of(p), p.seed, p.ticks as f64, p.arena_scale))
         .collect();
     let mut file = std::fs::OpenOptions::new()
         .create(true)
@@ -128,7 +129,7 @@ pub fn run(study: &ScaleStudy) -> Result<Outcome, String> {
             let s = grid_scenario(study, n, policy);
             for &t in &study.transports {
                 for seed in 1..=study.seeds {
-                    let k = point_key(n, t.name(), &policy.label(), seed, s.ticks() as f64, s.arena.scale);
+                    let k = point_key(n, t, &policy.label(), seed, s.ticks() as f64, s.arena.scale);
                     if !done.contains(&k) {
                         todo.push((s.clone(), t, seed, policy.label()));
                     }
@@ -185,16 +186,15 @@ pub fn run(study: &ScaleStudy) -> Result<Outcome, String> {
                 let s = grid_scenario(study, n, p);
                 study.transports.iter().flat_map(move |t| {
                     let s = s.clone();
-                    (1..=study.seeds).map(move |seed| {
-                        point_key(n, t.name(), &p.label(), seed, s.ticks() as f64, s.arena.scale)
-                    })
+                    (1..=study.seeds)
+                        .map(move |seed| point_key(n, *t, &p.label(), seed, s.ticks() as f64, s.arena.scale))
                 })
             })
         })
         .collect();
     // only this study's points go into its outputs (an earlier run may have kept others)
     points.retain(|p| {
-        wanted.contains(&point_key(p.n, &p.transport, &policy_of(p), p.seed, p.ticks as f64, p.arena_scale))
+        wanted.contains(&point_key(p.n, p.transport, &policy_of(p), p.seed, p.ticks as f64, p.arena_scale))
     });
     let written = report::write_all(study, &points, &trade_off, &failures)?;
     Ok(Outcome { points, trade_off, failures, written, interrupted })

@@ -8,7 +8,7 @@ use super::experiments::{
     Experiment, Setup, BASES_FAULTS, BEST_SUPPRESSION,
 };
 use super::store::Rows;
-use crate::results::median;
+use swarm_orchestrator::results::median;
 
 /// A Table Bases cell: pooled medians of normal (`R`) and afflicted (`R*`) slots.
 #[derive(Clone, Debug, PartialEq)]

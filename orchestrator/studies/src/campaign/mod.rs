@@ -30,7 +30,7 @@ use serde::{Deserialize, Serialize};
 use experiments::Experiment;
 use shard::Shard;
 
-use crate::trial::Transport;
+use swarm_orchestrator::RunOptions;
 
 /// The campaign description file inside `--out`.
 pub const MANIFEST: &str = "campaign.json";
@@ -67,7 +67,8 @@ impl Manifest {
 
     fn write(&self, dir: &Path) -> Result<(), String> {
         let text = serde_json::to_string_pretty(self).expect("serialises") + "\n";
-        crate::cli::write_atomically(&dir.join(MANIFEST), text.as_bytes()).map_err(|e| e.to_string())
+        swarm_orchestrator::files::write_atomically(&dir.join(MANIFEST), text.as_bytes())
+            .map_err(|e| e.to_string())
     }
 }
 
@@ -92,7 +93,7 @@ pub struct Campaign {
     /// Only this slice.
     pub shard: Option<Shard>,
     /// How trials run.
-    pub transport: Transport,
+    pub run: RunOptions,
     /// Draw a progress bar.
     pub progress: bool,
 }
@@ -163,8 +164,7 @@ pub fn reproduce(c: &Campaign) -> Result<Outcome, CampaignError> {
     }
     manifest.write(&c.out).map_err(CampaignError::Run)?;
     let trials = c.out.join(store::TRIALS_CSV);
-    let run =
-        runner::run(&jobs, &trials, c.jobs, c.transport.clone(), c.progress).map_err(CampaignError::Run)?;
+    let run = runner::run(&jobs, &trials, c.jobs, &c.run, c.progress).map_err(CampaignError::Run)?;
     let rows = store::read(&trials).map_err(CampaignError::Run)?;
     store::write_sorted(&trials, &rows).map_err(|e| CampaignError::Run(e.to_string()))?;
     let outputs = c.shard.is_none();
@@ -184,14 +184,14 @@ pub fn write_outputs(out: &Path, rows: &store::Rows, manifest: &Manifest) -> Res
     for (stem, csv, md) in &tables {
         for (ext, text) in [("csv", csv), ("md", md)] {
             let path = dir.join(format!("{stem}.{ext}"));
-            crate::cli::write_atomically(&path, text.as_bytes())
+            swarm_orchestrator::files::write_atomically(&path, text.as_bytes())
                 .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
         }
     }
     let figures = figures::draw_all(&out.join("figures"), &agg)?;
     let md = report::render(&agg, &tables, &figures, manifest.duration_s, &command(manifest));
     let path = out.join("REPORT.md");
-    crate::cli::write_atomically(&path, md.as_bytes())
+    swarm_orchestrator::files::write_atomically(&path, md.as_bytes())
         .map_err(|e| format!("cannot write {}: {e}", path.display()))
 }
 

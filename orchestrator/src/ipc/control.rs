@@ -1,0 +1,98 @@
+//! The control plane: the start-up hand-off a world or agent process reads from its
+//! stdin and the end-of-run reports it writes to its stdout, as length-prefixed bincode
+//! frames. Only these travel outside shared memory.
+
+use std::io::{Read, Write};
+
+use serde::de::DeserializeOwned;
+use serde::{Deserialize, Serialize};
+use swarm_protocol::Scenario;
+
+/// The start-up hand-off the orchestrator writes to a world or agent process's stdin.
+///
+/// The scenario travels as JSON text inside the bincode frame: its `FaultModel` is an
+/// internally tagged enum, which bincode's serde path cannot decode (it is not
+/// self-describing). JSON round-trips every `f64` exactly.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Handoff {
+    /// The run id (see [`super::names::run_prefix`]).
+    pub run_id: String,
+    /// The trial seed.
+    pub seed: u64,
+    /// The scenario, as JSON.
+    pub scenario_json: String,
+    /// Wall-clock milliseconds after which an agent that has not answered is dead.
+    pub agent_timeout_ms: u64,
+    /// Test hook: at this tick every agent also sends malformed messages (0 = never).
+    pub inject_bad_at_tick: u64,
+    /// The world runs at most this many times real time (0 = as fast as it can).
+    pub max_speed: f64,
+    /// Under `local` exchange, every robot's position at tick 0 (the world is
+    /// deterministic, so the orchestrator knows them): an agent subscribes to the cells
+    /// around its own before its first observation. Empty under `global`.
+    pub initial_positions: Vec<[f64; 2]>,
+}
+
+impl Handoff {
+    /// A hand-off for `scenario`.
+    pub fn new(run_id: &str, seed: u64, scenario: &Scenario, agent_timeout_ms: u64) -> Self {
+        Self {
+            run_id: run_id.to_string(),
+            seed,
+            scenario_json: serde_json::to_string(scenario).expect("scenario serialises"),
+            agent_timeout_ms,
+            inject_bad_at_tick: 0,
+            max_speed: 0.0,
+            initial_positions: Vec::new(),
+        }
+    }
+
+    /// The scenario.
+    pub fn scenario(&self) -> Result<Scenario, String> {
+        serde_json::from_str(&self.scenario_json).map_err(|e| format!("bad scenario in hand-off: {e}"))
+    }
+}
+
+/// The byte the orchestrator writes to the world's stdin to ask for a graceful stop.
+pub const STOP_BYTE: u8 = b'S';
+
+fn config() -> bincode::config::Configuration {
+    bincode::config::standard()
+}
+
+/// Writes `value` as one frame: a little-endian `u32` length, then its bincode bytes.
+pub fn write_frame<T: Serialize>(w: &mut impl Write, value: &T) -> std::io::Result<()> {
+    let bytes = bincode::serde::encode_to_vec(value, config()).map_err(std::io::Error::other)?;
+    let len = u32::try_from(bytes.len()).map_err(std::io::Error::other)?;
+    w.write_all(&len.to_le_bytes())?;
+    w.write_all(&bytes)?;
+    w.flush()
+}
+
+/// Reads one frame written by [`write_frame`].
+pub fn read_frame<T: DeserializeOwned>(r: &mut impl Read) -> std::io::Result<T> {
+    let mut len = [0u8; 4];
+    r.read_exact(&mut len)?;
+    let mut bytes = vec![0u8; u32::from_le_bytes(len) as usize];
+    r.read_exact(&mut bytes)?;
+    let (v, _) = bincode::serde::decode_from_slice(&bytes, config()).map_err(std::io::Error::other)?;
+    Ok(v)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn handoff_round_trips_through_a_frame() {
+        let mut s = Scenario::default();
+        s.trial.duration_s = 0.1 + 0.2;
+        s.degradation.faults = swarm_protocol::FaultModel::Motor { share: 0.4, p: 0.33 };
+        let h = Handoff::new("r1", 9, &s, 2000);
+        let mut buf = Vec::new();
+        write_frame(&mut buf, &h).unwrap();
+        let back: Handoff = read_frame(&mut buf.as_slice()).unwrap();
+        assert_eq!(back, h);
+        assert_eq!(back.scenario().unwrap(), s);
+    }
+}

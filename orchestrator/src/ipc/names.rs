@@ -1,0 +1,133 @@
+//! What the processes of a run must agree on by name: services, nodes, event ids,
+//! the special ticks of the start-up handshake and the run's iceoryx2 prefix.
+//!
+//! The hot path (observations, commands, beacons, windows) travels as the fixed-size
+//! [`swarm_protocol::message`] types over these services.
+
+use swarm_protocol::RobotId;
+
+/// Observations, world to agent `robot`: one publish-subscribe and one event service per
+/// robot (the two messaging patterns are separate services under one name).
+pub fn observation_service(robot: RobotId) -> String {
+    format!("swarm/obs/{robot}")
+}
+
+/// Commands of agent `robot` to the world: one publish-subscribe service per robot (one
+/// connection per port: a subscriber's `receive` scans every connection it has, so one
+/// shared service of N publishers would cost O(N^2) per tick).
+pub fn command_service(robot: RobotId) -> String {
+    format!("swarm/cmd/{robot}")
+}
+
+/// The world's wake-up: one event service every agent notifies after its command.
+pub const COMMAND_EVENT: &str = "swarm/cmd";
+
+/// Agent-to-agents messages of one kind (`beacon` now; the fault detector's behavioural
+/// window later) from the senders of `group` (see [`peer_groups`]): every agent of the
+/// group publishes on it, every agent subscribes to every group. No event service: a
+/// peer message of tick `t` is always in shared memory before the world publishes the
+/// observation of `t + 1`, which is the wake-up.
+pub fn peer_service(kind: &str, group: usize) -> String {
+    format!("swarm/peer/{kind}/{group}")
+}
+
+/// How `n` senders are split into peer services: `(groups, senders per group)`, about
+/// `sqrt(n)` each; robot `r` publishes on group `r / senders_per_group`.
+///
+/// A subscriber's `receive` scans every connection it has from the first, so draining one
+/// message from each of `k` publishers costs `k^2 / 2` checks: one service for all N
+/// senders cost O(N^2) per agent and tick, one per sender cost N^2 service opens at start
+/// (tens of seconds for N = 100). Groups of `sqrt(N)` cost `N sqrt(N) / 2` checks and
+/// `sqrt(N)` opens per agent.
+///
+/// ```
+/// use swarm_orchestrator::ipc::names::peer_groups;
+/// assert_eq!(peer_groups(100), (10, 10));
+/// assert_eq!(peer_groups(5), (2, 3));
+/// assert_eq!(peer_groups(1), (1, 1));
+/// ```
+pub fn peer_groups(n: usize) -> (usize, usize) {
+    let per = ((n as f64).sqrt().ceil() as usize).max(1);
+    (n.div_ceil(per).max(1), per)
+}
+
+/// Agent-to-agents messages of one kind sent from arena cell `cell`, under `local`
+/// exchange (see [`super::cells::CellGrid`]): every agent in the cell publishes on it, every agent
+/// within reach of the cell subscribes.
+pub fn peer_cell_service(kind: &str, cell: usize) -> String {
+    format!("swarm/peer/{kind}/cell/{cell}")
+}
+
+/// The peer-message kind of [`swarm_protocol::Beacon`].
+pub const BEACON_KIND: &str = "beacon";
+/// The peer-message kind of [`swarm_protocol::BehaviouralWindow`] (AAPD runs only).
+pub const WINDOW_KIND: &str = "window";
+
+/// Node name of the world process.
+pub const WORLD_NODE: &str = "world";
+
+/// Node name of the agent process of `robot`.
+pub fn agent_node(robot: RobotId) -> String {
+    format!("agent-{robot}")
+}
+
+/// The robot of an agent node name, if it is one.
+///
+/// ```
+/// use swarm_orchestrator::ipc::names::{agent_node, robot_of_node};
+/// assert_eq!(robot_of_node(&agent_node(17)), Some(17));
+/// assert_eq!(robot_of_node("world"), None);
+/// ```
+pub fn robot_of_node(name: &str) -> Option<RobotId> {
+    name.strip_prefix("agent-")?.parse().ok()
+}
+
+/// Event ids. Events are wake-ups only; the data always travels by publish-subscribe.
+pub mod event {
+    /// New data on the paired publish-subscribe service.
+    pub const DATA: usize = 1;
+    /// The world asks the agent to exit (on an observation event service).
+    pub const STOP: usize = 2;
+    /// Emitted by iceoryx2 to a service's listeners when a dead notifier was cleaned up.
+    pub const NOTIFIER_DEAD: usize = 3;
+    /// The world lets an agent that re-subscribed (see
+    /// [`super::RESUBSCRIBED_TICK`]) go on with its tick (on an observation event service).
+    pub const GO: usize = 4;
+    /// The largest event id in use (the services' `event_id_max_value`).
+    pub const MAX: usize = 4;
+}
+
+/// The `tick` of the hello command an agent sends once all its ports exist (with
+/// history 0, anything published before the world's subscriber connects would be lost,
+/// so the world starts tick 0 only after every hello).
+pub const HELLO_TICK: u64 = u64::MAX;
+
+/// The `tick` of the command an agent sends, under `local` exchange, once it has
+/// re-subscribed after an observation with [`swarm_protocol::message::obs_flags::RESET`]: a
+/// repaired robot, or a replacement that appeared elsewhere in one tick. The agent then
+/// waits for [`event::GO`]: the world sends it once every such agent has re-subscribed,
+/// and publishes the other robots' observations of the tick only then, so that no
+/// message of the tick goes out before the new subscriptions exist.
+pub const RESUBSCRIBED_TICK: u64 = u64::MAX - 1;
+
+/// The iceoryx2 prefix of a run: every shared-memory segment, socket and file of the run
+/// starts with it, so two runs never see each other.
+pub fn run_prefix(run_id: &str) -> String {
+    format!("sw_{run_id}_")
+}
+
+#[cfg(test)]
+mod tests {
+    use iceoryx2::prelude::ZeroCopySend;
+
+    #[test]
+    fn wire_types_have_stable_names() {
+        // The names iceoryx2 compares when a service is opened: moving a type must not
+        // silently make the world and the agents incompatible.
+        unsafe {
+            assert_eq!(<swarm_protocol::Observation as ZeroCopySend>::type_name(), "swarm.Observation.v2");
+            assert_eq!(<swarm_protocol::Command as ZeroCopySend>::type_name(), "swarm.Command.v1");
+            assert_eq!(<swarm_protocol::Beacon as ZeroCopySend>::type_name(), "swarm.Beacon.v1");
+        }
+    }
+}

@@ -1,0 +1,18 @@
+//! The whole-system tests, one module per area, in one binary (iceoryx2 and plotters
+//! link once). They launch the real `swarm` binary, real world and agent processes over
+//! real iceoryx2; the world-only tests live in `world/tests`.
+
+mod support;
+
+mod behaviour;
+mod cli;
+mod determinism;
+mod ipc_equivalence;
+mod ipc_scale;
+mod ipc_supervision;
+mod noise;
+mod physics;
+mod reproduce;
+mod resolution;
+mod scale;
+mod viz;
