@@ -15,4 +15,5 @@ mod physics;
 mod reproduce;
 mod resolution;
 mod scale;
+mod structure;
 mod viz;
