@@ -19,6 +19,7 @@ pub mod message;
 pub mod radio;
 pub mod scenario;
 pub mod seed;
+pub mod validity;
 
 pub use error::ConfigError;
 pub use message::{
