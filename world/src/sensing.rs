@@ -77,32 +77,62 @@ pub fn sense(
     ranges: Ranges,
     obs: &mut Observation,
 ) {
-    let range = ranges.bodies;
-    let p = bodies[me].pos;
     let (sin_h, cos_h) = heading.sin_cos();
-    // The unit vector toward (dx, dy) at distance d, turned into the robot's frame.
-    let direction = |dx: f64, dy: f64, d: f64| {
+    let frame = Frame { p: bodies[me].pos, sin_h, cos_h };
+    obs.obstacle_count = 0;
+    obs.robot_count = 0;
+    sense_walls(arena, &frame, radius, ranges.bodies, obs);
+    sense_robots(arena, bodies, me, &frame, radius, ranges.bodies, obs);
+    sense_nests(arena, &frame, ranges.nests, obs);
+}
+
+/// The sensing robot's centre and heading.
+struct Frame {
+    p: Point2<f64>,
+    sin_h: f64,
+    cos_h: f64,
+}
+
+impl Frame {
+    /// The unit vector toward `(dx, dy)` at distance `d`, turned into the robot's frame.
+    fn direction(&self, dx: f64, dy: f64, d: f64) -> [f64; 2] {
         if d > 0.0 {
-            [(dx * cos_h + dy * sin_h) / d, (dy * cos_h - dx * sin_h) / d]
+            [(dx * self.cos_h + dy * self.sin_h) / d, (dy * self.cos_h - dx * self.sin_h) / d]
         } else {
             [1.0, 0.0]
         }
-    };
-    obs.obstacle_count = 0;
-    obs.robot_count = 0;
-    let obstacles: &mut [ObstacleReading; MAX_OBSTACLES] = &mut obs.obstacles;
-    let robots: &mut [RobotReading; MAX_SENSED_ROBOTS] = &mut obs.robots;
+    }
+}
 
+/// The closest point of every wall box within `range`, as an obstacle.
+fn sense_walls(arena: &Arena, frame: &Frame, radius: f64, range: f64, obs: &mut Observation) {
+    let p = frame.p;
     for i in 0..arena.walls.len() {
         let (closest, d) = arena.closest_wall_point(i, &p);
         if d <= range {
             let reading = ObstacleReading {
                 distance: (d - radius).max(0.0),
-                direction: direction(closest.x - p.x, closest.y - p.y, d),
+                direction: frame.direction(closest.x - p.x, closest.y - p.y, d),
             };
-            insert_nearest(obstacles, &mut obs.obstacle_count, reading, |o| o.distance);
+            insert_nearest(&mut obs.obstacles, &mut obs.obstacle_count, reading, |o| o.distance);
         }
     }
+}
+
+/// Every other body in line of sight whose surface is within `range`, as an obstacle, and
+/// every live robot whose centre is within `range`, as a robot.
+fn sense_robots(
+    arena: &Arena,
+    bodies: &[Seen],
+    me: usize,
+    frame: &Frame,
+    radius: f64,
+    range: f64,
+    obs: &mut Observation,
+) {
+    let p = frame.p;
+    let obstacles: &mut [ObstacleReading; MAX_OBSTACLES] = &mut obs.obstacles;
+    let robots: &mut [RobotReading; MAX_SENSED_ROBOTS] = &mut obs.robots;
     let reach = range + radius;
     let reach2 = reach * reach;
     for (j, other) in bodies.iter().enumerate() {
@@ -119,7 +149,7 @@ pub fn sense(
             continue;
         }
         let d = d2.sqrt();
-        let dir = direction(dx, dy, d);
+        let dir = frame.direction(dx, dy, d);
         insert_nearest(
             obstacles,
             &mut obs.obstacle_count,
@@ -137,18 +167,23 @@ pub fn sense(
             }
         }
     }
+}
+
+/// Each nest whose edge is within `range` with line of sight to its nearest point.
+fn sense_nests(arena: &Arena, frame: &Frame, range: f64, obs: &mut Observation) {
+    let p = frame.p;
     for (k, nest) in arena.nests.iter().enumerate() {
         let to_centre = nest.center - p;
         let dc = to_centre.norm();
         let edge = (dc - nest.radius).max(0.0);
         let nearest_point = if dc > nest.radius { p + to_centre * (edge / dc) } else { p };
-        let visible = edge <= ranges.nests && arena.line_of_sight(&p, &nearest_point);
+        let visible = edge <= range && arena.line_of_sight(&p, &nearest_point);
         obs.nests[k] = if visible {
             NestReading {
                 visible: 1,
                 _pad: 0,
                 distance: edge,
-                direction: direction(to_centre.x, to_centre.y, dc),
+                direction: frame.direction(to_centre.x, to_centre.y, dc),
             }
         } else {
             NestReading::default()
