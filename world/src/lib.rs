@@ -6,6 +6,8 @@
 //!
 //! One concept per module:
 //! - [`arena`]: walls, wall blocks, the base strip and the nests;
+//! - [`body`]: one robot body, its physical state and the changes of its life;
+//! - `spawn`: where robots appear (the start grid, the afflicted slots, replacements);
 //! - [`drive`]: differential-drive kinematics and the paper's wheel-speed limit;
 //! - [`power`]: the paper's power equations;
 //! - [`degradation`]: coefficients `d_l`, `d_r`, `d_S` and their random decline;
@@ -14,6 +16,9 @@
 //! - [`noise`]: sensing and odometry noise on the readings an agent sees;
 //! - [`radio`]: who hears whom (the window-exchange policy);
 //! - [`resolution`]: detections, the ideal detector, `T_P` and `T_R`;
+//! - [`intake`]: which commands of a tick are applied, and the refused ones counted;
+//! - [`report`]: the ground truth per body and per slot, for recording and drawing;
+//! - [`error`]: why a world could not be built;
 //! - [`world`]: the state machine that ties them together.
 //!
 //! ```
@@ -32,20 +37,29 @@
 #![warn(missing_docs)]
 
 pub mod arena;
+pub mod body;
 pub mod collision;
 pub mod degradation;
 pub mod drive;
+pub mod error;
+pub mod intake;
 pub mod noise;
 pub mod power;
 pub mod radio;
+pub mod report;
 pub mod resolution;
 pub mod sensing;
+mod spawn;
 pub mod world;
 
 pub use arena::Arena;
+pub use body::BodyState;
 pub use degradation::Coefficients;
+pub use error::WorldError;
+pub use intake::Rejections;
+pub use report::{BodyView, SlotReport};
 pub use resolution::{DetectionRecord, FaultKind, Resolution};
-pub use world::{BodyState, BodyView, Rejections, SlotReport, World, WorldError};
+pub use world::World;
 
 #[doc(no_inline)]
 pub use swarm_protocol::{Command, Observation};

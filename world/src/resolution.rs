@@ -13,17 +13,14 @@
 //!
 //! A body records each kind of fault once per life (until it is repaired or replaced).
 
-use nalgebra::Point2;
-use rand::{Rng, SeedableRng};
-use rand_chacha::ChaCha8Rng;
 use swarm_protocol::message::detection;
 use swarm_protocol::scenario::{DetectorKind, ResolutionPolicy};
-use swarm_protocol::seed::stream_seed;
-use swarm_protocol::RobotId;
+use swarm_protocol::{Command, RobotId, Scenario};
 
-use crate::collision;
+use crate::arena::Arena;
+use crate::body::{Body, BodyState, Fresh};
 use crate::degradation::{Coefficients, LEFT, RIGHT, SENSOR};
-use crate::world::{probabilities_for, Body, BodyState, World, NOWHERE};
+use crate::spawn::Spawner;
 
 /// Which part a detection blames.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -72,85 +69,144 @@ pub struct Resolution {
     pub false_detections: u64,
 }
 
-/// Room left around a spawned replacement, m.
-const SPAWN_MARGIN: f64 = 0.02;
+/// The bodies of a trial and which one each slot drives.
+pub(crate) struct Slots<'a> {
+    /// Every body ever made, hulks and removed ones included.
+    pub(crate) bodies: &'a mut Vec<Body>,
+    /// The body of each slot.
+    pub(crate) slot_body: &'a mut [usize],
+}
 
-impl World {
-    /// What detection and resolution did so far.
-    pub fn resolution(&self) -> &Resolution {
-        &self.resolution
+/// The scenario's detector and resolution policy, and what they did so far.
+#[derive(Clone, Debug)]
+pub(crate) struct Resolver {
+    kind: DetectorKind,
+    policy: ResolutionPolicy,
+    d0: f64,
+    false_detection_above: f64,
+    fresh: Fresh,
+    done: Resolution,
+}
+
+impl Resolver {
+    /// The detector and policy of `scenario`, with nothing done yet.
+    pub(crate) fn new(scenario: &Scenario) -> Self {
+        Resolver {
+            kind: scenario.detector.kind,
+            policy: scenario.resolution.policy,
+            d0: scenario.detector.d0,
+            false_detection_above: scenario.detector.false_detection_above,
+            fresh: Fresh::of(scenario),
+            done: Resolution::default(),
+        }
     }
 
-    /// Runs after degradation, once per tick.
-    pub(crate) fn detect_and_resolve(&mut self) {
-        let kind = self.scenario.detector.kind;
-        let policy = self.scenario.resolution.policy;
-        let d0 = self.scenario.detector.d0;
-        for slot in 0..self.slot_body.len() {
-            let b = self.slot_body[slot];
-            if self.bodies[b].state == BodyState::Waiting {
-                self.try_place(b);
+    /// What detection and resolution did so far.
+    pub(crate) fn done(&self) -> &Resolution {
+        &self.done
+    }
+
+    /// Detects and resolves at `tick`, after degradation; `commands` are the ones the
+    /// world accepted, one per slot.
+    pub(crate) fn run(
+        &mut self,
+        tick: u64,
+        commands: &[Option<Command>],
+        arena: &Arena,
+        mut slots: Slots<'_>,
+        spawner: &mut Spawner,
+    ) {
+        for (slot, &command) in commands.iter().enumerate() {
+            let b = slots.slot_body[slot];
+            if slots.bodies[b].state == BodyState::Waiting {
+                spawner.place_waiting(arena, slots.bodies, b, tick);
                 continue;
             }
-            let body = &self.bodies[b];
-            let c = body.coefficients;
-            let found = match kind {
-                DetectorKind::None => 0,
-                DetectorKind::Aapd => {
-                    self.commands[slot].map_or(0, |cmd| cmd.detection)
-                        & (detection::MOTOR | detection::SENSOR)
-                }
-                DetectorKind::Ideal => {
-                    let mut bits = 0;
-                    if c.get(LEFT).min(c.get(RIGHT)) < d0 {
-                        bits |= detection::MOTOR;
-                    }
-                    if c.get(SENSOR) < d0 {
-                        bits |= detection::SENSOR;
-                    }
-                    bits
-                }
-            };
+            let body = &slots.bodies[b];
+            let found = self.detect(body.coefficients, command);
             let new = if body.maintenance { 0 } else { found & !body.detected };
             if new != 0 {
-                self.record(slot, b, new);
-                match policy {
+                self.record(tick, slot as RobotId, &mut slots.bodies[b], arena, new);
+                match self.policy {
                     ResolutionPolicy::None => {}
-                    ResolutionPolicy::Predictive => self.bodies[b].maintenance = true,
+                    ResolutionPolicy::Predictive => slots.bodies[b].maintenance = true,
                     ResolutionPolicy::Reactive => {
-                        self.shut_down_and_replace(slot, b);
+                        self.shut_down_and_replace(tick, slot, arena, &mut slots, spawner);
                         continue;
                     }
                 }
             }
-            let body = &mut self.bodies[b];
+            let body = &mut slots.bodies[b];
             if body.maintenance {
-                if self.arena.in_base(&body.pos) {
-                    self.repair(b);
+                if arena.in_base(&body.pos) {
+                    body.repair(&self.fresh);
+                    self.done.repairs += 1;
                 } else if body.state == BodyState::Immobile && !body.stranded {
                     body.stranded = true;
-                    self.resolution.strandings += 1;
+                    self.done.strandings += 1;
                 }
             }
         }
     }
 
-    fn record(&mut self, slot: usize, b: usize, bits: u32) {
-        let body = &mut self.bodies[b];
+    /// `T_R`: slot `slot`'s body stops for good; a new one for the slot waits for room.
+    fn shut_down_and_replace(
+        &mut self,
+        tick: u64,
+        slot: usize,
+        arena: &Arena,
+        slots: &mut Slots<'_>,
+        spawner: &mut Spawner,
+    ) {
+        let body = &mut slots.bodies[slots.slot_body[slot]];
+        let in_base = arena.in_base(&body.pos);
+        body.shut_down(in_base);
+        if in_base {
+            self.done.removals += 1;
+        } else {
+            self.done.shutdowns += 1;
+        }
+        let afflicted = body.afflicted;
+        slots.slot_body[slot] = spawner.replacement(arena, slots.bodies, slot as RobotId, afflicted, tick);
+        self.done.replacements += 1;
+    }
+
+    /// The [`detection`] bits the scenario's detector raises for a body with
+    /// coefficients `c` whose agent sent `command`.
+    fn detect(&self, c: Coefficients, command: Option<Command>) -> u32 {
+        match self.kind {
+            DetectorKind::None => 0,
+            DetectorKind::Aapd => {
+                command.map_or(0, |cmd| cmd.detection) & (detection::MOTOR | detection::SENSOR)
+            }
+            DetectorKind::Ideal => {
+                let mut bits = 0;
+                if c.get(LEFT).min(c.get(RIGHT)) < self.d0 {
+                    bits |= detection::MOTOR;
+                }
+                if c.get(SENSOR) < self.d0 {
+                    bits |= detection::SENSOR;
+                }
+                bits
+            }
+        }
+    }
+
+    /// Records the detections `bits` of `body` (slot `robot`) with their `delta`.
+    fn record(&mut self, tick: u64, robot: RobotId, body: &mut Body, arena: &Arena, bits: u32) {
         body.detected |= bits;
         let c = body.coefficients.all();
-        let in_base = self.arena.in_base(&body.pos);
-        let above = self.scenario.detector.false_detection_above;
+        let in_base = arena.in_base(&body.pos);
         for (bit, kind, delta) in [
             (detection::MOTOR, FaultKind::Motor, c[LEFT].min(c[RIGHT])),
             (detection::SENSOR, FaultKind::Sensor, c[SENSOR]),
         ] {
             if bits & bit != 0 {
-                let false_detection = delta >= above;
-                self.resolution.false_detections += false_detection as u64;
-                self.resolution.detections.push(DetectionRecord {
-                    tick: self.tick,
-                    robot: slot as RobotId,
+                let false_detection = delta >= self.false_detection_above;
+                self.done.false_detections += false_detection as u64;
+                self.done.detections.push(DetectionRecord {
+                    tick,
+                    robot,
                     kind,
                     delta,
                     coefficients: c,
@@ -158,72 +214,6 @@ impl World {
                     in_base,
                 });
             }
-        }
-    }
-
-    /// `T_P` in the base: as good as new, with fresh drop probabilities.
-    fn repair(&mut self, b: usize) {
-        let faults = self.scenario.degradation.faults;
-        let body = &mut self.bodies[b];
-        body.coefficients = Coefficients::healthy(self.levels);
-        body.probabilities = probabilities_for(&faults, body.afflicted, &mut body.rng);
-        body.state = BodyState::Active;
-        body.detected = 0;
-        body.maintenance = false;
-        body.stranded = false;
-        body.motor_failed_tick = None;
-        body.sensor_failed_tick = None;
-        body.reset = true;
-        self.resolution.repairs += 1;
-    }
-
-    /// `T_R`: the body stops for good; a new one for the same slot waits for room.
-    fn shut_down_and_replace(&mut self, slot: usize, b: usize) {
-        let body = &mut self.bodies[b];
-        body.carrying = false; // its resource is lost either way
-        body.slot = None;
-        body.maintenance = false;
-        if self.arena.in_base(&body.pos) {
-            body.state = BodyState::Removed;
-            self.resolution.removals += 1;
-        } else {
-            body.state = BodyState::Hulk;
-            self.resolution.shutdowns += 1;
-        }
-        let index = self.bodies.len();
-        let rng = ChaCha8Rng::seed_from_u64(stream_seed(self.seed, "world.degradation", index as u64));
-        let afflicted = self.bodies[b].afflicted;
-        let mut fresh = Body::new(slot as RobotId, NOWHERE, 0.0, afflicted, &self.scenario, rng);
-        fresh.state = BodyState::Waiting;
-        self.bodies.push(fresh);
-        self.slot_body[slot] = index;
-        self.resolution.replacements += 1;
-        self.try_place(index);
-    }
-
-    /// Puts a waiting replacement on a free spot of the base, if there is one: the
-    /// first clear point of a grid over the base, starting at a random one.
-    fn try_place(&mut self, b: usize) {
-        let r = self.radius;
-        let cell = 2.0 * r + 2.0 * SPAWN_MARGIN;
-        let cols = ((self.arena.width - 2.0 * r) / cell).floor().max(1.0) as usize;
-        let rows = ((self.arena.base_height - 2.0 * r) / cell).floor().max(1.0) as usize;
-        let solid: Vec<Point2<f64>> =
-            self.bodies.iter().map(|o| if o.solid() { o.pos } else { NOWHERE }).collect();
-        let start = self.spawn_rng.random_range(0..cols * rows);
-        let spot = (0..cols * rows).map(|i| (start + i) % (cols * rows)).find_map(|i| {
-            let p = Point2::new(r + cell * ((i % cols) as f64 + 0.5), r + cell * ((i / cols) as f64 + 0.5));
-            collision::is_clear(&self.arena, &solid, b, r + SPAWN_MARGIN, &p).then_some(p)
-        });
-        if let Some(p) = spot {
-            let theta = self.spawn_rng.random_range(-std::f64::consts::PI..std::f64::consts::PI);
-            let body = &mut self.bodies[b];
-            body.pos = p;
-            body.theta = theta;
-            body.state = BodyState::Active;
-            body.stuck.anchor = p;
-            body.stuck.since_tick = self.tick;
-            body.reset = true;
         }
     }
 }
