@@ -71,11 +71,7 @@ pub(crate) fn watch_stdin(mut stdin: impl Read + Send + 'static) -> StopFlags {
 }
 
 fn plausible(c: &Command, tick: u64) -> bool {
-    c.tick == tick
-        && c.v.is_finite()
-        && c.omega.is_finite()
-        && Action::from_u32(c.action).is_some()
-        && ControllerMode::from_u32(c.mode).is_some()
+    c.fault_ignoring_robot(tick).is_none()
 }
 
 /// Runs the world process: hand-off from stdin, report to stdout.
