@@ -124,6 +124,9 @@ fn paths_in(code: &str) -> Vec<Vec<String>> {
                     j += 2;
                     if j < bytes.len() && bytes[j] == '{' {
                         let close = find_close(&bytes, j);
+                        if close <= j {
+                            break;
+                        }
                         let inner: String = bytes[j + 1..close].iter().collect();
                         for item in split_top(&inner) {
                             let mut p = prefix.clone();
@@ -334,8 +337,12 @@ fn rel(p: &Path) -> String {
 fn no_file_of_a_crate_imports_itself_through_another() {
     let mut cycles = Vec::new();
     for src in crate_sources() {
-        if let Some(c) = find_cycle(&graph_of(&src)) {
+        // every cycle, not just the first: cut the closing edge of each one found
+        let mut g = graph_of(&src);
+        while let Some(c) = find_cycle(&g) {
             cycles.push(c.iter().map(|p| rel(p)).collect::<Vec<_>>().join(" -> "));
+            let (from, to) = (&c[c.len() - 2], &c[c.len() - 1]);
+            g.get_mut(from).unwrap().remove(to);
         }
     }
     assert!(cycles.is_empty(), "import cycles:\n  {}", cycles.join("\n  "));

@@ -15,7 +15,6 @@ use super::cells::CellGrid;
 use super::control::{read_frame, write_frame, Handoff, STOP_BYTE};
 use super::names::{self, event, HELLO_TICK, RESUBSCRIBED_TICK};
 use iceoryx2::prelude::*;
-use swarm_protocol::message::{Action, ControllerMode};
 use swarm_protocol::scenario::DetectorKind;
 use swarm_protocol::{Command, RobotId};
 use swarm_world::World;
