@@ -210,8 +210,11 @@ fn graph_of(src: &Path) -> BTreeMap<PathBuf, BTreeSet<PathBuf>> {
     // `pub use a::b::Item;` of a module file: a use of `Item` through it goes to `a::b`
     let mut reexports: BTreeMap<(Vec<String>, String), Vec<String>> = BTreeMap::new();
     for (m, f) in &modules {
-        for line in code[f].lines().filter(|l| l.trim_start().starts_with("pub use ")) {
-            let body = line.trim_start().trim_start_matches("pub use ").trim_end_matches(';');
+        let text = &code[f];
+        let statements =
+            text.match_indices("pub use ").map(|(i, _)| &text[i..i + text[i..].find(';').unwrap_or(0)]);
+        for statement in statements {
+            let body = statement.trim_start_matches("pub use ");
             let path =
                 if body.starts_with("crate::") || body.starts_with("super::") || body.starts_with("self::") {
                     body.to_string()

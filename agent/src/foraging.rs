@@ -138,7 +138,6 @@ impl Forager {
     /// One tick of Algorithm 1; `can_act` is Algorithm 2's condition (always true for GPF).
     pub fn decide<R: Rng>(&mut self, obs: &Observation, can_act: bool, rng: &mut R) -> Decision {
         let t = obs.tick;
-        let p = self.params;
         if obs.has(obs_flags::IMMOBILE) {
             self.anchor = [f64::NAN; 2];
             return Decision::still(ControllerMode::Stopped);
@@ -147,7 +146,7 @@ impl Forager {
             self.anchor = [f64::NAN; 2];
             return Decision::still(ControllerMode::Wait);
         }
-        let [x, y, heading] = obs.pose;
+        let heading = obs.pose[2];
         let mut action = Action::None;
         let mut carrying = obs.has(obs_flags::CARRYING);
         if carrying && obs.has(obs_flags::IN_BASE) {
@@ -158,15 +157,28 @@ impl Forager {
         // Detected as faulty under predictive resolution: head for the base (the world
         // repairs the robot the moment it is inside).
         let returning = carrying || obs.has(obs_flags::MAINTENANCE);
+        self.unstick(obs, rng);
+        let (desired, mode) = match self.goal(obs, returning, rng) {
+            Ok(goal) => goal,
+            Err(collect) => return collect,
+        };
+        let (desired, mode) = self.avoid(obs, desired, mode, rng);
+        let p = self.params;
+        let (v, omega) = steer(heading, desired, p.v_cruise, p.turn_gain, p.omega_max);
+        Decision { v, omega, action, mode }
+    }
 
-        // No progress for too long while trying to move: drive off somewhere else.
-        // (A NaN anchor, set while waiting, also counts as "moved".)
+    /// No progress for too long while trying to move: drive off somewhere else, toward
+    /// the freest of a ring of headings with a random phase. (A NaN anchor, set while
+    /// waiting, also counts as "moved".)
+    fn unstick<R: Rng>(&mut self, obs: &Observation, rng: &mut R) {
+        let (t, p) = (obs.tick, self.params);
+        let [x, y, heading] = obs.pose;
         let stayed = (x - self.anchor[0]).hypot(y - self.anchor[1]) <= p.unstick_radius;
         if !stayed {
             self.anchor = [x, y];
             self.anchor_tick = t;
         } else if t - self.anchor_tick > p.unstick_after && t >= self.escape_until {
-            // The freest of a ring of headings with a random phase.
             let phase = rng.random_range(0.0..std::f64::consts::TAU);
             let ring = (0..ESCAPE_HEADINGS)
                 .map(|i| wrap(phase + i as f64 * std::f64::consts::TAU / ESCAPE_HEADINGS as f64));
@@ -177,92 +189,133 @@ impl Forager {
             self.escape_until = t + p.unstick_for;
             self.anchor_tick = t;
         }
+    }
 
-        let (mut desired, mut mode) = if t < self.escape_until {
-            (self.escape_heading, ControllerMode::Avoid)
-        } else if returning {
-            (-std::f64::consts::FRAC_PI_2, ControllerMode::ReturnToBase)
-        } else if let Some(nest) =
-            obs.nests.iter().filter(|n| n.visible != 0).min_by(|a, b| a.distance.total_cmp(&b.distance))
-        {
-            if nest.distance <= p.collect_distance {
-                return Decision { action: Action::Collect, ..Decision::still(ControllerMode::Approach) };
-            }
-            (wrap(heading + nest.bearing()), ControllerMode::Approach)
-        } else {
-            if t >= self.leg_end {
-                // The base holds no nests: a walker inside it draws headings that leave it,
-                // and under a wall block, where the way up is shut, walks along it to find
-                // a way out instead of milling about in the crowd beneath.
-                let h = if p.leave_base && obs.has(obs_flags::IN_BASE) {
-                    let up = rng.random_range(0.0..std::f64::consts::PI);
-                    if clearance(obs.obstacles(), heading, up, CLEARANCE_HALF_WIDTH) > p.avoid_distance {
-                        up
-                    } else {
-                        let along = if rng.random_bool(0.5) { 0.0 } else { std::f64::consts::PI };
-                        along + rng.random_range(-SIDEWAYS_SPREAD..SIDEWAYS_SPREAD)
-                    }
-                } else {
-                    rng.random_range(-std::f64::consts::PI..std::f64::consts::PI)
-                };
-                self.new_leg(t, h, rng);
-            }
-            (self.walk_heading, ControllerMode::Explore)
-        };
-
-        if let Some((toward, nearest)) =
-            blocking(obs.obstacles(), heading, desired, p.avoid_distance, p.avoid_cone)
-        {
-            let committed = t < self.turned_until
-                && clearance(obs.obstacles(), heading, desired, CLEARANCE_HALF_WIDTH)
-                    >= SIDE_BLOCKED_FRACTION * p.avoid_distance;
-            if mode == ControllerMode::Explore && committed {
-                // Keep the heading just chosen for a moment: in a crowd something is
-                // always within the avoid distance, and re-choosing every tick dithers.
-            } else if mode == ControllerMode::Explore {
-                // A random walk just turns away: a fresh leg pointing off the obstacle,
-                // the first of a few random candidates that is clear, else the clearest.
-                let mut best = (f64::NEG_INFINITY, 0.0);
-                for _ in 0..EXPLORE_CANDIDATES {
-                    let spread = rng.random_range(-std::f64::consts::FRAC_PI_2..std::f64::consts::FRAC_PI_2);
-                    let h = wrap(toward + std::f64::consts::PI + spread);
-                    let free = clearance(obs.obstacles(), heading, h, CLEARANCE_HALF_WIDTH);
-                    if free > best.0 {
-                        best = (free, h);
-                    }
-                    if free > p.avoid_distance {
-                        break;
-                    }
-                }
-                self.new_leg(t, best.1, rng);
-                self.turned_until = t + TURN_COMMIT_TICKS;
-                desired = self.walk_heading;
-            } else {
-                let free = |side: f64| {
-                    let h = skirt(toward, side, nearest, p.avoid_distance);
-                    clearance(obs.obstacles(), heading, h, CLEARANCE_HALF_WIDTH)
-                };
-                let tight = SIDE_BLOCKED_FRACTION * p.avoid_distance;
-                if t > self.side_until || free(self.side) < tight {
-                    let (ccw, cw) = (free(1.0), free(-1.0));
-                    self.side = if (ccw < tight) != (cw < tight) {
-                        // Only one side is open: take it.
-                        if ccw >= tight {
-                            1.0
-                        } else {
-                            -1.0
-                        }
-                    } else {
-                        choose_side(toward, desired, p.keep_right_margin)
-                    };
-                }
-                self.side_until = t + SIDE_MEMORY_TICKS;
-                desired = skirt(toward, self.side, nearest, p.avoid_distance);
-            }
-            mode = ControllerMode::Avoid;
+    /// Where to head and why: escaping, back to the base, to the nearest visible nest, or
+    /// on the random walk; `Err` is the decision to collect at a nest within reach.
+    fn goal<R: Rng>(
+        &mut self,
+        obs: &Observation,
+        returning: bool,
+        rng: &mut R,
+    ) -> Result<(f64, ControllerMode), Decision> {
+        let (t, heading) = (obs.tick, obs.pose[2]);
+        if t < self.escape_until {
+            return Ok((self.escape_heading, ControllerMode::Avoid));
         }
-        let (v, omega) = steer(heading, desired, p.v_cruise, p.turn_gain, p.omega_max);
-        Decision { v, omega, action, mode }
+        if returning {
+            return Ok((-std::f64::consts::FRAC_PI_2, ControllerMode::ReturnToBase));
+        }
+        let nearest =
+            obs.nests.iter().filter(|n| n.visible != 0).min_by(|a, b| a.distance.total_cmp(&b.distance));
+        if let Some(nest) = nearest {
+            if nest.distance <= self.params.collect_distance {
+                return Err(Decision {
+                    action: Action::Collect,
+                    ..Decision::still(ControllerMode::Approach)
+                });
+            }
+            return Ok((wrap(heading + nest.bearing()), ControllerMode::Approach));
+        }
+        if t >= self.leg_end {
+            let h = self.leg_heading(obs, rng);
+            self.new_leg(t, h, rng);
+        }
+        Ok((self.walk_heading, ControllerMode::Explore))
+    }
+
+    /// The heading of a new random-walk leg. The base holds no nests: a walker inside it
+    /// draws headings that leave it, and under a wall block, where the way up is shut,
+    /// walks along it to find a way out instead of milling about in the crowd beneath.
+    fn leg_heading<R: Rng>(&self, obs: &Observation, rng: &mut R) -> f64 {
+        let (p, heading) = (self.params, obs.pose[2]);
+        if p.leave_base && obs.has(obs_flags::IN_BASE) {
+            let up = rng.random_range(0.0..std::f64::consts::PI);
+            if clearance(obs.obstacles(), heading, up, CLEARANCE_HALF_WIDTH) > p.avoid_distance {
+                up
+            } else {
+                let along = if rng.random_bool(0.5) { 0.0 } else { std::f64::consts::PI };
+                along + rng.random_range(-SIDEWAYS_SPREAD..SIDEWAYS_SPREAD)
+            }
+        } else {
+            rng.random_range(-std::f64::consts::PI..std::f64::consts::PI)
+        }
+    }
+
+    /// Obstacle avoidance over the `desired` heading: a walker turns onto a fresh clear
+    /// leg, anything else skirts the obstacle on a remembered side.
+    fn avoid<R: Rng>(
+        &mut self,
+        obs: &Observation,
+        desired: f64,
+        mode: ControllerMode,
+        rng: &mut R,
+    ) -> (f64, ControllerMode) {
+        let (t, heading, p) = (obs.tick, obs.pose[2], self.params);
+        let Some((toward, nearest)) =
+            blocking(obs.obstacles(), heading, desired, p.avoid_distance, p.avoid_cone)
+        else {
+            return (desired, mode);
+        };
+        let committed = t < self.turned_until
+            && clearance(obs.obstacles(), heading, desired, CLEARANCE_HALF_WIDTH)
+                >= SIDE_BLOCKED_FRACTION * p.avoid_distance;
+        let desired = if mode == ControllerMode::Explore && committed {
+            // Keep the heading just chosen for a moment: in a crowd something is always
+            // within the avoid distance, and re-choosing every tick dithers.
+            desired
+        } else if mode == ControllerMode::Explore {
+            self.turn_away(obs, toward, rng)
+        } else {
+            self.skirt_side(obs, toward, nearest, desired)
+        };
+        (desired, ControllerMode::Avoid)
+    }
+
+    /// A random walk just turns away: a fresh leg pointing off the obstacle, the first of
+    /// a few random candidates that is clear, else the clearest.
+    fn turn_away<R: Rng>(&mut self, obs: &Observation, toward: f64, rng: &mut R) -> f64 {
+        let (t, heading, p) = (obs.tick, obs.pose[2], self.params);
+        let mut best = (f64::NEG_INFINITY, 0.0);
+        for _ in 0..EXPLORE_CANDIDATES {
+            let spread = rng.random_range(-std::f64::consts::FRAC_PI_2..std::f64::consts::FRAC_PI_2);
+            let h = wrap(toward + std::f64::consts::PI + spread);
+            let free = clearance(obs.obstacles(), heading, h, CLEARANCE_HALF_WIDTH);
+            if free > best.0 {
+                best = (free, h);
+            }
+            if free > p.avoid_distance {
+                break;
+            }
+        }
+        self.new_leg(t, best.1, rng);
+        self.turned_until = t + TURN_COMMIT_TICKS;
+        self.walk_heading
+    }
+
+    /// Skirt the obstacle: keep the side chosen a moment ago unless it has closed, take
+    /// the only open side, else the side the keep-right rule picks.
+    fn skirt_side(&mut self, obs: &Observation, toward: f64, nearest: f64, desired: f64) -> f64 {
+        let (t, heading, p) = (obs.tick, obs.pose[2], self.params);
+        let free = |side: f64| {
+            let h = skirt(toward, side, nearest, p.avoid_distance);
+            clearance(obs.obstacles(), heading, h, CLEARANCE_HALF_WIDTH)
+        };
+        let tight = SIDE_BLOCKED_FRACTION * p.avoid_distance;
+        if t > self.side_until || free(self.side) < tight {
+            let (ccw, cw) = (free(1.0), free(-1.0));
+            self.side = if (ccw < tight) != (cw < tight) {
+                if ccw >= tight {
+                    1.0
+                } else {
+                    -1.0
+                }
+            } else {
+                choose_side(toward, desired, p.keep_right_margin)
+            };
+        }
+        self.side_until = t + SIDE_MEMORY_TICKS;
+        skirt(toward, self.side, nearest, p.avoid_distance)
     }
 
     fn new_leg<R: Rng>(&mut self, t: u64, heading: f64, rng: &mut R) {

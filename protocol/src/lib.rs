@@ -23,12 +23,8 @@ pub mod validity;
 pub use error::ConfigError;
 pub use message::{
     Action, Beacon, BehaviouralWindow, Command, ControllerMode, NestReading, Observation, ObstacleReading,
-    Radio, RobotReading, SensedLink, MAX_BEACON_LINKS, MAX_OBSTACLES, MAX_SENSED_ROBOTS, NEST_COUNT,
+    Radio, RobotId, RobotReading, SensedLink, MAX_BEACON_LINKS, MAX_OBSTACLES, MAX_SENSED_ROBOTS, NEST_COUNT,
     RADIO_WORDS, WINDOW_CAPACITY,
 };
 pub use radio::Broadcast;
 pub use scenario::{Algorithm, ArenaKind, Exchange, FaultModel, Scenario};
-
-/// Index of a robot slot, 0-based. A slot keeps its number (and its resource count)
-/// across repairs and replacements.
-pub type RobotId = u32;

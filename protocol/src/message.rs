@@ -16,7 +16,9 @@
 #[cfg(feature = "zero-copy")]
 use iceoryx2::prelude::ZeroCopySend;
 
-use crate::RobotId;
+/// Index of a robot slot, 0-based. A slot keeps its number (and its resource count)
+/// across repairs and replacements.
+pub type RobotId = u32;
 
 /// Capacity of [`Observation::obstacles`]: the nearest obstacle features within range.
 pub const MAX_OBSTACLES: usize = 16;

@@ -1,7 +1,49 @@
 //! `swarm`: run trials of fault-tolerant foraging swarms. See `swarm --help`.
+//!
+//! A thin binary over the library crates: [`args`] (clap's arguments), [`scenario`] (the
+//! scenario a run's flags describe), [`commands`] (one per subcommand), [`summary`]
+//! (what a run prints) and [`error`] (the exit statuses, decided in one place).
+#![warn(missing_docs)]
 
-mod cli;
+mod args;
+mod commands;
+mod error;
+mod scenario;
+mod summary;
 
-fn main() -> std::process::ExitCode {
-    cli::main()
+use std::process::ExitCode;
+
+use clap::Parser;
+use swarm_protocol::scenario::DEFAULT_SCENARIO_TOML;
+
+use args::{Cli, Command};
+use error::CliError;
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let outcome = match &cli.command {
+        Command::Run(args) => commands::run::run(args),
+        Command::Scenario => {
+            print!("{DEFAULT_SCENARIO_TOML}");
+            Ok(())
+        }
+        Command::LearnY(args) => commands::learn::learn_y(args),
+        Command::BenchIpc(b) => swarm_orchestrator::ipc::bench::run(&b.robots, b.duration, b.seed)
+            .map(|_| ())
+            .map_err(|e| CliError::Run(e.to_string())),
+        Command::InternalWorld => return swarm_orchestrator::ipc::world_main(),
+        Command::InternalAgent { robot } => return swarm_orchestrator::ipc::agent_main(*robot),
+        Command::InternalPong { run_id } => {
+            swarm_orchestrator::ipc::bench::pong_main(run_id).map_err(|e| CliError::Run(e.to_string()))
+        }
+        Command::Reproduce(args) => commands::reproduce::reproduce(args),
+        Command::Scale(args) => commands::scale::scale(args),
+        Command::Merge(args) => commands::reproduce::merge(args),
+        Command::Render(args) => commands::viz::render(args),
+        Command::Replay(args) => commands::viz::replay(args),
+    };
+    match outcome {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => e.report(),
+    }
 }

@@ -111,7 +111,49 @@ pub fn draw<DB: DrawingBackend>(
     let l = layout(rec);
     let frame = &rec.frames[index];
     area.fill(&rgb(palette::FLOOR))?;
-    // The base strip, nests, wall blocks, then the arena's edge.
+    let ((x0, y0), (x1, y1)) = (l.to_px(0.0, a.height), l.to_px(a.width, 0.0));
+    draw_arena(area, rec, &l)?;
+    if opt.trails_s > 0.0 {
+        draw_trails(area, rec, index, opt.trails_s, &l)?;
+    }
+    if opt.ranges {
+        for b in frame.bodies.iter().filter(|b| b.state != StateMsg::Hulk) {
+            disc(area, l.to_px(b.x, b.y), l.len(b.range), rgb(palette::RANGE).stroke_width(1))?;
+        }
+    }
+    draw_robots(area, rec, index, &l)?;
+    // Range circles stop at the arena's edge: paint over what lies outside it.
+    let (w, h) = area.dim_in_pixel();
+    let (w, h) = (w as i32, h as i32);
+    for (p, q) in [((0, 0), (w, y0)), ((0, y1), (w, h)), ((0, 0), (x0, h)), ((x1, 0), (w, h))] {
+        area.draw(&Rectangle::new([p, q], rgb(palette::FLOOR).filled()))?;
+    }
+    area.draw(&Rectangle::new([(x0 - 1, y0 - 1), (x1 + 1, y1 + 1)], rgb(palette::WALL).stroke_width(3)))?;
+    // Detections of the last 3 s: a red ring.
+    let r = l.len(a.robot_radius);
+    let recent = (3.0 / a.dt).round() as u64;
+    for d in rec.detections.iter().filter(|d| d.tick <= frame.tick && d.tick + recent > frame.tick) {
+        if let Some(b) = frame.bodies.iter().find(|b| b.slot == Some(d.robot)) {
+            disc(area, l.to_px(b.x, b.y), r + 7.0, rgb(palette::DETECTION).stroke_width(2))?;
+        }
+    }
+    // Title: the simulated time and the run.
+    let s = &a.scenario;
+    let title = format!(
+        "T = {:.1} S   {:?} {:?}  N = {}  SEED {}",
+        frame.t, s.trial.algorithm, s.trial.arena, a.robots, a.seed
+    );
+    text(area, &title, MARGIN as i32, 16, 2)?;
+    legend(area, rec, index, x1 + 30)
+}
+
+/// The base strip, nests, wall blocks, then the arena's edge.
+fn draw_arena<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    rec: &Recording,
+    l: &Layout,
+) -> DrawResult<DB> {
+    let a = &rec.arena;
     let (x0, y0) = l.to_px(0.0, a.height);
     let (x1, y1) = l.to_px(a.width, 0.0);
     let (_, yb) = l.to_px(0.0, a.base_height);
@@ -124,40 +166,52 @@ pub fn draw<DB: DrawingBackend>(
         let q = l.to_px(b[2], b[1]);
         area.draw(&Rectangle::new([p, q], rgb(palette::WALL).filled()))?;
     }
-    area.draw(&Rectangle::new([(x0 - 1, y0 - 1), (x1 + 1, y1 + 1)], rgb(palette::WALL).stroke_width(3)))?;
-    // Trails: each slot's path over the last `trails_s`, broken where the slot's robot
-    // was replaced (a jump).
-    if opt.trails_s > 0.0 {
-        let back = (opt.trails_s / a.dt).round() as usize;
-        let first = index.saturating_sub(back);
-        for slot in 0..a.robots {
-            let mut path: Vec<(i32, i32)> = Vec::new();
-            let mut last: Option<(f64, f64)> = None;
-            for f in &rec.frames[first..=index] {
-                let Some(b) = f.bodies.iter().find(|b| b.slot == Some(slot)) else { continue };
-                if let Some((lx, ly)) = last {
-                    if (b.x - lx).hypot(b.y - ly) > 0.5 {
-                        area.draw(&PathElement::new(
-                            std::mem::take(&mut path),
-                            rgb(palette::TRAIL).stroke_width(2),
-                        ))?;
-                    }
+    area.draw(&Rectangle::new([(x0 - 1, y0 - 1), (x1 + 1, y1 + 1)], rgb(palette::WALL).stroke_width(3)))
+}
+
+/// Each slot's path over the last `trails_s`, broken where the slot's robot was replaced
+/// (a jump).
+fn draw_trails<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    rec: &Recording,
+    index: usize,
+    trails_s: f64,
+    l: &Layout,
+) -> DrawResult<DB> {
+    let back = (trails_s / rec.arena.dt).round() as usize;
+    let first = index.saturating_sub(back);
+    for slot in 0..rec.arena.robots {
+        let mut path: Vec<(i32, i32)> = Vec::new();
+        let mut last: Option<(f64, f64)> = None;
+        for f in &rec.frames[first..=index] {
+            let Some(b) = f.bodies.iter().find(|b| b.slot == Some(slot)) else { continue };
+            if let Some((lx, ly)) = last {
+                if (b.x - lx).hypot(b.y - ly) > 0.5 {
+                    area.draw(&PathElement::new(
+                        std::mem::take(&mut path),
+                        rgb(palette::TRAIL).stroke_width(2),
+                    ))?;
                 }
-                last = Some((b.x, b.y));
-                path.push(l.to_px(b.x, b.y));
             }
-            area.draw(&PathElement::new(path, rgb(palette::TRAIL).stroke_width(2)))?;
+            last = Some((b.x, b.y));
+            path.push(l.to_px(b.x, b.y));
         }
+        area.draw(&PathElement::new(path, rgb(palette::TRAIL).stroke_width(2)))?;
     }
-    if opt.ranges {
-        for b in frame.bodies.iter().filter(|b| b.state != StateMsg::Hulk) {
-            disc(area, l.to_px(b.x, b.y), l.len(b.range), rgb(palette::RANGE).stroke_width(1))?;
-        }
-    }
-    // Robots: a disc coloured by state, a heading tick from the rim inwards, a ring when
-    // returning or going for repair, a dot at the front when carrying.
+    Ok(())
+}
+
+/// Robots: a disc coloured by state, a heading tick from the rim inwards, a ring when
+/// returning or going for repair, a dot at the front when carrying.
+fn draw_robots<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    rec: &Recording,
+    index: usize,
+    l: &Layout,
+) -> DrawResult<DB> {
+    let a = &rec.arena;
     let r = l.len(a.robot_radius);
-    for b in &frame.bodies {
+    for b in &rec.frames[index].bodies {
         let c = l.to_px(b.x, b.y);
         disc(area, c, r, rgb(body_fill(b)).filled())?;
         disc(area, c, r, rgb(palette::WALL).stroke_width(1))?;
@@ -174,28 +228,7 @@ pub fn draw<DB: DrawingBackend>(
             disc(area, c, r + 3.0, rgb(palette::RETURNING).stroke_width(2))?;
         }
     }
-    // Range circles stop at the arena's edge: paint over what lies outside it.
-    let (w, h) = area.dim_in_pixel();
-    let (w, h) = (w as i32, h as i32);
-    for (p, q) in [((0, 0), (w, y0)), ((0, y1), (w, h)), ((0, 0), (x0, h)), ((x1, 0), (w, h))] {
-        area.draw(&Rectangle::new([p, q], rgb(palette::FLOOR).filled()))?;
-    }
-    area.draw(&Rectangle::new([(x0 - 1, y0 - 1), (x1 + 1, y1 + 1)], rgb(palette::WALL).stroke_width(3)))?;
-    // Detections of the last 3 s: a red ring.
-    let recent = (3.0 / a.dt).round() as u64;
-    for d in rec.detections.iter().filter(|d| d.tick <= frame.tick && d.tick + recent > frame.tick) {
-        if let Some(b) = frame.bodies.iter().find(|b| b.slot == Some(d.robot)) {
-            disc(area, l.to_px(b.x, b.y), r + 7.0, rgb(palette::DETECTION).stroke_width(2))?;
-        }
-    }
-    // Title: the simulated time and the run.
-    let s = &a.scenario;
-    let title = format!(
-        "T = {:.1} S   {:?} {:?}  N = {}  SEED {}",
-        frame.t, s.trial.algorithm, s.trial.arena, a.robots, a.seed
-    );
-    text(area, &title, MARGIN as i32, 16, 2)?;
-    legend(area, rec, index, x1 + 30)
+    Ok(())
 }
 
 fn legend<DB: DrawingBackend>(

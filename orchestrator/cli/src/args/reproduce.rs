@@ -1,0 +1,72 @@
+//! `swarm reproduce` and `swarm merge`.
+
+use std::path::PathBuf;
+
+use clap::ValueEnum;
+use swarm_orchestrator::Transport;
+
+/// `swarm reproduce` experiments.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum ExperimentArg {
+    /// Table Bases: unchecked motor and sensor faults.
+    #[value(name = "table-bases")]
+    TableBases,
+    /// Fig PFDDRAnalysis: the ideal detector over d0 = 0.1 ... 0.9 with T_P* and T_R*.
+    #[value(name = "d0-sweep")]
+    D0Sweep,
+    /// Fig AAPD_Dets: delta at AAPD's detections.
+    #[value(name = "aapd-deltas")]
+    AapdDeltas,
+    /// Fig AAPDAnalysis, Table AAPD: AAPD with T_P and T_R against the best T_R*.
+    #[value(name = "aapd-compare")]
+    AapdCompare,
+    /// Beyond the paper: AAPD's deltas and false detections at N = 5, 10, 20, 50 for each
+    /// suppression variant (sum, swarm, heard), global and local exchange.
+    #[value(name = "aapd-sizes")]
+    AapdSizes,
+    /// All five.
+    All,
+}
+
+/// `swarm reproduce` arguments.
+#[derive(Debug, clap::Args)]
+pub struct ReproduceArgs {
+    /// Which experiment(s).
+    #[arg(value_enum, default_value = "all")]
+    pub what: Vec<ExperimentArg>,
+    /// Replicates per scenario: seeds 1..=R [default: 10, the paper's; 2 with --quick].
+    #[arg(long, value_name = "R")]
+    pub replicates: Option<u64>,
+    /// Trials run at once [default: every core].
+    #[arg(long, value_name = "J")]
+    pub jobs: Option<usize>,
+    /// A first look: 2 replicates.
+    #[arg(long)]
+    pub quick: bool,
+    /// Simulated seconds per trial [default: 900, the paper's].
+    #[arg(long, value_name = "SECONDS", allow_negative_numbers = true)]
+    pub duration: Option<f64>,
+    /// Output folder (reused: finished trials are skipped).
+    #[arg(long, value_name = "DIR", default_value = "reproduce")]
+    pub out: PathBuf,
+    /// Run only the K-th of N disjoint slices; combine the folders with `swarm merge`.
+    #[arg(long, value_name = "K/N", value_parser = swarm_studies::campaign::shard::parse_shard)]
+    pub shard: Option<swarm_studies::campaign::shard::Shard>,
+    /// How the world and the agents talk.
+    #[arg(long, value_enum, default_value_t = Transport::Inproc)]
+    pub transport: Transport,
+    /// No progress bar.
+    #[arg(long)]
+    pub no_progress: bool,
+}
+
+/// `swarm merge` arguments.
+#[derive(Debug, clap::Args)]
+pub struct MergeArgs {
+    /// Campaign folders to combine.
+    #[arg(required = true, value_name = "DIR")]
+    pub dirs: Vec<PathBuf>,
+    /// Where to write the combined campaign.
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+}

@@ -1,0 +1,166 @@
+//! `swarm run`: every flag overrides one field of the scenario.
+
+use std::path::PathBuf;
+
+use clap::ValueEnum;
+use swarm_orchestrator::Transport;
+use swarm_protocol::scenario::{
+    Algorithm, ArenaKind, DetectorKind, FaultModel, ResolutionPolicy, Suppression,
+};
+use swarm_protocol::Exchange;
+
+/// `--noise` levels of `swarm run`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum NoiseArg {
+    /// Exact readings.
+    None,
+    /// The TurtleBot3 Burger reference level (`NoiseConfig::TURTLEBOT3`).
+    Turtlebot3,
+}
+
+/// `swarm run` arguments. Flags override the `--config` file, which overrides the defaults.
+#[derive(Debug, clap::Args)]
+pub struct RunArgs {
+    /// Scenario file (TOML, any subset of the keys `swarm scenario` prints).
+    #[arg(long, value_name = "FILE.toml")]
+    pub config: Option<PathBuf>,
+    /// Number of robots N [default: 10].
+    #[arg(long, value_name = "N")]
+    pub robots: Option<u32>,
+    /// Foraging algorithm [default: gpf].
+    #[arg(long, value_enum)]
+    pub algorithm: Option<Algorithm>,
+    /// Arena [default: open].
+    #[arg(long, value_enum)]
+    pub arena: Option<ArenaKind>,
+    /// Seed of every random choice in the trial.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Simulated seconds [default: 900].
+    #[arg(long, value_name = "SECONDS", allow_negative_numbers = true)]
+    pub duration: Option<f64>,
+    /// Unchecked faults, as in the paper's Table Bases: none, motor:SHARE[:P] or
+    /// sensor:SHARE[:P] (SHARE of the swarm afflicted, drop probability P per second,
+    /// default 0.33), e.g. motor:0.4.
+    #[arg(long, value_name = "SPEC", value_parser = parse_faults, allow_hyphen_values = true)]
+    pub faults: Option<FaultModel>,
+    /// Every coefficient of every robot degrades with its own p ~ U[PMIN, PMAX] per second
+    /// (the paper's all-robots case, e.g. 0.01:0.15). Overrides --faults.
+    #[arg(long, value_name = "PMIN:PMAX", value_parser = parse_degrade_all, allow_hyphen_values = true)]
+    pub degrade_all: Option<FaultModel>,
+    /// Fault detector [default: none].
+    #[arg(long, value_enum)]
+    pub detector: Option<DetectorKind>,
+    /// Threshold of the ideal detector: a fault when any coefficient drops below it.
+    #[arg(long, value_name = "X", allow_negative_numbers = true)]
+    pub d0: Option<f64>,
+    /// What happens to a robot detected as faulty [default: none].
+    #[arg(long, value_enum)]
+    pub resolution: Option<ResolutionPolicy>,
+    /// AAPD's suppression term: sum (the paper's k1 sum_j m(p_i, W_j)), swarm (k1 scaled
+    /// by (N_ref - 1) / (N - 1)) or heard (by (N_ref - 1) / the windows received)
+    /// [default: sum].
+    #[arg(long, value_enum, value_name = "VARIANT")]
+    pub suppression: Option<Suppression>,
+    /// Whose beacons and windows reach a robot [default: global, the paper's].
+    #[arg(long, value_enum)]
+    pub exchange: Option<Exchange>,
+    /// The radio range R_c of --exchange local, metres [default: 5], in (0, 100000].
+    #[arg(long = "range", value_name = "R_C", allow_negative_numbers = true)]
+    pub range: Option<f64>,
+    /// Scale the arena (and its nests and blocks) by this factor, in [0.1, 100]
+    /// [default: 1, the paper's 10 m x 10 m].
+    #[arg(long, value_name = "K", allow_negative_numbers = true)]
+    pub arena_scale: Option<f64>,
+    /// Sensing and odometry noise at a named level: none, or turtlebot3 (the README's
+    /// hardware-based reference); other levels go in the `[noise]` section of --config.
+    #[arg(long, value_enum, value_name = "LEVEL")]
+    pub noise: Option<NoiseArg>,
+    /// How the world and the agents talk [default: ipc; inproc with --record].
+    #[arg(long, value_enum)]
+    pub transport: Option<Transport>,
+    /// ipc: an agent silent for this many wall-clock milliseconds is treated as dead.
+    #[arg(long, value_name = "MS", default_value_t = 2000)]
+    pub agent_timeout_ms: u64,
+    /// ipc: run at most this many times real time (0: as fast as possible).
+    #[arg(long, value_name = "X", default_value_t = 0.0, allow_negative_numbers = true)]
+    pub max_speed: f64,
+    /// ipc test hook: at this tick every agent also sends malformed messages.
+    #[arg(long, hide = true, default_value_t = 0)]
+    pub inject_bad_at_tick: u64,
+    /// Write the results JSON here.
+    #[arg(long, value_name = "FILE.json")]
+    pub out: Option<PathBuf>,
+    /// Record every tick to this MCAP file (see `swarm render`, `swarm replay`).
+    #[arg(long, value_name = "FILE.mcap")]
+    pub record: Option<PathBuf>,
+    /// Print only the one-line summary.
+    #[arg(long, short)]
+    pub quiet: bool,
+}
+
+const DEFAULT_FAULT_P: f64 = 0.33;
+
+fn parse_unit(what: &str, s: &str) -> Result<f64, String> {
+    let v: f64 = s.parse().map_err(|_| format!("{what} `{s}` is not a number"))?;
+    if (0.0..=1.0).contains(&v) {
+        Ok(v)
+    } else {
+        Err(format!("{what} {v} is outside [0, 1]"))
+    }
+}
+
+/// Parses `--faults`: `none`, `motor:SHARE[:P]` or `sensor:SHARE[:P]`.
+pub fn parse_faults(s: &str) -> Result<FaultModel, String> {
+    let parts: Vec<&str> = s.split(':').collect();
+    let usage = "expected none, motor:SHARE[:P] or sensor:SHARE[:P] with SHARE and P in [0, 1]";
+    match parts.as_slice() {
+        ["none"] => Ok(FaultModel::None),
+        [kind @ ("motor" | "sensor"), share, rest @ ..] if rest.len() <= 1 => {
+            let share = parse_unit("SHARE", share).map_err(|e| format!("{e}; {usage}"))?;
+            let p = match rest {
+                [p] => parse_unit("P", p).map_err(|e| format!("{e}; {usage}"))?,
+                _ => DEFAULT_FAULT_P,
+            };
+            Ok(if *kind == "motor" {
+                FaultModel::Motor { share, p }
+            } else {
+                FaultModel::Sensor { share, p }
+            })
+        }
+        _ => Err(format!("`{s}`: {usage}")),
+    }
+}
+
+/// Parses `--degrade-all PMIN:PMAX`.
+pub fn parse_degrade_all(s: &str) -> Result<FaultModel, String> {
+    let usage = "expected PMIN:PMAX with 0 <= PMIN <= PMAX <= 1, e.g. 0.01:0.15";
+    let Some((lo, hi)) = s.split_once(':') else {
+        return Err(format!("`{s}`: {usage}"));
+    };
+    let p_min = parse_unit("PMIN", lo).map_err(|e| format!("{e}; {usage}"))?;
+    let p_max = parse_unit("PMAX", hi).map_err(|e| format!("{e}; {usage}"))?;
+    if p_min > p_max {
+        return Err(format!("PMIN {p_min} > PMAX {p_max}; {usage}"));
+    }
+    Ok(FaultModel::All { p_min, p_max })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn fault_specs_parse() {
+        assert_eq!(parse_faults("none"), Ok(FaultModel::None));
+        assert_eq!(parse_faults("motor:0.4"), Ok(FaultModel::Motor { share: 0.4, p: 0.33 }));
+        assert_eq!(parse_faults("sensor:0.2:0.5"), Ok(FaultModel::Sensor { share: 0.2, p: 0.5 }));
+        assert!(parse_faults("motor:1.4").unwrap_err().contains("SHARE 1.4 is outside [0, 1]"));
+        assert!(parse_faults("motor:0.2:-1").unwrap_err().contains("P -1 is outside"));
+        assert!(parse_faults("wheel:0.2").is_err());
+        assert!(parse_faults("motor:0.2:0.1:3").is_err());
+        assert_eq!(parse_degrade_all("0.01:0.15"), Ok(FaultModel::All { p_min: 0.01, p_max: 0.15 }));
+        assert!(parse_degrade_all("0.2:0.1").is_err());
+        assert!(parse_degrade_all("0.2").is_err());
+    }
+}

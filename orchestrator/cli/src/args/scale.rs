@@ -1,0 +1,76 @@
+//! `swarm scale` and `swarm bench-ipc`.
+
+use std::path::PathBuf;
+
+use swarm_orchestrator::Transport;
+use swarm_protocol::scenario::Suppression;
+use swarm_protocol::Exchange;
+
+/// `swarm bench-ipc` arguments.
+#[derive(Debug, clap::Args)]
+pub struct BenchArgs {
+    /// Swarm sizes, comma-separated.
+    #[arg(long, value_delimiter = ',', default_values_t = [5u32, 10, 20, 50, 100])]
+    pub robots: Vec<u32>,
+    /// Simulated seconds per trial.
+    #[arg(long, default_value_t = 60.0)]
+    pub duration: f64,
+    /// Seed.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+}
+
+/// `swarm scale` arguments.
+#[derive(Debug, clap::Args)]
+pub struct ScaleArgs {
+    /// Swarm sizes of the grid, comma-separated (each in [1, 1000]).
+    #[arg(long, value_delimiter = ',', default_values_t = [5u32, 10, 20, 50, 100, 200])]
+    pub robots: Vec<u32>,
+    /// Transports of the grid, comma-separated.
+    #[arg(long, value_enum, value_delimiter = ',', default_values_t = [Transport::Ipc, Transport::Inproc])]
+    pub transport: Vec<Transport>,
+    /// Window-exchange policies, comma-separated.
+    #[arg(long, value_enum, value_delimiter = ',', default_values_t = [Exchange::Global, Exchange::Local])]
+    pub exchange: Vec<Exchange>,
+    /// Radio ranges R_c of the local policy, metres, comma-separated (each in (0, 100000]).
+    #[arg(long = "range", value_name = "R_C", value_delimiter = ',', default_values_t = [5.0], allow_negative_numbers = true)]
+    pub ranges: Vec<f64>,
+    /// Seeds 1..=S per grid point.
+    #[arg(long, value_name = "S", default_value_t = 3)]
+    pub seeds: u64,
+    /// Simulated seconds per grid trial.
+    #[arg(long, value_name = "SECONDS", default_value_t = 60.0, allow_negative_numbers = true)]
+    pub duration: f64,
+    /// Keep this many robots per paper-sized (10 m x 10 m) arena: the arena of N robots is
+    /// scaled by sqrt(N / D) (arena.scale). 0: the paper's arena at every size.
+    #[arg(long, value_name = "D", default_value_t = 10)]
+    pub density_robots: u32,
+    /// Swarm sizes of the trade-off study (degrading swarms, AAPD, T_P), comma-separated.
+    #[arg(long, value_delimiter = ',', default_values_t = [10u32, 20, 50])]
+    pub trade_off_robots: Vec<u32>,
+    /// Seeds 1..=S of the trade-off study.
+    #[arg(long, value_name = "S", default_value_t = 6)]
+    pub trade_off_seeds: u64,
+    /// Simulated seconds per trade-off trial.
+    #[arg(long, value_name = "SECONDS", default_value_t = 900.0, allow_negative_numbers = true)]
+    pub trade_off_duration: f64,
+    /// AAPD suppression variants of the trade-off study, comma-separated: sum (the
+    /// paper's), swarm, heard.
+    #[arg(long, value_enum, value_name = "VARIANTS", value_delimiter = ',', default_values_t = [Suppression::Sum, Suppression::Heard])]
+    pub trade_off_suppression: Vec<Suppression>,
+    /// Skip the trade-off study.
+    #[arg(long)]
+    pub no_trade_off: bool,
+    /// Output folder (reused: finished runs are skipped).
+    #[arg(long, value_name = "DIR", default_value = "scale")]
+    pub out: PathBuf,
+    /// Where to write COMMUNICATION.md [default: <out>/COMMUNICATION.md].
+    #[arg(long, value_name = "FILE")]
+    pub doc: Option<PathBuf>,
+    /// Wall milliseconds after which a silent agent of an ipc run counts as dead.
+    #[arg(long, value_name = "MS", default_value_t = 10_000)]
+    pub agent_timeout_ms: u64,
+    /// No progress lines.
+    #[arg(long)]
+    pub no_progress: bool,
+}

@@ -1,0 +1,34 @@
+//! `swarm render` and `swarm replay`.
+
+use std::path::PathBuf;
+
+/// `swarm render` arguments.
+#[derive(Debug, clap::Args)]
+pub struct RenderArgs {
+    /// The recording.
+    #[arg(value_name = "FILE.mcap")]
+    pub recording: PathBuf,
+    /// Simulated time of the frame, s (the nearest recorded tick; clamped to the run).
+    #[arg(long, value_name = "SECONDS", default_value_t = 0.0, allow_negative_numbers = true)]
+    pub at: f64,
+    /// The image: `.png` or `.svg`.
+    #[arg(long, value_name = "FRAME.png|FRAME.svg")]
+    pub out: PathBuf,
+    /// Draw every robot's sensing range.
+    #[arg(long)]
+    pub ranges: bool,
+    /// Draw the last SECONDS of every robot's path.
+    #[arg(long, value_name = "SECONDS", num_args = 0..=1, default_missing_value = "20")]
+    pub trails: Option<f64>,
+}
+
+/// `swarm replay` arguments.
+#[derive(Debug, clap::Args)]
+pub struct ReplayArgs {
+    /// The recording.
+    #[arg(value_name = "FILE.mcap")]
+    pub recording: PathBuf,
+    /// The HTML page to write.
+    #[arg(long, value_name = "OUT.html")]
+    pub html: PathBuf,
+}

@@ -1,0 +1,85 @@
+//! `swarm run`: one trial, its summary, its report and its recording.
+
+use std::time::Instant;
+
+use swarm_orchestrator::files::write_atomically;
+use swarm_orchestrator::{run_trial, run_trial_observed, RunOptions, RunReport, Transport};
+use swarm_viz::record::Recorder;
+
+use crate::args::RunArgs;
+use crate::error::CliError;
+use crate::scenario::scenario_from_args;
+use crate::summary::summary;
+
+/// `swarm run`: one trial.
+pub fn run(args: &RunArgs) -> Result<(), CliError> {
+    let scenario = scenario_from_args(args)?;
+    if !(args.max_speed.is_finite() && args.max_speed >= 0.0) {
+        return Err(CliError::Input(format!(
+            "invalid value for --max-speed: got {}; accepted: a number >= 0 (0: as fast as possible)",
+            args.max_speed
+        )));
+    }
+    if !(10..=3_600_000).contains(&args.agent_timeout_ms) {
+        return Err(CliError::Input(format!(
+            "invalid value for --agent-timeout-ms: got {}; accepted: an integer in [10, 3600000]",
+            args.agent_timeout_ms
+        )));
+    }
+    // A recording reads the world every tick, which lives in this process only in-process.
+    let transport = match (args.transport, &args.record) {
+        (Some(Transport::Ipc), Some(_)) => return Err(CliError::Input(
+            "--record needs --transport inproc: the recorder reads the world every tick, in this process \
+                 (the results are the same as over ipc)"
+                .into(),
+        )),
+        (Some(t), _) => t,
+        (None, Some(_)) => Transport::Inproc,
+        (None, None) => Transport::Ipc,
+    };
+    let options = RunOptions {
+        transport,
+        ipc: swarm_orchestrator::ipc::IpcOptions {
+            agent_timeout_ms: args.agent_timeout_ms,
+            max_speed: args.max_speed,
+            inject_bad_at_tick: args.inject_bad_at_tick,
+            exe: None,
+        },
+    };
+    let started = Instant::now();
+    let report = match &args.record {
+        None => run_trial(&scenario, args.seed, &options),
+        Some(path) => {
+            let mut recorder = Recorder::create(path, &scenario, args.seed).map_err(CliError::Run)?;
+            let results = run_trial_observed(&scenario, args.seed, |w| recorder.on_tick(w));
+            recorder.finish().map_err(|e| CliError::Run(format!("--record {}: {e}", path.display())))?;
+            results.map(RunReport::of)
+        }
+    }
+    .map_err(|e| match e {
+        swarm_orchestrator::trial::TrialError::World(e) => CliError::Input(e.to_string()),
+        swarm_orchestrator::trial::TrialError::Ipc(e) => CliError::Run(e.to_string()),
+    })?;
+    let wall = started.elapsed().as_secs_f64();
+    print!("{}", summary(&report.results, wall, args.quiet));
+    let interrupted = report.communication.as_ref().is_some_and(|c| c.interrupted);
+    if let Some(c) = &report.communication {
+        if !args.quiet || interrupted || !c.deaths.is_empty() {
+            print!("{}", c.summary());
+        }
+    }
+    if let Some(path) = &args.out {
+        write_atomically(path, report.to_json().as_bytes())
+            .map_err(|e| CliError::Run(format!("cannot write --out {}: {e}", path.display())))?;
+        if !args.quiet {
+            println!("results written to {}", path.display());
+        }
+    }
+    if let (Some(path), false) = (&args.record, args.quiet) {
+        println!("recording written to {}", path.display());
+    }
+    if interrupted {
+        return Err(CliError::Interrupted);
+    }
+    Ok(())
+}

@@ -1,0 +1,56 @@
+//! `swarm render` and `swarm replay`.
+
+use swarm_orchestrator::files::write_atomically;
+use swarm_viz::record::Recording;
+
+use crate::args::{RenderArgs, ReplayArgs};
+use crate::error::CliError;
+
+fn load_recording(path: &std::path::Path) -> Result<Recording, CliError> {
+    swarm_viz::record::read(path).map_err(|e| CliError::Input(format!("invalid recording: {e}")))
+}
+
+/// `swarm render`: one frame as PNG or SVG.
+pub fn render(args: &RenderArgs) -> Result<(), CliError> {
+    if !args.at.is_finite() || args.at < 0.0 {
+        return Err(CliError::Input(format!(
+            "invalid value for `--at`: got {}; accepted: seconds >= 0",
+            args.at
+        )));
+    }
+    if let Some(t) = args.trails {
+        if !(t.is_finite() && t >= 0.0) {
+            return Err(CliError::Input(format!(
+                "invalid value for `--trails`: got {t}; accepted: seconds >= 0"
+            )));
+        }
+    }
+    let format = swarm_viz::render::ImageFormat::from_path(&args.out).ok_or_else(|| {
+        CliError::Input(format!(
+            "invalid value for `--out`: got {}; accepted: a file name ending in .png or .svg",
+            args.out.display()
+        ))
+    })?;
+    let recording = load_recording(&args.recording)?;
+    let options =
+        swarm_viz::render::RenderOptions { ranges: args.ranges, trails_s: args.trails.unwrap_or(0.0) };
+    swarm_viz::render::render_file(&recording, args.at, &options, format, &args.out)
+        .map_err(CliError::Run)?;
+    println!("frame at {:.2} s written to {}", recording.frame_at(args.at).t, args.out.display());
+    Ok(())
+}
+
+/// `swarm replay`: the HTML replay.
+pub fn replay(args: &ReplayArgs) -> Result<(), CliError> {
+    let recording = load_recording(&args.recording)?;
+    let html = swarm_viz::replay::html(&recording);
+    write_atomically(&args.html, html.as_bytes())
+        .map_err(|e| CliError::Run(format!("cannot write --html {}: {e}", args.html.display())))?;
+    println!(
+        "replay of {:.1} s ({} frames) written to {}",
+        recording.duration_s(),
+        recording.frames.len(),
+        args.html.display()
+    );
+    Ok(())
+}

@@ -1,0 +1,75 @@
+//! A command's failure and the exit status it deserves, in one place: 0 success, 2 bad
+//! input (a flag or config value out of range, a malformed file; nothing was written),
+//! 1 a failure while running, 130 stopped by Ctrl-C after writing partial results.
+
+use std::process::ExitCode;
+
+use swarm_protocol::ConfigError;
+
+/// A failure of a command, with the exit status it deserves.
+#[derive(Debug)]
+pub enum CliError {
+    /// Bad input: exit status 2.
+    Input(String),
+    /// A failure while running: exit status 1.
+    Run(String),
+    /// Stopped by Ctrl-C after writing partial results: exit status 130.
+    Interrupted,
+}
+
+impl CliError {
+    /// Prints the error and gives its exit status.
+    pub fn report(self) -> ExitCode {
+        match self {
+            CliError::Input(msg) => {
+                eprintln!("error: {msg}");
+                ExitCode::from(2)
+            }
+            CliError::Run(msg) => {
+                eprintln!("error: {msg}");
+                ExitCode::FAILURE
+            }
+            CliError::Interrupted => {
+                eprintln!("interrupted: partial results");
+                ExitCode::from(130)
+            }
+        }
+    }
+}
+
+impl From<swarm_orchestrator::TrialError> for CliError {
+    /// A scenario the world cannot be built from is bad input; a transport failure is not.
+    fn from(e: swarm_orchestrator::TrialError) -> Self {
+        match e {
+            swarm_orchestrator::TrialError::World(e) => CliError::Input(e.to_string()),
+            swarm_orchestrator::TrialError::Ipc(e) => CliError::Run(e.to_string()),
+        }
+    }
+}
+
+impl From<ConfigError> for CliError {
+    fn from(e: ConfigError) -> Self {
+        let flag = match e.field.as_str() {
+            "trial.robots" => " (--robots)",
+            "trial.duration_s" => " (--duration)",
+            "detector.d0" => " (--d0)",
+            "communication.range_m" => " (--range)",
+            "arena.scale" => " (--arena-scale)",
+            f if f.starts_with("degradation.faults") => " (--faults / --degrade-all)",
+            _ => "",
+        };
+        CliError::Input(format!(
+            "invalid value for `{}`{flag}: got {}; accepted: {}",
+            e.field, e.got, e.accepted
+        ))
+    }
+}
+
+impl From<swarm_studies::campaign::CampaignError> for CliError {
+    fn from(e: swarm_studies::campaign::CampaignError) -> Self {
+        match e {
+            swarm_studies::campaign::CampaignError::Input(m) => CliError::Input(m),
+            swarm_studies::campaign::CampaignError::Run(m) => CliError::Run(m),
+        }
+    }
+}

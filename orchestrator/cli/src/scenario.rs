@@ -1,0 +1,83 @@
+//! The scenario of `swarm run`: the defaults, then a `--config` file, then the flags.
+
+use swarm_agent::detector::learned::LearnedY;
+use swarm_protocol::scenario::{DetectorKind, NoiseConfig};
+use swarm_protocol::Scenario;
+
+use crate::args::{NoiseArg, RunArgs};
+use crate::error::CliError;
+
+/// The scenario of a `--config` file (the defaults where it is silent), or the defaults.
+pub fn load_config(path: Option<&std::path::Path>) -> Result<Scenario, CliError> {
+    let Some(path) = path else { return Ok(Scenario::default()) };
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| CliError::Input(format!("cannot read --config {}: {e}", path.display())))?;
+    Scenario::from_toml_str(&text).map_err(|e| {
+        let CliError::Input(msg) = CliError::from(e) else { unreachable!("a config error is bad input") };
+        CliError::Input(format!("{}: {msg}", path.display()))
+    })
+}
+
+/// Builds the scenario of `swarm run`: defaults, then the config file, then the flags.
+pub fn scenario_from_args(args: &RunArgs) -> Result<Scenario, CliError> {
+    let mut scenario = load_config(args.config.as_deref())?;
+    if let Some(n) = args.robots {
+        scenario.trial.robots = n;
+    }
+    if let Some(a) = args.algorithm {
+        scenario.trial.algorithm = a;
+    }
+    if let Some(a) = args.arena {
+        scenario.trial.arena = a;
+    }
+    if let Some(d) = args.duration {
+        scenario.trial.duration_s = d;
+    }
+    if let Some(f) = args.faults {
+        scenario.degradation.faults = f;
+    }
+    if let Some(f) = args.degrade_all {
+        scenario.degradation.faults = f;
+    }
+    if let Some(d) = args.detector {
+        scenario.detector.kind = d;
+    }
+    if let Some(d0) = args.d0 {
+        scenario.detector.d0 = d0;
+    }
+    if let Some(r) = args.resolution {
+        scenario.resolution.policy = r;
+    }
+    if let Some(v) = args.suppression {
+        scenario.detector.suppression = v;
+    }
+    if let Some(e) = args.exchange {
+        scenario.communication.exchange = e;
+    }
+    if let Some(r) = args.range {
+        scenario.communication.range_m = r;
+    }
+    if let Some(k) = args.arena_scale {
+        scenario.arena.scale = k;
+    }
+    if let Some(level) = args.noise {
+        scenario.noise = match level {
+            NoiseArg::None => NoiseConfig::NONE,
+            NoiseArg::Turtlebot3 => NoiseConfig::TURTLEBOT3,
+        };
+    }
+    scenario.validate()?;
+    check_learned_y(&scenario)?;
+    Ok(scenario)
+}
+
+/// The AAPD detector needs its learned repertoires: fail early, with the path, if they
+/// cannot be loaded.
+pub fn check_learned_y(scenario: &Scenario) -> Result<(), CliError> {
+    if scenario.detector.kind == DetectorKind::Aapd {
+        LearnedY::resolve(&scenario.detector.learned_y).map_err(|e| {
+            CliError::Input(format!("invalid value for `detector.learned_y`: {e}; accepted: \"builtin\" or the path of a file made by `swarm learn-y`"))
+        })?;
+    }
+    Ok(())
+}

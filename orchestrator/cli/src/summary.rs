@@ -1,0 +1,90 @@
+//! The summary `swarm run` prints.
+
+use swarm_orchestrator::results::TrialResults;
+use swarm_protocol::scenario::{DetectorKind, FaultModel};
+
+fn describe_faults(f: &FaultModel) -> String {
+    match f {
+        FaultModel::None => "none".into(),
+        FaultModel::Motor { share, p } => {
+            format!("motor, {:.0}% of the swarm, p = {p}", share * 100.0)
+        }
+        FaultModel::Sensor { share, p } => {
+            format!("sensor, {:.0}% of the swarm, p = {p}", share * 100.0)
+        }
+        FaultModel::All { p_min, p_max } => format!("every coefficient, p ~ U[{p_min}, {p_max}]"),
+    }
+}
+
+fn fmt_median(m: Option<f64>) -> String {
+    m.map_or("-".into(), |m| format!("{m}"))
+}
+
+/// The summary `swarm run` prints.
+pub fn summary(r: &TrialResults, wall_s: f64, quiet: bool) -> String {
+    let s = &r.scenario;
+    let mut out = String::new();
+    let head = format!(
+        "{:?} {:?} N={} seed={} {} s: total {} resources, median per robot {} (normal {}, faulty {}); {:.3} s wall, {:.0}x real time",
+        s.trial.algorithm,
+        s.trial.arena,
+        s.trial.robots,
+        r.seed,
+        r.simulated_s,
+        r.total_resources,
+        r.median_resources_per_robot,
+        fmt_median(r.median_resources_normal),
+        fmt_median(r.median_resources_faulty),
+        wall_s,
+        r.simulated_s / wall_s.max(1e-9)
+    );
+    if quiet {
+        return head + "\n";
+    }
+    out.push_str(&format!("faults: {}\n", describe_faults(&s.degradation.faults)));
+    out.push_str(" slot  resources  afflicted   d_l   d_r   d_S   energy  stuck_s  longest_in_place_s\n");
+    for robot in &r.robots {
+        let c = robot.final_coefficients;
+        out.push_str(&format!(
+            " {:>4}  {:>9}  {:>9}  {:.2}  {:.2}  {:.2}  {:>7.3}  {:>7.1}  {:>18.1}\n",
+            robot.slot,
+            robot.resources,
+            if robot.afflicted { "yes" } else { "no" },
+            c.d_l,
+            c.d_r,
+            c.d_s,
+            robot.energy_used,
+            robot.seconds_stuck,
+            robot.longest_in_place_s
+        ));
+    }
+    let res = &r.resolution;
+    if s.detector.kind != DetectorKind::None || res.detections > 0 {
+        out.push_str(&format!(
+            "detector {:?}, resolution {:?}: {} detections ({} false), {} repairs, {} strandings, {} shutdowns, {} removals, {} replacements\n",
+            s.detector.kind, s.resolution.policy, res.detections, res.false_detections, res.repairs, res.strandings, res.shutdowns, res.removals, res.replacements
+        ));
+        let deltas = |kind: &str| -> Vec<f64> {
+            r.detections.iter().filter(|d| d.kind == kind).map(|d| d.delta).collect()
+        };
+        for kind in ["motor", "sensor"] {
+            let mut d = deltas(kind);
+            if !d.is_empty() {
+                d.sort_by(f64::total_cmp);
+                out.push_str(&format!(
+                    "  {kind} detections: {}, median delta {:.2}\n",
+                    d.len(),
+                    d[d.len() / 2]
+                ));
+            }
+        }
+    }
+    let rej = &r.rejected_messages;
+    let refused = rej.wrong_tick + rej.unknown_robot + rej.non_finite + rej.bad_code + rej.duplicate;
+    if refused > 0 || rej.missing > 0 {
+        out.push_str(&format!("refused commands: {refused}, missing commands: {}\n", rej.missing));
+    }
+    out.push_str(&head);
+    out.push('\n');
+    out
+}

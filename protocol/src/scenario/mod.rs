@@ -1,0 +1,227 @@
+//! The scenario: the complete, validated description of one trial (the seed aside).
+//!
+//! The defaults live in `default_scenario.toml` (printed by `swarm scenario`), commented
+//! field by field. A user's TOML may give any subset of the keys: it is merged over the
+//! defaults, unknown keys are refused, and [`Scenario::validate`] checks every range.
+//!
+//! ```
+//! use swarm_protocol::Scenario;
+//! let s = Scenario::from_toml_str("[trial]\nrobots = 20\narena = \"constrained\"").unwrap();
+//! assert_eq!(s.trial.robots, 20);
+//! assert_eq!(s.robot.r_max, 4.0); // untouched keys keep the paper's values
+//! assert!(Scenario::from_toml_str("[trial]\nrobots = 0").is_err());
+//! ```
+
+mod behaviour;
+mod communication;
+mod degradation;
+mod detector;
+mod trial;
+mod validate;
+
+use serde::{Deserialize, Serialize};
+
+pub use self::behaviour::{BaseNode, ForagingConfig, MetricsConfig, NoiseConfig, Occlusion, SensingConfig};
+pub use self::communication::{CommunicationConfig, Exchange};
+pub use self::degradation::{Battery, DegradationConfig, FaultModel, MotorLoad, PowerConfig};
+pub use self::detector::{
+    DetectorConfig, DetectorKind, MatchConfig, PopulationConfig, ResolutionConfig, ResolutionPolicy,
+    Suppression,
+};
+pub use self::trial::{Algorithm, ArenaConfig, ArenaKind, RobotConfig, TrialConfig};
+use crate::error::ConfigError;
+
+/// The commented default scenario, as `swarm scenario` prints it.
+pub const DEFAULT_SCENARIO_TOML: &str = include_str!("default_scenario.toml");
+
+/// One trial's complete description (the seed is given beside it).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scenario {
+    /// `[trial]`
+    pub trial: TrialConfig,
+    /// `[arena]`
+    pub arena: ArenaConfig,
+    /// `[robot]`
+    pub robot: RobotConfig,
+    /// `[power]`
+    pub power: PowerConfig,
+    /// `[degradation]`
+    pub degradation: DegradationConfig,
+    /// `[foraging]`
+    pub foraging: ForagingConfig,
+    /// `[detector]`
+    pub detector: DetectorConfig,
+    /// `[resolution]`
+    pub resolution: ResolutionConfig,
+    /// `[sensing]`
+    pub sensing: SensingConfig,
+    /// `[metrics]`
+    pub metrics: MetricsConfig,
+    /// `[communication]`
+    pub communication: CommunicationConfig,
+    /// `[noise]`. Left out of a serialised scenario while off, so a noiseless scenario
+    /// (and every results file and campaign record holding it) has the same bytes as one
+    /// written without the section.
+    #[serde(default, skip_serializing_if = "NoiseConfig::is_off")]
+    pub noise: NoiseConfig,
+}
+
+impl Default for Scenario {
+    fn default() -> Self {
+        toml::from_str(DEFAULT_SCENARIO_TOML).expect("the built-in default scenario parses")
+    }
+}
+
+impl Scenario {
+    /// Parses a (possibly partial) TOML scenario over the defaults and validates it.
+    pub fn from_toml_str(text: &str) -> Result<Self, ConfigError> {
+        let user: toml::Table = text.parse().map_err(|e: toml::de::Error| {
+            ConfigError::new("(toml)", "well-formed TOML", e.message().trim())
+        })?;
+        let mut merged: toml::Table = DEFAULT_SCENARIO_TOML.parse().expect("default parses");
+        merge_into(&mut merged, &user, "")?;
+        let scenario: Scenario = toml::Value::Table(merged).try_into().map_err(|e: toml::de::Error| {
+            ConfigError::new("(scenario)", "the keys and types of `swarm scenario`", e.message().trim())
+        })?;
+        scenario.validate()?;
+        Ok(scenario)
+    }
+
+    /// The scenario as TOML (without comments; see [`DEFAULT_SCENARIO_TOML`] for those).
+    pub fn to_toml_string(&self) -> String {
+        toml::to_string(self).expect("a scenario serialises")
+    }
+
+    /// `seconds` of simulated time as a whole number of ticks (rounded).
+    pub fn ticks_in(&self, seconds: f64) -> u64 {
+        (seconds * self.trial.tick_hz as f64).round() as u64
+    }
+
+    /// Number of ticks in one trial.
+    pub fn ticks(&self) -> u64 {
+        self.ticks_in(self.trial.duration_s)
+    }
+
+    /// The tick period `dt`, seconds.
+    pub fn dt(&self) -> f64 {
+        1.0 / self.trial.tick_hz as f64
+    }
+
+    /// Number of coefficient levels between 1 and 0 (`1 / degradation.step`).
+    pub fn degradation_levels(&self) -> u32 {
+        (1.0 / self.degradation.step).round() as u32
+    }
+
+    /// Checks every field against its accepted range; the first field out of range is the
+    /// error.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        validate::trial(&self.trial, self.ticks())?;
+        validate::arena_size(&self.arena)?;
+        validate::communication(&self.communication)?;
+        validate::arena_layout(&self.arena)?;
+        validate::robot(&self.robot)?;
+        validate::power_and_sensing(&self.power, &self.sensing)?;
+        validate::degradation(&self.degradation)?;
+        validate::foraging(&self.foraging)?;
+        validate::detector(&self.detector)?;
+        validate::noise_and_metrics(&self.noise, &self.metrics)
+    }
+}
+
+/// Merges `user` over `base` key by key; a key the defaults lack is refused, with its
+/// dotted path. Tables merge recursively, except `degradation.faults`, which is replaced
+/// whole (its keys depend on its `kind`).
+fn merge_into(base: &mut toml::Table, user: &toml::Table, path: &str) -> Result<(), ConfigError> {
+    for (key, value) in user {
+        let full = if path.is_empty() { key.clone() } else { format!("{path}.{key}") };
+        let Some(slot) = base.get_mut(key) else {
+            let known: Vec<&str> = base.keys().map(String::as_str).collect();
+            return Err(ConfigError::new(full, format!("one of: {}", known.join(", ")), "an unknown key"));
+        };
+        match (slot, value) {
+            (toml::Value::Table(b), toml::Value::Table(u)) if full != "degradation.faults" => {
+                merge_into(b, u, &full)?
+            }
+            (slot, value) => *slot = value.clone(),
+        }
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn default_is_the_papers_setup_and_valid() {
+        let s = Scenario::default();
+        s.validate().unwrap();
+        assert_eq!(s.trial.duration_s, 900.0);
+        assert_eq!(s.ticks(), 5400);
+        assert_eq!(s.arena.nests, vec![[2.0, 8.0], [5.0, 8.0], [8.0, 8.0]]);
+        assert_eq!(s.robot.v_max, 0.22);
+        assert_eq!(s.degradation.faults, FaultModel::None);
+    }
+
+    #[test]
+    fn noise_is_off_by_default_and_left_out_of_a_serialised_scenario_while_off() {
+        let s = Scenario::default();
+        assert!(s.noise.is_off());
+        assert!(!s.to_toml_string().contains("noise"));
+        assert!(!serde_json::to_string(&s).unwrap().contains("noise"));
+        let mut noisy = s.clone();
+        noisy.noise = NoiseConfig::TURTLEBOT3;
+        noisy.validate().unwrap();
+        let again = Scenario::from_toml_str(&noisy.to_toml_string()).unwrap();
+        assert_eq!(again.noise, NoiseConfig::TURTLEBOT3);
+        let explicit = Scenario::from_toml_str("[noise]\nrange = 0.0\npower = 0.0").unwrap();
+        assert_eq!(explicit, s);
+        assert_eq!(NoiseConfig::TURTLEBOT3.scaled(2.0).range, 2.0 * NoiseConfig::TURTLEBOT3.range);
+    }
+
+    #[test]
+    fn round_trips_through_toml() {
+        let s = Scenario::default();
+        let again = Scenario::from_toml_str(&s.to_toml_string()).unwrap();
+        assert_eq!(s, again);
+    }
+
+    #[test]
+    fn errors_name_the_field_and_range() {
+        let e = Scenario::from_toml_str("[trial]\nrobots = 0").unwrap_err();
+        assert_eq!(e.field, "trial.robots");
+        assert!(e.accepted.contains("[1, 1000]"));
+        let e = Scenario::from_toml_str("[trial]\nduration_s = -5.0").unwrap_err();
+        assert_eq!(e.field, "trial.duration_s");
+        let e = Scenario::from_toml_str("[degradation]\nfaults = { kind = \"motor\", share = 0.2, p = 1.5 }")
+            .unwrap_err();
+        assert_eq!(e.field, "degradation.faults.p");
+        let e = Scenario::from_toml_str("[trial]\nrobot = 3").unwrap_err();
+        assert_eq!(e.field, "trial.robot");
+        assert!(e.accepted.contains("robots"));
+        let e = Scenario::from_toml_str("[trial]\nalgorithm = \"xyz\"").unwrap_err();
+        assert!(e.to_string().contains("gpf"), "{e}");
+        let e = Scenario::from_toml_str("[noise]\nrange = -0.1").unwrap_err();
+        assert_eq!(e.field, "noise.range");
+        assert!(e.accepted.contains("[0, 100]"), "{e}");
+        let e = Scenario::from_toml_str("[noise]\npower = 2.0").unwrap_err();
+        assert_eq!(e.field, "noise.power");
+        let e = Scenario::from_toml_str("[trial\nrobots = 3").unwrap_err();
+        assert_eq!(e.field, "(toml)");
+    }
+
+    #[test]
+    fn power_load_and_nest_range_are_checked() {
+        let s = Scenario::from_toml_str("[power]\nload = \"none\"").unwrap();
+        assert_eq!(s.power.load, MotorLoad::None);
+        assert_eq!(Scenario::default().power.load, MotorLoad::Command);
+        let e = Scenario::from_toml_str("[power]\nload = \"full\"").unwrap_err();
+        assert!(e.to_string().contains("command") && e.to_string().contains("none"), "{e}");
+        let s = Scenario::from_toml_str("[sensing]\nnest_min_range = 0.0").unwrap();
+        assert_eq!(s.sensing.nest_min_range, 0.0);
+        let e = Scenario::from_toml_str("[sensing]\nnest_min_range = -0.1").unwrap_err();
+        assert_eq!(e.field, "sensing.nest_min_range");
+        assert!(e.accepted.contains("[0, 100]"));
+    }
+}
