@@ -16,6 +16,7 @@
 //! - [`noise`]: sensing and odometry noise on the readings an agent sees;
 //! - [`radio`]: who hears whom (the window-exchange policy);
 //! - [`resolution`]: detections, the ideal detector, `T_P` and `T_R`;
+//! - [`invariants`]: what no tick may break (inside the arena, no overlaps);
 //! - [`intake`]: which commands of a tick are applied, and the refused ones counted;
 //! - [`report`]: the ground truth per body and per slot, for recording and drawing;
 //! - [`error`]: why a world could not be built;
@@ -43,6 +44,7 @@ pub mod degradation;
 pub mod drive;
 pub mod error;
 pub mod intake;
+pub mod invariants;
 pub mod noise;
 pub mod power;
 pub mod radio;
