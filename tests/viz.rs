@@ -354,7 +354,22 @@ fn the_html_replay_seeks_and_shows_robots_where_the_recording_puts_them() {
     let (w, h) = img.dimensions();
     assert_ne!(pixel(&img, ((w - 3) as f64, (h - 3) as f64)), (255, 0, 255), "the page script failed");
 
-    let at = |x: f64, y: f64| pixel(&img, l.to_px_f(x, y));
+    assert_robots_drawn_where_recorded(&rec, frame, &|x, y| pixel(&img, l.to_px_f(x, y)));
+
+    // `&play` starts playing from the seek: simulated time moves on.
+    let (dom, stderr) = dump_dom(&format!("file://{}#t=10&speed=5&play", html.display()), &dir);
+    assert!(console_lines(&stderr).is_empty(), "{stderr}");
+    assert_eq!(element_text(&dom, "play"), "pause");
+    let shown: f64 = element_text(&dom, "time").trim_end_matches(" s").parse().unwrap();
+    // 3 s of virtual time at 5x: about 15 simulated seconds on.
+    assert!((20.0..30.0).contains(&shown), "the replay did not play at 5x: it shows {shown} s");
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+/// Each robot of `frame` shows its state's colour where the recording puts it, the
+/// places robots left since the start show floor or base (the page did seek), and a free
+/// nest shows its colour; `at` reads the screenshot's pixel at an arena point.
+fn assert_robots_drawn_where_recorded(rec: &Recording, frame: &FrameMsg, at: &dyn Fn(f64, f64) -> (u8, u8, u8)) {
     let mut hulks = 0;
     for b in &frame.bodies {
         let want = match b.state {
@@ -400,15 +415,6 @@ fn the_html_replay_seeks_and_shows_robots_where_the_recording_puts_them() {
         .unwrap();
     let got = at(nest.x, nest.y);
     assert!(close(got, palette::NEST, 6) || close(got, palette::TRAIL, 40), "nest centre: {got:?}");
-
-    // `&play` starts playing from the seek: simulated time moves on.
-    let (dom, stderr) = dump_dom(&format!("file://{}#t=10&speed=5&play", html.display()), &dir);
-    assert!(console_lines(&stderr).is_empty(), "{stderr}");
-    assert_eq!(element_text(&dom, "play"), "pause");
-    let shown: f64 = element_text(&dom, "time").trim_end_matches(" s").parse().unwrap();
-    // 3 s of virtual time at 5x: about 15 simulated seconds on.
-    assert!((20.0..30.0).contains(&shown), "the replay did not play at 5x: it shows {shown} s");
-    std::fs::remove_dir_all(dir).unwrap();
 }
 
 #[test]
