@@ -5,8 +5,8 @@ use swarm_protocol::Command;
 
 use crate::body::{Body, BodyState};
 
-/// Counts of commands the world refused (never applied).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+/// Counts of commands the world refused (never applied), the results' `rejected_messages`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct Rejections {
     /// A command for another tick than the current one.
     pub wrong_tick: u64,

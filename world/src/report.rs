@@ -1,11 +1,12 @@
 //! The ground truth a recorder or a renderer reads: per body and per slot.
 
+use serde::{Deserialize, Serialize};
 use swarm_protocol::RobotId;
 
 use crate::body::{Body, BodyState};
 
-/// What one robot slot did over the trial so far.
-#[derive(Clone, Debug, PartialEq)]
+/// What one robot slot did over the trial so far: one entry of the results' `robots`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct SlotReport {
     /// The slot.
     pub slot: RobotId,
@@ -13,9 +14,11 @@ pub struct SlotReport {
     pub resources: u32,
     /// Whether the slot's robot was chosen to degrade (the paper's `R*`).
     pub afflicted: bool,
-    /// `[d_l, d_r, d_S]` of the slot's current robot.
+    /// `[d_l, d_r, d_S]` of the slot's current robot (`final_coefficients`, by name).
+    #[serde(rename = "final_coefficients", with = "by_name")]
     pub coefficients: [f64; 3],
-    /// The per-period drop probabilities of `[d_l, d_r, d_S]`.
+    /// The per-period drop probabilities of `[d_l, d_r, d_S]` (by name).
+    #[serde(with = "by_name")]
     pub probabilities: [f64; 3],
     /// Energy drawn, in units of `P_0`.
     pub energy_used: f64,
@@ -27,8 +30,32 @@ pub struct SlotReport {
     pub motor_failed_at_s: Option<f64>,
     /// When `d_S` reached 0, seconds.
     pub sensor_failed_at_s: Option<f64>,
-    /// Whether it carries a resource at the end.
+    /// Whether it carries a resource at the end (`carrying_at_end`).
+    #[serde(rename = "carrying_at_end")]
     pub carrying: bool,
+}
+
+/// `[d_l, d_r, d_S]` written as `{"d_l", "d_r", "d_s"}`: a results file names what it holds.
+pub mod by_name {
+    use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+    #[derive(Serialize, Deserialize)]
+    struct Named {
+        d_l: f64,
+        d_r: f64,
+        d_s: f64,
+    }
+
+    /// Writes `c` by name.
+    pub fn serialize<S: Serializer>(c: &[f64; 3], s: S) -> Result<S::Ok, S::Error> {
+        Named { d_l: c[0], d_r: c[1], d_s: c[2] }.serialize(s)
+    }
+
+    /// Reads `c` by name.
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<[f64; 3], D::Error> {
+        let n = Named::deserialize(d)?;
+        Ok([n.d_l, n.d_r, n.d_s])
+    }
 }
 
 impl SlotReport {

@@ -22,8 +22,9 @@ use crate::body::{Body, BodyState, Fresh};
 use crate::degradation::{Coefficients, LEFT, RIGHT, SENSOR};
 use crate::spawn::Spawner;
 
-/// Which part a detection blames.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+/// Which part a detection blames (`motor` or `sensor` in the results).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
 pub enum FaultKind {
     /// The motors (`X_M`, or `d_l`/`d_r` below `d0`).
     Motor,
