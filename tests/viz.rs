@@ -369,7 +369,11 @@ fn the_html_replay_seeks_and_shows_robots_where_the_recording_puts_them() {
 /// Each robot of `frame` shows its state's colour where the recording puts it, the
 /// places robots left since the start show floor or base (the page did seek), and a free
 /// nest shows its colour; `at` reads the screenshot's pixel at an arena point.
-fn assert_robots_drawn_where_recorded(rec: &Recording, frame: &FrameMsg, at: &dyn Fn(f64, f64) -> (u8, u8, u8)) {
+fn assert_robots_drawn_where_recorded(
+    rec: &Recording,
+    frame: &FrameMsg,
+    at: &dyn Fn(f64, f64) -> (u8, u8, u8),
+) {
     let mut hulks = 0;
     for b in &frame.bodies {
         let want = match b.state {

@@ -31,23 +31,60 @@ pub struct LearnedY {
     pub sensor: Vec<Vec<f64>>,
 }
 
+/// Why a learned-repertoire file cannot be used.
+#[derive(Debug, thiserror::Error)]
+pub enum LearnedYError {
+    /// The file cannot be read.
+    #[error("cannot read {path}: {source}")]
+    Read {
+        /// The path given.
+        path: String,
+        /// Why.
+        source: std::io::Error,
+    },
+    /// Not JSON of the expected shape.
+    #[error("not a learned-y file: {0}")]
+    NotJson(serde_json::Error),
+    /// Another format version (`swarm learn-y` writes the current one).
+    #[error("format `{0}`, expected `{FORMAT}`")]
+    Format(String),
+    /// A signature of the wrong length for `signature_len`.
+    #[error("{repertoire} signature {index} has {got} values, expected {expected}")]
+    Length {
+        /// `motor` or `sensor`.
+        repertoire: &'static str,
+        /// Which signature.
+        index: usize,
+        /// Its length.
+        got: usize,
+        /// The length `signature_len` asks for.
+        expected: usize,
+    },
+    /// One of the errors above, in the file at `path`.
+    #[error("{path}: {error}")]
+    In {
+        /// The file.
+        path: String,
+        /// What is wrong with it.
+        error: Box<LearnedYError>,
+    },
+}
+
 impl LearnedY {
     /// Parses and checks a learned-repertoire file.
-    pub fn from_json(text: &str) -> Result<Self, String> {
-        let y: LearnedY = serde_json::from_str(text).map_err(|e| format!("not a learned-y file: {e}"))?;
+    pub fn from_json(text: &str) -> Result<Self, LearnedYError> {
+        let y: LearnedY = serde_json::from_str(text).map_err(LearnedYError::NotJson)?;
         if y.format != FORMAT {
-            return Err(format!("format `{}`, expected `{FORMAT}`", y.format));
+            return Err(LearnedYError::Format(y.format));
         }
         let n = y.signature_len;
+        let length =
+            |repertoire, index, got, expected| LearnedYError::Length { repertoire, index, got, expected };
         if let Some(bad) = y.motor.iter().position(|p| p.len() != 3 * n) {
-            return Err(format!(
-                "motor signature {bad} has {} values, expected {}",
-                y.motor[bad].len(),
-                3 * n
-            ));
+            return Err(length("motor", bad, y.motor[bad].len(), 3 * n));
         }
         if let Some(bad) = y.sensor.iter().position(|p| p.len() != n) {
-            return Err(format!("sensor signature {bad} has {} values, expected {n}", y.sensor[bad].len()));
+            return Err(length("sensor", bad, y.sensor[bad].len(), n));
         }
         Ok(y)
     }
@@ -62,12 +99,15 @@ impl LearnedY {
     }
 
     /// `"builtin"` or a file path, as `detector.learned_y` says.
-    pub fn resolve(spec: &str) -> Result<Arc<LearnedY>, String> {
+    pub fn resolve(spec: &str) -> Result<Arc<LearnedY>, LearnedYError> {
         if spec == "builtin" {
             return Ok(Self::builtin());
         }
-        let text = std::fs::read_to_string(spec).map_err(|e| format!("cannot read {spec}: {e}"))?;
-        Self::from_json(&text).map(Arc::new).map_err(|e| format!("{spec}: {e}"))
+        let text = std::fs::read_to_string(spec)
+            .map_err(|source| LearnedYError::Read { path: spec.into(), source })?;
+        Self::from_json(&text)
+            .map(Arc::new)
+            .map_err(|e| LearnedYError::In { path: spec.into(), error: Box::new(e) })
     }
 
     /// An empty set (no learned faults).

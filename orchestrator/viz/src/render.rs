@@ -291,6 +291,16 @@ fn legend<DB: DrawingBackend>(
     Ok(())
 }
 
+/// A frame that could not be drawn to its file.
+#[derive(Debug, thiserror::Error)]
+#[error("cannot draw {}: {reason}", path.display())]
+pub struct RenderError {
+    /// The image file asked for.
+    pub path: std::path::PathBuf,
+    /// Why.
+    pub reason: String,
+}
+
 /// Renders the frame nearest `seconds` to `out` in `format`.
 pub fn render_file(
     rec: &Recording,
@@ -298,10 +308,10 @@ pub fn render_file(
     opt: &RenderOptions,
     format: ImageFormat,
     out: &Path,
-) -> Result<(), String> {
+) -> Result<(), RenderError> {
     let index = rec.frame_index_at(seconds);
     let size = frame_size(rec);
-    let fail = |e: String| format!("cannot draw {}: {e}", out.display());
+    let fail = |reason: String| RenderError { path: out.into(), reason };
     match format {
         ImageFormat::Png => {
             let area = BitMapBackend::new(out, size).into_drawing_area();

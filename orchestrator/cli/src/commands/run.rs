@@ -50,7 +50,8 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
     let report = match &args.record {
         None => run_trial(&scenario, args.seed, &options),
         Some(path) => {
-            let mut recorder = Recorder::create(path, &scenario, args.seed).map_err(CliError::Run)?;
+            let mut recorder =
+                Recorder::create(path, &scenario, args.seed).map_err(|e| CliError::Run(e.to_string()))?;
             let results = run_trial_observed(&scenario, args.seed, |w| recorder.on_tick(w));
             recorder.finish().map_err(|e| CliError::Run(format!("--record {}: {e}", path.display())))?;
             results.map(RunReport::of)

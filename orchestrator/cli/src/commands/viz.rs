@@ -35,7 +35,7 @@ pub fn render(args: &RenderArgs) -> Result<(), CliError> {
     let options =
         swarm_viz::render::RenderOptions { ranges: args.ranges, trails_s: args.trails.unwrap_or(0.0) };
     swarm_viz::render::render_file(&recording, args.at, &options, format, &args.out)
-        .map_err(CliError::Run)?;
+        .map_err(|e| CliError::Run(e.to_string()))?;
     println!("frame at {:.2} s written to {}", recording.frame_at(args.at).t, args.out.display());
     Ok(())
 }

@@ -13,10 +13,12 @@
 //! - `/detections`: each detection, the tick it happens;
 //! - `/resolution`: the resolution counters, each tick one of them changes.
 
+pub mod error;
 pub mod messages;
 pub mod reader;
 pub mod writer;
 
+pub use error::RecordError;
 pub use messages::{ArenaMsg, BodyMsg, DetectionMsg, FrameMsg, ResolutionMsg};
-pub use reader::{read, read_bytes, RecordError, Recording};
+pub use reader::{read, read_bytes, Recording};
 pub use writer::Recorder;

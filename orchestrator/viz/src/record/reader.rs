@@ -2,6 +2,7 @@
 
 use std::path::Path;
 
+use super::error::RecordError;
 use super::messages::*;
 
 /// A whole recording.
@@ -16,18 +17,6 @@ pub struct Recording {
     /// The resolution counters each time they changed.
     pub resolution: Vec<ResolutionMsg>,
 }
-
-/// Why a recording could not be read.
-#[derive(Debug, Clone, PartialEq)]
-pub struct RecordError(pub String);
-
-impl std::fmt::Display for RecordError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(&self.0)
-    }
-}
-
-impl std::error::Error for RecordError {}
 
 impl Recording {
     /// The frame closest to `seconds` (clamped to the recording).
@@ -51,14 +40,13 @@ impl Recording {
 
 /// Reads the recording at `path`.
 pub fn read(path: &Path) -> Result<Recording, RecordError> {
-    let bytes =
-        std::fs::read(path).map_err(|e| RecordError(format!("cannot read {}: {e}", path.display())))?;
-    read_bytes(&bytes).map_err(|e| RecordError(format!("{}: {e}", path.display())))
+    let bytes = std::fs::read(path).map_err(|source| RecordError::Read { path: path.into(), source })?;
+    read_bytes(&bytes).map_err(|e| RecordError::In { path: path.into(), error: Box::new(e) })
 }
 
 /// Reads a recording from its bytes.
 pub fn read_bytes(bytes: &[u8]) -> Result<Recording, RecordError> {
-    let bad = |what: String| RecordError(format!("not a complete swarm recording (MCAP): {what}"));
+    let bad = RecordError::Corrupt;
     let stream = mcap::MessageStream::new(bytes).map_err(|e| bad(e.to_string()))?;
     let mut arena = None;
     let mut frames = Vec::new();

@@ -11,6 +11,7 @@ use serde::Serialize;
 use swarm_protocol::Scenario;
 use swarm_world::World;
 
+use super::error::RecordError;
 use super::messages::*;
 
 /// Writes a trial, tick by tick, to an MCAP file. It only reads the world.
@@ -34,8 +35,9 @@ const RESOLUTION: usize = 3;
 
 impl Recorder {
     /// Creates `path` (zstd-compressed chunks) with the channels of [`super`].
-    pub fn create(path: &Path, scenario: &Scenario, seed: u64) -> Result<Self, String> {
-        let fail = |e: &dyn std::fmt::Display| format!("cannot write --record {}: {e}", path.display());
+    pub fn create(path: &Path, scenario: &Scenario, seed: u64) -> Result<Self, RecordError> {
+        let fail =
+            |e: &dyn std::fmt::Display| RecordError::Create { path: path.into(), reason: e.to_string() };
         let file = File::create(path).map_err(|e| fail(&e))?;
         let mut writer = WriteOptions::new()
             .compression(Some(Compression::Zstd))
@@ -116,11 +118,11 @@ impl Recorder {
     }
 
     /// Writes the summary and closes the file.
-    pub fn finish(mut self) -> Result<(), String> {
+    pub fn finish(mut self) -> Result<(), RecordError> {
         if let Some(e) = self.error.take() {
-            return Err(format!("recording failed: {e}"));
+            return Err(RecordError::Write(e.to_string()));
         }
-        self.writer.finish().map_err(|e| format!("recording failed: {e}"))?;
+        self.writer.finish().map_err(|e| RecordError::Write(e.to_string()))?;
         Ok(())
     }
 }
