@@ -117,9 +117,9 @@ mod tests {
     #[test]
     fn garbage_is_refused_with_a_reason() {
         let e = read_bytes(b"\x89MCAP0\r\ngarbage").unwrap_err();
-        assert!(e.0.starts_with("not a complete swarm recording (MCAP): "), "{e}");
+        assert!(e.to_string().starts_with("not a complete swarm recording (MCAP): "), "{e}");
         let (bytes, _) = recording(1.0);
         let e = read_bytes(&bytes[..bytes.len() - 30]).unwrap_err();
-        assert!(e.0.contains("not a complete swarm recording"), "{e}");
+        assert!(e.to_string().contains("not a complete swarm recording"), "{e}");
     }
 }
