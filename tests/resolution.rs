@@ -3,7 +3,6 @@
 
 use crate::support::*;
 use swarm_protocol::scenario::{Algorithm, ArenaKind, DetectorKind, FaultModel, ResolutionPolicy};
-use swarm_protocol::Scenario;
 
 #[test]
 fn unchecked_robots_degrade_to_failure() {
@@ -40,7 +39,7 @@ fn aapd_detects_the_one_robot_that_behaves_differently_and_no_healthy_one() {
         for d in &r.detections {
             assert_eq!(d.robot, faulty, "seed {seed}: healthy robot {} detected", d.robot);
         }
-        if r.detections.iter().any(|d| d.kind == "motor" && d.delta > 0.0) {
+        if r.detections.iter().any(|d| d.kind == swarm_world::FaultKind::Motor && d.delta > 0.0) {
             detected_before_failure += 1;
         }
     }

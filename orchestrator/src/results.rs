@@ -5,34 +5,7 @@
 
 use serde::{Deserialize, Serialize};
 use swarm_protocol::Scenario;
-use swarm_world::{FaultKind, SlotReport, World};
-
-/// One robot slot at the end of a trial.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct RobotResult {
-    /// Slot number.
-    pub slot: u32,
-    /// Resources delivered by this slot.
-    pub resources: u32,
-    /// Chosen to degrade (the paper's `R*`).
-    pub afflicted: bool,
-    /// Final `d_l`, `d_r`, `d_S`.
-    pub final_coefficients: Coefficients,
-    /// Per-second drop probabilities of `d_l`, `d_r`, `d_S`.
-    pub probabilities: Coefficients,
-    /// Energy used, in units of `P_0`.
-    pub energy_used: f64,
-    /// Seconds stuck (free to move, not waiting, in place past the grace time).
-    pub seconds_stuck: f64,
-    /// Longest stay in place while free to move and not waiting, seconds.
-    pub longest_in_place_s: f64,
-    /// When a motor coefficient reached 0, seconds.
-    pub motor_failed_at_s: Option<f64>,
-    /// When `d_S` reached 0, seconds.
-    pub sensor_failed_at_s: Option<f64>,
-    /// Carrying a resource at the end.
-    pub carrying_at_end: bool,
-}
+use swarm_world::{FaultKind, Rejections, SlotReport, World};
 
 /// `d_l`, `d_r`, `d_S` by name.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -51,23 +24,6 @@ impl From<[f64; 3]> for Coefficients {
     }
 }
 
-/// Commands the world refused, by reason.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
-pub struct RejectedMessages {
-    /// For another tick.
-    pub wrong_tick: u64,
-    /// From an unknown robot.
-    pub unknown_robot: u64,
-    /// With a non-finite value.
-    pub non_finite: u64,
-    /// With an out-of-range code.
-    pub bad_code: u64,
-    /// A second command in one tick.
-    pub duplicate: u64,
-    /// A live robot sent none.
-    pub missing: u64,
-}
-
 /// One fault detection, with the ground truth at that moment.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct DetectionResult {
@@ -75,8 +31,8 @@ pub struct DetectionResult {
     pub tick: u64,
     /// Slot.
     pub robot: u32,
-    /// `motor` or `sensor`.
-    pub kind: String,
+    /// What it blamed.
+    pub kind: FaultKind,
     /// `min(d_l, d_r)` (motor) or `d_S` (sensor).
     pub delta: f64,
     /// All three coefficients.
@@ -141,9 +97,9 @@ pub struct TrialResults {
     /// Median over the slots that degrade (the paper's `R*`), if any.
     pub median_resources_faulty: Option<f64>,
     /// Per slot, in slot order.
-    pub robots: Vec<RobotResult>,
+    pub robots: Vec<SlotReport>,
     /// Commands refused by the world.
-    pub rejected_messages: RejectedMessages,
+    pub rejected_messages: Rejections,
     /// Every fault detection, in order.
     pub detections: Vec<DetectionResult>,
     /// What fault resolution did.
@@ -176,7 +132,6 @@ impl TrialResults {
         let of = |afflicted: bool| -> Vec<u32> {
             reports.iter().filter(|r| r.afflicted == afflicted).map(|r| r.resources).collect()
         };
-        let r = world.rejections();
         let res = world.resolution();
         TrialResults {
             seed,
@@ -188,40 +143,15 @@ impl TrialResults {
             median_resources_normal: median(&of(false)),
             median_resources_faulty: median(&of(true)),
             resources_per_slot: per_slot,
-            robots: reports
-                .into_iter()
-                .map(|r| RobotResult {
-                    slot: r.slot,
-                    resources: r.resources,
-                    afflicted: r.afflicted,
-                    final_coefficients: r.coefficients.into(),
-                    probabilities: r.probabilities.into(),
-                    energy_used: r.energy_used,
-                    seconds_stuck: r.seconds_stuck,
-                    longest_in_place_s: r.longest_in_place_s,
-                    motor_failed_at_s: r.motor_failed_at_s,
-                    sensor_failed_at_s: r.sensor_failed_at_s,
-                    carrying_at_end: r.carrying,
-                })
-                .collect(),
-            rejected_messages: RejectedMessages {
-                wrong_tick: r.wrong_tick,
-                unknown_robot: r.unknown_robot,
-                non_finite: r.non_finite,
-                bad_code: r.bad_code,
-                duplicate: r.duplicate,
-                missing: r.missing,
-            },
+            robots: reports,
+            rejected_messages: world.rejections(),
             detections: res
                 .detections
                 .iter()
                 .map(|d| DetectionResult {
                     tick: d.tick,
                     robot: d.robot,
-                    kind: match d.kind {
-                        FaultKind::Motor => "motor".into(),
-                        FaultKind::Sensor => "sensor".into(),
-                    },
+                    kind: d.kind,
                     delta: d.delta,
                     coefficients: d.coefficients.into(),
                     false_detection: d.false_detection,

@@ -2,6 +2,7 @@
 
 use swarm_orchestrator::results::TrialResults;
 use swarm_protocol::scenario::{DetectorKind, FaultModel};
+use swarm_world::FaultKind;
 
 fn describe_faults(f: &FaultModel) -> String {
     match f {
@@ -44,15 +45,15 @@ pub fn summary(r: &TrialResults, wall_s: f64, quiet: bool) -> String {
     out.push_str(&format!("faults: {}\n", describe_faults(&s.degradation.faults)));
     out.push_str(" slot  resources  afflicted   d_l   d_r   d_S   energy  stuck_s  longest_in_place_s\n");
     for robot in &r.robots {
-        let c = robot.final_coefficients;
+        let [d_l, d_r, d_s] = robot.coefficients;
         out.push_str(&format!(
             " {:>4}  {:>9}  {:>9}  {:.2}  {:.2}  {:.2}  {:>7.3}  {:>7.1}  {:>18.1}\n",
             robot.slot,
             robot.resources,
             if robot.afflicted { "yes" } else { "no" },
-            c.d_l,
-            c.d_r,
-            c.d_s,
+            d_l,
+            d_r,
+            d_s,
             robot.energy_used,
             robot.seconds_stuck,
             robot.longest_in_place_s
@@ -64,15 +65,15 @@ pub fn summary(r: &TrialResults, wall_s: f64, quiet: bool) -> String {
             "detector {:?}, resolution {:?}: {} detections ({} false), {} repairs, {} strandings, {} shutdowns, {} removals, {} replacements\n",
             s.detector.kind, s.resolution.policy, res.detections, res.false_detections, res.repairs, res.strandings, res.shutdowns, res.removals, res.replacements
         ));
-        let deltas = |kind: &str| -> Vec<f64> {
+        let deltas = |kind: FaultKind| -> Vec<f64> {
             r.detections.iter().filter(|d| d.kind == kind).map(|d| d.delta).collect()
         };
-        for kind in ["motor", "sensor"] {
+        for (kind, name) in [(FaultKind::Motor, "motor"), (FaultKind::Sensor, "sensor")] {
             let mut d = deltas(kind);
             if !d.is_empty() {
                 d.sort_by(f64::total_cmp);
                 out.push_str(&format!(
-                    "  {kind} detections: {}, median delta {:.2}\n",
+                    "  {name} detections: {}, median delta {:.2}\n",
                     d.len(),
                     d[d.len() / 2]
                 ));

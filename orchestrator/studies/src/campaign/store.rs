@@ -9,6 +9,7 @@ use std::io::Write;
 use std::path::Path;
 
 use swarm_orchestrator::results::TrialResults;
+use swarm_world::FaultKind;
 
 /// The raw data file's name inside `--out`.
 pub const TRIALS_CSV: &str = "trials.csv";
@@ -49,7 +50,8 @@ fn split<T: std::str::FromStr>(s: &str) -> Option<Vec<T>> {
 impl TrialRow {
     /// The row of a finished trial.
     pub fn from_results(key: &str, r: &TrialResults) -> Self {
-        let deltas = |kind: &str| r.detections.iter().filter(|d| d.kind == kind).map(|d| d.delta).collect();
+        let deltas =
+            |kind: FaultKind| r.detections.iter().filter(|d| d.kind == kind).map(|d| d.delta).collect();
         let c = &r.resolution;
         TrialRow {
             key: key.to_string(),
@@ -57,8 +59,8 @@ impl TrialRow {
             total_resources: r.total_resources,
             resources: r.resources_per_slot.clone(),
             afflicted: r.robots.iter().map(|x| x.afflicted).collect(),
-            motor_deltas: deltas("motor"),
-            sensor_deltas: deltas("sensor"),
+            motor_deltas: deltas(FaultKind::Motor),
+            sensor_deltas: deltas(FaultKind::Sensor),
             counts: [
                 c.detections,
                 c.false_detections,
