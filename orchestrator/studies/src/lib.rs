@@ -7,5 +7,6 @@
 #![warn(missing_docs)]
 
 pub mod campaign;
+pub mod files;
 pub mod learn;
 pub mod scale;

@@ -11,16 +11,36 @@
 use std::error::Error;
 use std::path::Path;
 
+use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use swarm_protocol::scenario::{Algorithm, ArenaKind, Suppression};
 
-use super::aggregate::{median_f64, Aggregate};
-use super::experiments::{Setup, SIZES};
+use super::aggregate::{Aggregate, SizesCell};
+use super::experiments::{self, Setup, SIZES};
 use super::paper;
+use super::stats::median_f64;
+use crate::files::FileError;
 
+/// What a drawing function returns: plotters' errors differ per backend.
 pub(crate) type Res = Result<(), Box<dyn Error>>;
+
+/// Why a figure could not be drawn.
+#[derive(Debug, thiserror::Error)]
+pub enum FigureError {
+    /// Plotters failed (often: no font found through fontconfig; install one, e.g. DejaVu).
+    #[error("cannot draw {}: {message}", path.display())]
+    Draw {
+        /// The figure's file.
+        path: std::path::PathBuf,
+        /// Plotters' reason.
+        message: String,
+    },
+    /// The figures folder could not be made.
+    #[error(transparent)]
+    File(#[from] FileError),
+}
 
 const FONT: &str = "sans-serif";
 const TP_COLOUR: RGBColor = RGBColor(31, 119, 180);
@@ -195,90 +215,132 @@ where
         (Algorithm::Gpf, ArenaKind::Constrained),
         (Algorithm::Lpf, ArenaKind::Constrained),
     ];
-    let cells = |v: Suppression, (a, arena): (Algorithm, ArenaKind)| {
-        agg.sizes.iter().filter(move |c| {
-            c.suppression == v && c.local_range.is_none() && c.setup.algorithm == a && c.setup.arena == arena
-        })
-    };
-    let x_of = |n: u32| SIZES.iter().position(|&s| s == n).unwrap_or(0) as f64;
     // False detections span 0 to hundreds: drawn as log10(1 + f), labelled as f.
-    let squash = |f: f64| (1.0 + f).log10();
     let top_false =
         squash(agg.sizes.iter().filter_map(|c| c.false_per_10_robot_hours()).fold(10.0, f64::max)).ceil();
     for (i, area) in root.split_evenly((2, 4)).iter().enumerate() {
         let (row, col) = (i / 4, i % 4);
-        let setup = columns[col];
-        let title = format!(
-            "{} {}",
-            super::experiments::alg_name(setup.0).to_uppercase(),
-            super::experiments::arena_name(setup.1)
-        );
-        let y_top = if row == 0 { 1.0 } else { top_false };
-        let mut chart = ChartBuilder::on(area)
-            .caption(title, (FONT, 16))
-            .margin(8)
-            .x_label_area_size(30)
-            .y_label_area_size(52)
-            .build_cartesian_2d(-0.2f64..(SIZES.len() as f64 - 0.8), 0.0f64..y_top)?;
-        let unsquash = |y: &f64| {
-            if row == 0 {
-                format!("{y:.1}")
-            } else {
-                format!("{}", (10f64.powf(*y) - 1.0).round())
-            }
-        };
-        chart
-            .configure_mesh()
-            .x_labels(SIZES.len())
-            .x_label_formatter(&|x| {
-                let k = x.round();
-                if (x - k).abs() < 1e-6 && k >= 0.0 {
-                    SIZES.get(k as usize).map_or(String::new(), |n| format!("N={n}"))
-                } else {
-                    String::new()
-                }
-            })
-            .y_labels(if row == 0 { 11 } else { 2 * top_false as usize + 1 })
-            .y_label_formatter(&unsquash)
-            .y_desc(if row == 0 { "median delta" } else { "false / 10 robot-hours (log)" })
-            .draw()?;
-        for v in Suppression::ALL {
-            let colour = variant_colour(v);
-            if row == 0 {
-                for (motor, style) in [(true, colour.stroke_width(2)), (false, colour.stroke_width(1))] {
-                    let pts: Vec<(f64, f64)> = cells(v, setup)
-                        .filter_map(|c| {
-                            median_f64(if motor { &c.motor } else { &c.sensor })
-                                .map(|m| (x_of(c.setup.robots), m))
-                        })
-                        .collect();
-                    if motor {
-                        chart.draw_series(LineSeries::new(pts.clone(), style))?.label(v.name()).legend(
-                            move |(x, y)| PathElement::new(vec![(x, y), (x + 14, y)], colour.stroke_width(2)),
-                        );
-                    } else {
-                        chart.draw_series(DashedLineSeries::new(pts.clone(), 6, 4, style))?;
-                    }
-                    chart.draw_series(pts.iter().map(|&p| Circle::new(p, 3, colour.filled())))?;
-                }
-            } else {
-                let pts: Vec<(f64, f64)> = cells(v, setup)
-                    .filter_map(|c| c.false_per_10_robot_hours().map(|f| (x_of(c.setup.robots), squash(f))))
-                    .collect();
-                chart.draw_series(LineSeries::new(pts.clone(), colour.stroke_width(2)))?;
-                chart.draw_series(pts.iter().map(|&p| Circle::new(p, 3, colour.filled())))?;
-            }
-        }
-        if i == 0 {
-            chart
-                .configure_series_labels()
-                .position(SeriesLabelPosition::LowerLeft)
-                .background_style(WHITE)
-                .border_style(BLACK)
-                .draw()?;
-        }
+        sizes_panel(area, agg, columns[col], row, top_false, i == 0)?;
     }
     root.present()?;
+    Ok(())
+}
+
+/// A false-detection rate as the bottom row of `aapd-sizes` plots it: `log10(1 + f)`.
+fn squash(f: f64) -> f64 {
+    (1.0 + f).log10()
+}
+
+/// The global-exchange cells of `aapd-sizes` for variant `v` and one algorithm and arena.
+fn sizes_cells(
+    agg: &Aggregate,
+    v: Suppression,
+    (a, arena): (Algorithm, ArenaKind),
+) -> impl Iterator<Item = &SizesCell> {
+    agg.sizes.iter().filter(move |c| {
+        c.suppression == v && c.local_range.is_none() && c.setup.algorithm == a && c.setup.arena == arena
+    })
+}
+
+/// The x of swarm size `n`: its index in [`SIZES`], so the sizes are evenly spaced.
+fn x_of(n: u32) -> f64 {
+    SIZES.iter().position(|&s| s == n).unwrap_or(0) as f64
+}
+
+/// One panel of `aapd-sizes`: median deltas (`row` 0) or false detections (`row` 1) of
+/// one algorithm and arena against N, a line per suppression variant.
+fn sizes_panel<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    agg: &Aggregate,
+    setup: (Algorithm, ArenaKind),
+    row: usize,
+    top_false: f64,
+    legend: bool,
+) -> Res
+where
+    DB::ErrorType: 'static,
+{
+    let title =
+        format!("{} {}", experiments::alg_name(setup.0).to_uppercase(), experiments::arena_name(setup.1));
+    let y_top = if row == 0 { 1.0 } else { top_false };
+    let mut chart = ChartBuilder::on(area)
+        .caption(title, (FONT, 16))
+        .margin(8)
+        .x_label_area_size(30)
+        .y_label_area_size(52)
+        .build_cartesian_2d(-0.2f64..(SIZES.len() as f64 - 0.8), 0.0f64..y_top)?;
+    let unsquash = |y: &f64| {
+        if row == 0 {
+            format!("{y:.1}")
+        } else {
+            format!("{}", (10f64.powf(*y) - 1.0).round())
+        }
+    };
+    chart
+        .configure_mesh()
+        .x_labels(SIZES.len())
+        .x_label_formatter(&|x| {
+            let k = x.round();
+            if (x - k).abs() < 1e-6 && k >= 0.0 {
+                SIZES.get(k as usize).map_or(String::new(), |n| format!("N={n}"))
+            } else {
+                String::new()
+            }
+        })
+        .y_labels(if row == 0 { 11 } else { 2 * top_false as usize + 1 })
+        .y_label_formatter(&unsquash)
+        .y_desc(if row == 0 { "median delta" } else { "false / 10 robot-hours (log)" })
+        .draw()?;
+    for v in Suppression::ALL {
+        sizes_series(&mut chart, agg, setup, row, v)?;
+    }
+    if legend {
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::LowerLeft)
+            .background_style(WHITE)
+            .border_style(BLACK)
+            .draw()?;
+    }
+    Ok(())
+}
+
+/// The line of variant `v` in a panel of `aapd-sizes`: motor solid and sensor dashed in
+/// the top row, false detections in the bottom one.
+fn sizes_series<DB: DrawingBackend>(
+    chart: &mut ChartContext<'_, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
+    agg: &Aggregate,
+    setup: (Algorithm, ArenaKind),
+    row: usize,
+    v: Suppression,
+) -> Res
+where
+    DB::ErrorType: 'static,
+{
+    let colour = variant_colour(v);
+    if row == 0 {
+        for (motor, style) in [(true, colour.stroke_width(2)), (false, colour.stroke_width(1))] {
+            let pts: Vec<(f64, f64)> = sizes_cells(agg, v, setup)
+                .filter_map(|c| {
+                    median_f64(if motor { &c.motor } else { &c.sensor }).map(|m| (x_of(c.setup.robots), m))
+                })
+                .collect();
+            if motor {
+                chart.draw_series(LineSeries::new(pts.clone(), style))?.label(v.name()).legend(
+                    move |(x, y)| PathElement::new(vec![(x, y), (x + 14, y)], colour.stroke_width(2)),
+                );
+            } else {
+                chart.draw_series(DashedLineSeries::new(pts.clone(), 6, 4, style))?;
+            }
+            chart.draw_series(pts.iter().map(|&p| Circle::new(p, 3, colour.filled())))?;
+        }
+    } else {
+        let pts: Vec<(f64, f64)> = sizes_cells(agg, v, setup)
+            .filter_map(|c| c.false_per_10_robot_hours().map(|f| (x_of(c.setup.robots), squash(f))))
+            .collect();
+        chart.draw_series(LineSeries::new(pts.clone(), colour.stroke_width(2)))?;
+        chart.draw_series(pts.iter().map(|&p| Circle::new(p, 3, colour.filled())))?;
+    }
     Ok(())
 }
 
@@ -289,19 +351,19 @@ pub(crate) fn both(
     size: (u32, u32),
     draw_png: impl Fn(DrawingArea<BitMapBackend, Shift>) -> Res,
     draw_svg: impl Fn(DrawingArea<SVGBackend, Shift>) -> Res,
-) -> Result<(), String> {
+) -> Result<(), FigureError> {
     let png = dir.join(format!("{stem}.png"));
     draw_png(BitMapBackend::new(&png, size).into_drawing_area())
-        .map_err(|e| format!("cannot draw {}: {e}", png.display()))?;
+        .map_err(|e| FigureError::Draw { path: png.clone(), message: e.to_string() })?;
     let svg = dir.join(format!("{stem}.svg"));
     draw_svg(SVGBackend::new(&svg, size).into_drawing_area())
-        .map_err(|e| format!("cannot draw {}: {e}", svg.display()))?;
+        .map_err(|e| FigureError::Draw { path: svg.clone(), message: e.to_string() })?;
     Ok(())
 }
 
 /// Draws every figure the aggregate has data for into `dir`; returns their stems.
-pub fn draw_all(dir: &Path, agg: &Aggregate) -> Result<Vec<&'static str>, String> {
-    std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
+pub fn draw_all(dir: &Path, agg: &Aggregate) -> Result<Vec<&'static str>, FigureError> {
+    std::fs::create_dir_all(dir).map_err(FileError::on("create", dir))?;
     let mut made = Vec::new();
     if agg.sweep.iter().any(|p| p.predictive) {
         both(dir, "d0-sweep", (1600, 1000), |a| sweep(a, agg), |a| sweep(a, agg))?;

@@ -13,7 +13,8 @@ use std::time::Instant;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use super::experiments::Job;
-use super::store::{self, TrialRow};
+use super::store::{self, StoreError, TrialRow};
+use crate::files::FileError;
 use swarm_orchestrator::{run_trial, RunOptions};
 
 /// A trial that did not finish.
@@ -59,13 +60,12 @@ pub fn run(
     threads: usize,
     options: &RunOptions,
     progress: bool,
-) -> Result<RunSummary, String> {
+) -> Result<RunSummary, StoreError> {
     let started = Instant::now();
     let done: HashSet<(String, u64)> = store::read(trials_path)?.into_keys().collect();
     let todo: Vec<&Job> = jobs.iter().filter(|j| !done.contains(&(j.key.clone(), j.seed))).collect();
     let mut summary = RunSummary { skipped: jobs.len() - todo.len(), ..Default::default() };
-    let mut file =
-        store::open_append(trials_path).map_err(|e| format!("cannot open {}: {e}", trials_path.display()))?;
+    let mut file = store::open_append(trials_path).map_err(FileError::on("open", trials_path))?;
     let bar = ProgressBar::with_draw_target(
         Some(todo.len() as u64),
         if progress { ProgressDrawTarget::stderr() } else { ProgressDrawTarget::hidden() },
@@ -79,7 +79,7 @@ pub fn run(
     );
     let next = AtomicUsize::new(0);
     let (tx, rx) = mpsc::channel::<Result<TrialRow, Failure>>();
-    std::thread::scope(|scope| -> Result<(), String> {
+    std::thread::scope(|scope| -> Result<(), StoreError> {
         for _ in 0..threads.max(1).min(todo.len().max(1)) {
             let tx = tx.clone();
             let (todo, next) = (&todo, &next);
@@ -102,8 +102,7 @@ pub fn run(
         for msg in rx {
             match msg {
                 Ok(row) => {
-                    store::append(&mut file, &row)
-                        .map_err(|e| format!("cannot write {}: {e}", trials_path.display()))?;
+                    store::append(&mut file, &row).map_err(FileError::on("write", trials_path))?;
                     summary.ran += 1;
                 }
                 Err(f) => {

@@ -24,16 +24,21 @@ impl Shard {
     }
 }
 
+/// A `--shard` that is not `K/N` with 1 <= K <= N.
+#[derive(Debug, PartialEq, Eq, thiserror::Error)]
+#[error("`{0}`: expected K/N with 1 <= K <= N, e.g. 2/8")]
+pub struct ShardError(pub String);
+
 /// Parses `K/N` with 1 <= K <= N.
-pub fn parse_shard(s: &str) -> Result<Shard, String> {
-    let usage = "expected K/N with 1 <= K <= N, e.g. 2/8";
-    let (k, n) = s.split_once('/').ok_or_else(|| format!("`{s}`: {usage}"))?;
+pub fn parse_shard(s: &str) -> Result<Shard, ShardError> {
+    let bad = || ShardError(s.to_string());
+    let (k, n) = s.split_once('/').ok_or_else(bad)?;
     let (index, count): (u32, u32) = match (k.trim().parse(), n.trim().parse()) {
         (Ok(k), Ok(n)) => (k, n),
-        _ => return Err(format!("`{s}`: {usage}")),
+        _ => return Err(bad()),
     };
     if index == 0 || index > count {
-        return Err(format!("`{s}`: {usage}"));
+        return Err(bad());
     }
     Ok(Shard { index, count })
 }

@@ -8,6 +8,7 @@ use std::collections::BTreeMap;
 use std::io::Write;
 use std::path::Path;
 
+use crate::files::FileError;
 use swarm_orchestrator::results::TrialResults;
 
 /// The raw data file's name inside `--out`.
@@ -111,17 +112,35 @@ impl TrialRow {
     }
 }
 
+/// Why the trials on record cannot be used.
+#[derive(Debug, thiserror::Error)]
+pub enum StoreError {
+    /// The trials file could not be read, opened or written.
+    #[error(transparent)]
+    File(#[from] FileError),
+    /// Two rows of one trial disagree: the folders merged ran different code or scenarios.
+    #[error("{}: trial {key} seed {seed} recorded twice with different results", file.display())]
+    Conflict {
+        /// The file the second row came from.
+        file: std::path::PathBuf,
+        /// The trial's scenario key.
+        key: String,
+        /// Its seed.
+        seed: u64,
+    },
+}
+
 /// Every trial on record, by (key, seed).
 pub type Rows = BTreeMap<(String, u64), TrialRow>;
 
 /// Reads a trials file (absent: empty). Lines that do not parse (a torn last line) are
 /// skipped; a (key, seed) recorded twice must agree.
-pub fn read(path: &Path) -> Result<Rows, String> {
+pub fn read(path: &Path) -> Result<Rows, StoreError> {
     let mut rows = Rows::new();
     let text = match std::fs::read_to_string(path) {
         Ok(t) => t,
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(rows),
-        Err(e) => return Err(format!("cannot read {}: {e}", path.display())),
+        Err(e) => return Err(FileError::on("read", path)(e).into()),
     };
     for line in text.lines().skip(1) {
         if let Some(row) = TrialRow::parse(line) {
@@ -132,16 +151,11 @@ pub fn read(path: &Path) -> Result<Rows, String> {
 }
 
 /// Adds `row`, refusing a different row for the same trial.
-pub fn add(rows: &mut Rows, row: TrialRow, from: &Path) -> Result<(), String> {
+pub fn add(rows: &mut Rows, row: TrialRow, from: &Path) -> Result<(), StoreError> {
     let id = (row.key.clone(), row.seed);
     if let Some(old) = rows.get(&id) {
         if *old != row {
-            return Err(format!(
-                "{}: trial {} seed {} recorded twice with different results",
-                from.display(),
-                row.key,
-                row.seed
-            ));
+            return Err(StoreError::Conflict { file: from.to_path_buf(), key: row.key, seed: row.seed });
         }
         return Ok(());
     }
@@ -173,7 +187,7 @@ pub fn append(f: &mut std::fs::File, row: &TrialRow) -> std::io::Result<()> {
 
 /// Rewrites the file with every row in canonical order (by key, then seed), so that a
 /// resumed, sharded or parallel campaign ends with the same bytes as a serial one.
-pub fn write_sorted(path: &Path, rows: &Rows) -> std::io::Result<()> {
+pub fn write_sorted(path: &Path, rows: &Rows) -> Result<(), StoreError> {
     let mut text = String::from(HEADER);
     text.push('\n');
     for row in rows.values() {
@@ -181,6 +195,8 @@ pub fn write_sorted(path: &Path, rows: &Rows) -> std::io::Result<()> {
         text.push('\n');
     }
     swarm_orchestrator::files::write_atomically(path, text.as_bytes())
+        .map_err(FileError::on("write", path))?;
+    Ok(())
 }
 
 #[cfg(test)]
