@@ -4,7 +4,7 @@
 /// than two distinct `n`.
 ///
 /// ```
-/// use swarm_orchestrator::scale::fit::growth_exponent;
+/// use swarm_studies::scale::fit::growth_exponent;
 /// let quadratic: Vec<(f64, f64)> = [5.0, 10.0, 20.0].iter().map(|&n| (n, 3.0 * n * n)).collect();
 /// assert!((growth_exponent(&quadratic).unwrap() - 2.0).abs() < 1e-12);
 /// assert_eq!(growth_exponent(&[(5.0, 1.0)]), None);
@@ -25,4 +25,4 @@ pub fn growth_exponent(points: &[(f64, f64)]) -> Option<f64> {
     Some(logs.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum::<f64>() / sxx)
 }
 
-pub use crate::campaign::aggregate::median_f64;
+pub use crate::campaign::stats::median_f64;

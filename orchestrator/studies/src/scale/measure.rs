@@ -134,6 +134,8 @@ impl std::fmt::Display for MeasureError {
     }
 }
 
+impl std::error::Error for MeasureError {}
+
 impl From<TrialError> for MeasureError {
     fn from(e: TrialError) -> Self {
         MeasureError::Trial(e)

@@ -6,92 +6,44 @@
 //! - [`measure`]: one grid point, measured, with the model's counts checked against it;
 //! - [`fit`]: growth exponents;
 //! - [`policy`]: the global-versus-local trade-off (deltas, false detections, T_P);
-//! - [`report`]: CSV, Markdown and plots; [`doc`]: `COMMUNICATION.md`.
+//! - [`study`]: what the study is asked to do, and the keys of its grid points;
+//! - [`points`]: the grid points on record;
+//! - [`tables`], [`csv`], [`plots`]: Markdown tables, CSV and figures; [`doc`]:
+//!   `COMMUNICATION.md`; [`report`]: writes them all;
+//! - [`error`]: why a study stopped.
 //!
 //! Every finished grid point is appended to `points.jsonl` (and every policy trial to
 //! `policy-trials.csv`) as it finishes: an interrupted study keeps them and a rerun with
 //! the same output directory skips them.
 
+pub mod csv;
 pub mod doc;
+pub mod error;
 pub mod fit;
 pub mod measure;
 pub mod model;
+pub mod plots;
+pub mod points;
 pub mod policy;
 pub mod report;
+pub mod study;
+pub mod tables;
 
 use std::collections::HashSet;
-use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
-use swarm_protocol::{Exchange, Scenario};
+use swarm_protocol::Scenario;
 
-use measure::Point;
-use policy::{Policy, PolicyRow, PolicyStudy};
-use swarm_orchestrator::Transport;
+pub use error::ScaleError;
+pub use points::read_points;
+pub use study::{grid_scenario, ScaleStudy};
 
+use measure::{MeasureError, Point};
+use points::PointLog;
+use policy::PolicyRow;
+use study::{key_of, point_key};
 use swarm_orchestrator::ipc::IpcOptions;
-
-/// Everything `swarm scale` varies.
-#[derive(Clone, Debug)]
-pub struct ScaleStudy {
-    /// Swarm sizes of the grid.
-    pub robots: Vec<u32>,
-    /// Transports of the grid.
-    pub transports: Vec<Transport>,
-    /// Exchange policies of the grid.
-    pub policies: Vec<Policy>,
-    /// Seeds `1..=seeds` per grid point.
-    pub seeds: u64,
-    /// Simulated seconds per grid trial.
-    pub duration_s: f64,
-    /// Robots per paper-sized arena for constant density (`None`: the paper's arena).
-    pub density_robots: Option<u32>,
-    /// The trade-off study (`None`: skipped).
-    pub trade_off: Option<PolicyStudy>,
-    /// Output directory.
-    pub out: PathBuf,
-    /// Where to write `COMMUNICATION.md` (its figures link into `out`).
-    pub doc: PathBuf,
-    /// The command line, for the report.
-    pub command: String,
-    /// Agent timeout of ipc runs, ms.
-    pub agent_timeout_ms: u64,
-    /// Show progress on stderr.
-    pub progress: bool,
-}
-
-/// The scenario of a grid point (see [`policy::study_scenario`]).
-pub fn grid_scenario(study: &ScaleStudy, n: u32, policy: &Policy) -> Scenario {
-    policy::study_scenario(n, study.duration_s, study.density_robots, policy)
-}
-
-fn point_key(n: u32, transport: Transport, policy: &str, seed: u64, duration_s: f64, scale: f64) -> String {
-    format!("{n}/{transport}/{policy}/{seed}/{duration_s}/{scale}")
-}
-
-fn policy_of(p: &Point) -> String {
-    match p.range_m {
-        Some(r) => Policy { exchange: Exchange::Local, range_m: r }.label(),
-        None => "global".into(),
-    }
-}
-
-/// The points already in `path` (lines that do not parse are skipped and reported).
-pub fn read_points(path: &Path) -> Result<Vec<Point>, String> {
-    let text = match std::fs::read_to_string(path) {
-        Ok(t) => t,
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(Vec::new()),
-        Err(e) => return Err(format!("cannot read {}: {e}", path.display())),
-    };
-    let mut out = Vec::new();
-    for (i, line) in text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty()) {
-        match serde_json::from_str::<Point>(line) {
-            Ok(p) => out.push(p),
-            Err(e) => eprintln!("warning: {}:{}: not a grid point, skipped ({e})", path.display(), i + 1),
-        }
-    }
-    Ok(out)
-}
+use swarm_orchestrator::Transport;
 
 /// What a study produced.
 #[derive(Clone, Debug)]
@@ -108,21 +60,11 @@ pub struct Outcome {
     pub interrupted: bool,
 }
 
-/// Runs the study and writes every output.
-pub fn run(study: &ScaleStudy) -> Result<Outcome, String> {
-    std::fs::create_dir_all(&study.out).map_err(|e| format!("cannot create {}: {e}", study.out.display()))?;
-    let store = study.out.join("points.jsonl");
-    let mut points = read_points(&store)?;
-    let done: HashSet<String> = points
-        .iter()
-        .map(|p| point_key(p.n, p.transport, &policy_of(p), p.seed, p.ticks as f64, p.arena_scale))
-        .collect();
-    let mut file = std::fs::OpenOptions::new()
-        .create(true)
-        .append(true)
-        .open(&store)
-        .map_err(|e| format!("cannot open {}: {e}", store.display()))?;
-    let ipc = IpcOptions { agent_timeout_ms: study.agent_timeout_ms, ..IpcOptions::default() };
+/// A grid point still to measure: its scenario, transport, seed and policy label.
+type Todo = (Scenario, Transport, u64, String);
+
+/// Every grid point of `study` whose key is not in `done`, in grid order.
+fn todo(study: &ScaleStudy, done: &HashSet<String>) -> Vec<Todo> {
     let mut todo = Vec::new();
     for &n in &study.robots {
         for policy in &study.policies {
@@ -137,8 +79,37 @@ pub fn run(study: &ScaleStudy) -> Result<Outcome, String> {
             }
         }
     }
+    todo
+}
+
+/// The keys of every grid point of `study`: only these go into its outputs.
+fn wanted(study: &ScaleStudy) -> HashSet<String> {
+    study
+        .robots
+        .iter()
+        .flat_map(|&n| {
+            study.policies.iter().flat_map(move |p| {
+                let s = grid_scenario(study, n, p);
+                study.transports.iter().flat_map(move |t| {
+                    let s = s.clone();
+                    (1..=study.seeds)
+                        .map(move |seed| point_key(n, *t, &p.label(), seed, s.ticks() as f64, s.arena.scale))
+                })
+            })
+        })
+        .collect()
+}
+
+/// Measures every point of `todo`, appending each to `log` as it finishes; returns the
+/// failures and whether Ctrl-C stopped it.
+fn measure_grid(
+    study: &ScaleStudy,
+    todo: Vec<Todo>,
+    log: &mut PointLog,
+    points: &mut Vec<Point>,
+) -> Result<(Vec<String>, bool), ScaleError> {
+    let ipc = IpcOptions { agent_timeout_ms: study.agent_timeout_ms, ..IpcOptions::default() };
     let mut failures = Vec::new();
-    let mut interrupted = false;
     let total = todo.len();
     for (i, (s, t, seed, label)) in todo.into_iter().enumerate() {
         let what = format!("N = {} {} {label} seed {seed}", s.trial.robots, t.name());
@@ -154,15 +125,12 @@ pub fn run(study: &ScaleStudy) -> Result<Outcome, String> {
                         if p.model_exact { String::new() } else { format!(", MODEL DIFFERS: {}", p.model_mismatch) }
                     );
                 }
-                let line = serde_json::to_string(&p).expect("a point serialises");
-                writeln!(file, "{line}").map_err(|e| format!("cannot write {}: {e}", store.display()))?;
-                file.flush().map_err(|e| format!("cannot write {}: {e}", store.display()))?;
+                log.append(&p)?;
                 points.push(p);
             }
-            Err(measure::MeasureError::Interrupted) => {
+            Err(MeasureError::Interrupted) => {
                 eprintln!("[{}/{total}] {what}: interrupted; the study stops, keeping what finished", i + 1);
-                interrupted = true;
-                break;
+                return Ok((failures, true));
             }
             Err(e) => {
                 eprintln!("[{}/{total}] {what}: failed: {e}", i + 1);
@@ -170,6 +138,17 @@ pub fn run(study: &ScaleStudy) -> Result<Outcome, String> {
             }
         }
     }
+    Ok((failures, false))
+}
+
+/// Runs the study and writes every output.
+pub fn run(study: &ScaleStudy) -> Result<Outcome, ScaleError> {
+    std::fs::create_dir_all(&study.out).map_err(crate::files::FileError::on("create", &study.out))?;
+    let store = study.out.join("points.jsonl");
+    let mut points = read_points(&store)?;
+    let done: HashSet<String> = points.iter().map(key_of).collect();
+    let mut log = PointLog::open(&store)?;
+    let (mut failures, interrupted) = measure_grid(study, todo(study, &done), &mut log, &mut points)?;
     let mut trade_off = Vec::new();
     if let Some(po) = study.trade_off.as_ref().filter(|_| !interrupted) {
         let (rows, failed) = policy::run(po, &study.out.join("policy-trials.csv"), study.progress)?;
@@ -178,24 +157,9 @@ pub fn run(study: &ScaleStudy) -> Result<Outcome, String> {
         }
         trade_off = rows;
     }
-    let wanted: HashSet<String> = study
-        .robots
-        .iter()
-        .flat_map(|&n| {
-            study.policies.iter().flat_map(move |p| {
-                let s = grid_scenario(study, n, p);
-                study.transports.iter().flat_map(move |t| {
-                    let s = s.clone();
-                    (1..=study.seeds)
-                        .map(move |seed| point_key(n, *t, &p.label(), seed, s.ticks() as f64, s.arena.scale))
-                })
-            })
-        })
-        .collect();
     // only this study's points go into its outputs (an earlier run may have kept others)
-    points.retain(|p| {
-        wanted.contains(&point_key(p.n, p.transport, &policy_of(p), p.seed, p.ticks as f64, p.arena_scale))
-    });
+    let wanted = wanted(study);
+    points.retain(|p| wanted.contains(&key_of(p)));
     let written = report::write_all(study, &points, &trade_off, &failures)?;
     Ok(Outcome { points, trade_off, failures, written, interrupted })
 }

@@ -91,7 +91,7 @@ impl Hearing {
 /// The model of a run of `s` with the world's `hearing`.
 ///
 /// ```
-/// use swarm_orchestrator::scale::model::{run_model, Hearing};
+/// use swarm_studies::scale::model::{run_model, Hearing};
 /// use swarm_protocol::Scenario;
 /// let mut s = Scenario::default();
 /// s.trial.robots = 4;
@@ -144,7 +144,7 @@ pub struct PerRobot {
 /// The steady-state per-robot load of `s` when each robot hears `k` others.
 ///
 /// ```
-/// use swarm_orchestrator::scale::model::per_robot;
+/// use swarm_studies::scale::model::per_robot;
 /// use swarm_protocol::{scenario::DetectorKind, Scenario};
 /// let mut s = Scenario::default();
 /// s.detector.kind = DetectorKind::Aapd;

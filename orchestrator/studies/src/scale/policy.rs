@@ -12,11 +12,11 @@ use serde::{Deserialize, Serialize};
 use swarm_protocol::scenario::{DetectorKind, FaultModel, ResolutionPolicy, Suppression};
 use swarm_protocol::{Exchange, Scenario};
 
-use super::measure::measure;
-use crate::campaign::aggregate::{summary, Summary};
+use super::measure::{measure, MeasureError};
 use crate::campaign::experiments::Job;
 use crate::campaign::runner;
-use crate::campaign::store::{self, Rows};
+use crate::campaign::stats::{summary, Summary};
+use crate::campaign::store::{self, Rows, StoreError};
 use swarm_orchestrator::ipc::IpcOptions;
 use swarm_orchestrator::results::median;
 use swarm_orchestrator::{RunOptions, Transport};
@@ -185,12 +185,31 @@ pub fn jobs(study: &PolicyStudy) -> Vec<Job> {
     v
 }
 
+/// Why the trade-off table could not be made.
+#[derive(Debug, thiserror::Error)]
+pub enum TradeOffError {
+    /// Its trials could not be read or recorded.
+    #[error(transparent)]
+    Store(#[from] StoreError),
+    /// The trial that measures a policy's load failed.
+    #[error("policy {policy} N = {n}: {source}")]
+    Load {
+        /// The policy's label.
+        policy: String,
+        /// Robots.
+        n: u32,
+        /// Why the trial failed.
+        #[source]
+        source: MeasureError,
+    },
+}
+
 /// Runs what is not yet in `trials_csv` and aggregates the table.
 pub fn run(
     study: &PolicyStudy,
     trials_csv: &Path,
     progress: bool,
-) -> Result<(Vec<PolicyRow>, usize), String> {
+) -> Result<(Vec<PolicyRow>, usize), TradeOffError> {
     let jobs = jobs(study);
     let summary = runner::run(&jobs, trials_csv, runner::default_jobs(), &RunOptions::inproc(), progress)?;
     let rows = store::read(trials_csv)?;
@@ -215,7 +234,7 @@ fn row(
     suppression: Suppression,
     n: u32,
     rows: &Rows,
-) -> Result<PolicyRow, String> {
+) -> Result<PolicyRow, TradeOffError> {
     let (mut motor, mut sensor, mut resources, mut totals, mut trials) = (vec![], vec![], vec![], vec![], 0);
     let (mut false_free, mut free_trials) = (0u64, 0usize);
     for seed in 1..=study.seeds {
@@ -235,7 +254,7 @@ fn row(
     // the load of the exchange, from one degrading trial (the same seed for every policy)
     let load =
         measure(&scenario(n, study, policy, suppression, true), 1, Transport::Inproc, &IpcOptions::default())
-            .map_err(|e| format!("policy {} N = {n}: {e}", label(policy, suppression)))?;
+            .map_err(|source| TradeOffError::Load { policy: label(policy, suppression), n, source })?;
     let (ms, ss) = (summary(&motor), summary(&sensor));
     Ok(PolicyRow {
         policy: label(policy, suppression),
