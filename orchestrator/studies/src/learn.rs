@@ -14,6 +14,8 @@
 //! the faulty candidates match best on average) are kept, at most the paper's counts. The learning seeds are their own (default 1001..=1010); evaluation
 //! seeds start at 1.
 
+use std::path::PathBuf;
+
 use serde_json::json;
 use swarm_agent::detector::learned::{LearnedY, FORMAT};
 use swarm_agent::detector::matching::{matching_specificity, Sequence};
@@ -21,6 +23,8 @@ use swarm_agent::detector::repertoire::{params, Repertoire};
 use swarm_protocol::scenario::{DetectorKind, FaultModel, MatchConfig, ResolutionPolicy};
 use swarm_protocol::Scenario;
 use swarm_world::degradation::{LEFT, RIGHT, SENSOR};
+
+use crate::files::FileError;
 
 /// What `swarm learn-y` is asked to do.
 #[derive(Clone, Debug)]
@@ -65,24 +69,61 @@ fn thin(items: Vec<Vec<f64>>, max: usize) -> Vec<Vec<f64>> {
     (0..max).map(|i| items[i * n / max].clone()).collect()
 }
 
-/// Learns `Y_M` and `Y_S`.
-pub fn learn(spec: &LearnSpec, mut progress: impl FnMut(usize, usize)) -> Result<LearnedY, String> {
+/// Why learning stopped.
+#[derive(Debug, thiserror::Error)]
+pub enum LearnError {
+    /// The empty repertoire the sampling runs use could not be written (is the temporary
+    /// folder writable?).
+    #[error(transparent)]
+    EmptyY(#[from] FileError),
+    /// A sampling run failed.
+    #[error("learning run with seed {seed}: {message}")]
+    Run {
+        /// Its seed.
+        seed: u64,
+        /// Why it failed.
+        message: String,
+    },
+}
+
+/// The signatures the sampling runs offered, by label, after the add rule.
+struct Samples {
+    motor: Repertoire,
+    sensor: Repertoire,
+    healthy_motor: Repertoire,
+    healthy_sensor: Repertoire,
+    labelled_motor: usize,
+    labelled_sensor: usize,
+}
+
+/// The scenario that samples signatures: degrading, AAPD sampling only, nothing resolved,
+/// with an empty Y written to the file it returns (learning must not depend on what it
+/// learns).
+fn sampling_scenario(spec: &LearnSpec) -> Result<(Scenario, PathBuf), FileError> {
     let mut s = spec.scenario.clone();
     s.detector.kind = DetectorKind::Aapd;
     s.resolution.policy = ResolutionPolicy::None;
     s.degradation.faults = FaultModel::All { p_min: 0.01, p_max: 0.15 };
-    // Learning must not depend on what it learns: sample with an empty Y.
     let empty = std::env::temp_dir().join(format!("swarm-learn-y-empty-{}.json", std::process::id()));
     std::fs::write(&empty, serde_json::to_string(&LearnedY::empty(s.detector.signature_len)).unwrap())
-        .map_err(|e| e.to_string())?;
+        .map_err(FileError::on("write", &empty))?;
     s.detector.learned_y = empty.to_string_lossy().into_owned();
+    Ok((s, empty))
+}
+
+/// Learns `Y_M` and `Y_S`.
+pub fn learn(spec: &LearnSpec, mut progress: impl FnMut(usize, usize)) -> Result<LearnedY, LearnError> {
+    let (s, empty) = sampling_scenario(spec)?;
     let every = s.ticks_in(s.detector.signature_every_s).max(1);
     let det = s.detector.clone();
-    let mut motor = Repertoire::new(3);
-    let mut sensor = Repertoire::new(1);
-    let mut healthy_motor = Repertoire::new(3);
-    let mut healthy_sensor = Repertoire::new(1);
-    let (mut labelled_motor, mut labelled_sensor) = (0usize, 0usize);
+    let mut samples = Samples {
+        motor: Repertoire::new(3),
+        sensor: Repertoire::new(1),
+        healthy_motor: Repertoire::new(3),
+        healthy_sensor: Repertoire::new(1),
+        labelled_motor: 0,
+        labelled_sensor: 0,
+    };
     // Each seed runs twice: degrading (faulty and still-healthy signatures) and fault-free
     // (healthy signatures of every kind of normal behaviour, for negative selection).
     let mut healthy_run = s.clone();
@@ -90,91 +131,136 @@ pub fn learn(spec: &LearnSpec, mut progress: impl FnMut(usize, usize)) -> Result
     let runs: Vec<(u64, &Scenario)> =
         spec.seeds.iter().flat_map(|&seed| [(seed, &s), (seed, &healthy_run)]).collect();
     for (i, &(seed, scenario)) in runs.iter().enumerate() {
-        let run = swarm_orchestrator::inproc::run(scenario, seed, |world, agents| {
-            if !world.tick().is_multiple_of(every) {
-                return;
-            }
-            for agent in agents {
-                let Some((pm, ps)) = agent.detector().and_then(|d| d.latest_signatures()) else { continue };
-                let c = world.coefficients(agent.id());
-                let dm = c.get(LEFT).min(c.get(RIGHT));
-                if dm > spec.motor_above && dm < spec.motor_below {
-                    labelled_motor += 1;
-                    motor.offer(pm, det.add_rule, det.theta_add, &[], det.motor.learned);
-                } else if dm >= spec.motor_healthy_above {
-                    healthy_motor.offer(pm, det.add_rule, det.theta_add, &[], det.motor.learned);
-                }
-                let ds = c.get(SENSOR);
-                if ds > spec.sensor_above && ds < spec.sensor_below {
-                    labelled_sensor += 1;
-                    sensor.offer(ps, det.add_rule, det.theta_add, &[], det.sensor.learned);
-                } else if ds >= spec.sensor_healthy_above {
-                    healthy_sensor.offer(ps, det.add_rule, det.theta_add, &[], det.sensor.learned);
-                }
-            }
-        });
-        run.map_err(|e| e.to_string())?;
+        sample_run(spec, scenario, seed, every, &mut samples)
+            .map_err(|message| LearnError::Run { seed, message })?;
         progress(i + 1, runs.len());
     }
     let _ = std::fs::remove_file(&empty);
-    let take =
-        |r: &Repertoire| thin(r.members().iter().map(|m| m.signature.clone()).collect(), MAX_CANDIDATES);
-    // Negative selection: drop each candidate that some healthy signature matches with
-    // m >= self_tolerance * s, scored in the detector's order m(p_i, y) (healthy first: m
-    // is one-sided). Of the survivors keep the most typical of faulty behaviour: those
-    // that the faulty candidates match best on average.
-    let tolerated = |faulty: Vec<Vec<f64>>, healthy: &[Vec<f64>], dims: usize, m: MatchConfig, max: usize| {
-        let limit = spec.self_tolerance * m.s;
-        let score = |a: &[f64], b: &[f64]| {
-            matching_specificity(Sequence::new(a, dims), Sequence::new(b, dims), params(m))
-        };
-        let survivors: Vec<usize> =
-            (0..faulty.len()).filter(|&i| healthy.iter().all(|h| score(h, &faulty[i]) < limit)).collect();
-        let probes = thin(faulty.clone(), TYPICALITY_PROBES);
-        let mut ranked: Vec<(f64, usize)> = survivors
-            .iter()
-            .map(|&i| {
-                (probes.iter().map(|c| score(c, &faulty[i])).sum::<f64>() / probes.len().max(1) as f64, i)
-            })
-            .collect();
-        ranked.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
-        ranked.truncate(max);
-        ranked.sort_by_key(|&(_, i)| i); // back in the order they were seen
-        (ranked.into_iter().map(|(_, i)| faulty[i].clone()).collect::<Vec<_>>(), survivors.len())
-    };
-    let (m_candidates, s_candidates) = (take(&motor), take(&sensor));
-    let (m_healthy, s_healthy) = (take(&healthy_motor), take(&healthy_sensor));
+    let (m_candidates, s_candidates) = (candidates(&samples.motor), candidates(&samples.sensor));
+    let (m_healthy, s_healthy) = (candidates(&samples.healthy_motor), candidates(&samples.healthy_sensor));
     let (m_kept, m_survivors) =
-        tolerated(m_candidates.clone(), &m_healthy, 3, det.motor.learned, spec.max_motor);
+        negative_selection(spec, m_candidates.clone(), &m_healthy, 3, det.motor.learned, spec.max_motor);
     let (s_kept, s_survivors) =
-        tolerated(s_candidates.clone(), &s_healthy, 1, det.sensor.learned, spec.max_sensor);
+        negative_selection(spec, s_candidates.clone(), &s_healthy, 1, det.sensor.learned, spec.max_sensor);
+    let counts = Counts {
+        healthy: [m_healthy.len(), s_healthy.len()],
+        candidates: [m_candidates.len(), s_candidates.len()],
+        survivors: [m_survivors, s_survivors],
+    };
     Ok(LearnedY {
         format: FORMAT.into(),
-        provenance: json!({
-            "command": format!(
-                "swarm learn-y --seeds {} --motor-above {} --motor-below {} --sensor-above {} --sensor-below {} --motor-healthy-above {} --sensor-healthy-above {} --self-tolerance {} --max-motor {} --max-sensor {}",
-                seed_list(&spec.seeds), spec.motor_above, spec.motor_below, spec.sensor_above, spec.sensor_below, spec.motor_healthy_above,
-                spec.sensor_healthy_above, spec.self_tolerance, spec.max_motor, spec.max_sensor
-            ),
-            "scenario": "per seed, the default scenario with --degrade-all 0.01:0.15 and without faults, both with --detector aapd (sampling only, empty Y) and --resolution none",
-            "label": format!(
-                "motor: {} < min(d_l, d_r) < {}; sensor: {} < d_S < {}",
-                spec.motor_above, spec.motor_below, spec.sensor_above, spec.sensor_below
-            ),
-            "seeds": spec.seeds,
-            "labelled_samples": { "motor": labelled_motor, "sensor": labelled_sensor },
-            "after_add_rule": { "motor": motor.members().len(), "sensor": sensor.members().len(), "theta_add": det.theta_add },
-            "healthy_reference": {
-                "motor": m_healthy.len(), "sensor": s_healthy.len(),
-                "motor_healthy_above": spec.motor_healthy_above, "sensor_healthy_above": spec.sensor_healthy_above,
-            },
-            "candidates": { "motor": m_candidates.len(), "sensor": s_candidates.len() },
-            "after_negative_selection": { "motor": m_survivors, "sensor": s_survivors, "self_tolerance": spec.self_tolerance },
-            "kept": "the survivors the faulty candidates match best on average, up to --max-motor / --max-sensor",
-        }),
+        provenance: provenance(spec, &samples, det.theta_add, &counts),
         signature_len: det.signature_len,
         motor: m_kept,
         sensor: s_kept,
+    })
+}
+
+/// Runs one sampling trial, offering every robot's signatures every `every` ticks to the
+/// repertoire its coefficients label them for.
+fn sample_run(
+    spec: &LearnSpec,
+    scenario: &Scenario,
+    seed: u64,
+    every: u64,
+    samples: &mut Samples,
+) -> Result<(), String> {
+    let det = scenario.detector.clone();
+    let Samples { motor, sensor, healthy_motor, healthy_sensor, .. } = &mut *samples;
+    let (mut labelled_motor, mut labelled_sensor) = (0usize, 0usize);
+    let run = swarm_orchestrator::inproc::run(scenario, seed, |world, agents| {
+        if !world.tick().is_multiple_of(every) {
+            return;
+        }
+        for agent in agents {
+            let Some((pm, ps)) = agent.detector().and_then(|d| d.latest_signatures()) else { continue };
+            let c = world.coefficients(agent.id());
+            let dm = c.get(LEFT).min(c.get(RIGHT));
+            if dm > spec.motor_above && dm < spec.motor_below {
+                labelled_motor += 1;
+                motor.offer(pm, det.add_rule, det.theta_add, &[], det.motor.learned);
+            } else if dm >= spec.motor_healthy_above {
+                healthy_motor.offer(pm, det.add_rule, det.theta_add, &[], det.motor.learned);
+            }
+            let ds = c.get(SENSOR);
+            if ds > spec.sensor_above && ds < spec.sensor_below {
+                labelled_sensor += 1;
+                sensor.offer(ps, det.add_rule, det.theta_add, &[], det.sensor.learned);
+            } else if ds >= spec.sensor_healthy_above {
+                healthy_sensor.offer(ps, det.add_rule, det.theta_add, &[], det.sensor.learned);
+            }
+        }
+    });
+    samples.labelled_motor += labelled_motor;
+    samples.labelled_sensor += labelled_sensor;
+    run.map(|_| ()).map_err(|e| e.to_string())
+}
+
+/// The signatures of a repertoire, thinned to the candidates examined.
+fn candidates(r: &Repertoire) -> Vec<Vec<f64>> {
+    thin(r.members().iter().map(|m| m.signature.clone()).collect(), MAX_CANDIDATES)
+}
+
+/// Negative selection: drops each candidate that some healthy signature matches with
+/// m >= self_tolerance * s, scored in the detector's order m(p_i, y) (healthy first: m
+/// is one-sided). Of the survivors keeps the most typical of faulty behaviour: those
+/// that the faulty candidates match best on average. Returns them and the survivors'
+/// count.
+fn negative_selection(
+    spec: &LearnSpec,
+    faulty: Vec<Vec<f64>>,
+    healthy: &[Vec<f64>],
+    dims: usize,
+    m: MatchConfig,
+    max: usize,
+) -> (Vec<Vec<f64>>, usize) {
+    let limit = spec.self_tolerance * m.s;
+    let score = |a: &[f64], b: &[f64]| {
+        matching_specificity(Sequence::new(a, dims), Sequence::new(b, dims), params(m))
+    };
+    let survivors: Vec<usize> =
+        (0..faulty.len()).filter(|&i| healthy.iter().all(|h| score(h, &faulty[i]) < limit)).collect();
+    let probes = thin(faulty.clone(), TYPICALITY_PROBES);
+    let mut ranked: Vec<(f64, usize)> = survivors
+        .iter()
+        .map(|&i| (probes.iter().map(|c| score(c, &faulty[i])).sum::<f64>() / probes.len().max(1) as f64, i))
+        .collect();
+    ranked.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
+    ranked.truncate(max);
+    ranked.sort_by_key(|&(_, i)| i); // back in the order they were seen
+    (ranked.into_iter().map(|(_, i)| faulty[i].clone()).collect::<Vec<_>>(), survivors.len())
+}
+
+/// How many signatures each step of learning kept, motor then sensor.
+struct Counts {
+    healthy: [usize; 2],
+    candidates: [usize; 2],
+    survivors: [usize; 2],
+}
+
+/// How the repertoires were learned, for the file's provenance.
+fn provenance(spec: &LearnSpec, samples: &Samples, theta_add: f64, counts: &Counts) -> serde_json::Value {
+    json!({
+        "command": format!(
+            "swarm learn-y --seeds {} --motor-above {} --motor-below {} --sensor-above {} --sensor-below {} --motor-healthy-above {} --sensor-healthy-above {} --self-tolerance {} --max-motor {} --max-sensor {}",
+            seed_list(&spec.seeds), spec.motor_above, spec.motor_below, spec.sensor_above, spec.sensor_below, spec.motor_healthy_above,
+            spec.sensor_healthy_above, spec.self_tolerance, spec.max_motor, spec.max_sensor
+        ),
+        "scenario": "per seed, the default scenario with --degrade-all 0.01:0.15 and without faults, both with --detector aapd (sampling only, empty Y) and --resolution none",
+        "label": format!(
+            "motor: {} < min(d_l, d_r) < {}; sensor: {} < d_S < {}",
+            spec.motor_above, spec.motor_below, spec.sensor_above, spec.sensor_below
+        ),
+        "seeds": spec.seeds,
+        "labelled_samples": { "motor": samples.labelled_motor, "sensor": samples.labelled_sensor },
+        "after_add_rule": { "motor": samples.motor.members().len(), "sensor": samples.sensor.members().len(), "theta_add": theta_add },
+        "healthy_reference": {
+            "motor": counts.healthy[0], "sensor": counts.healthy[1],
+            "motor_healthy_above": spec.motor_healthy_above, "sensor_healthy_above": spec.sensor_healthy_above,
+        },
+        "candidates": { "motor": counts.candidates[0], "sensor": counts.candidates[1] },
+        "after_negative_selection": { "motor": counts.survivors[0], "sensor": counts.survivors[1], "self_tolerance": spec.self_tolerance },
+        "kept": "the survivors the faulty candidates match best on average, up to --max-motor / --max-sensor",
     })
 }
 
