@@ -68,8 +68,8 @@ impl From<ConfigError> for CliError {
 impl From<swarm_studies::campaign::CampaignError> for CliError {
     fn from(e: swarm_studies::campaign::CampaignError) -> Self {
         match e {
-            swarm_studies::campaign::CampaignError::Input(m) => CliError::Input(m),
-            swarm_studies::campaign::CampaignError::Run(m) => CliError::Run(m),
+            swarm_studies::campaign::CampaignError::Input(e) => CliError::Input(e.to_string()),
+            swarm_studies::campaign::CampaignError::Run(e) => CliError::Run(e.to_string()),
         }
     }
 }

@@ -49,7 +49,7 @@ pub fn learn_y(args: &LearnArgs) -> Result<(), CliError> {
     };
     let started = Instant::now();
     let y = swarm_studies::learn::learn(&spec, |done, all| eprint!("\rlearning: {done}/{all} runs"))
-        .map_err(CliError::Run)?;
+        .map_err(|e| CliError::Run(e.to_string()))?;
     eprintln!();
     let text = serde_json::to_string_pretty(&y).expect("serialises") + "\n";
     write_atomically(&args.out, text.as_bytes())

@@ -93,7 +93,7 @@ pub fn scale(args: &ScaleArgs) -> Result<(), CliError> {
             swarm_world::World::new(&s, 1).map_err(|e| CliError::Input(format!("N = {n}: {e}")))?;
         }
     }
-    let o = swarm_studies::scale::run(&study).map_err(CliError::Run)?;
+    let o = swarm_studies::scale::run(&study).map_err(|e| CliError::Run(e.to_string()))?;
     let exact = o.points.iter().filter(|p| p.model_exact).count();
     println!(
         "{} grid points ({exact} with the model's counts exact), {} trade-off cells",
