@@ -136,11 +136,11 @@ fn under_local_exchange_an_agent_hears_only_robots_within_range() {
 fn fingerprint_scenarios() -> Vec<(swarm_protocol::Scenario, u64)> {
     use swarm_protocol::scenario::{DetectorKind, NoiseConfig, ResolutionPolicy, Suppression};
     let all = FaultModel::All { p_min: 0.01, p_max: 0.15 };
-    let mut a = scenario(10, Algorithm::Gpf, ArenaKind::Open, all.clone());
+    let mut a = scenario(10, Algorithm::Gpf, ArenaKind::Open, all);
     a.trial.duration_s = 600.0;
     a.detector.kind = DetectorKind::Aapd;
     a.resolution.policy = ResolutionPolicy::Predictive;
-    let mut b = scenario(10, Algorithm::Lpf, ArenaKind::Constrained, all.clone());
+    let mut b = scenario(10, Algorithm::Lpf, ArenaKind::Constrained, all);
     b.trial.duration_s = 600.0;
     b.detector.kind = DetectorKind::Ideal;
     b.resolution.policy = ResolutionPolicy::Reactive;
