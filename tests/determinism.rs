@@ -114,7 +114,10 @@ fn under_local_exchange_an_agent_hears_only_robots_within_range() {
     s.communication.exchange = Exchange::Local;
     s.communication.range_m = 3.0;
     let mut checked = 0;
-    swarm_orchestrator::inproc::run(&s, 4, |world, _| {
+    let mut sim = swarm_orchestrator::Simulation::new(&s, 4).unwrap();
+    while !sim.is_done() {
+        sim.step();
+        let world = sim.world();
         let bodies = world.bodies();
         let at = |slot: u32| bodies.iter().find(|b| b.slot == Some(slot)).unwrap().pose;
         for obs in world.observations() {
@@ -125,8 +128,7 @@ fn under_local_exchange_an_agent_hears_only_robots_within_range() {
                 checked += 1;
             }
         }
-    })
-    .unwrap();
+    }
     assert_eq!(checked, 360 * 20 * 20);
 }
 

@@ -170,7 +170,7 @@ fn ipc_equals_inproc_under_local_exchange_and_delivers_the_same() {
     let mut paper = s.clone();
     paper.detector.suppression = Suppression::Sum;
     assert_ne!(trial(&paper, 31), r.results, "heard weighs suppression");
-    let (_, figures) = swarm_orchestrator::inproc::run_measured(&s, 31, |_, _| {}).unwrap();
+    let figures = swarm_orchestrator::inproc::run(&s, 31).unwrap().figures();
     let c = r.communication.unwrap();
     assert_eq!(c.delivered, figures.delivered);
     // fewer than the 9 others per tick of global exchange, but some
@@ -200,7 +200,7 @@ fn cell_routing_of_local_exchange_gives_the_inproc_trial_with_moves_replacements
         r.results.resolution
     );
     // a lost message would not always change the results, but always the deliveries
-    let (_, f) = swarm_orchestrator::inproc::run_measured(&a, 41, |_, _| {}).unwrap();
+    let f = swarm_orchestrator::inproc::run(&a, 41).unwrap().figures();
     let c = r.communication.as_ref().unwrap();
     assert_eq!(c.delivered, f.delivered);
     // robots moved between cells: agents opened cells after their start-up ones
@@ -215,6 +215,6 @@ fn cell_routing_of_local_exchange_gives_the_inproc_trial_with_moves_replacements
     let r = assert_same(&b, 42);
     let c = r.communication.unwrap();
     assert!(c.services.iter().any(|s| s.service == "swarm/peer/beacon/cell/*"), "{:?}", c.services);
-    let (_, f) = swarm_orchestrator::inproc::run_measured(&b, 42, |_, _| {}).unwrap();
+    let f = swarm_orchestrator::inproc::run(&b, 42).unwrap().figures();
     assert_eq!(c.delivered, f.delivered);
 }

@@ -57,9 +57,11 @@ fn random_commands_never_break_the_invariants() {
 fn the_foraging_swarm_never_breaks_the_invariants() {
     for (alg, arena) in [(Algorithm::Gpf, ArenaKind::Constrained), (Algorithm::Lpf, ArenaKind::Open)] {
         let s = scenario(20, alg, arena, FaultModel::All { p_min: 0.01, p_max: 0.15 });
-        swarm_orchestrator::inproc::run(&s, 3, |w, _| {
+        let mut sim = swarm_orchestrator::Simulation::new(&s, 3).unwrap();
+        while !sim.is_done() {
+            sim.step();
+            let w = sim.world();
             assert_invariants(w, &format!("{alg:?} {arena:?} tick {}", w.tick()))
-        })
-        .unwrap();
+        }
     }
 }

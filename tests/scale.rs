@@ -9,7 +9,7 @@ use swarm_studies::scale::model::{run_model, window_ticks, Hearing};
 
 /// The world's radio marks of a run, from an in-process run of the same trial.
 fn hearing(s: &swarm_protocol::Scenario, seed: u64) -> Hearing {
-    let (_, figures) = swarm_orchestrator::inproc::run_measured(s, seed, |_, _| {}).unwrap();
+    let figures = swarm_orchestrator::inproc::run(s, seed).unwrap().figures();
     Hearing { others_heard: figures.others_heard }
 }
 

@@ -1,39 +1,13 @@
 //! One trial, from (scenario, seed) to its report, over a chosen transport.
 
-use serde::{Deserialize, Serialize};
 use swarm_protocol::Scenario;
 use swarm_world::{World, WorldError};
 
-use crate::ipc::{IpcError, IpcOptions};
+use crate::inproc::Simulation;
+use crate::ipc::error::IpcError;
+use crate::ipc::options::IpcOptions;
 use crate::report::RunReport;
-
-/// How the world and the agents talk.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
-#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
-#[serde(rename_all = "lowercase")]
-pub enum Transport {
-    /// Everything in one thread (the fast path for campaigns).
-    #[default]
-    Inproc,
-    /// One world process and one process per robot over iceoryx2.
-    Ipc,
-}
-
-impl Transport {
-    /// The name on the command line and in files.
-    pub fn name(self) -> &'static str {
-        match self {
-            Transport::Inproc => "inproc",
-            Transport::Ipc => "ipc",
-        }
-    }
-}
-
-impl std::fmt::Display for Transport {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(self.name())
-    }
-}
+pub use crate::transport::Transport;
 
 /// How a trial runs: the transport and, for [`Transport::Ipc`], its options.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -82,23 +56,11 @@ pub enum TrialError {
 /// ```
 pub fn run_trial(scenario: &Scenario, seed: u64, options: &RunOptions) -> Result<RunReport, TrialError> {
     match options.transport {
-        Transport::Inproc => run_trial_observed(scenario, seed, |_| {}).map(RunReport::of),
+        Transport::Inproc => Ok(RunReport::of(Simulation::new(scenario, seed)?.finish())),
         Transport::Ipc => {
             // the world process would refuse the scenario too; say so before spawning
             World::new(scenario, seed)?;
             Ok(crate::ipc::launcher::run(scenario, seed, &options.ipc)?)
         }
     }
-}
-
-/// Runs one whole trial in this thread, calling `on_tick` with the world after every
-/// tick (a recorder, say); the observer only reads, so the results are those of
-/// [`run_trial`].
-pub fn run_trial_observed(
-    scenario: &Scenario,
-    seed: u64,
-    mut on_tick: impl FnMut(&World),
-) -> Result<crate::TrialResults, TrialError> {
-    let world = crate::inproc::run(scenario, seed, |w, _| on_tick(w))?;
-    Ok(crate::TrialResults::from_world(scenario, seed, &world))
 }

@@ -16,7 +16,7 @@ use swarm_protocol::scenario::{
 use swarm_protocol::{ConfigError, Exchange, Scenario};
 
 use swarm_orchestrator::results::TrialResults;
-use swarm_orchestrator::{run_trial, run_trial_observed, RunOptions, RunReport, Transport};
+use swarm_orchestrator::{run_trial, RunOptions, RunReport, Simulation, Transport};
 use swarm_viz::record::{Recorder, Recording};
 
 /// Fault-tolerant foraging swarms after O'Keeffe, "Anticipating Degradation" (RA-L 2025).
@@ -669,9 +669,15 @@ fn run(args: &RunArgs) -> Result<(), CliError> {
         None => run_trial(&scenario, args.seed, &options),
         Some(path) => {
             let mut recorder = Recorder::create(path, &scenario, args.seed).map_err(CliError::Run)?;
-            let results = run_trial_observed(&scenario, args.seed, |w| recorder.on_tick(w));
+            let results = Simulation::new(&scenario, args.seed).map(|mut sim| {
+                while !sim.is_done() {
+                    sim.step();
+                    recorder.on_tick(sim.world());
+                }
+                sim.finish()
+            });
             recorder.finish().map_err(|e| CliError::Run(format!("--record {}: {e}", path.display())))?;
-            results.map(RunReport::of)
+            results.map(RunReport::of).map_err(swarm_orchestrator::TrialError::World)
         }
     }
     .map_err(|e| match e {

@@ -9,9 +9,10 @@ use iceoryx2::port::notifier::Notifier;
 use iceoryx2::prelude::*;
 use swarm_protocol::Scenario;
 
+use super::error::IpcError;
 use super::figures::Latency;
-use super::services::{clean_up_run, err, make_node, run_config, service_name, Svc};
-use super::{IpcError, IpcOptions};
+use super::options::IpcOptions;
+use super::services::{clean_up_run, make_node, run_config, service_name, Svc};
 
 /// One row of the table.
 #[derive(Clone, Debug)]
@@ -38,10 +39,10 @@ fn ports(node: &Node<Svc>, out: &str, inp: &str) -> Result<(Notifier<Svc>, Liste
             .max_notifiers(1)
             .max_nodes(2)
             .open_or_create()
-            .map_err(|e| err("ping-pong event", e))
+            .map_err(|e| IpcError::shared_memory("ping-pong event", e))
     };
-    let tx = ev(out)?.notifier_builder().create().map_err(|e| err("notifier", e))?;
-    let rx = ev(inp)?.listener_builder().create().map_err(|e| err("listener", e))?;
+    let tx = ev(out)?.notifier_builder().create().map_err(|e| IpcError::shared_memory("notifier", e))?;
+    let rx = ev(inp)?.listener_builder().create().map_err(|e| IpcError::shared_memory("listener", e))?;
     Ok((tx, rx))
 }
 
@@ -50,13 +51,15 @@ pub fn pong_main(run_id: &str) -> Result<(), IpcError> {
     let cfg = run_config(run_id)?;
     let node = make_node(&cfg, "pong")?;
     let (tx, rx) = ports(&node, "bench/pong", "bench/ping")?;
-    tx.notify().map_err(|e| err("hello", e))?;
+    tx.notify().map_err(|e| IpcError::messaging("sending the hello", e))?;
     loop {
-        let got = rx.timed_wait(|_| {}, Duration::from_secs(1)).map_err(|e| err("pong wait", e))?;
+        let got = rx
+            .timed_wait(|_| {}, Duration::from_secs(1))
+            .map_err(|e| IpcError::messaging("waiting for a ping", e))?;
         if got == 0 {
             return Ok(());
         }
-        tx.notify().map_err(|e| err("pong", e))?;
+        tx.notify().map_err(|e| IpcError::messaging("answering a ping", e))?;
     }
 }
 
@@ -68,21 +71,32 @@ pub fn ping_pong(round_trips: usize) -> Result<Latency, IpcError> {
         let cfg = run_config(&run_id)?;
         let node = make_node(&cfg, "ping")?;
         let (tx, rx) = ports(&node, "bench/ping", "bench/pong")?;
-        let exe = std::env::current_exe().map_err(|e| err("exe", e))?;
-        let mut child = std::process::Command::new(exe)
-            .args(["__pong", &run_id])
-            .stdin(Stdio::null())
-            .spawn()
-            .map_err(|e| err("spawn pong", e))?;
+        let exe = std::env::current_exe().map_err(|e| IpcError::NoExecutable(e.to_string()))?;
+        let mut child =
+            std::process::Command::new(&exe).args(["__pong", &run_id]).stdin(Stdio::null()).spawn().map_err(
+                |e| IpcError::Spawn {
+                    process: format!("[\"__pong\", {run_id:?}]"),
+                    exe: exe.display().to_string(),
+                    detail: e.to_string(),
+                },
+            )?;
         let mut lat = Vec::with_capacity(round_trips);
         let r = (|| {
-            if rx.timed_wait(|_| {}, Duration::from_secs(10)).map_err(|e| err("hello", e))? == 0 {
-                return Err(IpcError("the pong process did not start".into()));
+            if rx
+                .timed_wait(|_| {}, Duration::from_secs(10))
+                .map_err(|e| IpcError::messaging("waiting for the hello", e))?
+                == 0
+            {
+                return Err(IpcError::DidNotStart("pong".into()));
             }
             for k in 0..round_trips + round_trips / 10 {
                 let t = Instant::now();
-                tx.notify().map_err(|e| err("ping", e))?;
-                while rx.timed_wait(|_| {}, Duration::from_secs(2)).map_err(|e| err("ping wait", e))? == 0 {}
+                tx.notify().map_err(|e| IpcError::messaging("sending a ping", e))?;
+                while rx
+                    .timed_wait(|_| {}, Duration::from_secs(2))
+                    .map_err(|e| IpcError::messaging("waiting for the pong", e))?
+                    == 0
+                {}
                 if k >= round_trips / 10 {
                     lat.push(t.elapsed().as_nanos() as u64);
                 }

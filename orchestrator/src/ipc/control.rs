@@ -8,6 +8,8 @@ use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 use swarm_protocol::Scenario;
 
+use super::error::IpcError;
+
 /// The start-up hand-off the orchestrator writes to a world or agent process's stdin.
 ///
 /// The scenario travels as JSON text inside the bincode frame: its `FaultModel` is an
@@ -48,8 +50,8 @@ impl Handoff {
     }
 
     /// The scenario.
-    pub fn scenario(&self) -> Result<Scenario, String> {
-        serde_json::from_str(&self.scenario_json).map_err(|e| format!("bad scenario in hand-off: {e}"))
+    pub fn scenario(&self) -> Result<Scenario, IpcError> {
+        serde_json::from_str(&self.scenario_json).map_err(|e| IpcError::BadScenario(e.to_string()))
     }
 }
 

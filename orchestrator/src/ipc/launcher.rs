@@ -14,12 +14,14 @@ use super::names;
 use swarm_protocol::radio::Deliveries;
 use swarm_protocol::Scenario;
 
+use super::error::IpcError;
 use super::figures::{AgentReport, Communication, ProcessFigures, ServiceLoad, Wakeups, WorldReport};
+use super::options::IpcOptions;
 use super::peer::PeerRejections;
 use super::services::clean_up_run;
-use super::{IpcError, IpcOptions};
 use crate::report::RunReport;
 use crate::results::TrialResults;
+use crate::transport::Transport;
 
 static INTERRUPTED: AtomicBool = AtomicBool::new(false);
 
@@ -85,10 +87,15 @@ impl Proc {
             // which stops the run in order.
             .process_group(0)
             .spawn()
-            .map_err(|e| IpcError(format!("cannot start {args:?}: {e}")))?;
+            .map_err(|e| IpcError::Spawn {
+                process: format!("{args:?}"),
+                exe: exe.display().to_string(),
+                detail: e.to_string(),
+            })?;
         let mut stdin = child.stdin.take();
         if let Some(s) = stdin.as_mut() {
-            write_frame(s, handoff).map_err(|e| IpcError(format!("cannot hand off to {args:?}: {e}")))?;
+            write_frame(s, handoff)
+                .map_err(|e| IpcError::control_plane(&format!("handing off to {args:?}"), e))?;
         }
         Ok(Self { child, stdin, exited: false })
     }
@@ -113,9 +120,7 @@ impl Proc {
 pub fn run(scenario: &Scenario, seed: u64, opts: &IpcOptions) -> Result<RunReport, IpcError> {
     let exe = match &opts.exe {
         Some(p) => p.clone(),
-        None => {
-            std::env::current_exe().map_err(|e| IpcError(format!("cannot find the swarm executable: {e}")))?
-        }
+        None => std::env::current_exe().map_err(|e| IpcError::NoExecutable(e.to_string()))?,
     };
     raise_fd_limit();
     INTERRUPTED.store(false, Ordering::SeqCst);
@@ -125,7 +130,7 @@ pub fn run(scenario: &Scenario, seed: u64, opts: &IpcOptions) -> Result<RunRepor
     handoff.inject_bad_at_tick = opts.inject_bad_at_tick;
     handoff.max_speed = opts.max_speed;
     if CellGrid::of(scenario).is_some() {
-        let world = swarm_world::World::new(scenario, seed).map_err(|e| IpcError(e.to_string()))?;
+        let world = swarm_world::World::new(scenario, seed).map_err(|e| IpcError::Scenario(e.to_string()))?;
         handoff.initial_positions = world.observations().iter().map(|o| [o.pose[0], o.pose[1]]).collect();
     }
     let n = scenario.trial.robots as usize;
@@ -136,10 +141,10 @@ pub fn run(scenario: &Scenario, seed: u64, opts: &IpcOptions) -> Result<RunRepor
     restore_handlers(old_handlers);
     let (world_report, agent_reports) = outcome?;
     if !left.is_empty() {
-        return Err(IpcError(format!("run {run_id} left iceoryx2 files behind: {left:?}")));
+        return Err(IpcError::LeftBehind { run_id, files: left });
     }
-    let results: TrialResults = serde_json::from_str(&world_report.results_json)
-        .map_err(|e| IpcError(format!("bad results from the world: {e}")))?;
+    let results: TrialResults =
+        serde_json::from_str(&world_report.results_json).map_err(|e| IpcError::BadResults(e.to_string()))?;
     let cells = CellGrid::of(scenario).is_some();
     let communication = communication(&run_id, n, &world_report, &agent_reports, scenario.dt(), cells);
     Ok(RunReport { results, communication: Some(communication) })
@@ -194,9 +199,7 @@ fn supervise(exe: &std::path::Path, run_id: &str, n: usize, handoff: &Handoff) -
             }
             None => "vanished".into(),
         };
-        return Err(IpcError(format!(
-            "the world process of run {run_id} {how} before the trial ended; stopped all {n} agents and cleaned up"
-        )));
+        return Err(IpcError::WorldDied { run_id: run_id.into(), how, agents: n });
     };
 
     // The world has asked the agents to exit; give them a moment, then stop the rest (a
@@ -224,14 +227,9 @@ fn supervise(exe: &std::path::Path, run_id: &str, n: usize, handoff: &Handoff) -
     Ok((report, agent_reports))
 }
 
-fn communication(
-    run_id: &str,
-    n: usize,
-    w: &WorldReport,
-    agents: &[AgentReport],
-    dt: f64,
-    cells: bool,
-) -> Communication {
+/// What each service carried: per robot its observations (and their wake-ups) and its
+/// commands, per peer service its beacons and windows, and the world's wake-ups.
+fn service_loads(n: usize, w: &WorldReport, agents: &[AgentReport], cells: bool) -> Vec<ServiceLoad> {
     use std::mem::size_of;
     use swarm_protocol::{Beacon, BehaviouralWindow, Command, Observation};
     let mut services = Vec::with_capacity(2 * n + 3);
@@ -295,6 +293,18 @@ fn communication(
         messages: agents.iter().map(|a| a.command_notifies).sum(),
         bytes: 0,
     });
+    services
+}
+
+fn communication(
+    run_id: &str,
+    n: usize,
+    w: &WorldReport,
+    agents: &[AgentReport],
+    dt: f64,
+    cells: bool,
+) -> Communication {
+    let services = service_loads(n, w, agents, cells);
     let mut rejected = PeerRejections::default();
     agents.iter().for_each(|a| {
         rejected.add(&a.beacons_rejected);
@@ -304,7 +314,7 @@ fn communication(
     let mut processes = vec![ProcessFigures::of_self("orchestrator", 0), w.process.clone()];
     processes.extend(agents.iter().map(|a| a.process.clone()));
     Communication {
-        transport: crate::Transport::Ipc,
+        transport: Transport::Ipc,
         run_id: run_id.into(),
         interrupted: w.interrupted,
         ticks: w.ticks,

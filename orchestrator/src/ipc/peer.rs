@@ -1,9 +1,9 @@
 //! Agent-to-agents messages: one publish-subscribe service per message kind, read in
 //! robot-id order and validated on arrival.
 //!
-//! A kind is a [`PeerMessage`]: the beacon now, and the fault detector's behavioural
-//! window later. Adding a kind is an `impl PeerMessage`, one more
-//! [`super::services::create_peer_service`] in the world and one more [`PeerLink`] in
+//! A kind is a [`PeerMessage`]: the beacon and the fault detector's behavioural window.
+//! Adding a kind is an `impl PeerMessage`, one more
+//! [`super::services::create_peer_services`] in the world and one more [`PeerLink`] in
 //! the agent; the tick protocol does not change. Every peer message of tick `t` is in
 //! shared memory before the world publishes observation `t + 1`, so the observation's
 //! event is the only wake-up an agent needs.
@@ -15,49 +15,11 @@ use iceoryx2::port::subscriber::Subscriber;
 use iceoryx2::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
-use swarm_protocol::{Beacon, BehaviouralWindow, Broadcast, RobotId, WINDOW_CAPACITY};
+use swarm_protocol::RobotId;
 
-use super::services::{err, service_name, Held, Svc};
-use super::IpcError;
-
-/// A fixed-size message every agent sends to every other agent.
-pub trait PeerMessage: Broadcast + std::fmt::Debug + ZeroCopySend + 'static {
-    /// The service's kind (see [`names::peer_service`]).
-    const KIND: &'static str;
-    /// The tick it was sent in.
-    fn tick(&self) -> u64;
-    /// True if every value in it is finite and every count within its capacity.
-    fn is_well_formed(&self) -> bool;
-    /// A value to fill empty slots with (never handed out).
-    fn placeholder() -> Self;
-}
-
-impl PeerMessage for Beacon {
-    const KIND: &'static str = names::BEACON_KIND;
-    fn tick(&self) -> u64 {
-        self.tick
-    }
-    fn is_well_formed(&self) -> bool {
-        (self.link_count as usize) <= self.links.len() && self.links().iter().all(|l| l.distance.is_finite())
-    }
-    fn placeholder() -> Self {
-        Beacon::empty(0, 0)
-    }
-}
-
-impl PeerMessage for BehaviouralWindow {
-    const KIND: &'static str = names::WINDOW_KIND;
-    fn tick(&self) -> u64 {
-        self.tick
-    }
-    fn is_well_formed(&self) -> bool {
-        (self.len as usize) <= WINDOW_CAPACITY
-            && self.motor().iter().chain(self.sensor()).all(|v| v.is_finite())
-    }
-    fn placeholder() -> Self {
-        BehaviouralWindow::empty(0, 0)
-    }
-}
+use super::error::IpcError;
+use super::peer_kind::PeerMessage;
+use super::services::{service_name, Held, Svc};
 
 /// Peer messages an agent refused (never used), by reason.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
@@ -115,7 +77,7 @@ impl<M: PeerMessage> CellRoute<'_, M> {
             .service_builder(&service_name(&names::peer_cell_service(M::KIND, cell))?)
             .publish_subscribe::<M>()
             .open()
-            .map_err(|e| err(M::KIND, e))
+            .map_err(|e| IpcError::shared_memory(&format!("the {} service", M::KIND), e))
     }
 
     /// Subscribes to what `pose` needs and drops what it no longer does; moves the
@@ -125,7 +87,11 @@ impl<M: PeerMessage> CellRoute<'_, M> {
         self.subscribers.retain(|c, _| kept.binary_search(c).is_ok());
         for c in self.grid.subscribed(pose) {
             if !self.subscribers.contains_key(&c) {
-                let sub = self.service(c)?.subscriber_builder().create().map_err(|e| err(M::KIND, e))?;
+                let sub = self
+                    .service(c)?
+                    .subscriber_builder()
+                    .create()
+                    .map_err(|e| IpcError::shared_memory(&format!("the {} service", M::KIND), e))?;
                 self.subscribers.insert(c, sub);
             }
         }
@@ -145,7 +111,7 @@ impl<M: PeerMessage> CellRoute<'_, M> {
                 .publisher_builder()
                 .max_loaned_samples(1)
                 .create()
-                .map_err(|e| err(M::KIND, e))?;
+                .map_err(|e| IpcError::shared_memory(&format!("the {} service", M::KIND), e))?;
             self.publishers.insert(here, (p, tick));
         }
         let entry = self.publishers.get_mut(&here).expect("just inserted");
@@ -201,19 +167,20 @@ impl<'n, M: PeerMessage> PeerLink<'n, M> {
                         .service_builder(&service_name(&names::peer_service(M::KIND, g))?)
                         .publish_subscribe::<M>()
                         .open()
-                        .map_err(|e| err(M::KIND, e))?;
+                        .map_err(|e| IpcError::shared_memory(&format!("the {} service", M::KIND), e))?;
                     if g == me as usize / per {
-                        publisher = Some(
-                            ps.publisher_builder()
-                                .max_loaned_samples(1)
-                                .create()
-                                .map_err(|e| err(M::KIND, e))?,
-                        );
+                        publisher =
+                            Some(ps.publisher_builder().max_loaned_samples(1).create().map_err(|e| {
+                                IpcError::shared_memory(&format!("the {} service", M::KIND), e)
+                            })?);
                     }
-                    subscribers.push(ps.subscriber_builder().create().map_err(|e| err(M::KIND, e))?);
+                    subscribers.push(
+                        ps.subscriber_builder()
+                            .create()
+                            .map_err(|e| IpcError::shared_memory(&format!("the {} service", M::KIND), e))?,
+                    );
                 }
-                let publisher =
-                    publisher.ok_or_else(|| IpcError(format!("robot {me} is in no peer group of {n}")))?;
+                let publisher = publisher.ok_or_else(|| IpcError::NoPeerGroup { robot: me, robots: n })?;
                 Route::Groups { publisher, subscribers }
             }
             Some(grid) => {
@@ -276,10 +243,10 @@ impl<'n, M: PeerMessage> PeerLink<'n, M> {
         };
         publisher
             .loan_uninit()
-            .map_err(|e| err(M::KIND, e))?
+            .map_err(|e| IpcError::messaging(&format!("sending a {}", M::KIND), e))?
             .write_payload(m)
             .send()
-            .map_err(|e| err(M::KIND, e))?;
+            .map_err(|e| IpcError::messaging(&format!("sending a {}", M::KIND), e))?;
         self.sent += 1;
         Ok(())
     }
@@ -300,7 +267,9 @@ impl<'n, M: PeerMessage> PeerLink<'n, M> {
             Route::Cells(r) => (&[][..], Some(r.subscribers.values())),
         };
         for sub in groups.iter().chain(cells.into_iter().flatten()) {
-            while let Some(s) = sub.receive().map_err(|e| err(M::KIND, e))? {
+            while let Some(s) =
+                sub.receive().map_err(|e| IpcError::messaging(&format!("receiving {}s", M::KIND), e))?
+            {
                 let m: &M = &s;
                 let from = m.sender() as usize;
                 let b = (m.tick() % 2) as usize;

@@ -15,14 +15,14 @@ use iceoryx2::port::subscriber::Subscriber;
 use iceoryx2::prelude::*;
 use swarm_protocol::{Beacon, BehaviouralWindow, Command, Observation, RobotId};
 
-use super::peer::PeerMessage;
-use super::IpcError;
+use super::error::IpcError;
+use super::peer_kind::PeerMessage;
 
 /// The iceoryx2 service flavour of every port: inter-process, shared memory.
 pub type Svc = ipc::Service;
 
-pub(crate) fn err(what: &str, e: impl std::fmt::Debug) -> IpcError {
-    IpcError(format!("{what}: {e:?}"))
+fn err(what: &str, e: impl std::fmt::Debug) -> IpcError {
+    IpcError::shared_memory(what, e)
 }
 
 /// The directory iceoryx2 keeps its files in by default (`/tmp/iceoryx2`). Runs do not
@@ -116,60 +116,10 @@ impl WorldPorts {
         let mut obs_notify = Vec::with_capacity(n);
         let mut cmd_sub = Vec::with_capacity(n);
         for i in 0..n as RobotId {
-            let name = service_name(&names::observation_service(i))?;
-            // world -> agent i: one publisher, one subscriber, two nodes.
-            let ps = node
-                .service_builder(&name)
-                .publish_subscribe::<Observation>()
-                .max_publishers(1)
-                .max_subscribers(1)
-                .max_nodes(2)
-                .history_size(0)
-                .subscriber_max_buffer_size(2)
-                .subscriber_max_borrowed_samples(1)
-                .enable_safe_overflow(true)
-                .create()
-                .map_err(|e| err("observation service", e))?;
-            obs_pub.push(
-                ps.publisher_builder()
-                    .max_loaned_samples(1)
-                    .create()
-                    .map_err(|e| err("observation publisher", e))?,
-            );
-            let ev = node
-                .service_builder(&name)
-                .event()
-                .max_notifiers(1)
-                .max_listeners(1)
-                .max_nodes(2)
-                .event_id_max_value(event::MAX)
-                .create()
-                .map_err(|e| err("observation event", e))?;
-            obs_notify.push(
-                ev.notifier_builder()
-                    .default_event_id(EventId::new(event::DATA))
-                    .create()
-                    .map_err(|e| err("observation notifier", e))?,
-            );
-            // agent i -> world: one publisher, one subscriber, two nodes.
-            let cps = node
-                .service_builder(&service_name(&names::command_service(i))?)
-                .publish_subscribe::<Command>()
-                .max_publishers(1)
-                .max_subscribers(1)
-                .max_nodes(2)
-                .history_size(0)
-                .subscriber_max_buffer_size(QUEUE_DEPTH)
-                .subscriber_max_borrowed_samples(1)
-                .enable_safe_overflow(true)
-                .create()
-                .map_err(|e| err("command service", e))?;
-            cmd_sub.push(
-                cps.subscriber_builder()
-                    .buffer_size(QUEUE_DEPTH)
-                    .create()
-                    .map_err(|e| err("command subscriber", e))?,
-            );
+            let (p, e, c) = robot_services(node, i)?;
+            obs_pub.push(p);
+            obs_notify.push(e);
+            cmd_sub.push(c);
         }
         // every agent -> world: the wake-up, N notifiers, one listener.
         let cev = node
@@ -193,6 +143,63 @@ impl WorldPorts {
         let peer = create_peer_services::<Beacon>(node, n, QUEUE_DEPTH, cells)?;
         Ok(Self { obs_pub, obs_notify, cmd_sub, cmd_listen, _peer: peer, _windows: windows })
     }
+}
+
+/// The ports of one robot's services as the world holds them: world -> agent `i`
+/// (observations and their wake-ups) and agent `i` -> world (commands).
+type RobotPorts = (Publisher<Svc, Observation, ()>, Notifier<Svc>, Subscriber<Svc, Command, ()>);
+
+/// Creates robot `i`'s observation and command services, with their world-side ports.
+fn robot_services(node: &Node<Svc>, i: RobotId) -> Result<RobotPorts, IpcError> {
+    let name = service_name(&names::observation_service(i))?;
+    // world -> agent i: one publisher, one subscriber, two nodes.
+    let ps = node
+        .service_builder(&name)
+        .publish_subscribe::<Observation>()
+        .max_publishers(1)
+        .max_subscribers(1)
+        .max_nodes(2)
+        .history_size(0)
+        .subscriber_max_buffer_size(2)
+        .subscriber_max_borrowed_samples(1)
+        .enable_safe_overflow(true)
+        .create()
+        .map_err(|e| err("observation service", e))?;
+    let observations =
+        ps.publisher_builder().max_loaned_samples(1).create().map_err(|e| err("observation publisher", e))?;
+    let ev = node
+        .service_builder(&name)
+        .event()
+        .max_notifiers(1)
+        .max_listeners(1)
+        .max_nodes(2)
+        .event_id_max_value(event::MAX)
+        .create()
+        .map_err(|e| err("observation event", e))?;
+    let wake = ev
+        .notifier_builder()
+        .default_event_id(EventId::new(event::DATA))
+        .create()
+        .map_err(|e| err("observation notifier", e))?;
+    // agent i -> world: one publisher, one subscriber, two nodes.
+    let cps = node
+        .service_builder(&service_name(&names::command_service(i))?)
+        .publish_subscribe::<Command>()
+        .max_publishers(1)
+        .max_subscribers(1)
+        .max_nodes(2)
+        .history_size(0)
+        .subscriber_max_buffer_size(QUEUE_DEPTH)
+        .subscriber_max_borrowed_samples(1)
+        .enable_safe_overflow(true)
+        .create()
+        .map_err(|e| err("command service", e))?;
+    let commands = cps
+        .subscriber_builder()
+        .buffer_size(QUEUE_DEPTH)
+        .create()
+        .map_err(|e| err("command subscriber", e))?;
+    Ok((observations, wake, commands))
 }
 
 /// The name of the peer service of kind `M` an agent waits for: the one created last.
@@ -234,7 +241,7 @@ pub fn create_peer_services<M: PeerMessage>(
                 .subscriber_max_borrowed_samples(1)
                 .enable_safe_overflow(true)
                 .create()
-                .map_err(|e| err(M::KIND, e))
+                .map_err(|e| err(&format!("the {} service", M::KIND), e))
         })
         .collect()
 }

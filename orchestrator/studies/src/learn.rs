@@ -90,11 +90,14 @@ pub fn learn(spec: &LearnSpec, mut progress: impl FnMut(usize, usize)) -> Result
     let runs: Vec<(u64, &Scenario)> =
         spec.seeds.iter().flat_map(|&seed| [(seed, &s), (seed, &healthy_run)]).collect();
     for (i, &(seed, scenario)) in runs.iter().enumerate() {
-        let run = swarm_orchestrator::inproc::run(scenario, seed, |world, agents| {
+        let mut sim = swarm_orchestrator::Simulation::new(scenario, seed).map_err(|e| e.to_string())?;
+        while !sim.is_done() {
+            sim.step();
+            let world = sim.world();
             if !world.tick().is_multiple_of(every) {
-                return;
+                continue;
             }
-            for agent in agents {
+            for agent in sim.controllers() {
                 let Some((pm, ps)) = agent.detector().and_then(|d| d.latest_signatures()) else { continue };
                 let c = world.coefficients(agent.id());
                 let dm = c.get(LEFT).min(c.get(RIGHT));
@@ -112,8 +115,7 @@ pub fn learn(spec: &LearnSpec, mut progress: impl FnMut(usize, usize)) -> Result
                     healthy_sensor.offer(ps, det.add_rule, det.theta_add, &[], det.sensor.learned);
                 }
             }
-        });
-        run.map_err(|e| e.to_string())?;
+        }
         progress(i + 1, runs.len());
     }
     let _ = std::fs::remove_file(&empty);

@@ -8,9 +8,9 @@ use serde::{Deserialize, Serialize};
 use swarm_protocol::{Exchange, Scenario};
 
 use super::model::{run_model, Hearing, RunModel};
-use swarm_orchestrator::inproc::run_measured;
 use swarm_orchestrator::ipc::{launcher, IpcOptions};
 use swarm_orchestrator::trial::TrialError;
+use swarm_orchestrator::Simulation;
 use swarm_orchestrator::Transport;
 
 /// What one trial of the grid measured. Figures a transport cannot measure are `None`
@@ -95,15 +95,17 @@ fn inproc_run(s: &Scenario, seed: u64) -> Result<InprocRun, TrialError> {
     let mut det = (0u64, 0u64, 0u64);
     let mut tick_ns = Vec::with_capacity(s.ticks() as usize);
     let mut last = Instant::now();
-    let (world, figures) = run_measured(s, seed, |_, agents| {
+    let mut sim = Simulation::new(s, seed).map_err(TrialError::World)?;
+    while !sim.is_done() {
+        sim.step();
         let now = Instant::now();
         tick_ns.push((now - last).as_nanos() as u64);
         last = now;
-        det = agents.iter().filter_map(|a| a.detector()).fold((0, 0, 0), |d, x| {
+        det = sim.controllers().filter_map(|a| a.detector()).fold((0, 0, 0), |d, x| {
             (d.0 + x.window_matches(), d.1 + x.suppressing_windows(), d.2 + x.updates())
         });
-    })
-    .map_err(TrialError::World)?;
+    }
+    let figures = sim.figures();
     let per = |v: u64| if det.2 == 0 { 0.0 } else { v as f64 / det.2 as f64 };
     Ok(InprocRun {
         hearing: Hearing { others_heard: figures.others_heard.clone() },
@@ -111,7 +113,7 @@ fn inproc_run(s: &Scenario, seed: u64) -> Result<InprocRun, TrialError> {
         suppressors_per_update: per(det.1),
         tick_ns,
         figures,
-        results_json: swarm_orchestrator::results::TrialResults::from_world(s, seed, &world).to_json(),
+        results_json: sim.finish().to_json(),
     })
 }
 

@@ -103,7 +103,11 @@ mod tests {
         s.trial.duration_s = seconds;
         let path = std::env::temp_dir().join(format!("swarm-reader-{}-{seconds}.mcap", std::process::id()));
         let mut rec = Recorder::create(&path, &s, 5).unwrap();
-        swarm_orchestrator::inproc::run(&s, 5, |w, _| rec.on_tick(w)).unwrap();
+        let mut sim = swarm_orchestrator::Simulation::new(&s, 5).unwrap();
+        while !sim.is_done() {
+            sim.step();
+            rec.on_tick(sim.world());
+        }
         rec.finish().unwrap();
         let bytes = std::fs::read(&path).unwrap();
         std::fs::remove_file(&path).unwrap();

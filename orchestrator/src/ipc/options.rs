@@ -1,0 +1,22 @@
+//! The options of an ipc run.
+
+/// Options of an ipc run.
+#[derive(Clone, Debug, PartialEq)]
+pub struct IpcOptions {
+    /// Wall-clock milliseconds after which a silent agent is treated as dead.
+    pub agent_timeout_ms: u64,
+    /// Run at most this many times real time (0: as fast as possible).
+    pub max_speed: f64,
+    /// Test hook: at this tick every agent also sends malformed messages (0: never).
+    pub inject_bad_at_tick: u64,
+    /// The executable to start the world and agents from (`swarm`, or a researcher's own
+    /// binary serving them with [`super::entry::serve`]); `None`: this process's own
+    /// executable (right for the CLI; a test binary names the `swarm` binary here).
+    pub exe: Option<std::path::PathBuf>,
+}
+
+impl Default for IpcOptions {
+    fn default() -> Self {
+        Self { agent_timeout_ms: 2000, max_speed: 0.0, inject_bad_at_tick: 0, exe: None }
+    }
+}
