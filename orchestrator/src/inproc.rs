@@ -129,7 +129,7 @@ impl<C: Controller> Simulation<C> {
         self.beacons_next.clear();
         self.windows_next.clear();
         // the ticks the detector updates at: a whole period and a full window behind
-        let timed = self.updates.is_some_and(|(every, len)| t > 0 && t % every == 0 && t >= len);
+        let timed = self.updates.is_some_and(|(every, len)| t > 0 && t.is_multiple_of(every) && t >= len);
         let observations = self.world.observations();
         self.others_heard.push(observations.iter().map(|o| o.radio.count.saturating_sub(1) as u64).sum());
         for (host, obs) in self.hosts.iter_mut().zip(observations) {

@@ -22,8 +22,8 @@ pub fn command_service(robot: RobotId) -> String {
 /// The world's wake-up: one event service every agent notifies after its command.
 pub const COMMAND_EVENT: &str = "swarm/cmd";
 
-/// Agent-to-agents messages of one kind (`beacon` now; the fault detector's behavioural
-/// window later) from the senders of `group` (see [`peer_groups`]): every agent of the
+/// Agent-to-agents messages of one kind (`beacon`, or the fault detector's behavioural
+/// `window`) from the senders of `group` (see [`peer_groups`]): every agent of the
 /// group publishes on it, every agent subscribes to every group. No event service: a
 /// peer message of tick `t` is always in shared memory before the world publishes the
 /// observation of `t + 1`, which is the wake-up.

@@ -180,7 +180,7 @@ impl<'n, M: PeerMessage> PeerLink<'n, M> {
                             .map_err(|e| IpcError::shared_memory(&format!("the {} service", M::KIND), e))?,
                     );
                 }
-                let publisher = publisher.ok_or_else(|| IpcError::NoPeerGroup { robot: me, robots: n })?;
+                let publisher = publisher.ok_or(IpcError::NoPeerGroup { robot: me, robots: n })?;
                 Route::Groups { publisher, subscribers }
             }
             Some(grid) => {

@@ -190,10 +190,10 @@ impl<'c> WorldProcess<'c> {
                 // (about 1 ms per 10 nodes), and start-up is busy enough.
                 last_sweep = Instant::now();
                 let (_, dead) = sweep_nodes(self.cfg)?;
-                for robot in 0..n {
-                    if !hello[robot] && self.live[robot] && Self::is_agent_node(&dead, robot) {
+                for (robot, said) in hello.iter_mut().enumerate() {
+                    if !*said && self.live[robot] && Self::is_agent_node(&dead, robot) {
                         self.live[robot] = false;
-                        hello[robot] = true;
+                        *said = true;
                         self.deaths.push(Death { robot: robot as u32, tick: 0, cause: "exited".into() });
                     }
                 }
