@@ -168,11 +168,14 @@ fn sample_run(
     let det = scenario.detector.clone();
     let Samples { motor, sensor, healthy_motor, healthy_sensor, .. } = &mut *samples;
     let (mut labelled_motor, mut labelled_sensor) = (0usize, 0usize);
-    let run = swarm_orchestrator::inproc::run(scenario, seed, |world, agents| {
+    let mut sim = swarm_orchestrator::Simulation::new(scenario, seed).map_err(|e| e.to_string())?;
+    while !sim.is_done() {
+        sim.step();
+        let world = sim.world();
         if !world.tick().is_multiple_of(every) {
-            return;
+            continue;
         }
-        for agent in agents {
+        for agent in sim.controllers() {
             let Some((pm, ps)) = agent.detector().and_then(|d| d.latest_signatures()) else { continue };
             let c = world.coefficients(agent.id());
             let dm = c.get(LEFT).min(c.get(RIGHT));
@@ -190,10 +193,10 @@ fn sample_run(
                 healthy_sensor.offer(ps, det.add_rule, det.theta_add, &[], det.sensor.learned);
             }
         }
-    });
+    }
     samples.labelled_motor += labelled_motor;
     samples.labelled_sensor += labelled_sensor;
-    run.map(|_| ()).map_err(|e| e.to_string())
+    Ok(())
 }
 
 /// The signatures of a repertoire, thinned to the candidates examined.

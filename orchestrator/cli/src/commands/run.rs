@@ -3,7 +3,7 @@
 use std::time::Instant;
 
 use swarm_orchestrator::files::write_atomically;
-use swarm_orchestrator::{run_trial, run_trial_observed, RunOptions, RunReport, Transport};
+use swarm_orchestrator::{run_trial, RunOptions, RunReport, Simulation, Transport};
 use swarm_viz::record::Recorder;
 
 use crate::args::RunArgs;
@@ -52,9 +52,15 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
         Some(path) => {
             let mut recorder =
                 Recorder::create(path, &scenario, args.seed).map_err(|e| CliError::Run(e.to_string()))?;
-            let results = run_trial_observed(&scenario, args.seed, |w| recorder.on_tick(w));
+            let results = Simulation::new(&scenario, args.seed).map(|mut sim| {
+                while !sim.is_done() {
+                    sim.step();
+                    recorder.on_tick(sim.world());
+                }
+                sim.finish()
+            });
             recorder.finish().map_err(|e| CliError::Run(format!("--record {}: {e}", path.display())))?;
-            results.map(RunReport::of)
+            results.map(RunReport::of).map_err(swarm_orchestrator::TrialError::World)
         }
     }
     .map_err(|e| match e {
