@@ -218,3 +218,27 @@ fn cell_routing_of_local_exchange_gives_the_inproc_trial_with_moves_replacements
     let f = swarm_orchestrator::inproc::run(&b, 42).unwrap().figures();
     assert_eq!(c.delivered, f.delivered);
 }
+
+#[test]
+fn a_controller_of_ones_own_runs_over_ipc_from_its_own_binary_as_it_runs_in_process() {
+    // `cargo test` builds the CLI package's examples beside the `swarm` binary; this one
+    // serves the world and agent processes itself with a circling controller, runs the
+    // trial both ways and exits 0 only if the results agree
+    let exe = swarm_bin().parent().unwrap().join("examples/own_controller");
+    assert!(
+        exe.exists(),
+        "{} was not built: `cargo test` builds it, `cargo test --test system` alone does not \
+         (`cargo build --release --examples` first)",
+        exe.display()
+    );
+    let o = std::process::Command::new(&exe).output().unwrap();
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{stderr}");
+    assert!(stderr.contains("ipc: 4 agent processes, 120 ticks"), "{stderr}");
+    let r: swarm_orchestrator::TrialResults = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(r.scenario.trial.robots, 4);
+    // the circling controller, not the paper's: no robot forages, every one moved
+    assert_eq!(r.total_resources, 0);
+    assert!(r.robots.iter().all(|x| x.energy_used > 0.0), "{:?}", r.robots);
+    assert!(r.detections.is_empty());
+}
