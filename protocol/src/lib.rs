@@ -6,10 +6,16 @@
 //! - [`message`]: the fixed-size, `#[repr(C)]`, pointer-free messages of the tick
 //!   protocol: [`Observation`] (world to agent), [`Command`] (agent to world) and
 //!   [`Beacon`] and [`BehaviouralWindow`] (agent to agents).
+//! - [`validity`]: the one rule of which commands a world may apply.
 //! - [`radio`]: who hears whom (the `global` and `local` window-exchange policies).
+//! - [`seed`]: the derivation of every random stream from the run's seed.
+//! - [`angle`]: angle arithmetic that gives the same bits on every platform.
 //! - [`error`]: configuration errors that name the field and the accepted values.
 //!
-//! The protocol crate holds data only: no physics, no control logic.
+//! The protocol crate holds data only: no physics, no control logic, no transport.
+//! Features: `zero-copy` derives iceoryx2's `ZeroCopySend` on every message (the
+//! multi-process runtime enables it), `clap` derives clap's `ValueEnum` on the scenario's
+//! enums (the command line enables it).
 #![warn(missing_docs)]
 
 pub mod angle;
