@@ -350,12 +350,21 @@ pub fn sweep_nodes(cfg: &Config) -> Result<(Vec<String>, Vec<String>), IpcError>
 /// only when no process of the run is alive any more; returns what is still left.
 pub fn clean_up_run(run_id: &str) -> Vec<PathBuf> {
     if let Ok(cfg) = run_config(run_id) {
-        let _ = sweep_nodes(&cfg);
-        if let Ok((alive, _)) = sweep_nodes(&cfg) {
-            if alive.is_empty() {
-                // SAFETY: no process of this run is alive (checked just above), so nothing
-                // uses the segment.
-                let _ = unsafe { iceoryx2::testing::remove_global_mgmt_segment::<Svc>(&cfg) };
+        // A process killed a moment ago may still hold its node's lock: give the sweep a
+        // few tries before deciding that a node is alive.
+        for attempt in 0..CLEANUP_TRIES {
+            let _ = sweep_nodes(&cfg);
+            if let Ok((alive, _)) = sweep_nodes(&cfg) {
+                if alive.is_empty() {
+                    // SAFETY: no process of this run is alive (checked just above), so
+                    // nothing uses the segment.
+                    let _ = unsafe { iceoryx2::testing::remove_global_mgmt_segment::<Svc>(&cfg) };
+                    remove_orphaned_files(run_id);
+                    break;
+                }
+            }
+            if attempt + 1 < CLEANUP_TRIES {
+                std::thread::sleep(std::time::Duration::from_millis(50));
             }
         }
     }
@@ -366,6 +375,27 @@ pub fn clean_up_run(run_id: &str) -> Vec<PathBuf> {
     // The shared parent, only if no other run uses it (fails harmlessly otherwise).
     let _ = std::fs::remove_dir(iceoryx_dir());
     leftovers(run_id)
+}
+
+/// How many times [`clean_up_run`] sweeps, 50 ms apart, before it leaves a node for alive.
+const CLEANUP_TRIES: usize = 20;
+
+/// Removes the files of a run none of whose nodes is alive: the static configurations of
+/// services whose dead owners the sweep did not account for (a world killed while its
+/// agents still held the services open). The run's prefix and root are its own, so no
+/// other run's file goes with them.
+fn remove_orphaned_files(run_id: &str) {
+    for path in leftovers(run_id).into_iter().rev() {
+        match std::fs::symlink_metadata(&path) {
+            Ok(m) if m.is_dir() => {
+                let _ = std::fs::remove_dir(&path);
+            }
+            Ok(_) => {
+                let _ = std::fs::remove_file(&path);
+            }
+            Err(_) => {}
+        }
+    }
 }
 
 /// What the run's files hold in shared memory (and its root directory) right now: the
