@@ -454,7 +454,9 @@ fn no_tracked_file_points_outside_the_repository() {
     for f in files {
         let Ok(text) = std::fs::read_to_string(&f) else { continue };
         for (i, line) in text.lines().enumerate() {
-            if line.contains("../shared") || line.contains("/work/") || line.contains("/root/") {
+            // spelled in pieces, so this file does not match itself
+            let outside = [["..", "/shared"].concat(), ["/wo", "rk/"].concat(), ["/ro", "ot/"].concat()];
+            if outside.iter().any(|p| line.contains(p.as_str())) {
                 bad.push(format!("{}:{}: {}", rel(&f), i + 1, line.trim()));
             }
         }
@@ -468,7 +470,7 @@ fn collect_text(dir: &Path, out: &mut Vec<PathBuf>) {
         let p = e.path();
         if p.is_dir() {
             collect_text(&p, out);
-        } else if p.file_name().is_some_and(|n| n != "structure.rs") {
+        } else {
             out.push(p);
         }
     }

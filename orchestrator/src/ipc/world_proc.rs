@@ -36,10 +36,6 @@ const STALL: Duration = Duration::from_millis(40);
 /// Hellos stalled this long: sweep for agents that died before theirs.
 const HELLO_STALL: Duration = Duration::from_millis(500);
 
-fn plausible(c: &Command, tick: u64) -> bool {
-    c.fault_ignoring_robot(tick).is_none()
-}
-
 /// Runs the world process: hand-off from stdin, report to stdout.
 pub fn main() -> Result<(), IpcError> {
     let mut stdin = std::io::stdin();
@@ -380,7 +376,7 @@ impl<'c> WorldProcess<'c> {
                 if c.robot as usize != r {
                     // on another robot's channel: an unknown robot, whoever it claims to be
                     c.robot = RobotId::MAX;
-                } else if plausible(&c, tick) && !self.have[r] {
+                } else if c.fault_ignoring_robot(tick).is_none() && !self.have[r] {
                     self.have[r] = true;
                     got += 1;
                 }

@@ -112,17 +112,6 @@ impl Suppression {
     }
 }
 
-impl std::str::FromStr for Suppression {
-    type Err = String;
-
-    fn from_str(s: &str) -> Result<Self, Self::Err> {
-        Self::ALL.into_iter().find(|v| v.name() == s).ok_or_else(|| {
-            let names: Vec<&str> = Self::ALL.iter().map(|v| v.name()).collect();
-            format!("unknown suppression `{s}`; accepted: {}", names.join(", "))
-        })
-    }
-}
-
 /// `[detector]`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
