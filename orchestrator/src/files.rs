@@ -1,20 +1,19 @@
-//! Writing outputs: results, manifests and reports are replaced whole, never half-written.
+//! Writing outputs: results, recordings, figures, manifests and reports are replaced
+//! whole, never half-written, never through a link or onto a device, and every output path
+//! can be checked before a command starts its work.
+//!
+//! - [`check`]: the pre-flight checks ([`check_output`], [`check_output_dir`]);
+//! - [`staged`]: a temporary file next to the target, renamed onto it ([`Staged`],
+//!   [`write_atomically`]), and [`open_append`] for the logs appended to;
+//! - [`error`]: [`OutputError`], a refusal (bad input) or a failed write.
 
-use std::path::Path;
+pub mod check;
+pub mod error;
+pub mod staged;
 
-/// Writes `bytes` to `path` through a temporary file and a rename, so a reader never sees
-/// half a file.
-///
-/// ```
-/// let dir = std::env::temp_dir().join(format!("swarm-doc-files-{}", std::process::id()));
-/// std::fs::create_dir_all(&dir).unwrap();
-/// let path = dir.join("out.json");
-/// swarm_orchestrator::files::write_atomically(&path, b"{}").unwrap();
-/// assert_eq!(std::fs::read(&path).unwrap(), b"{}");
-/// std::fs::remove_dir_all(dir).unwrap();
-/// ```
-pub fn write_atomically(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
-    let tmp = path.with_extension(format!("{}.tmp", std::process::id()));
-    std::fs::write(&tmp, bytes)?;
-    std::fs::rename(&tmp, path)
-}
+pub use check::{check_output, check_output_dir, check_target};
+pub use error::OutputError;
+pub use staged::{open_append, write_atomically, Staged};
+
+#[cfg(test)]
+mod tests;

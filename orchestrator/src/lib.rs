@@ -10,7 +10,7 @@
 //! - [`transport`]: the choice between the two;
 //! - [`results`]: the deterministic results of a trial;
 //! - [`report`]: a run's report: the results and, apart, the ipc-only communication;
-//! - [`files`]: writing outputs so that a reader never sees half a file.
+//! - [`files`]: writing outputs whole, never through a link or onto a device, checked first.
 //!
 //! The studies over many trials (`swarm-studies`), the recording and drawing of a trial
 //! (`swarm-viz`) and the `swarm` command line (`swarm-cli`) build on this crate.
