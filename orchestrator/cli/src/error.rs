@@ -47,6 +47,18 @@ impl From<swarm_orchestrator::TrialError> for CliError {
     }
 }
 
+impl From<swarm_orchestrator::files::OutputError> for CliError {
+    /// A refused output path (a link, a device, a missing or read-only folder) is bad
+    /// input; a write that failed (a full disk) is not.
+    fn from(e: swarm_orchestrator::files::OutputError) -> Self {
+        if e.is_refusal() {
+            CliError::Input(e.to_string())
+        } else {
+            CliError::Run(e.to_string())
+        }
+    }
+}
+
 impl From<ConfigError> for CliError {
     fn from(e: ConfigError) -> Self {
         let flag = match e.field.as_str() {

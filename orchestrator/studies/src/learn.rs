@@ -14,8 +14,6 @@
 //! the faulty candidates match best on average) are kept, at most the paper's counts. The learning seeds are their own (default 1001..=1010); evaluation
 //! seeds start at 1.
 
-use std::path::PathBuf;
-
 use serde_json::json;
 use swarm_agent::detector::learned::{LearnedY, FORMAT};
 use swarm_agent::detector::matching::{matching_specificity, Sequence};
@@ -99,15 +97,22 @@ struct Samples {
 /// The scenario that samples signatures: degrading, AAPD sampling only, nothing resolved,
 /// with an empty Y written to the file it returns (learning must not depend on what it
 /// learns).
-fn sampling_scenario(spec: &LearnSpec) -> Result<(Scenario, PathBuf), FileError> {
+fn sampling_scenario(spec: &LearnSpec) -> Result<(Scenario, tempfile::NamedTempFile), FileError> {
     let mut s = spec.scenario.clone();
     s.detector.kind = DetectorKind::Aapd;
     s.resolution.policy = ResolutionPolicy::None;
     s.degradation.faults = FaultModel::All { p_min: 0.01, p_max: 0.15 };
-    let empty = std::env::temp_dir().join(format!("swarm-learn-y-empty-{}.json", std::process::id()));
-    std::fs::write(&empty, serde_json::to_string(&LearnedY::empty(s.detector.signature_len)).unwrap())
-        .map_err(FileError::on("write", &empty))?;
-    s.detector.learned_y = empty.to_string_lossy().into_owned();
+    // a fresh name (O_EXCL) in the shared temporary folder, removed when learning ends
+    let dir = std::env::temp_dir();
+    let mut empty = tempfile::Builder::new()
+        .prefix("swarm-learn-y-empty-")
+        .suffix(".json")
+        .tempfile_in(&dir)
+        .map_err(FileError::on("create a file in", &dir))?;
+    let text = serde_json::to_string(&LearnedY::empty(s.detector.signature_len)).unwrap();
+    std::io::Write::write_all(empty.as_file_mut(), text.as_bytes())
+        .map_err(FileError::on("write", empty.path()))?;
+    s.detector.learned_y = empty.path().to_string_lossy().into_owned();
     Ok((s, empty))
 }
 
@@ -135,7 +140,7 @@ pub fn learn(spec: &LearnSpec, mut progress: impl FnMut(usize, usize)) -> Result
             .map_err(|message| LearnError::Run { seed, message })?;
         progress(i + 1, runs.len());
     }
-    let _ = std::fs::remove_file(&empty);
+    drop(empty);
     let (m_candidates, s_candidates) = (candidates(&samples.motor), candidates(&samples.sensor));
     let (m_healthy, s_healthy) = (candidates(&samples.healthy_motor), candidates(&samples.healthy_sensor));
     let (m_kept, m_survivors) =

@@ -4,6 +4,7 @@ use std::path::Path;
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
+use swarm_orchestrator::files::{OutputError, Staged};
 
 use super::font;
 use super::layout::Layout;
@@ -293,15 +294,22 @@ fn legend<DB: DrawingBackend>(
 
 /// A frame that could not be drawn to its file.
 #[derive(Debug, thiserror::Error)]
-#[error("cannot draw {}: {reason}", path.display())]
-pub struct RenderError {
-    /// The image file asked for.
-    pub path: std::path::PathBuf,
-    /// Why.
-    pub reason: String,
+pub enum RenderError {
+    /// Plotters failed to draw or encode it.
+    #[error("cannot draw {}: {reason}", path.display())]
+    Draw {
+        /// The image file asked for.
+        path: std::path::PathBuf,
+        /// Why.
+        reason: String,
+    },
+    /// The image file was refused (a link, a device...) or could not be written.
+    #[error(transparent)]
+    Output(#[from] OutputError),
 }
 
-/// Renders the frame nearest `seconds` to `out` in `format`.
+/// Renders the frame nearest `seconds` to `out` in `format`, through a temporary file
+/// beside it that replaces `out` once the frame is drawn (see [`swarm_orchestrator::files`]).
 pub fn render_file(
     rec: &Recording,
     seconds: f64,
@@ -311,17 +319,19 @@ pub fn render_file(
 ) -> Result<(), RenderError> {
     let index = rec.frame_index_at(seconds);
     let size = frame_size(rec);
-    let fail = |reason: String| RenderError { path: out.into(), reason };
+    let fail = |reason: String| RenderError::Draw { path: out.into(), reason };
+    let staged = Staged::new(out)?;
     match format {
         ImageFormat::Png => {
-            let area = BitMapBackend::new(out, size).into_drawing_area();
+            let area = BitMapBackend::new(staged.path(), size).into_drawing_area();
             draw(&area, rec, index, opt).map_err(|e| fail(e.to_string()))?;
-            area.present().map_err(|e| fail(e.to_string()))
+            area.present().map_err(|e| fail(e.to_string()))?;
         }
         ImageFormat::Svg => {
-            let area = SVGBackend::new(out, size).into_drawing_area();
+            let area = SVGBackend::new(staged.path(), size).into_drawing_area();
             draw(&area, rec, index, opt).map_err(|e| fail(e.to_string()))?;
-            area.present().map_err(|e| fail(e.to_string()))
+            area.present().map_err(|e| fail(e.to_string()))?;
         }
     }
+    Ok(staged.commit()?)
 }

@@ -34,6 +34,7 @@ pub fn learn_y(args: &LearnArgs) -> Result<(), CliError> {
             )));
         }
     }
+    super::check_outputs(&[("--out", Some(&args.out))])?;
     let spec = swarm_studies::learn::LearnSpec {
         scenario,
         seeds: args.seeds.0.clone(),
@@ -52,8 +53,7 @@ pub fn learn_y(args: &LearnArgs) -> Result<(), CliError> {
         .map_err(|e| CliError::Run(e.to_string()))?;
     eprintln!();
     let text = serde_json::to_string_pretty(&y).expect("serialises") + "\n";
-    write_atomically(&args.out, text.as_bytes())
-        .map_err(|e| CliError::Run(format!("cannot write --out {}: {e}", args.out.display())))?;
+    write_atomically(&args.out, text.as_bytes()).map_err(super::output("--out"))?;
     println!(
         "learned {} motor and {} sensor signatures from {} seeds in {:.1} s; written to {}",
         y.motor.len(),

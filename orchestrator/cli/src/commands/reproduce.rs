@@ -40,6 +40,7 @@ pub fn reproduce(args: &ReproduceArgs) -> Result<(), CliError> {
         run: RunOptions { transport: args.transport, ..RunOptions::default() },
         progress: !args.no_progress,
     };
+    swarm_studies::campaign::check_outputs(&args.out).map_err(super::output("--out"))?;
     let outcome = swarm_studies::campaign::reproduce(&campaign)?;
     let run = &outcome.run;
     println!(

@@ -46,12 +46,12 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
             exe: None,
         },
     };
+    super::check_outputs(&[("--out", args.out.as_deref()), ("--record", args.record.as_deref())])?;
     let started = Instant::now();
     let report = match &args.record {
         None => run_trial(&scenario, args.seed, &options),
         Some(path) => {
-            let mut recorder =
-                Recorder::create(path, &scenario, args.seed).map_err(|e| CliError::Run(e.to_string()))?;
+            let mut recorder = Recorder::create(path, &scenario, args.seed).map_err(record_error)?;
             let results = Simulation::new(&scenario, args.seed).map(|mut sim| {
                 while !sim.is_done() {
                     sim.step();
@@ -59,7 +59,7 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
                 }
                 sim.finish()
             });
-            recorder.finish().map_err(|e| CliError::Run(format!("--record {}: {e}", path.display())))?;
+            recorder.finish().map_err(record_error)?;
             results.map(RunReport::of).map_err(swarm_orchestrator::TrialError::World)
         }
     }
@@ -76,8 +76,7 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
         }
     }
     if let Some(path) = &args.out {
-        write_atomically(path, report.to_json().as_bytes())
-            .map_err(|e| CliError::Run(format!("cannot write --out {}: {e}", path.display())))?;
+        write_atomically(path, report.to_json().as_bytes()).map_err(super::output("--out"))?;
         if !args.quiet {
             println!("results written to {}", path.display());
         }
@@ -89,4 +88,13 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
         return Err(CliError::Interrupted);
     }
     Ok(())
+}
+
+/// A recording that could not be made: a refused path is bad input (exit 2), a failed
+/// write (a full disk) is not (exit 1).
+fn record_error(e: swarm_viz::record::RecordError) -> CliError {
+    match e {
+        swarm_viz::record::RecordError::Output(e) => super::output("--record")(e),
+        e => CliError::Run(e.to_string()),
+    }
 }

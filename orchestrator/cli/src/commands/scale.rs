@@ -93,6 +93,7 @@ pub fn scale(args: &ScaleArgs) -> Result<(), CliError> {
             swarm_world::World::new(&s, 1).map_err(|e| CliError::Input(format!("N = {n}: {e}")))?;
         }
     }
+    swarm_studies::scale::report::check_outputs(&study).map_err(super::output("--out / --doc"))?;
     let o = swarm_studies::scale::run(&study).map_err(|e| CliError::Run(e.to_string()))?;
     let exact = o.points.iter().filter(|p| p.model_exact).count();
     println!(

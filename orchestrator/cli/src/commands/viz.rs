@@ -31,21 +31,26 @@ pub fn render(args: &RenderArgs) -> Result<(), CliError> {
             args.out.display()
         ))
     })?;
+    super::check_outputs(&[("--out", Some(&args.out))])?;
     let recording = load_recording(&args.recording)?;
     let options =
         swarm_viz::render::RenderOptions { ranges: args.ranges, trails_s: args.trails.unwrap_or(0.0) };
-    swarm_viz::render::render_file(&recording, args.at, &options, format, &args.out)
-        .map_err(|e| CliError::Run(e.to_string()))?;
+    swarm_viz::render::render_file(&recording, args.at, &options, format, &args.out).map_err(
+        |e| match e {
+            swarm_viz::render::RenderError::Output(e) => super::output("--out")(e),
+            e => CliError::Run(e.to_string()),
+        },
+    )?;
     println!("frame at {:.2} s written to {}", recording.frame_at(args.at).t, args.out.display());
     Ok(())
 }
 
 /// `swarm replay`: the HTML replay.
 pub fn replay(args: &ReplayArgs) -> Result<(), CliError> {
+    super::check_outputs(&[("--html", Some(&args.html))])?;
     let recording = load_recording(&args.recording)?;
     let html = swarm_viz::replay::html(&recording);
-    write_atomically(&args.html, html.as_bytes())
-        .map_err(|e| CliError::Run(format!("cannot write --html {}: {e}", args.html.display())))?;
+    write_atomically(&args.html, html.as_bytes()).map_err(super::output("--html"))?;
     println!(
         "replay of {:.1} s ({} frames) written to {}",
         recording.duration_s(),

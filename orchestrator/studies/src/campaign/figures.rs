@@ -15,6 +15,7 @@ use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
+use swarm_orchestrator::files::Staged;
 use swarm_protocol::scenario::{Algorithm, ArenaKind, Suppression};
 
 use super::aggregate::{Aggregate, SizesCell};
@@ -352,12 +353,18 @@ pub(crate) fn both(
     draw_png: impl Fn(DrawingArea<BitMapBackend, Shift>) -> Res,
     draw_svg: impl Fn(DrawingArea<SVGBackend, Shift>) -> Res,
 ) -> Result<(), FigureError> {
+    // plotters opens a path itself: it gets a fresh temporary one beside the figure,
+    // renamed onto the figure once drawn (see swarm_orchestrator::files)
     let png = dir.join(format!("{stem}.png"));
-    draw_png(BitMapBackend::new(&png, size).into_drawing_area())
+    let staged = Staged::new(&png).map_err(FileError::from)?;
+    draw_png(BitMapBackend::new(staged.path(), size).into_drawing_area())
         .map_err(|e| FigureError::Draw { path: png.clone(), message: e.to_string() })?;
+    staged.commit().map_err(FileError::from)?;
     let svg = dir.join(format!("{stem}.svg"));
-    draw_svg(SVGBackend::new(&svg, size).into_drawing_area())
+    let staged = Staged::new(&svg).map_err(FileError::from)?;
+    draw_svg(SVGBackend::new(staged.path(), size).into_drawing_area())
         .map_err(|e| FigureError::Draw { path: svg.clone(), message: e.to_string() })?;
+    staged.commit().map_err(FileError::from)?;
     Ok(())
 }
 

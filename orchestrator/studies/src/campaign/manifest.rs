@@ -70,7 +70,7 @@ impl Manifest {
         let text = serde_json::to_string_pretty(self).expect("serialises") + "\n";
         let path = dir.join(MANIFEST);
         swarm_orchestrator::files::write_atomically(&path, text.as_bytes())
-            .map_err(|e| FileError::on("write", &path)(e).into())
+            .map_err(|e| FileError::from(e).into())
     }
 
     /// The one command that regenerates the campaign's outputs, as the report prints it.

@@ -39,6 +39,7 @@ use experiments::Experiment;
 use shard::Shard;
 
 use crate::files::FileError;
+use swarm_orchestrator::files::{check_output_dir, check_target, OutputError};
 use swarm_orchestrator::RunOptions;
 
 /// The canonical order of experiments, each once.
@@ -127,6 +128,33 @@ fn check_same_campaign(out: &Path, manifest: &Manifest) -> Result<(), InputError
     Ok(())
 }
 
+/// The pre-flight check of a campaign folder, before any trial runs: `out` is a folder (or
+/// can be made), takes new files, and none of the files a campaign writes there is a
+/// link, a device or a directory (see [`swarm_orchestrator::files`]).
+pub fn check_outputs(out: &Path) -> Result<(), OutputError> {
+    check_output_dir(out)?;
+    if !out.is_dir() {
+        return Ok(());
+    }
+    for name in [MANIFEST, store::TRIALS_CSV, "REPORT.md"] {
+        check_target(&out.join(name))?;
+    }
+    for sub in ["tables", "figures"] {
+        let dir = out.join(sub);
+        if std::fs::symlink_metadata(&dir).is_err() {
+            continue;
+        }
+        check_output_dir(&dir)?;
+        for e in std::fs::read_dir(&dir).into_iter().flatten().flatten() {
+            let p = e.path();
+            if p.extension().is_some_and(|x| ["csv", "md", "png", "svg"].iter().any(|w| x == *w)) {
+                check_target(&p)?;
+            }
+        }
+    }
+    Ok(())
+}
+
 /// Writes tables, figures and REPORT.md for `rows`.
 pub fn write_outputs(out: &Path, rows: &store::Rows, manifest: &Manifest) -> Result<(), RunError> {
     let experiments = manifest.experiments()?;
@@ -137,15 +165,13 @@ pub fn write_outputs(out: &Path, rows: &store::Rows, manifest: &Manifest) -> Res
     for (stem, csv, md) in &tables {
         for (ext, text) in [("csv", csv), ("md", md)] {
             let path = dir.join(format!("{stem}.{ext}"));
-            swarm_orchestrator::files::write_atomically(&path, text.as_bytes())
-                .map_err(FileError::on("write", &path))?;
+            swarm_orchestrator::files::write_atomically(&path, text.as_bytes()).map_err(FileError::from)?;
         }
     }
     let figures = figures::draw_all(&out.join("figures"), &agg)?;
     let md = report::render(&agg, &tables, &figures, manifest.duration_s, &manifest.command());
     let path = out.join("REPORT.md");
-    swarm_orchestrator::files::write_atomically(&path, md.as_bytes())
-        .map_err(FileError::on("write", &path))?;
+    swarm_orchestrator::files::write_atomically(&path, md.as_bytes()).map_err(FileError::from)?;
     Ok(())
 }
 

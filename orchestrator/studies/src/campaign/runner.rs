@@ -65,7 +65,7 @@ pub fn run(
     let done: HashSet<(String, u64)> = store::read(trials_path)?.into_keys().collect();
     let todo: Vec<&Job> = jobs.iter().filter(|j| !done.contains(&(j.key.clone(), j.seed))).collect();
     let mut summary = RunSummary { skipped: jobs.len() - todo.len(), ..Default::default() };
-    let mut file = store::open_append(trials_path).map_err(FileError::on("open", trials_path))?;
+    let mut file = store::open_append(trials_path)?;
     let bar = ProgressBar::with_draw_target(
         Some(todo.len() as u64),
         if progress { ProgressDrawTarget::stderr() } else { ProgressDrawTarget::hidden() },

@@ -165,18 +165,19 @@ pub fn add(rows: &mut Rows, row: TrialRow, from: &Path) -> Result<(), StoreError
     Ok(())
 }
 
-/// Opens the trials file for appending: writes the header if new, cuts a torn last line.
-pub fn open_append(path: &Path) -> std::io::Result<std::fs::File> {
-    if let Ok(bytes) = std::fs::read(path) {
-        if !bytes.is_empty() && !bytes.ends_with(b"\n") {
-            let keep = bytes.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
-            let f = std::fs::OpenOptions::new().write(true).open(path)?;
-            f.set_len(keep as u64)?;
-        }
+/// Opens the trials file for appending (never through a link: see
+/// [`swarm_orchestrator::files::open_append`]): writes the header if new, cuts a torn last
+/// line.
+pub fn open_append(path: &Path) -> Result<std::fs::File, FileError> {
+    let mut f = swarm_orchestrator::files::open_append(path)?;
+    let io = FileError::on("write", path);
+    let bytes = std::fs::read(path).map_err(FileError::on("read", path))?;
+    if !bytes.is_empty() && !bytes.ends_with(b"\n") {
+        let keep = bytes.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
+        f.set_len(keep as u64).map_err(FileError::on("write", path))?;
     }
-    let mut f = std::fs::OpenOptions::new().create(true).append(true).open(path)?;
-    if f.metadata()?.len() == 0 {
-        writeln!(f, "{HEADER}")?;
+    if f.metadata().map_err(FileError::on("read", path))?.len() == 0 {
+        writeln!(f, "{HEADER}").map_err(io)?;
     }
     Ok(f)
 }
@@ -196,8 +197,7 @@ pub fn write_sorted(path: &Path, rows: &Rows) -> Result<(), StoreError> {
         text.push_str(&row.to_line());
         text.push('\n');
     }
-    swarm_orchestrator::files::write_atomically(path, text.as_bytes())
-        .map_err(FileError::on("write", path))?;
+    swarm_orchestrator::files::write_atomically(path, text.as_bytes()).map_err(FileError::from)?;
     Ok(())
 }
 

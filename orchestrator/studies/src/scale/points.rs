@@ -33,11 +33,7 @@ pub struct PointLog {
 impl PointLog {
     /// Opens (or creates) the log at `path`.
     pub fn open(path: &Path) -> Result<PointLog, FileError> {
-        let file = std::fs::OpenOptions::new()
-            .create(true)
-            .append(true)
-            .open(path)
-            .map_err(FileError::on("open", path))?;
+        let file = swarm_orchestrator::files::open_append(path)?;
         Ok(PointLog { file, path: path.to_path_buf() })
     }
 

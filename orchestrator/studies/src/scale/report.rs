@@ -13,6 +13,8 @@ use super::study::ScaleStudy;
 use super::tables::{exponent_table, grid_table, model_table, trade_off_table};
 use crate::campaign::figures::both;
 use crate::files::FileError;
+use swarm_orchestrator::files::check::folder_of;
+use swarm_orchestrator::files::{check_output_dir, check_target, OutputError};
 
 /// `to` relative to the directory `from` (both made absolute first), for links in a
 /// Markdown file that must not name this machine's paths.
@@ -48,6 +50,31 @@ fn machine() -> String {
     format!("{cores} cores ({cpu}); load average at the end {}", load.unwrap_or_else(|| "unknown".into()))
 }
 
+/// The files the study writes into its `--out` folder (besides the document).
+const OUTPUTS: [&str; 9] = [
+    "points.jsonl",
+    "policy-trials.csv",
+    "scale.csv",
+    "trade-off.csv",
+    "scale.md",
+    "scale.png",
+    "scale.svg",
+    "trade-off.png",
+    "trade-off.svg",
+];
+
+/// The pre-flight check of the study's outputs, before any trial runs: the `--out` folder
+/// and the document's folder are folders (or can be made) that take new files, and no
+/// output there is a link, a device or a directory (see [`swarm_orchestrator::files`]).
+pub fn check_outputs(study: &ScaleStudy) -> Result<(), OutputError> {
+    check_output_dir(&study.out)?;
+    for name in OUTPUTS {
+        check_target(&study.out.join(name))?;
+    }
+    check_output_dir(folder_of(&study.doc))?;
+    check_target(&study.doc)
+}
+
 /// Writes every output; returns the files.
 pub fn write_all(
     study: &ScaleStudy,
@@ -58,7 +85,7 @@ pub fn write_all(
     let out = &study.out;
     let mut written = Vec::new();
     let mut write = |name: &Path, text: &str| -> Result<(), FileError> {
-        std::fs::write(name, text).map_err(FileError::on("write", name))?;
+        swarm_orchestrator::files::write_atomically(name, text.as_bytes())?;
         written.push(name.to_path_buf());
         Ok(())
     };
@@ -94,7 +121,7 @@ pub fn write_all(
         written.push(out.join("trade-off.png"));
         written.push(out.join("trade-off.svg"));
     }
-    let doc_dir = study.doc.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    let doc_dir = folder_of(&study.doc);
     std::fs::create_dir_all(doc_dir).map_err(FileError::on("create", doc_dir))?;
     let link = match relative(doc_dir, out) {
         l if l.as_os_str().is_empty() => PathBuf::from("."),
@@ -102,7 +129,7 @@ pub fn write_all(
     };
     let doc = communication_md(study, points, trade_off, failures, &link, &tables, &machine());
     let doc_path = study.doc.clone();
-    std::fs::write(&doc_path, doc).map_err(FileError::on("write", &doc_path))?;
+    swarm_orchestrator::files::write_atomically(&doc_path, doc.as_bytes()).map_err(FileError::from)?;
     written.push(doc_path);
     Ok(written)
 }

@@ -13,9 +13,17 @@ pub enum RecordError {
         /// Why.
         reason: String,
     },
-    /// Writing a tick or closing the file failed.
-    #[error("recording failed: {0}")]
-    Write(String),
+    /// Writing a tick or closing the file failed (nothing was left at the path).
+    #[error("cannot write --record {}: {reason}; nothing was written", path.display())]
+    Write {
+        /// The file asked for.
+        path: PathBuf,
+        /// Why.
+        reason: String,
+    },
+    /// The file was refused (a link, a device...) or could not be put in place.
+    #[error(transparent)]
+    Output(#[from] swarm_orchestrator::files::OutputError),
     /// The file could not be read.
     #[error("cannot read {}: {source}", path.display())]
     Read {

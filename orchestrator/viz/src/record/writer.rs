@@ -1,4 +1,7 @@
-//! The recorder: an observer of the tick loop that writes MCAP.
+//! The recorder: an observer of the tick loop that writes MCAP, into a temporary file
+//! beside the target that replaces it only once the recording is complete (see
+//! [`swarm_orchestrator::files`]): a planted link is never followed, and a failed recording
+//! (a full disk) leaves nothing behind.
 
 use std::collections::BTreeMap;
 use std::fs::File;
@@ -6,8 +9,9 @@ use std::io::BufWriter;
 use std::path::Path;
 
 use mcap::records::MessageHeader;
-use mcap::{Compression, WriteOptions, Writer};
+use mcap::{Compression, McapError, WriteOptions, Writer};
 use serde::Serialize;
+use swarm_orchestrator::files::{OutputError, Staged};
 use swarm_protocol::Scenario;
 use swarm_world::World;
 
@@ -17,6 +21,7 @@ use super::messages::*;
 /// Writes a trial, tick by tick, to an MCAP file. It only reads the world.
 pub struct Recorder {
     writer: Writer<BufWriter<File>>,
+    staged: Staged,
     scenario: Scenario,
     seed: u64,
     dt: f64,
@@ -34,11 +39,12 @@ const DETECTIONS: usize = 2;
 const RESOLUTION: usize = 3;
 
 impl Recorder {
-    /// Creates `path` (zstd-compressed chunks) with the channels of [`super`].
+    /// Starts the recording of `path` (zstd-compressed chunks) with the channels of
+    /// [`super`]; `path` itself appears at [`Recorder::finish`].
     pub fn create(path: &Path, scenario: &Scenario, seed: u64) -> Result<Self, RecordError> {
-        let fail =
-            |e: &dyn std::fmt::Display| RecordError::Create { path: path.into(), reason: e.to_string() };
-        let file = File::create(path).map_err(|e| fail(&e))?;
+        let fail = |e: &McapError| RecordError::Create { path: path.into(), reason: cause(e) };
+        let mut staged = Staged::new(path)?;
+        let file = staged.file().try_clone().map_err(OutputError::write(path))?;
         let mut writer = WriteOptions::new()
             .compression(Some(Compression::Zstd))
             .profile("")
@@ -60,6 +66,7 @@ impl Recorder {
         }
         Ok(Self {
             writer,
+            staged,
             scenario: scenario.clone(),
             seed,
             dt: scenario.dt(),
@@ -86,7 +93,7 @@ impl Recorder {
         };
         self.sequence = self.sequence.wrapping_add(1);
         if let Err(e) = self.writer.write_to_known_channel(&header, &data) {
-            self.error = Some(e.to_string());
+            self.error = Some(cause(&e));
         }
     }
 
@@ -117,12 +124,26 @@ impl Recorder {
         }
     }
 
-    /// Writes the summary and closes the file.
+    /// Writes the summary, flushes the file to disk and puts it in place; on any error
+    /// the temporary file is removed and the error names the cause.
     pub fn finish(mut self) -> Result<(), RecordError> {
+        let target = self.staged.target().to_path_buf();
+        let fail = |reason: String| RecordError::Write { path: target.clone(), reason };
         if let Some(e) = self.error.take() {
-            return Err(RecordError::Write(e.to_string()));
+            return Err(fail(e));
         }
-        self.writer.finish().map_err(|e| RecordError::Write(e.to_string()))?;
+        self.writer.finish().map_err(|e| fail(cause(&e)))?;
+        self.writer.into_inner().into_inner().map_err(|e| fail(e.into_error().to_string()))?;
+        self.staged.commit()?;
         Ok(())
+    }
+}
+
+/// The reason of an MCAP error: its I/O error when it has one ("No space left on device"),
+/// which mcap's own message ("I/O error from writing...") hides.
+fn cause(e: &McapError) -> String {
+    match e {
+        McapError::Io(io) => io.to_string(),
+        e => e.to_string(),
     }
 }
