@@ -14,6 +14,7 @@ mod noise;
 mod physics;
 mod reproduce;
 mod resolution;
+mod safe_output;
 mod scale;
 mod structure;
 mod viz;
