@@ -23,8 +23,10 @@ const RUN: [&str; 4] = ["run", "--transport", "inproc", "--out"];
 
 /// The folder's entries, sorted.
 fn names(dir: &Path) -> Vec<String> {
-    let mut v: Vec<String> =
-        std::fs::read_dir(dir).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+    let mut v: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
     v.sort();
     v
 }
@@ -32,7 +34,11 @@ fn names(dir: &Path) -> Vec<String> {
 fn assert_refused_before_running(o: &Output, flag: &str, path: &Path, says: &str) {
     let err = stderr(o);
     assert_eq!(o.status.code(), Some(2), "{flag} {}: {err}", path.display());
-    assert!(err.contains(flag) && err.contains(s(path)) && err.contains(says), "{flag} {}: {err}", path.display());
+    assert!(
+        err.contains(flag) && err.contains(s(path)) && err.contains(says),
+        "{flag} {}: {err}",
+        path.display()
+    );
     assert!(o.stdout.is_empty(), "refused before the run: {}", String::from_utf8_lossy(&o.stdout));
 }
 
@@ -111,7 +117,12 @@ fn record_and_every_other_output_refuse_a_link_before_any_work() {
         (vec!["run", "--duration", "900", "--record", s(&mcap)], "--record", &mcap, "symbolic link"),
         (vec!["render", s(&rec), "--out", s(&png)], "--out", &png, "symbolic link"),
         (vec!["replay", s(&rec), "--html", s(&html)], "--html", &html, "symbolic link"),
-        (vec!["replay", s(&rec), "--html", "/dev/full"], "--html", Path::new("/dev/full"), "character device"),
+        (
+            vec!["replay", s(&rec), "--html", "/dev/full"],
+            "--html",
+            Path::new("/dev/full"),
+            "character device",
+        ),
         (vec!["learn-y", "--seeds", "1001", "--out", s(&json)], "--out", &json, "symbolic link"),
         (
             vec!["reproduce", "aapd-deltas", "--replicates", "1", "--duration", "10", "--out", s(&file)],
@@ -167,7 +178,8 @@ fn a_full_disk_fails_naming_the_cause_and_leaves_no_temporary_file() {
     let (out, err) = (String::from_utf8_lossy(&o.stdout), stderr(&o));
     for (flag, file) in [("out", "out.json"), ("record", "run.mcap")] {
         assert!(out.contains(&format!("{flag} rc=1")), "--{flag} into a full disk exits 1: {out} {err}");
-        let line = err.lines().find(|l| l.contains(file)).unwrap_or_else(|| panic!("--{flag} names {file}: {err}"));
+        let line =
+            err.lines().find(|l| l.contains(file)).unwrap_or_else(|| panic!("--{flag} names {file}: {err}"));
         assert!(line.contains("No space left on device"), "{line}");
     }
     assert!(out.contains("left: fill\n"), "no temporary or empty file is left: {out}");

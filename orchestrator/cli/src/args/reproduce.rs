@@ -69,4 +69,8 @@ pub struct MergeArgs {
     /// Where to write the combined campaign.
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
+    /// Write the report even if trials are missing (its first line says how many); without
+    /// it an incomplete set of shards is refused.
+    #[arg(long)]
+    pub allow_partial: bool,
 }

@@ -71,11 +71,19 @@ pub fn reproduce(args: &ReproduceArgs) -> Result<(), CliError> {
     Ok(())
 }
 
-/// `swarm merge`: combines campaign folders into one.
+/// `swarm merge`: combines the shards of one campaign into one folder.
 pub fn merge(args: &crate::args::MergeArgs) -> Result<(), CliError> {
-    swarm_studies::campaign::merge(&args.dirs, &args.out)?;
+    swarm_studies::campaign::check_outputs(&args.out).map_err(super::output("--out"))?;
+    let merged = swarm_studies::campaign::merge(&args.dirs, &args.out, args.allow_partial)?;
+    if merged.missing > 0 {
+        eprintln!(
+            "warning: {} of {} trials of the campaign are missing (--allow-partial); the report says so in its first line",
+            merged.missing, merged.total
+        );
+    }
     println!(
-        "merged {} folders into {}; report: {}",
+        "merged {} trials from {} folders into {}; report: {}",
+        merged.trials,
         args.dirs.len(),
         args.out.display(),
         args.out.join("REPORT.md").display()

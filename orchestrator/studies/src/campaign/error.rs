@@ -50,30 +50,23 @@ pub enum InputError {
         /// The asked shard.
         shard: Option<String>,
     },
+    /// `--out` holds a campaign written by another version of the program.
+    #[error("{} holds a campaign of swarm {old}; this is swarm {new}: use another --out", out.display())]
+    OtherVersion {
+        /// The folder.
+        out: PathBuf,
+        /// The version that wrote it.
+        old: String,
+        /// This version.
+        new: &'static str,
+    },
     /// A folder to merge holds no manifest.
     #[error("{} holds no {MANIFEST}: not a campaign folder", .0.display())]
     NotACampaign(PathBuf),
-    /// Folders to merge ran different replicates or trial lengths.
-    #[error(
-        "{} ran {first_replicates} replicates of {first_duration_s} s, {} ran {replicates} of \
-         {duration_s} s: only like campaigns merge",
-        first.display(),
-        dir.display()
-    )]
-    Unlike {
-        /// The first folder.
-        first: PathBuf,
-        /// Its replicates.
-        first_replicates: u64,
-        /// Its trial length.
-        first_duration_s: f64,
-        /// The folder that differs.
-        dir: PathBuf,
-        /// Its replicates.
-        replicates: u64,
-        /// Its trial length.
-        duration_s: f64,
-    },
+    /// The folders given to `swarm merge` are not the complete, agreeing shards of one
+    /// campaign.
+    #[error(transparent)]
+    Merge(Box<MergeError>),
     /// `swarm merge` was given no folder.
     #[error("nothing to merge")]
     NothingToMerge,
@@ -83,6 +76,92 @@ pub enum InputError {
     /// A folder's trials cannot be read or disagree with another folder's.
     #[error(transparent)]
     Store(#[from] StoreError),
+}
+
+impl From<MergeError> for InputError {
+    fn from(e: MergeError) -> Self {
+        InputError::Merge(Box::new(e))
+    }
+}
+
+/// Why `swarm merge` refuses its folders: each names the file and line (1-based) and what
+/// is wrong there.
+#[derive(Debug, thiserror::Error)]
+pub enum MergeError {
+    /// A line of a trials file that is not a row of a trial of the campaign.
+    #[error("{}:{line}: {what}", file.display())]
+    Row {
+        /// The trials file.
+        file: PathBuf,
+        /// The line, from 1 (the header).
+        line: usize,
+        /// What is wrong with it.
+        what: String,
+    },
+    /// A trial found twice (the same shard or folder given twice, or overlapping folders).
+    #[error(
+        "{}:{line}: trial {key} seed {seed} is also at {}:{first_line}: each trial must come from exactly one folder",
+        file.display(),
+        first_file.display()
+    )]
+    Duplicate {
+        /// The trials file of the second copy.
+        file: PathBuf,
+        /// Its line.
+        line: usize,
+        /// The trial's scenario key.
+        key: String,
+        /// Its seed.
+        seed: u64,
+        /// The trials file of the first copy.
+        first_file: PathBuf,
+        /// Its line.
+        first_line: usize,
+    },
+    /// Two folders' campaign descriptions differ (another campaign, another version).
+    #[error(
+        "{}:{line}: `{field}` is {got}, but {}:{first_line} has {want}: only the shards of one campaign, written by one version, merge",
+        file.display(),
+        first_file.display()
+    )]
+    Disagree {
+        /// The manifest that differs.
+        file: PathBuf,
+        /// The line of the field.
+        line: usize,
+        /// The field.
+        field: &'static str,
+        /// Its value there.
+        got: String,
+        /// The first folder's manifest.
+        first_file: PathBuf,
+        /// The line of the field there.
+        first_line: usize,
+        /// Its value there.
+        want: String,
+    },
+    /// Trials of the campaign are in none of the folders.
+    #[error(
+        "{missing} of {total} trials of the campaign are missing ({detail}): give every shard, or \
+         --allow-partial to write the report anyway"
+    )]
+    Missing {
+        /// Trials missing.
+        missing: usize,
+        /// Trials of the whole campaign.
+        total: usize,
+        /// Which shards were not given, and the first missing trials.
+        detail: String,
+    },
+    /// A trials file could not be read.
+    #[error("cannot read {}: {source}", file.display())]
+    Read {
+        /// The trials file.
+        file: PathBuf,
+        /// The system's reason.
+        #[source]
+        source: std::io::Error,
+    },
 }
 
 /// What failed while running a campaign or writing its outputs.

@@ -379,6 +379,11 @@ pub struct Job {
     pub scenario: Scenario,
 }
 
+/// The canonical order of experiments, each once.
+pub fn canonical(experiments: &[Experiment]) -> Vec<Experiment> {
+    Experiment::ALL.into_iter().filter(|e| experiments.contains(e)).collect()
+}
+
 /// Every trial of `experiments` with seeds `1..=replicates`, in a canonical order (by key,
 /// then seed) that shards slice.
 pub fn jobs(experiments: &[Experiment], replicates: u64, duration_s: Option<f64>) -> Vec<Job> {

@@ -11,6 +11,10 @@ use crate::files::FileError;
 /// The campaign description file inside `--out`.
 pub const MANIFEST: &str = "campaign.json";
 
+/// The version of the program, recorded in each manifest: trials of two versions may
+/// differ, so `swarm merge` refuses to mix them.
+pub const VERSION: &str = env!("CARGO_PKG_VERSION");
+
 /// What a campaign folder was asked to hold.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Manifest {
@@ -22,6 +26,10 @@ pub struct Manifest {
     pub duration_s: f64,
     /// `K/N` for a shard.
     pub shard: Option<String>,
+    /// The version of the program that wrote it ([`VERSION`]; `None`: a folder written
+    /// before versions were recorded).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub version: Option<String>,
 }
 
 /// Why a manifest could not be used.
