@@ -10,10 +10,16 @@
 //! The process runs in phases, each a method of [`AgentProcess`]: the hello (its ports
 //! exist), the ticks (with a re-subscription after a reset under `local` exchange), and
 //! the report.
+//!
+//! It opens its services within the start-up deadline
+//! ([`super::supervision::start_up_deadlines`]) or exits with an error that says so; a
+//! wait an interrupt cuts short (SIGSTOP and SIGCONT, a debugger) is retried; only the
+//! world's stop request or the orchestrator's end (its stdin) stop it.
 
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
-use iceoryx2::prelude::{Config, Node};
+use iceoryx2::prelude::{Config, MessagingPattern, Node};
+use iceoryx2::service::Service;
 
 use swarm_protocol::message::obs_flags;
 use swarm_protocol::scenario::DetectorKind;
@@ -25,13 +31,15 @@ use super::error::IpcError;
 use super::figures::{cpu_seconds, AgentReport, ProcessFigures};
 use super::names::{self, event, HELLO_TICK, RESUBSCRIBED_TICK};
 use super::peer::PeerLink;
-use super::services::{make_node, retry, run_config, AgentPorts, Svc};
-use super::supervision::{watch_stdin, StopFlags};
+use super::services::{last_peer_service, make_node, run_config, service_name, AgentPorts, Svc};
+use super::supervision::{start_up_deadlines, wait_once, watch_stdin, StopFlags};
 use crate::controller::Controller;
 use crate::host::RobotHost;
 
 /// How long an agent sleeps in one wait before it checks whether the orchestrator is gone.
 const SLICE: Duration = Duration::from_millis(100);
+/// How long an agent waits between two tries to open a service at start-up.
+const RETRY: Duration = Duration::from_millis(20);
 
 /// Runs the agent process of `robot` with the controller `factory(robot, scenario, seed)`:
 /// hand-off from stdin, report to stdout.
@@ -46,7 +54,9 @@ pub fn main<C: Controller>(
     let scenario = h.scenario()?;
     let cfg = run_config(&h.run_id)?;
     let node = make_node(&cfg, &names::agent_node(robot))?;
-    let mut proc = AgentProcess::open(&node, &cfg, &h, &scenario, robot, orphaned.clone())?;
+    let Some(mut proc) = AgentProcess::open(&node, &cfg, &h, &scenario, robot, orphaned.clone())? else {
+        return Ok(()); // the orchestrator went away during start-up: nobody to report to
+    };
     let controller = factory(robot, &scenario, h.seed);
     let host = RobotHost::new(robot, controller);
     let startup_cpu_s = cpu_seconds();
@@ -81,7 +91,8 @@ struct AgentProcess<'n> {
 }
 
 impl<'n> AgentProcess<'n> {
-    /// Opens the agent's ports and peer links once the world has created them.
+    /// Opens the agent's ports and peer links once the world has created them, within
+    /// the start-up deadline; `None` if the orchestrator went away first.
     fn open(
         node: &'n Node<Svc>,
         cfg: &Config,
@@ -89,19 +100,36 @@ impl<'n> AgentProcess<'n> {
         scenario: &Scenario,
         robot: RobotId,
         orphaned: StopFlags,
-    ) -> Result<Self, IpcError> {
+    ) -> Result<Option<Self>, IpcError> {
         let n = scenario.trial.robots as usize;
-        let timeout = Duration::from_secs(30) + Duration::from_millis(100 * n as u64);
+        let (_, timeout) = start_up_deadlines(n);
+        let deadline = Instant::now() + timeout;
         let cells = CellGrid::of(scenario);
-        let ports = AgentPorts::open(node, cfg, robot, n, cells, timeout)?;
+        if !await_world(cfg, n, cells, deadline, timeout, &orphaned)? {
+            return Ok(None);
+        }
+        // each try once (a zero timeout): this loop checks the stop flags between tries
+        let Some(ports) = retry_until(deadline, &orphaned, || {
+            AgentPorts::open(node, cfg, robot, n, cells, Duration::ZERO)
+        })?
+        else {
+            return Ok(None);
+        };
         let start = h.initial_positions.get(robot as usize).copied();
-        let beacons = retry(timeout, || PeerLink::<Beacon>::open(node, robot, n, cells, start))?;
+        let open_beacons = || PeerLink::<Beacon>::open(node, robot, n, cells, start);
+        let Some(beacons) = retry_until(deadline, &orphaned, open_beacons)? else {
+            return Ok(None);
+        };
         let windows = if scenario.detector.kind == DetectorKind::Aapd {
-            Some(retry(timeout, || PeerLink::<BehaviouralWindow>::open(node, robot, n, cells, start))?)
+            let open_windows = || PeerLink::<BehaviouralWindow>::open(node, robot, n, cells, start);
+            let Some(w) = retry_until(deadline, &orphaned, open_windows)? else {
+                return Ok(None);
+            };
+            Some(w)
         } else {
             None
         };
-        Ok(Self {
+        Ok(Some(Self {
             beacons,
             windows,
             ports,
@@ -114,7 +142,7 @@ impl<'n> AgentProcess<'n> {
             commands_sent: 0,
             command_notifies: 0,
             wakeups: 0,
-        })
+        }))
     }
 
     fn send(&mut self, c: Command) -> Result<(), IpcError> {
@@ -139,17 +167,18 @@ impl<'n> AgentProcess<'n> {
     /// Waits once for an event on the observation service; returns true if it was `go`.
     fn wait(&mut self, what: &str) -> Result<bool, IpcError> {
         let (mut go, mut stop) = (false, false);
-        self.ports
-            .obs_listen
-            .timed_wait(
-                |a| match a.id.as_value() {
-                    event::GO => go = true,
-                    event::STOP => stop = true,
-                    _ => {}
-                },
-                SLICE,
-            )
-            .map_err(|e| IpcError::messaging(what, e))?;
+        // an interrupted wait (SIGSTOP and SIGCONT) is no failure: the events it did not
+        // collect are still pending, the caller's loop waits again
+        wait_once(
+            &self.ports.obs_listen,
+            |id| match id.as_value() {
+                event::GO => go = true,
+                event::STOP => stop = true,
+                _ => {}
+            },
+            SLICE,
+        )
+        .map_err(|e| IpcError::messaging(what, e))?;
         self.stop |= stop;
         self.wakeups += 1;
         Ok(go)
@@ -273,6 +302,54 @@ impl<'n> AgentProcess<'n> {
                 startup_cpu_s,
                 ..ProcessFigures::of_self(&names::agent_node(self.robot), self.wakeups)
             },
+        }
+    }
+}
+
+/// Waits until the world has created every service (it creates the last peer service
+/// last), polling cheaply (`does_exist`; a failed open formats the whole config) and ever
+/// less often, so a thousand agents waiting for a slow world do not load the machine.
+/// False if the orchestrator went away first; an error past `deadline`.
+fn await_world(
+    cfg: &Config,
+    n: usize,
+    cells: Option<CellGrid>,
+    deadline: Instant,
+    timeout: Duration,
+    flags: &StopFlags,
+) -> Result<bool, IpcError> {
+    let last = service_name(&last_peer_service(names::BEACON_KIND, n, cells))?;
+    let mut pause = Duration::from_millis(1);
+    loop {
+        if flags.stop() {
+            return Ok(false);
+        }
+        if Svc::does_exist(&last, cfg, MessagingPattern::PublishSubscribe).unwrap_or(false) {
+            return Ok(true);
+        }
+        if Instant::now() >= deadline {
+            return Err(IpcError::NoWorld { waited_s: timeout.as_secs() });
+        }
+        std::thread::sleep(pause);
+        pause = (pause * 3 / 2).min(SLICE);
+    }
+}
+
+/// Calls `f` until it succeeds (`Some`), `deadline` passes (its last error) or the
+/// process must stop (`None`).
+fn retry_until<T>(
+    deadline: Instant,
+    flags: &StopFlags,
+    mut f: impl FnMut() -> Result<T, IpcError>,
+) -> Result<Option<T>, IpcError> {
+    loop {
+        if flags.stop() {
+            return Ok(None);
+        }
+        match f() {
+            Ok(v) => return Ok(Some(v)),
+            Err(e) if Instant::now() >= deadline => return Err(e),
+            Err(_) => std::thread::sleep(RETRY),
         }
     }
 }

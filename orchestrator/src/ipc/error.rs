@@ -106,6 +106,44 @@ pub enum IpcError {
         /// The robots of the run.
         robots: usize,
     },
+    /// Agents of the run did not start: they said no hello within the hello phase's
+    /// deadline, or died (or fell silent) before their first command. An infrastructure
+    /// failure, never a robot's death in the trial.
+    #[error(
+        "{} of {robots} agents {what}: robot{} {}; the agents' own errors, if any, are printed above; \
+         check the free shared memory (`df -h /dev/shm`), the open-file limit (`ulimit -n`) and the \
+         machine's load",
+        failed.len(),
+        if failed.len() == 1 { "" } else { "s" },
+        first_robots(failed)
+    )]
+    AgentsDidNotStart {
+        /// What they did not do ("never said hello within 5.1 s", ...).
+        what: String,
+        /// The robots of the run.
+        robots: usize,
+        /// The robots whose agent did not start, in robot-id order.
+        failed: Vec<u32>,
+    },
+    /// An agent did not find the world's services within its start-up deadline.
+    #[error(
+        "the world's services did not appear within {waited_s} s; the world process has probably \
+         failed (see its error above) or is starved of CPU"
+    )]
+    NoWorld {
+        /// How long the agent waited, whole seconds.
+        waited_s: u64,
+    },
+}
+
+/// The first few of `robots`, and how many more.
+fn first_robots(robots: &[u32]) -> String {
+    const SHOWN: usize = 8;
+    let ids: Vec<String> = robots.iter().take(SHOWN).map(u32::to_string).collect();
+    match robots.len().saturating_sub(SHOWN) {
+        0 => ids.join(", "),
+        more => format!("{} and {more} more", ids.join(", ")),
+    }
 }
 
 impl IpcError {

@@ -9,6 +9,11 @@
 //! The process runs in phases, each a method of [`WorldProcess`]: the hello (every
 //! agent's ports exist), the ticks (with the re-subscription of reset robots under
 //! `local` exchange, then the commands), and the shutdown (every agent asked to exit).
+//!
+//! An agent that never says hello, or dies before its first command, is a failed start
+//! ([`IpcError::AgentsDidNotStart`]), not a robot's death. Every phase checks the stop
+//! flags at least every 100 ms; an interrupted wait is retried; the agent timeout adapts
+//! to the load ([`AgentTimeout`]).
 
 use std::time::{Duration, Instant};
 
@@ -22,12 +27,15 @@ use super::cells::CellGrid;
 use super::control::{read_frame, write_frame, Handoff};
 use super::error::IpcError;
 use super::figures::{cpu_seconds, Death, Latency, ProcessFigures, WorldReport};
-use super::names::{self, event, HELLO_TICK, RESUBSCRIBED_TICK};
-use super::services::{
-    clean_up_run, make_node, run_config, shared_memory_footprint, sweep_nodes, WorldPorts,
+use super::names::{self, event, RESUBSCRIBED_TICK};
+use super::services::{make_node, run_config, shared_memory_footprint, sweep_nodes, WorldPorts};
+use super::supervision::{
+    clean_up_in_place, sleep_unless_stopped, start_up_deadlines, tick_period, wait_once, watch_stdin,
+    AgentTimeout, StopFlags,
 };
-use super::supervision::{watch_stdin, StopFlags};
 use crate::results::TrialResults;
+
+mod start;
 
 /// How long the world waits in one `Listener::timed_wait`.
 const SLICE: Duration = Duration::from_millis(10);
@@ -50,6 +58,7 @@ pub fn main() -> Result<(), IpcError> {
     let ports = WorldPorts::create(&node, n, scenario.detector.kind == DetectorKind::Aapd, cells)?;
     let world = World::new(&scenario, h.seed).map_err(|e| IpcError::Scenario(e.to_string()))?;
     let mut proc = WorldProcess::new(&h, &scenario, &cfg, ports, world, stop.clone());
+    // stopped during the hello: the tick loop below ends at once, with partial results
     proc.hello()?;
     let ticks = proc.run_ticks(scenario.ticks())?;
     // Measured while every agent's ports still exist.
@@ -65,16 +74,6 @@ pub fn main() -> Result<(), IpcError> {
     }
     write_frame(&mut std::io::stdout().lock(), &report)
         .map_err(|e| IpcError::control_plane("writing the report to stdout", e))
-}
-
-/// The orchestrator died: the agents exit on their own end of file; once they have,
-/// clean up in its place.
-fn clean_up_in_place(cfg: &Config, run_id: &str) {
-    let deadline = Instant::now() + Duration::from_secs(2);
-    while sweep_nodes(cfg).is_ok_and(|(alive, _)| !alive.is_empty()) && Instant::now() < deadline {
-        std::thread::sleep(Duration::from_millis(20));
-    }
-    clean_up_run(run_id);
 }
 
 /// How the tick loop ended.
@@ -93,7 +92,7 @@ struct WorldProcess<'c> {
     world: World,
     stop: StopFlags,
     n: usize,
-    agent_timeout: Duration,
+    timeout: AgentTimeout,
     /// The world runs no tick faster than this (the `max_speed` option).
     min_tick_wall: Duration,
     /// Under `local` exchange, a reset robot re-subscribes before anyone sends.
@@ -127,18 +126,17 @@ impl<'c> WorldProcess<'c> {
         stop: StopFlags,
     ) -> Self {
         let n = scenario.trial.robots as usize;
-        let min_tick_wall = if h.max_speed > 0.0 {
-            Duration::from_secs_f64(scenario.dt() / h.max_speed)
-        } else {
-            Duration::ZERO
-        };
+        let min_tick_wall = tick_period(scenario.dt(), h.max_speed);
         Self {
             cfg,
             ports,
             world,
             stop,
             n,
-            agent_timeout: Duration::from_millis(h.agent_timeout_ms.max(1)),
+            timeout: AgentTimeout::new(
+                Duration::from_millis(h.agent_timeout_ms.max(1)),
+                start_up_deadlines(n).0,
+            ),
             min_tick_wall,
             local: CellGrid::of(scenario).is_some(),
             inject: h.inject_bad_at_tick != 0,
@@ -160,56 +158,10 @@ impl<'c> WorldProcess<'c> {
         nodes.iter().any(|a| *a == names::agent_node(robot as u32))
     }
 
-    /// Hello: every agent's ports exist before tick 0 (history is 0: nothing sent before
-    /// a subscriber connects would arrive). An agent that never says hello is dead.
-    fn hello(&mut self) -> Result<(), IpcError> {
-        let n = self.n;
-        let mut hello = vec![false; n];
-        let mut last_sweep = Instant::now();
-        let deadline = Instant::now() + Duration::from_secs(30) + Duration::from_millis(100 * n as u64);
-        while hello.iter().any(|h| !h) && !self.stop.stop() {
-            if Instant::now() > deadline {
-                for (robot, _) in hello.iter().enumerate().filter(|(_, h)| !**h) {
-                    self.live[robot] = false;
-                    self.deaths.push(Death { robot: robot as u32, tick: 0, cause: "never started".into() });
-                }
-                break;
-            }
-            self.ports
-                .cmd_listen
-                .timed_wait(|_| {}, SLICE)
-                .map_err(|e| IpcError::messaging("waiting for hellos", e))?;
-            self.wakeups += 1;
-            if last_sweep.elapsed() >= HELLO_STALL {
-                // An agent that died before its hello must not hold the run up to the
-                // deadline. Only when hellos stall: a sweep reads every node's details
-                // (about 1 ms per 10 nodes), and start-up is busy enough.
-                last_sweep = Instant::now();
-                let (_, dead) = sweep_nodes(self.cfg)?;
-                for (robot, said) in hello.iter_mut().enumerate() {
-                    if !*said && self.live[robot] && Self::is_agent_node(&dead, robot) {
-                        self.live[robot] = false;
-                        *said = true;
-                        self.deaths.push(Death { robot: robot as u32, tick: 0, cause: "exited".into() });
-                    }
-                }
-            }
-            for (robot, sub) in self.ports.cmd_sub.iter().enumerate() {
-                while let Some(s) = sub.receive().map_err(|e| IpcError::messaging("receiving hellos", e))? {
-                    self.commands_received += 1;
-                    if s.tick == HELLO_TICK && s.robot as usize == robot {
-                        hello[robot] = true;
-                        last_sweep = Instant::now();
-                    }
-                }
-            }
-        }
-        Ok(())
-    }
-
-    /// Runs the trial's `ticks`, or until the orchestrator asks to stop.
+    /// Runs the trial's `ticks`, or until the orchestrator asks to stop (then the partial
+    /// results list every agent whose node is no longer alive).
     fn run_ticks(&mut self, ticks: u64) -> Result<Ticks, IpcError> {
-        let mut latency_ns = Vec::with_capacity(ticks as usize);
+        let mut latency_ns = Vec::with_capacity(ticks.min(1 << 20) as usize);
         let mut interrupted = false;
         let started = Instant::now();
         let startup_cpu_s = cpu_seconds();
@@ -219,23 +171,47 @@ impl<'c> WorldProcess<'c> {
                 break;
             }
             let t0 = Instant::now();
+            let deaths = self.deaths.len();
             self.wire.clear();
-            self.resubscribe_reset_robots()?;
-            self.collect_commands(tick, t0)?;
-            self.world.step(&self.wire);
-            if let Some(rest) = self.min_tick_wall.checked_sub(t0.elapsed()) {
-                std::thread::sleep(rest);
+            // asked to stop while waiting: the tick is abandoned, not stepped
+            if !self.resubscribe_reset_robots(tick)? || !self.collect_commands(tick, t0)? {
+                interrupted = true;
+                break;
             }
+            if tick == 0 && self.deaths.len() > deaths {
+                return Err(self.first_tick_failure());
+            }
+            self.world.step(&self.wire);
+            if self.deaths.len() == deaths {
+                self.timeout.record(t0.elapsed());
+            }
+            // in slices: a stop request or the orchestrator's death ends any pacing sleep
+            sleep_unless_stopped(self.min_tick_wall.saturating_sub(t0.elapsed()), &self.stop);
             latency_ns.push(t0.elapsed().as_nanos() as u64);
         }
+        if interrupted {
+            self.note_dead_agents()?;
+        }
         Ok(Ticks { interrupted, wall_s: started.elapsed().as_secs_f64(), startup_cpu_s, latency_ns })
+    }
+
+    /// Interrupted: every live robot whose agent's node is gone is listed as a death.
+    fn note_dead_agents(&mut self) -> Result<(), IpcError> {
+        let (alive, _) = sweep_nodes(self.cfg)?;
+        let tick = self.world.tick();
+        for robot in 0..self.n {
+            if self.live[robot] && !Self::is_agent_node(&alive, robot) {
+                self.give_up(robot, tick, "exited");
+            }
+        }
+        Ok(())
     }
 
     /// Local exchange: a robot that was reset (repaired, or replaced and placed
     /// elsewhere) re-subscribes to the cells around it before anyone sends this tick.
     /// The reset robots get their observation first and go on once all have re-subscribed;
     /// then everyone else gets theirs.
-    fn resubscribe_reset_robots(&mut self) -> Result<(), IpcError> {
+    fn resubscribe_reset_robots(&mut self, tick: u64) -> Result<bool, IpcError> {
         for (f, o) in self.first.iter_mut().zip(self.world.observations()) {
             *f = self.local && o.has(obs_flags::RESET);
         }
@@ -245,7 +221,9 @@ impl<'c> WorldProcess<'c> {
                 continue;
             }
             self.publish_observations(phase)?;
-            self.await_resubscriptions()?;
+            if !self.await_resubscriptions(tick)? {
+                return Ok(false);
+            }
             if phase {
                 for (robot, notifier) in self.ports.obs_notify.iter().enumerate() {
                     if self.first[robot] && self.live[robot] {
@@ -256,7 +234,7 @@ impl<'c> WorldProcess<'c> {
                 }
             }
         }
-        Ok(())
+        Ok(true)
     }
 
     /// Publishes the observation of every live robot of `phase` (reset robots first).
@@ -282,13 +260,14 @@ impl<'c> WorldProcess<'c> {
     }
 
     /// Waits, up to the agent timeout, for every robot it published to first to say it
-    /// has re-subscribed.
-    fn await_resubscriptions(&mut self) -> Result<(), IpcError> {
-        let deadline = Instant::now() + self.agent_timeout;
-        while self.waiting.iter().any(|w| *w) && Instant::now() < deadline {
-            self.ports
-                .cmd_listen
-                .timed_wait(|_| {}, SLICE)
+    /// has re-subscribed; false if asked to stop first.
+    fn await_resubscriptions(&mut self, tick: u64) -> Result<bool, IpcError> {
+        let (begun, timeout) = (Instant::now(), self.timeout.at(tick));
+        while self.waiting.iter().any(|w| *w) && begun.elapsed() < timeout {
+            if self.stop.stop() {
+                return Ok(false);
+            }
+            wait_once(&self.ports.cmd_listen, |_| {}, SLICE)
                 .map_err(|e| IpcError::messaging("waiting for re-subscriptions", e))?;
             self.wakeups += 1;
             for (r, sub) in self.ports.cmd_sub.iter().enumerate() {
@@ -309,21 +288,24 @@ impl<'c> WorldProcess<'c> {
                 }
             }
         }
-        Ok(())
+        Ok(true)
     }
 
     /// Waits for the command of `tick` of every live robot, giving up on those whose
-    /// node died or that stayed silent past the agent timeout.
-    fn collect_commands(&mut self, tick: u64, t0: Instant) -> Result<(), IpcError> {
+    /// node died or that stayed silent past the agent timeout; false if asked to stop
+    /// first.
+    fn collect_commands(&mut self, tick: u64, t0: Instant) -> Result<bool, IpcError> {
         self.have.fill(false);
         let mut need = self.live.iter().filter(|l| **l).count();
         let mut got = 0;
         let mut last_progress = t0;
         let mut last_sweep = t0;
+        let timeout = self.timeout.at(tick);
         while got < need {
-            self.ports
-                .cmd_listen
-                .timed_wait(|_| {}, SLICE)
+            if self.stop.stop() {
+                return Ok(false);
+            }
+            wait_once(&self.ports.cmd_listen, |_| {}, SLICE)
                 .map_err(|e| IpcError::messaging("waiting for commands", e))?;
             self.wakeups += 1;
             let before = got;
@@ -345,7 +327,7 @@ impl<'c> WorldProcess<'c> {
                     }
                 }
             }
-            if now - t0 >= self.agent_timeout {
+            if now - t0 >= timeout {
                 for robot in 0..self.n {
                     if self.live[robot] && !self.have[robot] {
                         self.give_up(robot, tick, "timeout");
@@ -354,7 +336,7 @@ impl<'c> WorldProcess<'c> {
                 }
             }
         }
-        Ok(())
+        Ok(true)
     }
 
     /// Takes what is on every robot's command channel into the wire; returns how many
