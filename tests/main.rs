@@ -9,6 +9,7 @@ mod cli;
 mod determinism;
 mod ipc_equivalence;
 mod ipc_scale;
+mod ipc_signals;
 mod ipc_supervision;
 mod noise;
 mod physics;
