@@ -71,11 +71,22 @@ pub fn write_frame<T: Serialize>(w: &mut impl Write, value: &T) -> std::io::Resu
     w.flush()
 }
 
+/// The largest frame [`read_frame`] accepts: far above any hand-off or report (a report
+/// holds the results of one trial), far below the 4 GiB a garbage length could ask for.
+pub const MAX_FRAME: usize = 256 << 20;
+
 /// Reads one frame written by [`write_frame`].
 pub fn read_frame<T: DeserializeOwned>(r: &mut impl Read) -> std::io::Result<T> {
     let mut len = [0u8; 4];
     r.read_exact(&mut len)?;
-    let mut bytes = vec![0u8; u32::from_le_bytes(len) as usize];
+    let len = u32::from_le_bytes(len) as usize;
+    if len > MAX_FRAME {
+        return Err(std::io::Error::new(
+            std::io::ErrorKind::InvalidData,
+            format!("a frame of {len} bytes, more than the {MAX_FRAME} a frame may hold"),
+        ));
+    }
+    let mut bytes = vec![0u8; len];
     r.read_exact(&mut bytes)?;
     let (v, _) = bincode::serde::decode_from_slice(&bytes, config()).map_err(std::io::Error::other)?;
     Ok(v)
@@ -96,5 +107,13 @@ mod tests {
         let back: Handoff = read_frame(&mut buf.as_slice()).unwrap();
         assert_eq!(back, h);
         assert_eq!(back.scenario().unwrap(), s);
+    }
+
+    #[test]
+    fn a_frame_longer_than_the_limit_is_refused_before_it_is_read() {
+        let garbage = u32::MAX.to_le_bytes();
+        let e = read_frame::<Handoff>(&mut garbage.as_slice()).unwrap_err();
+        assert_eq!(e.kind(), std::io::ErrorKind::InvalidData);
+        assert!(e.to_string().contains("4294967295 bytes"), "{e}");
     }
 }

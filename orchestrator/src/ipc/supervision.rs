@@ -156,11 +156,13 @@ pub(crate) struct AgentTimeout {
     upper: BinaryHeap<Reverse<u64>>,
 }
 
-/// The multiple of the median tick latency the agent timeout grows to. In the runs
-/// measured for docs/IPC.md the p99 tick latency stayed within 4x of the median and the
-/// largest tick within about 10x outside start-up; 20x leaves twice that, while an agent
-/// that is really stopped or hung is still given up on within 20 typical ticks.
-pub(crate) const TIMEOUT_TICKS: u32 = 20;
+/// The multiple of the median tick latency the agent timeout grows to. Measured on the
+/// project's 2-core machine at load average 50-70 (unpaced runs of 720 ticks): at
+/// N = 20-100 the largest tick was 14-28 times the median, start-up tick included, the
+/// p99 within 3 times. 50 leaves about twice the worst seen, while an agent that is
+/// really stopped or hung is still given up on within 50 typical ticks. (At N = 5 the
+/// largest tick was 80 times a median of 50-100 us: a few ms, far under the floor.)
+pub(crate) const TIMEOUT_TICKS: u32 = 50;
 
 impl AgentTimeout {
     /// The configured timeout `floor`, and at tick 0 at least `tick0_floor`.
@@ -227,7 +229,7 @@ mod tests {
     }
 
     #[test]
-    fn the_agent_timeout_is_the_larger_of_the_floor_and_twenty_median_ticks() {
+    fn the_agent_timeout_is_the_larger_of_the_floor_and_fifty_median_ticks() {
         let ms = Duration::from_millis;
         let mut t = AgentTimeout::new(ms(2000), ms(5000));
         assert_eq!(t.at(0), ms(5000));
@@ -241,7 +243,7 @@ mod tests {
             t.record(ms(400));
         }
         assert_eq!(t.median(), Some(ms(400)));
-        assert_eq!(t.at(7), ms(8000), "a loaded machine: twenty median ticks");
+        assert_eq!(t.at(7), ms(20_000), "a loaded machine: fifty median ticks");
         // the median of 1..=101 in any order is 51
         let mut t = AgentTimeout::new(ms(1), ms(1));
         for i in (1..=101u64).map(|i| (i * 37) % 101 + 1) {
