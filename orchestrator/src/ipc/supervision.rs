@@ -121,11 +121,12 @@ pub(crate) fn tick_period(dt: f64, max_speed: f64) -> Duration {
 
 /// The start-up deadlines of a run of `n` robots: (stall, total). The world's hello phase
 /// fails when, once some agent has said hello, no other has for `stall` = 5 s + 20 ms x N
-/// (an agent that died or hangs before its hello while the others started), or at the
-/// latest `total` = 30 s + 100 ms x N after it began (agents that do not start, or
-/// trickle in too slowly); an agent gives up waiting for the world's services after
-/// `total`. Scaled with N: the orchestrator spawns the agents one after the other, and
-/// each opens about sqrt(N) services, all of them sharing the machine's cores.
+/// or twice as long as the hellos so far took, whichever is longer (an agent that died or
+/// hangs before its hello while the others started), or at the latest `total` = 30 s +
+/// 100 ms x N after it began (agents that do not start, or trickle in too slowly); an
+/// agent gives up waiting for the world's services after `total`. Scaled with N: the
+/// orchestrator spawns the agents one after the other, and each opens about sqrt(N)
+/// services, all of them sharing the machine's cores.
 pub(crate) fn start_up_deadlines(n: usize) -> (Duration, Duration) {
     let n = n as u32;
     (

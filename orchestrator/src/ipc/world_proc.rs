@@ -61,8 +61,13 @@ pub fn main() -> Result<(), IpcError> {
     // stopped during the hello: the tick loop below ends at once, with partial results
     proc.hello()?;
     let ticks = proc.run_ticks(scenario.ticks())?;
-    // Measured while every agent's ports still exist.
-    let shared_memory = shared_memory_footprint(&h.run_id);
+    // Measured while every agent's ports still exist; not once asked to stop: listing
+    // the files of a large run takes seconds (800,000 files at N = 1000), with the user
+    // waiting.
+    let shared_memory = match ticks.interrupted {
+        true => Default::default(),
+        false => shared_memory_footprint(&h.run_id),
+    };
     let results = TrialResults::from_world(&scenario, h.seed, &proc.world);
     let stop_notifies = proc.stop_agents()?;
     let report = proc.report(results, ticks, stop_notifies, shared_memory);

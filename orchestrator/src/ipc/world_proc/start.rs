@@ -57,7 +57,9 @@ impl WorldProcess<'_> {
             }
             // before the first hello only the total deadline: a thousand agents opening
             // their services at once on two cores may all take long, and end together
-            let stalled = left < n && last_hello.elapsed() >= stall;
+            // and on a loaded machine, where the hellos so far came slowly, twice as long
+            // as they took
+            let stalled = left < n && last_hello.elapsed() >= stall.max(2 * (last_hello - begun));
             if stalled || begun.elapsed() >= total {
                 let what = match stalled {
                     true => format!(
