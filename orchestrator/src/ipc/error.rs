@@ -7,7 +7,7 @@ pub enum IpcError {
     /// service or a port.
     #[error(
         "cannot set up the run's shared memory ({what}: {detail}); check that /dev/shm exists, is \
-         writable and has room (`df -h /dev/shm`), and that the open-file limit allows about 13 \
+         writable and has room (`df -h /dev/shm`), and that the open-file limit allows about 16 \
          descriptors per robot (`ulimit -n`)"
     )]
     SharedMemory {
@@ -15,6 +15,121 @@ pub enum IpcError {
         what: String,
         /// iceoryx2's account of the failure.
         detail: String,
+    },
+    /// Too little shared memory for the run, found before anything was started (or, during
+    /// the run, the cause of a process's failure).
+    #[error(
+        "shared memory exhausted: {dir} has {free} free{of}, N = {robots} needs about {need}; free \
+         some (`df -h {dir}`; files `sw_*` of killed runs can be removed once no swarm runs) or run \
+         fewer robots",
+        free = Bytes(*free),
+        of = if *total > 0 { format!(" of {}", Bytes(*total)) } else { String::new() },
+        need = Bytes(*need)
+    )]
+    ShmExhausted {
+        /// The shared-memory file system.
+        dir: String,
+        /// Its free bytes.
+        free: u64,
+        /// Its size (0: unknown).
+        total: u64,
+        /// The robots of the run.
+        robots: usize,
+        /// What the run needs, estimated ([`super::preflight::shared_memory_need`]).
+        need: u64,
+    },
+    /// Too few free files (inodes) in the shared-memory file system for the run.
+    #[error(
+        "shared memory exhausted: {dir} has room for {free} more files, N = {robots} needs about \
+         {need}; remove leftovers (`sw_*` files of killed runs) or run fewer robots"
+    )]
+    ShmFiles {
+        /// The shared-memory file system.
+        dir: String,
+        /// Files it can still hold.
+        free: u64,
+        /// The robots of the run.
+        robots: usize,
+        /// Files the run needs, estimated ([`super::preflight::files_need`]).
+        need: u64,
+    },
+    /// The open-file limit is below what the world process needs.
+    #[error(
+        "open-file limit too low: {limit} descriptors per process (hard limit {hard}), N = {robots} \
+         needs about {need} in the world process; raise it (`ulimit -n {need}`, or more) or run \
+         fewer robots"
+    )]
+    FdLimit {
+        /// The soft limit, already raised to the hard one.
+        limit: u64,
+        /// The hard limit.
+        hard: u64,
+        /// The robots of the run.
+        robots: usize,
+        /// Descriptors the world needs, estimated ([`super::preflight::descriptors_need`]).
+        need: u64,
+    },
+    /// A file or directory the run would use is not this user's alone.
+    #[error(
+        "refusing to use {path}: {why}; the files of a run must be this user's and owner-only (see \
+         docs/IPC.md, trust model)"
+    )]
+    NotPrivate {
+        /// The file or directory.
+        path: std::path::PathBuf,
+        /// What is wrong with it.
+        why: String,
+    },
+    /// An agent process failed: it exited with an error, or a signal it did not expect
+    /// (a crash, SIGBUS from shared memory that could not be provided) killed it.
+    #[error("agent of robot {robot} of run {run_id} {how} {when}{cause}; stopped the run and {cleanup}")]
+    AgentFailed {
+        /// The run.
+        run_id: String,
+        /// The agent's robot.
+        robot: u32,
+        /// How it ended ("exited with status 1 (its error is above)", "was killed by
+        /// signal 7 (SIGBUS)").
+        how: String,
+        /// When ("before the trial started", "at tick 120").
+        when: String,
+        /// The likely cause, if known (with its leading "; ").
+        cause: String,
+        /// What became of the run's files.
+        cleanup: Cleanup,
+    },
+    /// Agents never took part in the trial: they died, or never said hello, before tick 0.
+    #[error(
+        "{count} of {robots} agents of run {run_id} never took part in the trial (robots {list}: \
+         {causes}){cause}; no results, {cleanup}",
+        count = dead.len(),
+        list = short_list(dead)
+    )]
+    AgentsDidNotStart {
+        /// The run.
+        run_id: String,
+        /// The robots of the run.
+        robots: usize,
+        /// The robots that never took part.
+        dead: Vec<u32>,
+        /// What the world recorded of them ("never started", "exited").
+        causes: String,
+        /// The likely cause, if known (with its leading "; ").
+        cause: String,
+        /// What became of the run's files.
+        cleanup: Cleanup,
+    },
+    /// Stopped by Ctrl-C (SIGINT or SIGTERM) before there were results to report.
+    #[error(
+        "interrupted {phase} of run {run_id}: stopped every process of the run and {cleanup}; no results"
+    )]
+    Interrupted {
+        /// The run.
+        run_id: String,
+        /// When ("while starting 120 of 300 agents").
+        phase: String,
+        /// What became of the run's files.
+        cleanup: Cleanup,
     },
     /// A message could not be sent, received or waited for once the run was going.
     #[error(
@@ -70,16 +185,20 @@ pub enum IpcError {
     Scenario(String),
     /// The world process exited or was killed before the trial ended.
     #[error(
-        "the world process of run {run_id} {how} before the trial ended; stopped all {agents} agents \
-         and cleaned up"
+        "the world process of run {run_id} {how} before the trial ended{cause}; stopped all {agents} \
+         agents and {cleanup}"
     )]
     WorldDied {
         /// The run.
         run_id: String,
-        /// How it ended ("was killed by signal 9", "exited with ...").
+        /// How it ended ("was killed by signal 9 (SIGKILL)", "exited with ...").
         how: String,
+        /// The likely cause, if known (with its leading "; ").
+        cause: String,
         /// The agents stopped with it.
         agents: usize,
+        /// What became of the run's files.
+        cleanup: Cleanup,
     },
     /// The world's results could not be read.
     #[error(
@@ -87,16 +206,28 @@ pub enum IpcError {
          as the orchestrator"
     )]
     BadResults(String),
-    /// The run left iceoryx2 files behind.
-    #[error(
-        "run {run_id} left iceoryx2 files behind: {files:?}; no process of the run is alive, so they \
-         can be removed by hand"
-    )]
+    /// The run left iceoryx2 files behind (after `failure`, if it failed).
+    #[error("{failure}run {run_id} {}", Cleanup(files.clone()))]
     LeftBehind {
         /// The run.
         run_id: String,
         /// What is left.
         files: Vec<std::path::PathBuf>,
+        /// The run's failure before, if any, with a trailing "; ".
+        failure: String,
+    },
+    /// Files of the run were open to other users (a mode with group or other bits, or
+    /// another owner) while it ran: they were tightened, but what the run did is not
+    /// trusted.
+    #[error(
+        "run {run_id} had files other users could open: {files:?}; they were made owner-only, but the \
+         run is not trusted: run again, and report it (iceoryx2 changed how it creates files?)"
+    )]
+    NotOwnerOnly {
+        /// The run.
+        run_id: String,
+        /// The files and their modes.
+        files: Vec<String>,
     },
     /// A robot id outside the run's peer groups (a bug of the caller).
     #[error("robot {robot} is in no peer group of {robots}")]
@@ -108,7 +239,74 @@ pub enum IpcError {
     },
 }
 
+/// What became of a run's files after it failed: `cleaned up`, or the files that could not
+/// be removed, named.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct Cleanup(pub Vec<std::path::PathBuf>);
+
+impl std::fmt::Display for Cleanup {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        if self.0.is_empty() {
+            return f.write_str("cleaned up");
+        }
+        write!(
+            f,
+            "could not remove {} of its files: {:?}; no process of the run is alive, so they can be \
+             removed by hand",
+            self.0.len(),
+            self.0
+        )
+    }
+}
+
+/// A byte count for a reader: `900 kB`, `3.1 MB`.
+pub struct Bytes(pub u64);
+
+impl std::fmt::Display for Bytes {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let b = self.0 as f64;
+        if b < 1e6 {
+            write!(f, "{:.0} kB", b / 1e3)
+        } else if b < 1e9 {
+            write!(f, "{:.1} MB", b / 1e6)
+        } else {
+            write!(f, "{:.1} GB", b / 1e9)
+        }
+    }
+}
+
+/// The first few of `robots`, and how many more.
+fn short_list(robots: &[u32]) -> String {
+    let shown: Vec<String> = robots.iter().take(8).map(u32::to_string).collect();
+    match robots.len().saturating_sub(8) {
+        0 => shown.join(", "),
+        more => format!("{} and {more} more", shown.join(", ")),
+    }
+}
+
 impl IpcError {
+    /// The error with its claim about the run's files made true: variants that say what
+    /// became of them get `left`; any other failure that left files becomes
+    /// [`IpcError::LeftBehind`] naming them after it.
+    pub fn with_cleanup(self, run_id: &str, left: Vec<std::path::PathBuf>) -> Self {
+        match self {
+            Self::WorldDied { run_id, how, cause, agents, .. } => {
+                Self::WorldDied { run_id, how, cause, agents, cleanup: Cleanup(left) }
+            }
+            Self::AgentFailed { run_id, robot, how, when, cause, .. } => {
+                Self::AgentFailed { run_id, robot, how, when, cause, cleanup: Cleanup(left) }
+            }
+            Self::AgentsDidNotStart { run_id, robots, dead, causes, cause, .. } => {
+                Self::AgentsDidNotStart { run_id, robots, dead, causes, cause, cleanup: Cleanup(left) }
+            }
+            Self::Interrupted { run_id, phase, .. } => {
+                Self::Interrupted { run_id, phase, cleanup: Cleanup(left) }
+            }
+            e if left.is_empty() => e,
+            e => Self::LeftBehind { run_id: run_id.into(), files: left, failure: format!("{e}; ") },
+        }
+    }
+
     /// A failure to set up `what` in shared memory.
     pub fn shared_memory(what: &str, e: impl std::fmt::Debug) -> Self {
         Self::SharedMemory { what: what.into(), detail: format!("{e:?}") }

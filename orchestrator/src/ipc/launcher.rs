@@ -1,38 +1,44 @@
-//! The orchestrator's side of an ipc run: start the world and the agents (the `swarm`
-//! executable itself, with hidden subcommands), hand them the scenario, supervise them,
-//! collect their reports, and leave nothing of the run behind.
+//! The orchestrator's side of an ipc run: check that the machine can hold it, start the
+//! world and the agents (the `swarm` executable itself, with hidden subcommands), hand
+//! them the scenario, supervise them, collect their reports, and leave nothing of the
+//! run behind.
+//!
+//! A run fails loudly, never with an idle result: an agent that fails (an error exit,
+//! or a crash signal such as SIGBUS) stops the run at once; agents that never took part
+//! (dead before tick 0) fail it; a world that dies fails it. An agent killed from
+//! outside by SIGKILL or SIGTERM is its robot's failure, which the world records and the
+//! run survives.
 
 use std::io::{Read, Write};
-use std::process::{Child, ChildStdin, Stdio};
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::mpsc;
 use std::time::{Duration, Instant};
 
+use super::assemble::communication;
 use super::cells::CellGrid;
-use super::control::{read_frame, write_frame, Handoff, STOP_BYTE};
-use super::names;
-use swarm_protocol::radio::Deliveries;
-use swarm_protocol::Scenario;
-
+use super::children::{signal_name, Exit, Proc};
+use super::control::{read_frame, Handoff, STOP_BYTE};
 use super::error::IpcError;
-use super::figures::{AgentReport, Communication, ProcessFigures, ServiceLoad, Wakeups, WorldReport};
+use super::figures::{AgentReport, Death, WorldReport};
+use super::names::run_prefix;
 use super::options::IpcOptions;
-use super::peer::PeerRejections;
-use super::services::clean_up_run;
+use super::services::{clean_up_reaped_run, run_config, run_dirs, run_root};
+use super::{preflight, private};
 use crate::report::RunReport;
 use crate::results::TrialResults;
-use crate::transport::Transport;
+use swarm_protocol::Scenario;
 
-static INTERRUPTED: AtomicBool = AtomicBool::new(false);
+/// Ctrl-Cs (SIGINT or SIGTERM) received during the run.
+static INTERRUPTS: AtomicUsize = AtomicUsize::new(0);
 
 extern "C" fn on_sigint(_: libc::c_int) {
-    INTERRUPTED.store(true, Ordering::SeqCst);
+    INTERRUPTS.fetch_add(1, Ordering::SeqCst);
 }
 
-/// Ctrl-C (or SIGTERM) asks the run to stop gracefully (a second one as well: the run
-/// still cleans up). Returns the previous handlers, for [`restore_handlers`].
+/// Ctrl-C (or SIGTERM) asks the run to stop gracefully; a second one stops it at once
+/// (it still cleans up). Returns the previous handlers, for [`restore_handlers`].
 fn install_sigint_handler() -> [libc::sighandler_t; 2] {
-    // SAFETY: the handler only stores to an atomic, which is async-signal-safe.
+    // SAFETY: the handler only adds to an atomic, which is async-signal-safe.
     unsafe {
         [
             libc::signal(libc::SIGINT, on_sigint as *const () as libc::sighandler_t),
@@ -49,8 +55,13 @@ fn restore_handlers(old: [libc::sighandler_t; 2]) {
     }
 }
 
-/// Raises the soft open-file limit to the hard one: the world holds about 13 descriptors
-/// per agent, past the usual soft limit of 1024 at N of about 75.
+fn interrupts() -> usize {
+    INTERRUPTS.load(Ordering::SeqCst)
+}
+
+/// Raises the soft open-file limit to the hard one: the world holds about 16 descriptors
+/// per agent ([`preflight::descriptors_need`]), past the usual soft limit of 1024 at N of
+/// about 60.
 pub fn raise_fd_limit() {
     // SAFETY: plain syscalls on a local struct.
     unsafe {
@@ -62,58 +73,16 @@ pub fn raise_fd_limit() {
     }
 }
 
-/// A run id unique on this machine: pid and a clock reading.
+/// Set (to anything) to skip [`preflight::check`]: a test hook, so the tests can see what
+/// a run does when the machine runs out during the run.
+pub const SKIP_PREFLIGHT_ENV: &str = "SWARM_IPC_SKIP_PREFLIGHT";
+
+/// A run id unique on this machine: `<pid hex>r<clock hex>`, so every file of an
+/// orchestrator's runs starts with `sw_<pid hex>r`.
 fn new_run_id() -> String {
     let nanos =
         std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.as_nanos());
-    format!("{:x}{:06x}", std::process::id(), (nanos & 0xff_ffff) as u64)
-}
-
-struct Proc {
-    child: Child,
-    stdin: Option<ChildStdin>,
-    exited: bool,
-}
-
-impl Proc {
-    fn spawn(exe: &std::path::Path, args: &[String], handoff: &Handoff) -> Result<Self, IpcError> {
-        use std::os::unix::process::CommandExt;
-        let mut child = std::process::Command::new(exe)
-            .args(args)
-            .stdin(Stdio::piped())
-            .stdout(Stdio::piped())
-            .stderr(Stdio::inherit())
-            // Own process group: a Ctrl-C in the terminal reaches only the orchestrator,
-            // which stops the run in order.
-            .process_group(0)
-            .spawn()
-            .map_err(|e| IpcError::Spawn {
-                process: format!("{args:?}"),
-                exe: exe.display().to_string(),
-                detail: e.to_string(),
-            })?;
-        let mut stdin = child.stdin.take();
-        if let Some(s) = stdin.as_mut() {
-            write_frame(s, handoff)
-                .map_err(|e| IpcError::control_plane(&format!("handing off to {args:?}"), e))?;
-        }
-        Ok(Self { child, stdin, exited: false })
-    }
-
-    fn poll(&mut self) -> bool {
-        if !self.exited {
-            self.exited = matches!(self.child.try_wait(), Ok(Some(_)) | Err(_));
-        }
-        self.exited
-    }
-
-    fn kill(&mut self) {
-        if !self.poll() {
-            let _ = self.child.kill();
-            let _ = self.child.wait();
-            self.exited = true;
-        }
-    }
+    format!("{:x}r{:06x}", std::process::id(), (nanos & 0xff_ffff) as u64)
 }
 
 /// Runs one trial over the ipc transport.
@@ -123,8 +92,9 @@ pub fn run(scenario: &Scenario, seed: u64, opts: &IpcOptions) -> Result<RunRepor
         None => std::env::current_exe().map_err(|e| IpcError::NoExecutable(e.to_string()))?,
     };
     raise_fd_limit();
-    INTERRUPTED.store(false, Ordering::SeqCst);
-    let old_handlers = install_sigint_handler();
+    if std::env::var_os(SKIP_PREFLIGHT_ENV).is_none() {
+        preflight::check(scenario)?;
+    }
     let run_id = new_run_id();
     let mut handoff = Handoff::new(&run_id, seed, scenario, opts.agent_timeout_ms);
     handoff.inject_bad_at_tick = opts.inject_bad_at_tick;
@@ -133,210 +103,321 @@ pub fn run(scenario: &Scenario, seed: u64, opts: &IpcOptions) -> Result<RunRepor
         let world = swarm_world::World::new(scenario, seed).map_err(|e| IpcError::Scenario(e.to_string()))?;
         handoff.initial_positions = world.observations().iter().map(|o| [o.pose[0], o.pose[1]]).collect();
     }
-    let n = scenario.trial.robots as usize;
-
-    let outcome = supervise(&exe, &run_id, n, &handoff);
-    // Whatever happened, nothing of the run may stay behind.
-    let left = clean_up_run(&run_id);
+    INTERRUPTS.store(0, Ordering::SeqCst);
+    let old_handlers = install_sigint_handler();
+    let result = prepare(&run_id).and_then(|()| {
+        let outcome = Supervisor::new(&run_id, scenario).supervise(&exe, &handoff);
+        // Whatever happened, nothing of the run may stay behind; every process of it
+        // has been reaped.
+        let left = clean_up_reaped_run(&run_id);
+        let (world, agents, deaths) = outcome.map_err(|e| e.with_cleanup(&run_id, left.clone()))?;
+        if !left.is_empty() {
+            return Err(IpcError::LeftBehind { run_id: run_id.clone(), files: left, failure: String::new() });
+        }
+        Ok((world, agents, deaths))
+    });
     restore_handlers(old_handlers);
-    let (world_report, agent_reports) = outcome?;
-    if !left.is_empty() {
-        return Err(IpcError::LeftBehind { run_id, files: left });
-    }
+    let (world_report, agent_reports, deaths) = result?;
     let results: TrialResults =
         serde_json::from_str(&world_report.results_json).map_err(|e| IpcError::BadResults(e.to_string()))?;
+    let n = scenario.trial.robots as usize;
     let cells = CellGrid::of(scenario).is_some();
-    let communication = communication(&run_id, n, &world_report, &agent_reports, scenario.dt(), cells);
+    let mut communication = communication(&run_id, n, &world_report, &agent_reports, scenario.dt(), cells);
+    communication.deaths = deaths;
     Ok(RunReport { results, communication: Some(communication) })
 }
 
-type Reports = (WorldReport, Vec<AgentReport>);
+/// Before any child: this user's private directory, the run's root in it, and the run's
+/// management segment, owner-only (see [`private`]).
+fn prepare(run_id: &str) -> Result<(), IpcError> {
+    let cfg = run_config(run_id)?;
+    let [root, nodes, services] = run_dirs(&cfg);
+    private::create_run_dirs(&root, &[nodes, services])?;
+    private::owner_only_mgmt_segment(&cfg).inspect_err(|_| {
+        clean_up_reaped_run(run_id);
+    })
+}
 
-fn supervise(exe: &std::path::Path, run_id: &str, n: usize, handoff: &Handoff) -> Result<Reports, IpcError> {
-    let mut world = Proc::spawn(exe, &["__world".into()], handoff)?;
-    let world_out = world.child.stdout.take().expect("piped");
-    let (tx, rx) = mpsc::channel();
-    std::thread::spawn(move || {
-        let mut out = world_out;
-        let _ = tx.send(read_frame::<WorldReport>(&mut out));
-    });
-    let mut agents: Vec<Proc> = Vec::with_capacity(n);
-    for robot in 0..n {
-        match Proc::spawn(exe, &["__agent".into(), robot.to_string()], handoff) {
-            Ok(p) => agents.push(p),
-            Err(e) => {
-                world.kill();
-                agents.iter_mut().for_each(Proc::kill);
-                return Err(e);
-            }
+/// The reports of a run: the world's, the agents' that reported, and every death.
+type Reports = (WorldReport, Vec<AgentReport>, Vec<Death>);
+
+/// How long the world has to report after the stop request (it finishes its tick and
+/// asks the agents to exit, up to 1 s) before everything is killed.
+const STOP_GRACE: Duration = Duration::from_secs(5);
+
+/// The orchestrator's watch over one run.
+struct Supervisor<'a> {
+    run_id: &'a str,
+    n: usize,
+    windows: bool,
+    agents: Vec<Proc>,
+    /// The least free space of /dev/shm seen during the run.
+    min_free: Option<u64>,
+    /// Files of the run found open to others (and tightened).
+    loose: Vec<String>,
+    next_mode_check: Instant,
+}
+
+impl<'a> Supervisor<'a> {
+    fn new(run_id: &'a str, scenario: &Scenario) -> Self {
+        let n = scenario.trial.robots as usize;
+        Self {
+            run_id,
+            n,
+            windows: preflight::has_windows(scenario),
+            agents: Vec::with_capacity(n),
+            min_free: None,
+            loose: Vec::new(),
+            next_mode_check: Instant::now(),
         }
     }
 
-    let mut stop_sent = false;
-    while !world.poll() {
-        if INTERRUPTED.load(Ordering::SeqCst) && !stop_sent {
-            if let Some(s) = world.stdin.as_mut() {
-                let _ = s.write_all(&[STOP_BYTE]).and_then(|_| s.flush());
-            }
-            stop_sent = true;
-        }
-        agents.iter_mut().for_each(|a| {
-            a.poll();
+    fn supervise(mut self, exe: &std::path::Path, handoff: &Handoff) -> Result<Reports, IpcError> {
+        let mut world = Proc::spawn(exe, &["__world".into()], handoff)?;
+        let world_out = world.child.stdout.take().expect("piped");
+        let (tx, rx) = mpsc::channel();
+        std::thread::spawn(move || {
+            let mut out = world_out;
+            let _ = tx.send(read_frame::<WorldReport>(&mut out));
         });
-        std::thread::sleep(Duration::from_millis(5));
+        let outcome = self.start_agents(exe, handoff, &mut world).and_then(|()| self.watch(&mut world, &rx));
+        if outcome.is_err() {
+            world.kill();
+            self.agents.iter_mut().for_each(Proc::kill);
+        }
+        let report = outcome?;
+        self.finish(report, world)
     }
-    let status = world.child.wait().ok();
-    let report = rx.recv_timeout(Duration::from_secs(2)).ok().and_then(Result::ok);
-    let Some(report) = report.filter(|_| status.is_some_and(|s| s.success())) else {
-        agents.iter_mut().for_each(Proc::kill);
-        let how = match status {
-            Some(s) => {
-                use std::os::unix::process::ExitStatusExt;
-                match s.signal() {
-                    Some(sig) => format!("was killed by signal {sig}"),
-                    None => format!("exited with {s}"),
+
+    /// Spawns every agent, stopping at once on a Ctrl-C or a failure.
+    fn start_agents(
+        &mut self,
+        exe: &std::path::Path,
+        handoff: &Handoff,
+        world: &mut Proc,
+    ) -> Result<(), IpcError> {
+        for robot in 0..self.n {
+            if interrupts() > 0 {
+                let phase = format!("while starting the agents ({robot} of {} started)", self.n);
+                return Err(IpcError::Interrupted {
+                    run_id: self.run_id.into(),
+                    phase,
+                    cleanup: Default::default(),
+                });
+            }
+            // polling every agent per spawn would cost N^2 at start-up
+            if robot % 16 == 0 {
+                self.sample_free();
+                self.check_failures(world)?;
+            }
+            let agent = Proc::spawn(exe, &["__agent".into(), robot.to_string()], handoff)?;
+            self.agents.push(agent);
+        }
+        Ok(())
+    }
+
+    /// Waits for the world's end, passing on a Ctrl-C and failing fast on a failed agent.
+    fn watch(
+        &mut self,
+        world: &mut Proc,
+        rx: &mpsc::Receiver<std::io::Result<WorldReport>>,
+    ) -> Result<WorldReport, IpcError> {
+        let mut stop_sent: Option<Instant> = None;
+        let mut last_poll = Instant::now();
+        while !world.poll() {
+            let asked = interrupts();
+            if asked > 0 && stop_sent.is_none() {
+                if let Some(s) = world.stdin.as_mut() {
+                    let _ = s.write_all(&[STOP_BYTE]).and_then(|_| s.flush());
+                }
+                stop_sent = Some(Instant::now());
+            }
+            if let Some(at) = stop_sent {
+                if asked > 1 || at.elapsed() > STOP_GRACE {
+                    let phase = "while stopping (the world did not report in time)".to_string();
+                    return Err(IpcError::Interrupted {
+                        run_id: self.run_id.into(),
+                        phase,
+                        cleanup: Default::default(),
+                    });
                 }
             }
-            None => "vanished".into(),
-        };
-        return Err(IpcError::WorldDied { run_id: run_id.into(), how, agents: n });
-    };
-
-    // The world has asked the agents to exit; give them a moment, then stop the rest (a
-    // stopped or hung agent can only be killed).
-    let deadline = Instant::now() + Duration::from_millis(1500);
-    while agents.iter_mut().any(|a| !a.poll()) && Instant::now() < deadline {
-        std::thread::sleep(Duration::from_millis(5));
-    }
-    let mut agent_reports = Vec::with_capacity(n);
-    for a in agents.iter_mut() {
-        let clean = a.exited && a.child.wait().is_ok_and(|s| s.success());
-        a.kill();
-        a.stdin = None;
-        let mut bytes = Vec::new();
-        if let Some(mut out) = a.child.stdout.take() {
-            let _ = out.read_to_end(&mut bytes);
+            self.sample_free();
+            if last_poll.elapsed() >= Duration::from_millis(50) {
+                last_poll = Instant::now();
+                self.check_failures(world)?;
+                self.check_modes();
+            }
+            std::thread::sleep(Duration::from_millis(5));
         }
-        if clean {
-            if let Ok(r) = read_frame::<AgentReport>(&mut bytes.as_slice()) {
-                agent_reports.push(r);
+        let status = world.status;
+        let report = rx.recv_timeout(Duration::from_secs(2)).ok().and_then(Result::ok);
+        match report.filter(|_| status.is_some_and(|s| s.success())) {
+            Some(r) => Ok(r),
+            None => Err(self.world_died(world)),
+        }
+    }
+
+    fn world_died(&self, world: &Proc) -> IpcError {
+        use std::os::unix::process::ExitStatusExt;
+        let (how, shm_likely) = match world.status {
+            Some(s) => match s.signal() {
+                Some(sig) => (format!("was killed by {}", signal_name(sig)), sig == libc::SIGBUS),
+                None => (format!("exited with {s} (its error is above)"), true),
+            },
+            None => ("vanished".into(), false),
+        };
+        let cause = if shm_likely { self.shm_cause() } else { String::new() };
+        IpcError::WorldDied {
+            run_id: self.run_id.into(),
+            how,
+            cause,
+            agents: self.n,
+            cleanup: Default::default(),
+        }
+    }
+
+    fn shm_cause(&self) -> String {
+        preflight::shm_cause(self.n, self.windows, self.min_free)
+    }
+
+    fn sample_free(&mut self) {
+        if let Some((free, _, _)) = preflight::shm_free() {
+            self.min_free = Some(self.min_free.map_or(free, |m| m.min(free)));
+        }
+    }
+
+    /// The first agent that failed (an error exit or a crash), unless the world has
+    /// ended too, which is then the cause.
+    fn check_failures(&mut self, world: &mut Proc) -> Result<(), IpcError> {
+        for (robot, a) in self.agents.iter_mut().enumerate() {
+            a.poll();
+            if let Exit::Failed(how) = a.exit() {
+                if world.poll() {
+                    return Ok(()); // the world's end explains it; `watch` reports it
+                }
+                return Err(self.agent_failed(robot, how, "during the run".into()));
             }
         }
+        Ok(())
     }
-    world.stdin = None;
-    Ok((report, agent_reports))
-}
 
-/// What each service carried: per robot its observations (and their wake-ups) and its
-/// commands, per peer service its beacons and windows, and the world's wake-ups.
-fn service_loads(n: usize, w: &WorldReport, agents: &[AgentReport], cells: bool) -> Vec<ServiceLoad> {
-    use std::mem::size_of;
-    use swarm_protocol::{Beacon, BehaviouralWindow, Command, Observation};
-    let mut services = Vec::with_capacity(2 * n + 3);
-    for robot in 0..n {
-        let name = names::observation_service(robot as u32);
-        let sent = w.observations_sent[robot];
-        services.push(ServiceLoad {
-            service: name.clone(),
-            pattern: "publish-subscribe".into(),
-            messages: sent,
-            bytes: sent * size_of::<Observation>() as u64,
-        });
-        services.push(ServiceLoad {
-            service: name,
-            pattern: "event".into(),
-            messages: w.observation_notifies[robot],
-            bytes: 0,
-        });
-    }
-    for a in agents {
-        services.push(ServiceLoad {
-            service: names::command_service(a.robot),
-            pattern: "publish-subscribe".into(),
-            messages: a.commands_sent,
-            bytes: a.commands_sent * size_of::<Command>() as u64,
-        });
-    }
-    // per group service under global exchange; under local, summed over the cell services
-    // (an agent publishes on the cell it is in, which changes)
-    let (groups, per) = if cells { (1, n.max(1)) } else { names::peer_groups(n) };
-    let peer_name = |kind: &str, g: usize| {
-        if cells {
-            names::peer_cell_service(kind, 0).replace("/0", "/*")
+    fn agent_failed(&self, robot: usize, how: String, when: String) -> IpcError {
+        let sigbus = how.contains("SIGBUS");
+        let cause = self.shm_cause();
+        let cause = if sigbus && cause.is_empty() {
+            "; a shared-memory page could not be provided: /dev/shm ran full, or a file of the run was \
+             truncated"
+                .into()
         } else {
-            names::peer_service(kind, g)
+            cause
+        };
+        IpcError::AgentFailed {
+            run_id: self.run_id.into(),
+            robot: robot as u32,
+            how,
+            when,
+            cause,
+            cleanup: Default::default(),
         }
-    };
-    for g in 0..groups {
-        let beacons: u64 =
-            agents.iter().filter(|a| a.robot as usize / per == g).map(|a| a.beacons_sent).sum();
-        services.push(ServiceLoad {
-            service: peer_name(names::BEACON_KIND, g),
-            pattern: "publish-subscribe".into(),
-            messages: beacons,
-            bytes: beacons * size_of::<Beacon>() as u64,
-        });
-        let windows: u64 =
-            agents.iter().filter(|a| a.robot as usize / per == g).map(|a| a.windows_sent).sum();
-        if windows > 0 {
-            services.push(ServiceLoad {
-                service: peer_name(names::WINDOW_KIND, g),
-                pattern: "publish-subscribe".into(),
-                messages: windows,
-                bytes: windows * size_of::<BehaviouralWindow>() as u64,
+    }
+
+    /// What other users could reach of the run is this user's and owner-only: its
+    /// segments in /dev/shm, this user's directory and the run's root (everything else is
+    /// inside those). One that is not is tightened and remembered (the run then fails).
+    /// Listing /dev/shm costs about a microsecond per file, so it runs at most every
+    /// second and less often for large runs.
+    fn check_modes(&mut self) {
+        if Instant::now() < self.next_mode_check {
+            return;
+        }
+        let t0 = Instant::now();
+        let mut paths = private::shm_entries(&run_prefix(self.run_id));
+        paths.extend([private::user_dir(), run_root(self.run_id)]);
+        for path in paths {
+            if let Some(why) = private::loose(&path) {
+                private::tighten(&path);
+                if !self.loose.contains(&why) {
+                    self.loose.push(why);
+                }
+            }
+        }
+        self.next_mode_check = Instant::now() + Duration::from_secs(1).max(t0.elapsed() * 50);
+    }
+
+    /// After the world's report: the agents exit (a stopped or hung one is killed), their
+    /// reports are read, and the run is judged.
+    fn finish(mut self, report: WorldReport, mut world: Proc) -> Result<Reports, IpcError> {
+        let deadline = Instant::now() + Duration::from_millis(1500);
+        while self.agents.iter_mut().any(|a| !a.poll()) && Instant::now() < deadline {
+            std::thread::sleep(Duration::from_millis(5));
+        }
+        let mut agent_reports = Vec::with_capacity(self.n);
+        for a in self.agents.iter_mut() {
+            a.kill();
+            a.stdin = None;
+            let mut bytes = Vec::new();
+            if let Some(mut out) = a.child.stdout.take() {
+                let _ = out.read_to_end(&mut bytes);
+            }
+            if a.exit() == Exit::Clean {
+                if let Ok(r) = read_frame::<AgentReport>(&mut bytes.as_slice()) {
+                    agent_reports.push(r);
+                }
+            }
+        }
+        world.stdin = None;
+        let deaths = self.judge(&report)?;
+        Ok((report, agent_reports, deaths))
+    }
+
+    /// Fails a run whose results are not a trial's: an agent failed, agents never took
+    /// part, an interruption before the first tick, files open to others. Gives every
+    /// death: the world's, and agents killed from outside before it noticed.
+    fn judge(&self, report: &WorldReport) -> Result<Vec<Death>, IpcError> {
+        for (robot, a) in self.agents.iter().enumerate() {
+            let Exit::Failed(how) = a.exit() else { continue };
+            let when = match report.deaths.iter().find(|d| d.robot as usize == robot) {
+                Some(d) if d.tick == 0 => "before the trial started".into(),
+                Some(d) => format!("at tick {}", d.tick),
+                // after the trial: its results stand, unless it crashed
+                None if !how.contains("signal") => continue,
+                None => "after the trial".into(),
+            };
+            return Err(self.agent_failed(robot, how, when));
+        }
+        let dead: Vec<&Death> = report.deaths.iter().filter(|d| d.tick == 0).collect();
+        if !dead.is_empty() {
+            let mut causes: Vec<&str> = dead.iter().map(|d| d.cause.as_str()).collect();
+            causes.dedup();
+            return Err(IpcError::AgentsDidNotStart {
+                run_id: self.run_id.into(),
+                robots: self.n,
+                dead: dead.iter().map(|d| d.robot).collect(),
+                causes: causes.join(", "),
+                cause: self.shm_cause(),
+                cleanup: Default::default(),
             });
         }
-    }
-    services.push(ServiceLoad {
-        service: names::COMMAND_EVENT.into(),
-        pattern: "event".into(),
-        messages: agents.iter().map(|a| a.command_notifies).sum(),
-        bytes: 0,
-    });
-    services
-}
-
-fn communication(
-    run_id: &str,
-    n: usize,
-    w: &WorldReport,
-    agents: &[AgentReport],
-    dt: f64,
-    cells: bool,
-) -> Communication {
-    let services = service_loads(n, w, agents, cells);
-    let mut rejected = PeerRejections::default();
-    agents.iter().for_each(|a| {
-        rejected.add(&a.beacons_rejected);
-        rejected.add(&a.windows_rejected);
-    });
-    let agent_wakeups: u64 = agents.iter().map(|a| a.process.wakeups).sum();
-    let mut processes = vec![ProcessFigures::of_self("orchestrator", 0), w.process.clone()];
-    processes.extend(agents.iter().map(|a| a.process.clone()));
-    Communication {
-        transport: Transport::Ipc,
-        run_id: run_id.into(),
-        interrupted: w.interrupted,
-        ticks: w.ticks,
-        wall_s: w.wall_s,
-        real_time_factor: if w.wall_s > 0.0 { w.ticks as f64 * dt / w.wall_s } else { 0.0 },
-        tick_latency: w.latency,
-        wakeups: Wakeups {
-            world: w.process.wakeups,
-            agents: agent_wakeups,
-            per_tick: (w.process.wakeups + agent_wakeups) as f64 / w.ticks.max(1) as f64,
-        },
-        services,
-        processes,
-        deaths: w.deaths.clone(),
-        rejected_peer_messages: rejected,
-        commands_from_dead_agents: w.commands_from_dead,
-        delivered: agents.iter().fold(Deliveries::default(), |mut d, a| {
-            d.add(&a.delivered);
-            d
-        }),
-        shared_memory: w.shared_memory,
-        stop_notifications: w.stop_notifies,
-        cell_opens: agents.iter().map(|a| a.cell_opens).sum(),
+        if report.interrupted && report.ticks == 0 {
+            let phase = "before the first tick".to_string();
+            return Err(IpcError::Interrupted {
+                run_id: self.run_id.into(),
+                phase,
+                cleanup: Default::default(),
+            });
+        }
+        if !self.loose.is_empty() {
+            return Err(IpcError::NotOwnerOnly { run_id: self.run_id.into(), files: self.loose.clone() });
+        }
+        let mut deaths = report.deaths.clone();
+        for (robot, a) in self.agents.iter().enumerate() {
+            let known = deaths.iter().any(|d| d.robot as usize == robot);
+            if matches!(a.exit(), Exit::Killed(_)) && !known && report.interrupted {
+                // killed while the run was being stopped, before the world's sweep
+                deaths.push(Death { robot: robot as u32, tick: report.ticks, cause: "exited".into() });
+            }
+        }
+        Ok(deaths)
     }
 }

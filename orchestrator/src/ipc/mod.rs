@@ -15,13 +15,20 @@
 //! - [`world_proc`]: the world process, its tick loop and its supervision of agents;
 //! - [`agent_proc`]: an agent process, hosting one robot's controller;
 //! - [`entry`]: the entry points of both, for `swarm` or a researcher's own binary;
+//! - [`private`]: owner-only files: this user's private directory, the run's
+//!   management segment made 0600 before iceoryx2 would make it 0666;
+//! - [`preflight`]: what a run of N needs of the machine, checked before anything starts;
+//! - [`children`]: the orchestrator's child processes and what their end means;
 //! - [`launcher`]: the orchestrator's side: spawn, hand off, supervise, collect, clean up;
+//! - [`assemble`]: the `communication` section from the processes' reports;
 //! - [`figures`]: the communication-load figures of the results;
 //! - [`bench`]: `swarm bench-ipc`.
 
 pub mod agent_proc;
+pub mod assemble;
 pub mod bench;
 pub mod cells;
+pub mod children;
 pub mod control;
 pub mod entry;
 pub mod error;
@@ -31,6 +38,8 @@ pub mod names;
 pub mod options;
 pub mod peer;
 pub mod peer_kind;
+pub mod preflight;
+pub mod private;
 pub mod services;
 pub mod supervision;
 pub mod world_proc;

@@ -17,6 +17,7 @@ use swarm_protocol::{Beacon, BehaviouralWindow, Command, Observation, RobotId};
 
 use super::error::IpcError;
 use super::peer_kind::PeerMessage;
+use super::private;
 
 /// The iceoryx2 service flavour of every port: inter-process, shared memory.
 pub type Svc = ipc::Service;
@@ -31,22 +32,23 @@ pub fn iceoryx_dir() -> PathBuf {
     std::env::temp_dir().join("iceoryx2")
 }
 
-/// The run's own root directory (node and service files, event sockets): in /dev/shm,
-/// beside the run's segments and under its prefix, when /dev/shm exists (a tmpfs:
-/// iceoryx2 creates and fsyncs a few files per port, which on a disk file system made
-/// starting 100 agents take seconds); else under [`iceoryx_dir`].
+/// The run's own root directory (node and service files, event sockets), in this user's
+/// private directory ([`private::user_dir`], on /dev/shm: iceoryx2 creates and fsyncs a
+/// few files per port, which on a disk file system made starting 100 agents take
+/// seconds), so other users can neither list nor open them.
 pub fn run_root(run_id: &str) -> PathBuf {
-    let shm = std::path::Path::new("/dev/shm");
-    if shm.is_dir() {
-        shm.join(format!("{}root", run_prefix(run_id)))
-    } else {
-        iceoryx_dir().join(run_prefix(run_id))
-    }
+    private::user_dir().join(format!("{}root", run_prefix(run_id)))
 }
 
 /// The configuration of one run: `Config::default()` (no config file of the machine
-/// enters), the run's prefix and root path.
+/// enters), the run's prefix and root path. Checks (and creates if missing) this user's
+/// private directory the root lives in.
 pub fn run_config(run_id: &str) -> Result<Config, IpcError> {
+    private::ensure_user_dir()?;
+    config_of(run_id)
+}
+
+fn config_of(run_id: &str) -> Result<Config, IpcError> {
     let mut cfg = Config::default();
     cfg.global.prefix = FileName::new(run_prefix(run_id).as_bytes()).map_err(|e| err("prefix", e))?;
     let root = format!("{}/", run_root(run_id).display());
@@ -62,13 +64,31 @@ pub fn run_config(run_id: &str) -> Result<Config, IpcError> {
 }
 
 /// A node of the run. Signal handling is ours: iceoryx2 installs no handler.
+/// The run's management segment is made owner-only first (iceoryx2 would make it 0666),
+/// and the node's directories after (iceoryx2 makes them 0750 and re-applies that mode
+/// after `mkdir`, so no umask helps; the 0700 directories above keep them private
+/// meanwhile).
 pub fn make_node(cfg: &Config, name: &str) -> Result<Node<Svc>, IpcError> {
-    NodeBuilder::new()
+    private::owner_only_mgmt_segment(cfg)?;
+    let node = NodeBuilder::new()
         .name(&NodeName::new(name).map_err(|e| err("node name", e))?)
         .config(cfg)
         .signal_handling_mode(SignalHandlingMode::Disabled)
         .create::<Svc>()
-        .map_err(|e| err("node", e))
+        .map_err(|e| err("node", e))?;
+    let [root, nodes, services] = run_dirs(cfg);
+    for dir in [nodes.join(node.id().value().to_string()), nodes, services, root] {
+        private::tighten(&dir);
+    }
+    Ok(node)
+}
+
+/// The root directory of `cfg` and its node and service directories.
+pub fn run_dirs(cfg: &Config) -> [PathBuf; 3] {
+    let root = PathBuf::from(cfg.global.root_path().to_string());
+    let nodes = root.join(cfg.global.node.directory.to_string());
+    let services = root.join(cfg.global.service.directory.to_string());
+    [root, nodes, services]
 }
 
 pub(crate) fn service_name(s: &str) -> Result<ServiceName, IpcError> {
@@ -349,21 +369,32 @@ pub fn sweep_nodes(cfg: &Config) -> Result<(Vec<String>, Vec<String>), IpcError>
 /// node-counter segment iceoryx2 never removes, and the run's root directory. Call it
 /// only when no process of the run is alive any more; returns what is still left.
 pub fn clean_up_run(run_id: &str) -> Vec<PathBuf> {
-    if let Ok(cfg) = run_config(run_id) {
+    clean_up(run_id, CLEANUP_TRIES, false)
+}
+
+/// [`clean_up_run`] for a caller that has reaped every process of the run (the
+/// launcher): no node can be alive, whatever its files say, so one sweep is enough and
+/// everything of the run goes (a process killed while creating its node can leave files
+/// the sweep does not account for, such as `nodes/*/node.details`).
+pub fn clean_up_reaped_run(run_id: &str) -> Vec<PathBuf> {
+    clean_up(run_id, 1, true)
+}
+
+fn clean_up(run_id: &str, tries: usize, reaped: bool) -> Vec<PathBuf> {
+    if let Ok(cfg) = config_of(run_id) {
         // A process killed a moment ago may still hold its node's lock: give the sweep a
         // few tries before deciding that a node is alive.
-        for attempt in 0..CLEANUP_TRIES {
+        for attempt in 0..tries {
             let _ = sweep_nodes(&cfg);
-            if let Ok((alive, _)) = sweep_nodes(&cfg) {
-                if alive.is_empty() {
-                    // SAFETY: no process of this run is alive (checked just above), so
-                    // nothing uses the segment.
-                    let _ = unsafe { iceoryx2::testing::remove_global_mgmt_segment::<Svc>(&cfg) };
-                    remove_orphaned_files(run_id);
-                    break;
-                }
+            let none_alive = sweep_nodes(&cfg).is_ok_and(|(alive, _)| alive.is_empty());
+            if none_alive || (reaped && attempt + 1 == tries) {
+                // SAFETY: no process of this run is alive (checked just above, or every
+                // one has been reaped), so nothing uses the segment.
+                let _ = unsafe { iceoryx2::testing::remove_global_mgmt_segment::<Svc>(&cfg) };
+                remove_orphaned_files(run_id);
+                break;
             }
-            if attempt + 1 < CLEANUP_TRIES {
+            if attempt + 1 < tries {
                 std::thread::sleep(std::time::Duration::from_millis(50));
             }
         }

@@ -1,0 +1,125 @@
+//! The `communication` section of an ipc run's results, put together from the world's
+//! and the agents' reports.
+
+use swarm_protocol::radio::Deliveries;
+
+use super::figures::{AgentReport, Communication, ProcessFigures, ServiceLoad, Wakeups, WorldReport};
+use super::names;
+use super::peer::PeerRejections;
+use crate::transport::Transport;
+
+/// What each service carried: per robot its observations (and their wake-ups) and its
+/// commands, per peer service its beacons and windows, and the world's wake-ups.
+fn service_loads(n: usize, w: &WorldReport, agents: &[AgentReport], cells: bool) -> Vec<ServiceLoad> {
+    use std::mem::size_of;
+    use swarm_protocol::{Beacon, BehaviouralWindow, Command, Observation};
+    let mut services = Vec::with_capacity(2 * n + 3);
+    for robot in 0..n {
+        let name = names::observation_service(robot as u32);
+        let sent = w.observations_sent[robot];
+        services.push(ServiceLoad {
+            service: name.clone(),
+            pattern: "publish-subscribe".into(),
+            messages: sent,
+            bytes: sent * size_of::<Observation>() as u64,
+        });
+        services.push(ServiceLoad {
+            service: name,
+            pattern: "event".into(),
+            messages: w.observation_notifies[robot],
+            bytes: 0,
+        });
+    }
+    for a in agents {
+        services.push(ServiceLoad {
+            service: names::command_service(a.robot),
+            pattern: "publish-subscribe".into(),
+            messages: a.commands_sent,
+            bytes: a.commands_sent * size_of::<Command>() as u64,
+        });
+    }
+    // per group service under global exchange; under local, summed over the cell services
+    // (an agent publishes on the cell it is in, which changes)
+    let (groups, per) = if cells { (1, n.max(1)) } else { names::peer_groups(n) };
+    let peer_name = |kind: &str, g: usize| {
+        if cells {
+            names::peer_cell_service(kind, 0).replace("/0", "/*")
+        } else {
+            names::peer_service(kind, g)
+        }
+    };
+    for g in 0..groups {
+        let beacons: u64 =
+            agents.iter().filter(|a| a.robot as usize / per == g).map(|a| a.beacons_sent).sum();
+        services.push(ServiceLoad {
+            service: peer_name(names::BEACON_KIND, g),
+            pattern: "publish-subscribe".into(),
+            messages: beacons,
+            bytes: beacons * size_of::<Beacon>() as u64,
+        });
+        let windows: u64 =
+            agents.iter().filter(|a| a.robot as usize / per == g).map(|a| a.windows_sent).sum();
+        if windows > 0 {
+            services.push(ServiceLoad {
+                service: peer_name(names::WINDOW_KIND, g),
+                pattern: "publish-subscribe".into(),
+                messages: windows,
+                bytes: windows * size_of::<BehaviouralWindow>() as u64,
+            });
+        }
+    }
+    services.push(ServiceLoad {
+        service: names::COMMAND_EVENT.into(),
+        pattern: "event".into(),
+        messages: agents.iter().map(|a| a.command_notifies).sum(),
+        bytes: 0,
+    });
+    services
+}
+
+/// The `communication` section of run `run_id` of `n` robots (`cells`: under `local`
+/// exchange) from the reports of the world and of the agents that reported.
+pub fn communication(
+    run_id: &str,
+    n: usize,
+    w: &WorldReport,
+    agents: &[AgentReport],
+    dt: f64,
+    cells: bool,
+) -> Communication {
+    let services = service_loads(n, w, agents, cells);
+    let mut rejected = PeerRejections::default();
+    agents.iter().for_each(|a| {
+        rejected.add(&a.beacons_rejected);
+        rejected.add(&a.windows_rejected);
+    });
+    let agent_wakeups: u64 = agents.iter().map(|a| a.process.wakeups).sum();
+    let mut processes = vec![ProcessFigures::of_self("orchestrator", 0), w.process.clone()];
+    processes.extend(agents.iter().map(|a| a.process.clone()));
+    Communication {
+        transport: Transport::Ipc,
+        run_id: run_id.into(),
+        interrupted: w.interrupted,
+        ticks: w.ticks,
+        wall_s: w.wall_s,
+        real_time_factor: if w.wall_s > 0.0 { w.ticks as f64 * dt / w.wall_s } else { 0.0 },
+        tick_latency: w.latency,
+        wakeups: Wakeups {
+            world: w.process.wakeups,
+            agents: agent_wakeups,
+            per_tick: (w.process.wakeups + agent_wakeups) as f64 / w.ticks.max(1) as f64,
+        },
+        services,
+        processes,
+        deaths: w.deaths.clone(),
+        rejected_peer_messages: rejected,
+        commands_from_dead_agents: w.commands_from_dead,
+        delivered: agents.iter().fold(Deliveries::default(), |mut d, a| {
+            d.add(&a.delivered);
+            d
+        }),
+        shared_memory: w.shared_memory,
+        stop_notifications: w.stop_notifies,
+        cell_opens: agents.iter().map(|a| a.cell_opens).sum(),
+    }
+}

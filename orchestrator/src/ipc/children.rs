@@ -1,0 +1,149 @@
+//! The orchestrator's children (the world and the agents): how they are started, and
+//! what their end means for the run.
+
+use std::process::{Child, ChildStdin, ExitStatus, Stdio};
+
+use super::control::{write_frame, Handoff};
+use super::error::IpcError;
+
+/// A child process of the run, with its stdin (the control plane and liveness signal).
+pub struct Proc {
+    /// The process.
+    pub child: Child,
+    /// Its stdin, kept open while the run lasts.
+    pub stdin: Option<ChildStdin>,
+    /// How it ended, once reaped.
+    pub status: Option<ExitStatus>,
+    /// The orchestrator killed it (a stopped agent at the end, or the run's failure).
+    pub killed_by_us: bool,
+}
+
+impl Proc {
+    /// Starts `exe args` in its own process group with umask 077 and hands it `handoff`.
+    pub fn spawn(exe: &std::path::Path, args: &[String], handoff: &Handoff) -> Result<Self, IpcError> {
+        use std::os::unix::process::CommandExt;
+        let mut cmd = std::process::Command::new(exe);
+        cmd.args(args)
+            .stdin(Stdio::piped())
+            .stdout(Stdio::piped())
+            .stderr(Stdio::inherit())
+            // Own process group: a Ctrl-C in the terminal reaches only the orchestrator,
+            // which stops the run in order.
+            .process_group(0);
+        // SAFETY: umask is async-signal-safe and touches nothing of the parent. Every
+        // directory iceoryx2 creates (mode 0750 or 0755 of its own) comes out 0700.
+        unsafe {
+            cmd.pre_exec(|| {
+                libc::umask(0o077);
+                Ok(())
+            });
+        }
+        let mut child = cmd.spawn().map_err(|e| IpcError::Spawn {
+            process: format!("{args:?}"),
+            exe: exe.display().to_string(),
+            detail: e.to_string(),
+        })?;
+        let mut stdin = child.stdin.take();
+        if let Some(s) = stdin.as_mut() {
+            if let Err(e) = write_frame(s, handoff) {
+                let _ = child.kill();
+                let _ = child.wait();
+                return Err(IpcError::control_plane(&format!("handing off to {args:?}"), e));
+            }
+        }
+        Ok(Self { child, stdin, status: None, killed_by_us: false })
+    }
+
+    /// Whether it has exited (reaping it if so).
+    pub fn poll(&mut self) -> bool {
+        if self.status.is_none() {
+            match self.child.try_wait() {
+                Ok(Some(s)) => self.status = Some(s),
+                Ok(None) => {}
+                // not ours to wait for any more: gone
+                Err(_) => self.status = Some(std::os::unix::process::ExitStatusExt::from_raw(0)),
+            }
+        }
+        self.status.is_some()
+    }
+
+    /// Kills and reaps it, if it is still running.
+    pub fn kill(&mut self) {
+        if !self.poll() {
+            let _ = self.child.kill();
+            self.killed_by_us = true;
+            self.status = self.child.wait().ok().or(Some(std::os::unix::process::ExitStatusExt::from_raw(9)));
+        }
+    }
+
+    /// What its end means, once it has ended.
+    pub fn exit(&self) -> Exit {
+        match self.status {
+            None => Exit::Running,
+            Some(_) if self.killed_by_us => Exit::Stopped,
+            Some(s) => Exit::of(s),
+        }
+    }
+}
+
+/// What a child's end means for the run.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Exit {
+    /// Still running.
+    Running,
+    /// Exited with success.
+    Clean,
+    /// Killed by the orchestrator.
+    Stopped,
+    /// Killed from outside by SIGKILL or SIGTERM: for an agent, its robot's failure
+    /// (how the fault-tolerance experiments kill a robot; the world records it).
+    Killed(i32),
+    /// It failed: an error exit, or a signal that means a crash (SIGBUS: a shared-memory
+    /// page that could not be provided; SIGSEGV, SIGABRT, ...). The run is not valid.
+    Failed(String),
+}
+
+impl Exit {
+    /// The meaning of an exit status.
+    pub fn of(s: ExitStatus) -> Self {
+        use std::os::unix::process::ExitStatusExt;
+        match (s.code(), s.signal()) {
+            (Some(0), _) => Exit::Clean,
+            (_, Some(sig @ (libc::SIGKILL | libc::SIGTERM))) => Exit::Killed(sig),
+            (_, Some(sig)) => Exit::Failed(format!("was killed by {}", signal_name(sig))),
+            (Some(code), _) => Exit::Failed(format!("exited with status {code} (its error is above)")),
+            _ => Exit::Failed(format!("ended with {s}")),
+        }
+    }
+
+    /// Whether it was a signal that a lack of shared memory raises.
+    pub fn is_sigbus(&self) -> bool {
+        matches!(self, Exit::Failed(how) if how.contains("SIGBUS"))
+    }
+}
+
+/// `signal 7 (SIGBUS)`.
+pub fn signal_name(sig: i32) -> String {
+    let name = match sig {
+        libc::SIGHUP => "SIGHUP",
+        libc::SIGINT => "SIGINT",
+        libc::SIGQUIT => "SIGQUIT",
+        libc::SIGILL => "SIGILL",
+        libc::SIGTRAP => "SIGTRAP",
+        libc::SIGABRT => "SIGABRT",
+        libc::SIGBUS => "SIGBUS",
+        libc::SIGFPE => "SIGFPE",
+        libc::SIGKILL => "SIGKILL",
+        libc::SIGUSR1 => "SIGUSR1",
+        libc::SIGSEGV => "SIGSEGV",
+        libc::SIGUSR2 => "SIGUSR2",
+        libc::SIGPIPE => "SIGPIPE",
+        libc::SIGALRM => "SIGALRM",
+        libc::SIGTERM => "SIGTERM",
+        libc::SIGXCPU => "SIGXCPU",
+        libc::SIGXFSZ => "SIGXFSZ",
+        libc::SIGSYS => "SIGSYS",
+        _ => return format!("signal {sig}"),
+    };
+    format!("signal {sig} ({name})")
+}
