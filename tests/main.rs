@@ -10,6 +10,7 @@ mod determinism;
 mod ipc_equivalence;
 mod ipc_scale;
 mod ipc_supervision;
+mod ipc_trust;
 mod noise;
 mod physics;
 mod reproduce;

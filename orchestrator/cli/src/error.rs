@@ -15,6 +15,8 @@ pub enum CliError {
     Run(String),
     /// Stopped by Ctrl-C after writing partial results: exit status 130.
     Interrupted,
+    /// Stopped by Ctrl-C before there were results to write: exit status 130.
+    InterruptedEarly(String),
 }
 
 impl CliError {
@@ -33,6 +35,10 @@ impl CliError {
                 eprintln!("interrupted: partial results");
                 ExitCode::from(130)
             }
+            CliError::InterruptedEarly(msg) => {
+                eprintln!("{msg}");
+                ExitCode::from(130)
+            }
         }
     }
 }
@@ -42,6 +48,9 @@ impl From<swarm_orchestrator::TrialError> for CliError {
     fn from(e: swarm_orchestrator::TrialError) -> Self {
         match e {
             swarm_orchestrator::TrialError::World(e) => CliError::Input(e.to_string()),
+            swarm_orchestrator::TrialError::Ipc(
+                e @ swarm_orchestrator::ipc::IpcError::Interrupted { .. },
+            ) => CliError::InterruptedEarly(e.to_string()),
             swarm_orchestrator::TrialError::Ipc(e) => CliError::Run(e.to_string()),
         }
     }

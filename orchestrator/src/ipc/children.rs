@@ -67,12 +67,16 @@ impl Proc {
         self.status.is_some()
     }
 
-    /// Kills and reaps it, if it is still running.
-    pub fn kill(&mut self) {
-        if !self.poll() {
-            let _ = self.child.kill();
-            self.killed_by_us = true;
-            self.status = self.child.wait().ok().or(Some(std::os::unix::process::ExitStatusExt::from_raw(9)));
+    /// Kills every one still running, then reaps them: all signals first, so that N
+    /// processes tear down in parallel rather than one after the other.
+    pub fn kill_all<'p>(procs: impl IntoIterator<Item = &'p mut Proc>) {
+        let mut killed: Vec<&mut Proc> = procs.into_iter().filter_map(|p| (!p.poll()).then_some(p)).collect();
+        for p in killed.iter_mut() {
+            let _ = p.child.kill();
+            p.killed_by_us = true;
+        }
+        for p in killed {
+            p.status = p.child.wait().ok().or(Some(std::os::unix::process::ExitStatusExt::from_raw(9)));
         }
     }
 

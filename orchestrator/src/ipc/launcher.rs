@@ -106,7 +106,7 @@ pub fn run(scenario: &Scenario, seed: u64, opts: &IpcOptions) -> Result<RunRepor
     INTERRUPTS.store(0, Ordering::SeqCst);
     let old_handlers = install_sigint_handler();
     let result = prepare(&run_id).and_then(|()| {
-        let outcome = Supervisor::new(&run_id, scenario).supervise(&exe, &handoff);
+        let outcome = Supervisor::new(&run_id, scenario, opts.agent_timeout_ms).supervise(&exe, &handoff);
         // Whatever happened, nothing of the run may stay behind; every process of it
         // has been reaped.
         let left = clean_up_reaped_run(&run_id);
@@ -141,9 +141,10 @@ fn prepare(run_id: &str) -> Result<(), IpcError> {
 /// The reports of a run: the world's, the agents' that reported, and every death.
 type Reports = (WorldReport, Vec<AgentReport>, Vec<Death>);
 
-/// How long the world has to report after the stop request (it finishes its tick and
-/// asks the agents to exit, up to 1 s) before everything is killed.
-const STOP_GRACE: Duration = Duration::from_secs(5);
+/// How long the world has to report after the stop request, beyond the agent timeout (a
+/// tick can wait that long for a silent agent): it finishes its tick and asks the agents
+/// to exit (up to 1 s). Past it, everything is killed.
+const STOP_GRACE: Duration = Duration::from_secs(2);
 
 /// The orchestrator's watch over one run.
 struct Supervisor<'a> {
@@ -156,10 +157,12 @@ struct Supervisor<'a> {
     /// Files of the run found open to others (and tightened).
     loose: Vec<String>,
     next_mode_check: Instant,
+    /// How long the world has to report after the stop request.
+    stop_grace: Duration,
 }
 
 impl<'a> Supervisor<'a> {
-    fn new(run_id: &'a str, scenario: &Scenario) -> Self {
+    fn new(run_id: &'a str, scenario: &Scenario, agent_timeout_ms: u64) -> Self {
         let n = scenario.trial.robots as usize;
         Self {
             run_id,
@@ -169,6 +172,7 @@ impl<'a> Supervisor<'a> {
             min_free: None,
             loose: Vec::new(),
             next_mode_check: Instant::now(),
+            stop_grace: STOP_GRACE + Duration::from_millis(agent_timeout_ms),
         }
     }
 
@@ -182,8 +186,7 @@ impl<'a> Supervisor<'a> {
         });
         let outcome = self.start_agents(exe, handoff, &mut world).and_then(|()| self.watch(&mut world, &rx));
         if outcome.is_err() {
-            world.kill();
-            self.agents.iter_mut().for_each(Proc::kill);
+            Proc::kill_all(std::iter::once(&mut world).chain(self.agents.iter_mut()));
         }
         let report = outcome?;
         self.finish(report, world)
@@ -208,6 +211,9 @@ impl<'a> Supervisor<'a> {
             // polling every agent per spawn would cost N^2 at start-up
             if robot % 16 == 0 {
                 self.sample_free();
+                if world.poll() {
+                    return Ok(()); // `watch` reports the world's end
+                }
                 self.check_failures(world)?;
             }
             let agent = Proc::spawn(exe, &["__agent".into(), robot.to_string()], handoff)?;
@@ -233,7 +239,7 @@ impl<'a> Supervisor<'a> {
                 stop_sent = Some(Instant::now());
             }
             if let Some(at) = stop_sent {
-                if asked > 1 || at.elapsed() > STOP_GRACE {
+                if asked > 1 || at.elapsed() > self.stop_grace {
                     let phase = "while stopping (the world did not report in time)".to_string();
                     return Err(IpcError::Interrupted {
                         run_id: self.run_id.into(),
@@ -353,8 +359,8 @@ impl<'a> Supervisor<'a> {
             std::thread::sleep(Duration::from_millis(5));
         }
         let mut agent_reports = Vec::with_capacity(self.n);
+        Proc::kill_all(self.agents.iter_mut());
         for a in self.agents.iter_mut() {
-            a.kill();
             a.stdin = None;
             let mut bytes = Vec::new();
             if let Some(mut out) = a.child.stdout.take() {

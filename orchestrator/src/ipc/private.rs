@@ -13,8 +13,11 @@
 //!   [`owner_only_mgmt_segment`] therefore creates it before iceoryx2 does: 0600 from
 //!   the start, its content copied from a template iceoryx2 made under a scratch prefix.
 //!   iceoryx2 then only opens it.
-//! - The launcher starts its children with umask 077, so the directories iceoryx2 makes
-//!   (0750 or 0755 by its own mode) come out 0700.
+//! - iceoryx2 makes its directories 0750 and re-applies that mode after `mkdir`, so no
+//!   umask helps there: the launcher creates the run's root, `nodes/` and `services/`
+//!   0700 itself, and [`super::services::make_node`] sets each node's own directory to
+//!   0700 right after creating the node. The children run with umask 077 for anything
+//!   else.
 
 use std::io::Write;
 use std::os::unix::fs::{DirBuilderExt, MetadataExt, OpenOptionsExt, PermissionsExt};
@@ -128,31 +131,23 @@ pub fn tighten(path: &Path) {
     }
 }
 
-/// The run's global management segment in /dev/shm, if it exists.
-fn mgmt_segment(cfg: &Config) -> Option<PathBuf> {
-    let prefix = cfg.global.prefix.to_string();
-    let scratch = scratch_prefix(&prefix);
-    let suffix = cfg.global.node.global_mgmt_suffix.to_string();
-    std::fs::read_dir(SHM_DIR).ok()?.flatten().map(|e| e.file_name().to_string_lossy().into_owned()).find_map(
-        |name| {
-            (name.starts_with(&prefix) && !name.starts_with(&scratch) && name.ends_with(&suffix))
-                .then(|| Path::new(SHM_DIR).join(name))
-        },
-    )
-}
-
 fn scratch_prefix(prefix: &str) -> String {
     format!("{prefix}t_")
 }
 
-/// Makes sure the global management segment of `cfg`'s prefix exists and is owner-only
-/// before iceoryx2 opens it: created here 0600 if missing; refused if it exists and is
-/// not ours or open to others (planted by someone who guessed the run id).
+/// Creates the global management segment of `cfg`'s prefix, owner-only, before any node
+/// of the run exists; refuses one that exists already and is not ours or is open to
+/// others (planted by someone who guessed the run id).
 pub fn owner_only_mgmt_segment(cfg: &Config) -> Result<(), IpcError> {
-    if let Some(path) = mgmt_segment(cfg) {
-        return check_segment(&path);
-    }
-    let (suffix, bytes) = template(cfg)?;
+    // what follows the prefix in its name: the same for every run of this iceoryx2
+    static SUFFIX: std::sync::OnceLock<(String, Vec<u8>)> = std::sync::OnceLock::new();
+    let (suffix, bytes) = match SUFFIX.get() {
+        Some(t) => t,
+        None => {
+            let t = template(cfg)?;
+            SUFFIX.get_or_init(|| t)
+        }
+    };
     let path = Path::new(SHM_DIR).join(format!("{}{suffix}", cfg.global.prefix));
     // write-only first, as iceoryx2 does: it opens only a readable segment and waits for
     // one that is not (yet)
@@ -164,12 +159,11 @@ pub fn owner_only_mgmt_segment(cfg: &Config) -> Result<(), IpcError> {
         .open(&path);
     let mut file = match file {
         Ok(f) => f,
-        // another process of the run made it meanwhile
         Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => return check_segment(&path),
         Err(e) => return Err(IpcError::shared_memory("the run's management segment", e)),
     };
     let written =
-        file.write_all(&bytes).and_then(|_| file.set_permissions(std::fs::Permissions::from_mode(0o600)));
+        file.write_all(bytes).and_then(|_| file.set_permissions(std::fs::Permissions::from_mode(0o600)));
     if let Err(e) = written {
         let _ = std::fs::remove_file(&path);
         return Err(IpcError::shared_memory("the run's management segment", e));
@@ -191,6 +185,7 @@ fn check_segment(path: &Path) -> Result<(), IpcError> {
 /// The name (after the prefix) and content iceoryx2 gives a new management segment: a
 /// node created under a scratch prefix makes one (0666, but only for a moment and
 /// never used), which is read and removed with everything else of the scratch node.
+/// Finding it lists /dev/shm, once per process.
 fn template(cfg: &Config) -> Result<(String, Vec<u8>), IpcError> {
     let err = |what: &str, e: &dyn std::fmt::Debug| IpcError::shared_memory(what, format!("{e:?}"));
     let prefix = scratch_prefix(&cfg.global.prefix.to_string());

@@ -64,12 +64,12 @@ fn config_of(run_id: &str) -> Result<Config, IpcError> {
 }
 
 /// A node of the run. Signal handling is ours: iceoryx2 installs no handler.
-/// The run's management segment is made owner-only first (iceoryx2 would make it 0666),
-/// and the node's directories after (iceoryx2 makes them 0750 and re-applies that mode
-/// after `mkdir`, so no umask helps; the 0700 directories above keep them private
-/// meanwhile).
+/// The node's directories are made owner-only after (iceoryx2 makes them 0750 and
+/// re-applies that mode after `mkdir`, so no umask helps; the 0700 directories above keep
+/// them private meanwhile). The run's management segment must exist before, owner-only
+/// ([`private::owner_only_mgmt_segment`], which the launcher calls), or iceoryx2 creates
+/// it 0666.
 pub fn make_node(cfg: &Config, name: &str) -> Result<Node<Svc>, IpcError> {
-    private::owner_only_mgmt_segment(cfg)?;
     let node = NodeBuilder::new()
         .name(&NodeName::new(name).map_err(|e| err("node name", e))?)
         .config(cfg)
@@ -369,34 +369,36 @@ pub fn sweep_nodes(cfg: &Config) -> Result<(Vec<String>, Vec<String>), IpcError>
 /// node-counter segment iceoryx2 never removes, and the run's root directory. Call it
 /// only when no process of the run is alive any more; returns what is still left.
 pub fn clean_up_run(run_id: &str) -> Vec<PathBuf> {
-    clean_up(run_id, CLEANUP_TRIES, false)
+    clean_up(run_id, CLEANUP_TRIES)
 }
 
 /// [`clean_up_run`] for a caller that has reaped every process of the run (the
-/// launcher): no node can be alive, whatever its files say, so one sweep is enough and
-/// everything of the run goes (a process killed while creating its node can leave files
-/// the sweep does not account for, such as `nodes/*/node.details`).
+/// launcher): no node can be alive, whatever its files say, so every file of the run
+/// goes without a sweep. A sweep would be slow and incomplete here: after agents killed
+/// while creating their ports it waits up to a second for each half-made connection
+/// (minutes at N = 300), and it leaves files it does not account for, such as
+/// `nodes/*/node.details`.
 pub fn clean_up_reaped_run(run_id: &str) -> Vec<PathBuf> {
-    clean_up(run_id, 1, true)
+    clean_up(run_id, 0)
 }
 
-fn clean_up(run_id: &str, tries: usize, reaped: bool) -> Vec<PathBuf> {
+fn clean_up(run_id: &str, tries: usize) -> Vec<PathBuf> {
     if let Ok(cfg) = config_of(run_id) {
         // A process killed a moment ago may still hold its node's lock: give the sweep a
         // few tries before deciding that a node is alive.
-        for attempt in 0..tries {
-            let _ = sweep_nodes(&cfg);
-            let none_alive = sweep_nodes(&cfg).is_ok_and(|(alive, _)| alive.is_empty());
-            if none_alive || (reaped && attempt + 1 == tries) {
-                // SAFETY: no process of this run is alive (checked just above, or every
-                // one has been reaped), so nothing uses the segment.
-                let _ = unsafe { iceoryx2::testing::remove_global_mgmt_segment::<Svc>(&cfg) };
-                remove_orphaned_files(run_id);
-                break;
-            }
-            if attempt + 1 < tries {
-                std::thread::sleep(std::time::Duration::from_millis(50));
-            }
+        let none_alive = tries == 0
+            || (0..tries).any(|attempt| {
+                if attempt > 0 {
+                    std::thread::sleep(std::time::Duration::from_millis(50));
+                }
+                let _ = sweep_nodes(&cfg);
+                sweep_nodes(&cfg).is_ok_and(|(alive, _)| alive.is_empty())
+            });
+        if none_alive {
+            // SAFETY: no process of this run is alive (checked just above, or every one
+            // has been reaped), so nothing uses the segment.
+            let _ = unsafe { iceoryx2::testing::remove_global_mgmt_segment::<Svc>(&cfg) };
+            remove_orphaned_files(run_id);
         }
     }
     let root = run_root(run_id);

@@ -63,10 +63,7 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
             results.map(RunReport::of).map_err(swarm_orchestrator::TrialError::World)
         }
     }
-    .map_err(|e| match e {
-        swarm_orchestrator::trial::TrialError::World(e) => CliError::Input(e.to_string()),
-        swarm_orchestrator::trial::TrialError::Ipc(e) => CliError::Run(e.to_string()),
-    })?;
+    .map_err(CliError::from)?;
     let wall = started.elapsed().as_secs_f64();
     print!("{}", summary(&report.results, wall, args.quiet));
     let interrupted = report.communication.as_ref().is_some_and(|c| c.interrupted);
