@@ -82,26 +82,24 @@ pub enum IpcError {
     },
     /// An agent process failed: it exited with an error, or a signal it did not expect
     /// (a crash, SIGBUS from shared memory that could not be provided) killed it.
-    #[error("agent of robot {robot} of run {run_id} {how} {when}{cause}; stopped the run and {cleanup}")]
+    #[error("agent of robot {robot} of run {run_id} {how}{cause}; stopped the run and {cleanup}")]
     AgentFailed {
         /// The run.
         run_id: String,
         /// The agent's robot.
         robot: u32,
-        /// How it ended ("exited with status 1 (its error is above)", "was killed by
-        /// signal 7 (SIGBUS)").
-        how: String,
-        /// When ("before the trial started", "at tick 120").
-        when: String,
+        /// How and when it ended ("exited with status 1 (its error is above) during the
+        /// run", "was killed by signal 7 (SIGBUS) at tick 120").
+        how: Box<str>,
         /// The likely cause, if known (with its leading "; ").
-        cause: String,
+        cause: Box<str>,
         /// What became of the run's files.
         cleanup: Cleanup,
     },
     /// Agents never took part in the trial: they died, or never said hello, before tick 0.
     #[error(
         "{count} of {robots} agents of run {run_id} never took part in the trial (robots {list}: \
-         {causes}){cause}; no results, {cleanup}",
+         {causes}); no results, {cleanup}",
         count = dead.len(),
         list = short_list(dead)
     )]
@@ -111,11 +109,10 @@ pub enum IpcError {
         /// The robots of the run.
         robots: usize,
         /// The robots that never took part.
-        dead: Vec<u32>,
-        /// What the world recorded of them ("never started", "exited").
-        causes: String,
-        /// The likely cause, if known (with its leading "; ").
-        cause: String,
+        dead: Box<[u32]>,
+        /// What the world recorded of them ("never started", "exited"), and the likely
+        /// cause if known.
+        causes: Box<str>,
         /// What became of the run's files.
         cleanup: Cleanup,
     },
@@ -192,9 +189,9 @@ pub enum IpcError {
         /// The run.
         run_id: String,
         /// How it ended ("was killed by signal 9 (SIGKILL)", "exited with ...").
-        how: String,
+        how: Box<str>,
         /// The likely cause, if known (with its leading "; ").
-        cause: String,
+        cause: Box<str>,
         /// The agents stopped with it.
         agents: usize,
         /// What became of the run's files.
@@ -207,7 +204,7 @@ pub enum IpcError {
     )]
     BadResults(String),
     /// The run left iceoryx2 files behind (after `failure`, if it failed).
-    #[error("{failure}run {run_id} {}", Cleanup(files.clone()))]
+    #[error("{failure}run {run_id} {}", Cleanup(files.clone().into()))]
     LeftBehind {
         /// The run.
         run_id: String,
@@ -242,7 +239,7 @@ pub enum IpcError {
 /// What became of a run's files after it failed: `cleaned up`, or the files that could not
 /// be removed, named.
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
-pub struct Cleanup(pub Vec<std::path::PathBuf>);
+pub struct Cleanup(pub Box<[std::path::PathBuf]>);
 
 impl std::fmt::Display for Cleanup {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
@@ -291,16 +288,16 @@ impl IpcError {
     pub fn with_cleanup(self, run_id: &str, left: Vec<std::path::PathBuf>) -> Self {
         match self {
             Self::WorldDied { run_id, how, cause, agents, .. } => {
-                Self::WorldDied { run_id, how, cause, agents, cleanup: Cleanup(left) }
+                Self::WorldDied { run_id, how, cause, agents, cleanup: Cleanup(left.into()) }
             }
-            Self::AgentFailed { run_id, robot, how, when, cause, .. } => {
-                Self::AgentFailed { run_id, robot, how, when, cause, cleanup: Cleanup(left) }
+            Self::AgentFailed { run_id, robot, how, cause, .. } => {
+                Self::AgentFailed { run_id, robot, how, cause, cleanup: Cleanup(left.into()) }
             }
-            Self::AgentsDidNotStart { run_id, robots, dead, causes, cause, .. } => {
-                Self::AgentsDidNotStart { run_id, robots, dead, causes, cause, cleanup: Cleanup(left) }
+            Self::AgentsDidNotStart { run_id, robots, dead, causes, .. } => {
+                Self::AgentsDidNotStart { run_id, robots, dead, causes, cleanup: Cleanup(left.into()) }
             }
             Self::Interrupted { run_id, phase, .. } => {
-                Self::Interrupted { run_id, phase, cleanup: Cleanup(left) }
+                Self::Interrupted { run_id, phase, cleanup: Cleanup(left.into()) }
             }
             e if left.is_empty() => e,
             e => Self::LeftBehind { run_id: run_id.into(), files: left, failure: format!("{e}; ") },

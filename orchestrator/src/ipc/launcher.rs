@@ -276,8 +276,8 @@ impl<'a> Supervisor<'a> {
         let cause = if shm_likely { self.shm_cause() } else { String::new() };
         IpcError::WorldDied {
             run_id: self.run_id.into(),
-            how,
-            cause,
+            how: how.into(),
+            cause: cause.into(),
             agents: self.n,
             cleanup: Default::default(),
         }
@@ -321,9 +321,8 @@ impl<'a> Supervisor<'a> {
         IpcError::AgentFailed {
             run_id: self.run_id.into(),
             robot: robot as u32,
-            how,
-            when,
-            cause,
+            how: format!("{how} {when}").into(),
+            cause: cause.into(),
             cleanup: Default::default(),
         }
     }
@@ -400,8 +399,7 @@ impl<'a> Supervisor<'a> {
                 run_id: self.run_id.into(),
                 robots: self.n,
                 dead: dead.iter().map(|d| d.robot).collect(),
-                causes: causes.join(", "),
-                cause: self.shm_cause(),
+                causes: (causes.join(", ") + &self.shm_cause()).into(),
                 cleanup: Default::default(),
             });
         }

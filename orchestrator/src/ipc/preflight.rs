@@ -66,7 +66,7 @@ pub fn fd_limit() -> (u64, u64) {
     if unsafe { libc::getrlimit(libc::RLIMIT_NOFILE, &mut r) } != 0 {
         return (u64::MAX, u64::MAX);
     }
-    (r.rlim_cur as u64, r.rlim_max as u64)
+    (r.rlim_cur, r.rlim_max)
 }
 
 /// Refuses a run of `scenario` this machine cannot hold, with the numbers: call it after
