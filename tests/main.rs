@@ -11,6 +11,7 @@ mod ipc_equivalence;
 mod ipc_scale;
 mod ipc_signals;
 mod ipc_supervision;
+mod ipc_trust;
 mod merge_check;
 mod noise;
 mod physics;
