@@ -11,8 +11,10 @@
 //! - [`seed`]: the derivation of every random stream from the run's seed.
 //! - [`angle`]: angle arithmetic that gives the same bits on every platform.
 //! - [`error`]: configuration errors that name the field and the accepted values.
+//! - [`files`]: reading an input file with a bound (regular files only, up to a size limit).
 //!
-//! The protocol crate holds data only: no physics, no control logic, no transport.
+//! The protocol crate holds data only: no physics, no control logic, no transport (its one
+//! piece of I/O is [`files`], the bounded reader every input file goes through).
 //! Features: `zero-copy` derives iceoryx2's `ZeroCopySend` on every message (the
 //! multi-process runtime enables it), `clap` derives clap's `ValueEnum` on the scenario's
 //! enums (the command line enables it).
@@ -20,6 +22,7 @@
 
 pub mod angle;
 pub mod error;
+pub mod files;
 pub mod message;
 pub mod radio;
 pub mod scenario;
