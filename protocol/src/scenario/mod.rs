@@ -16,6 +16,7 @@ mod behaviour;
 mod communication;
 mod degradation;
 mod detector;
+mod locate;
 mod trial;
 mod validate;
 
@@ -29,7 +30,7 @@ pub use self::detector::{
     Suppression,
 };
 pub use self::trial::{Algorithm, ArenaConfig, ArenaKind, RobotConfig, TrialConfig};
-use crate::error::ConfigError;
+use crate::error::{ConfigError, Location};
 
 /// The commented default scenario, as `swarm scenario` prints it.
 pub const DEFAULT_SCENARIO_TOML: &str = include_str!("default_scenario.toml");
@@ -74,17 +75,43 @@ impl Default for Scenario {
 }
 
 impl Scenario {
+    /// The largest scenario file read, bytes: every key of `swarm scenario`, commented, is
+    /// about 10 kB; a file a hundred times that is no scenario.
+    pub const MAX_TOML_BYTES: u64 = crate::files::MIB;
+
     /// Parses a (possibly partial) TOML scenario over the defaults and validates it.
+    ///
+    /// An error names the key path (`trial.robots`, `arena.nests[0][1]`) and says where
+    /// in `text` the offending value is ([`ConfigError::at`]): a syntax error where the
+    /// parser stopped, a wrong type or an out-of-range value where the value is.
     pub fn from_toml_str(text: &str) -> Result<Self, ConfigError> {
         let user: toml::Table = text.parse().map_err(|e: toml::de::Error| {
-            ConfigError::new("(toml)", "well-formed TOML", e.message().trim())
+            let at = e.span().map(|s| Location::of(text, s.start));
+            let got = match e.message().trim() {
+                // toml says nothing where a value is missing at the end of the text
+                "" => "nothing where a value or a key should be",
+                m => m,
+            };
+            ConfigError::new("(toml)", "well-formed TOML", got).at(at)
         })?;
+        let located = |e: ConfigError| {
+            let at = locate::locate(text, &e.field);
+            e.at(at)
+        };
         let mut merged: toml::Table = DEFAULT_SCENARIO_TOML.parse().expect("default parses");
-        merge_into(&mut merged, &user, "")?;
-        let scenario: Scenario = toml::Value::Table(merged).try_into().map_err(|e: toml::de::Error| {
-            ConfigError::new("(scenario)", "the keys and types of `swarm scenario`", e.message().trim())
-        })?;
-        scenario.validate()?;
+        merge_into(&mut merged, &user, "").map_err(located)?;
+        // Deserialised through serde_path_to_error: toml names the wrong type, not the key.
+        let scenario: Scenario =
+            serde_path_to_error::deserialize(toml::Value::Table(merged)).map_err(|e| {
+                let path = e.path().to_string();
+                let field = match path.trim_end_matches(".?") {
+                    "." | "?" => "(scenario)".to_owned(),
+                    f => f.to_owned(),
+                };
+                let got = e.into_inner().message().trim().to_owned();
+                located(ConfigError::new(field, "the type `swarm scenario` shows for this key", got))
+            })?;
+        scenario.validate().map_err(located)?;
         Ok(scenario)
     }
 
@@ -209,6 +236,25 @@ mod tests {
         assert_eq!(e.field, "noise.power");
         let e = Scenario::from_toml_str("[trial\nrobots = 3").unwrap_err();
         assert_eq!(e.field, "(toml)");
+    }
+
+    #[test]
+    fn type_syntax_and_range_errors_name_the_key_and_where_it_is() {
+        let at = |line, column| Some(Location { line, column });
+        let e = Scenario::from_toml_str("[trial]\nrobots = \"x\"").unwrap_err();
+        assert_eq!((e.field.as_str(), e.at), ("trial.robots", at(2, 10)));
+        assert!(e.got.contains("expected u32"), "{e}");
+        let e = Scenario::from_toml_str("[arena]\nnests = [[1.0], [5.0, 8.0], [8.0, 8.0]]").unwrap_err();
+        assert_eq!((e.field.as_str(), e.at), ("arena.nests[0]", at(2, 10)));
+        let e =
+            Scenario::from_toml_str("[degradation]\nfaults = { kind = \"motor\", share = 0.2 }").unwrap_err();
+        assert_eq!((e.field.as_str(), e.at), ("degradation.faults", at(2, 10)));
+        let e = Scenario::from_toml_str("[trial]\nrobots = 5\nrobots = 6").unwrap_err();
+        assert_eq!((e.field.as_str(), e.at.map(|a| a.line)), ("(toml)", Some(3)));
+        let e = Scenario::from_toml_str("\n\n[trial]\nrobots = 0").unwrap_err();
+        assert_eq!((e.field.as_str(), e.at), ("trial.robots", at(4, 10)));
+        let e = Scenario::from_toml_str("[foraging]\navoid_distanse = 0.4").unwrap_err();
+        assert_eq!((e.field.as_str(), e.at), ("foraging.avoid_distanse", at(2, 18)));
     }
 
     #[test]
