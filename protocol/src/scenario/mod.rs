@@ -16,6 +16,7 @@ mod behaviour;
 mod communication;
 mod degradation;
 mod detector;
+mod geometry;
 mod locate;
 mod trial;
 mod validate;
@@ -29,7 +30,8 @@ pub use self::detector::{
     DetectorConfig, DetectorKind, MatchConfig, PopulationConfig, ResolutionConfig, ResolutionPolicy,
     Suppression,
 };
-pub use self::trial::{Algorithm, ArenaConfig, ArenaKind, RobotConfig, TrialConfig};
+pub use self::geometry::{MAX_BLOCKS, SPAWN_GAP};
+pub use self::trial::{Algorithm, ArenaConfig, ArenaKind, RobotConfig, TrialConfig, MAX_ROBOTS};
 use crate::error::{ConfigError, Location};
 
 /// The commented default scenario, as `swarm scenario` prints it.
@@ -120,6 +122,12 @@ impl Scenario {
         toml::to_string(self).expect("a scenario serialises")
     }
 
+    /// How many robots the world's starting grid fits in the base: cells of at least one
+    /// robot's width plus [`SPAWN_GAP`], as the world lays them out.
+    pub fn base_capacity(&self) -> u32 {
+        geometry::base_capacity(&self.arena, &self.robot)
+    }
+
     /// `seconds` of simulated time as a whole number of ticks (rounded).
     pub fn ticks_in(&self, seconds: f64) -> u64 {
         (seconds * self.trial.tick_hz as f64).round() as u64
@@ -147,7 +155,10 @@ impl Scenario {
         validate::arena_size(&self.arena)?;
         validate::communication(&self.communication)?;
         validate::arena_layout(&self.arena)?;
+        geometry::nests(&self.arena, self.trial.arena)?;
+        geometry::blocks(&self.arena, self.trial.arena)?;
         validate::robot(&self.robot)?;
+        geometry::room(&self.trial, &self.arena, &self.robot)?;
         validate::power_and_sensing(&self.power, &self.sensing)?;
         validate::degradation(&self.degradation)?;
         validate::foraging(&self.foraging)?;

@@ -2,6 +2,9 @@
 
 use serde::{Deserialize, Serialize};
 
+/// The largest swarm a scenario may ask for (`trial.robots`).
+pub const MAX_ROBOTS: u32 = 1000;
+
 /// Foraging algorithm (the paper's Algorithms 1 and 2).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[cfg_attr(feature = "clap", derive(clap::ValueEnum))]

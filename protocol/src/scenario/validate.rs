@@ -5,14 +5,14 @@ use super::behaviour::{ForagingConfig, MetricsConfig, NoiseConfig, SensingConfig
 use super::communication::CommunicationConfig;
 use super::degradation::{DegradationConfig, FaultModel, PowerConfig};
 use super::detector::DetectorConfig;
-use super::trial::{ArenaConfig, RobotConfig, TrialConfig};
+use super::trial::{ArenaConfig, RobotConfig, TrialConfig, MAX_ROBOTS};
 use crate::error::ConfigError;
 use crate::message::{NEST_COUNT, WINDOW_CAPACITY};
 
 /// `[trial]`; `ticks` is the trial's length in ticks, which must be at least one.
 pub fn trial(t: &TrialConfig, ticks: u64) -> Result<(), ConfigError> {
-    if !(1..=1000).contains(&t.robots) {
-        return Err(ConfigError::new("trial.robots", "an integer in [1, 1000]", t.robots));
+    if !(1..=MAX_ROBOTS).contains(&t.robots) {
+        return Err(ConfigError::new("trial.robots", format!("an integer in [1, {MAX_ROBOTS}]"), t.robots));
     }
     range("trial.duration_s", t.duration_s, 0.0, 86_400.0, false)?;
     if !(1..=1000).contains(&t.tick_hz) {
@@ -186,6 +186,9 @@ fn range(field: &str, v: f64, lo: f64, hi: f64, lo_inclusive: bool) -> Result<()
         Ok(())
     } else {
         let open = if lo_inclusive { '[' } else { '(' };
-        Err(ConfigError::new(field, format!("a number in {open}{lo}, {hi}]"), v))
+        // 1e-300 in full is 300 digits
+        let got =
+            if v != 0.0 && (v.abs() < 1e-4 || v.abs() >= 1e15) { format!("{v:e}") } else { v.to_string() };
+        Err(ConfigError::new(field, format!("a number in {open}{lo}, {hi}]"), got))
     }
 }
