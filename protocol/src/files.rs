@@ -15,11 +15,12 @@ pub const MIB: u64 = 1 << 20;
 /// One gibibyte.
 pub const GIB: u64 = 1 << 30;
 
-/// Why an input file was not read.
+/// Why an input file was not read. The message starts with the path (a caller says
+/// which input it is: "cannot read --config {error}").
 #[derive(Debug, thiserror::Error)]
 pub enum ReadError {
     /// The file cannot be opened or read (missing, no permission, ...).
-    #[error("cannot read {}: {source}", path.display())]
+    #[error("{}: {source}", path.display())]
     Io {
         /// The path given.
         path: PathBuf,
@@ -27,7 +28,7 @@ pub enum ReadError {
         source: std::io::Error,
     },
     /// A directory, device, fifo or socket: reading it could block or never end.
-    #[error("cannot read {}: it is a {kind}, not a regular file", path.display())]
+    #[error("{}: it is a {kind}, not a regular file", path.display())]
     NotRegular {
         /// The path given.
         path: PathBuf,
@@ -35,7 +36,7 @@ pub enum ReadError {
         kind: &'static str,
     },
     /// Larger than any file of its kind can be.
-    #[error("cannot read {}: {size} bytes, over the limit of {limit} bytes", path.display())]
+    #[error("{}: {size} bytes, over the limit of {limit} bytes", path.display())]
     TooLarge {
         /// The path given.
         path: PathBuf,
@@ -45,7 +46,7 @@ pub enum ReadError {
         limit: u64,
     },
     /// Not UTF-8 text.
-    #[error("cannot read {}: not UTF-8 text", path.display())]
+    #[error("{}: not UTF-8 text", path.display())]
     NotUtf8 {
         /// The path given.
         path: PathBuf,

@@ -24,6 +24,9 @@ pub enum RecordError {
         /// Why.
         source: std::io::Error,
     },
+    /// No regular file, or over the size limit of a recording.
+    #[error("cannot read {0}")]
+    Input(#[from] swarm_protocol::files::ReadError),
     /// The bytes are not a complete recording of this program.
     #[error("not a complete swarm recording (MCAP): {0}")]
     Corrupt(String),

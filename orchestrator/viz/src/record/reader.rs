@@ -38,9 +38,14 @@ impl Recording {
     }
 }
 
-/// Reads the recording at `path`.
+/// The largest recording read, bytes. A recording is read whole into memory and decoded
+/// there; at about 135 bytes per robot and simulated second (zstd chunks), 4 GiB is a
+/// 900 s trial of some 35,000 robots, or N = 100 for three days.
+pub const MAX_RECORDING_BYTES: u64 = 4 * swarm_protocol::files::GIB;
+
+/// Reads the recording at `path` (a regular file of at most [`MAX_RECORDING_BYTES`]).
 pub fn read(path: &Path) -> Result<Recording, RecordError> {
-    let bytes = std::fs::read(path).map_err(|source| RecordError::Read { path: path.into(), source })?;
+    let bytes = swarm_protocol::files::read_bounded(path, MAX_RECORDING_BYTES)?;
     read_bytes(&bytes).map_err(|e| RecordError::In { path: path.into(), error: Box::new(e) })
 }
 
