@@ -25,7 +25,10 @@ fn bad_flags_exit_2_naming_the_field_and_the_accepted_values() {
     assert_input_error(&["run", "--d0", "1.5"], &["detector.d0", "--d0", "[0, 1]"]);
     assert_input_error(&["run", "--detector", "oracle"], &["--detector", "ideal", "aapd"]);
     assert_input_error(&["run", "--resolution", "reboot"], &["--resolution", "predictive", "reactive"]);
-    assert_input_error(&["run", "--max-speed", "-2"], &["--max-speed", ">= 0"]);
+    assert_input_error(
+        &["run", "--max-speed", "-2"],
+        &["--max-speed", "0 (as fast as possible) or a number in [0.01, 1000000]"],
+    );
     assert_input_error(&["run", "--agent-timeout-ms", "0"], &["--agent-timeout-ms", "[10, 3600000]"]);
     assert_input_error(&["run", "--transport", "tcp"], &["--transport", "ipc", "inproc"]);
     assert_input_error(&["run", "--suppression", "mean"], &["--suppression", "sum, swarm, heard"]);

@@ -1,6 +1,7 @@
 //! The scenario of `swarm run`: the defaults, then a `--config` file, then the flags.
 
-use swarm_agent::detector::learned::LearnedY;
+use swarm_agent::detector::learned::{LearnedY, LearnedYError};
+use swarm_protocol::files::read_to_string_bounded;
 use swarm_protocol::scenario::{DetectorKind, NoiseConfig};
 use swarm_protocol::Scenario;
 
@@ -8,13 +9,26 @@ use crate::args::{NoiseArg, RunArgs};
 use crate::error::CliError;
 
 /// The scenario of a `--config` file (the defaults where it is silent), or the defaults.
+///
+/// The file must be a regular file of at most [`Scenario::MAX_TOML_BYTES`]; an error in
+/// it is reported as `FILE:LINE:COLUMN: ...` where the text says where.
 pub fn load_config(path: Option<&std::path::Path>) -> Result<Scenario, CliError> {
     let Some(path) = path else { return Ok(Scenario::default()) };
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| CliError::Input(format!("cannot read --config {}: {e}", path.display())))?;
+    let text = read_to_string_bounded(path, Scenario::MAX_TOML_BYTES).map_err(|e| {
+        CliError::Input(format!(
+            "cannot read --config {e}; accepted: a regular file of at most {} bytes",
+            Scenario::MAX_TOML_BYTES
+        ))
+    })?;
     Scenario::from_toml_str(&text).map_err(|e| {
-        let CliError::Input(msg) = CliError::from(e) else { unreachable!("a config error is bad input") };
-        CliError::Input(format!("{}: {msg}", path.display()))
+        let at = e.at.map_or(String::new(), |at| format!(":{at}"));
+        let msg = if e.field == "(toml)" {
+            format!("not well-formed TOML: {}", e.got)
+        } else {
+            let CliError::Input(msg) = CliError::from(e) else { unreachable!("a config error is bad input") };
+            msg
+        };
+        CliError::Input(format!("{}{at}: {msg}", path.display()))
     })
 }
 
@@ -72,12 +86,19 @@ pub fn scenario_from_args(args: &RunArgs) -> Result<Scenario, CliError> {
 }
 
 /// The AAPD detector needs its learned repertoires: fail early, with the path, if they
-/// cannot be loaded.
+/// cannot be loaded or were learned for another signature length.
 pub fn check_learned_y(scenario: &Scenario) -> Result<(), CliError> {
     if scenario.detector.kind == DetectorKind::Aapd {
-        LearnedY::resolve(&scenario.detector.learned_y).map_err(|e| {
-            CliError::Input(format!("invalid value for `detector.learned_y`: {e}; accepted: \"builtin\" or the path of a file made by `swarm learn-y`"))
-        })?;
+        LearnedY::resolve(&scenario.detector.learned_y)
+            .and_then(|y| {
+                y.check_signature_len(scenario.detector.signature_len).map_err(|e| LearnedYError::In {
+                    path: scenario.detector.learned_y.clone(),
+                    error: Box::new(e),
+                })
+            })
+            .map_err(|e| {
+                CliError::Input(format!("invalid value for `detector.learned_y`: {e}; accepted: \"builtin\" or the path of a file made by `swarm learn-y`"))
+            })?;
     }
     Ok(())
 }

@@ -21,12 +21,27 @@ fn fmt_median(m: Option<f64>) -> String {
     m.map_or("-".into(), |m| format!("{m}"))
 }
 
+/// A speed factor with three significant digits and no trailing zeros: 5597, 237, 12.3,
+/// 0.9, 0.0123 (a whole-number format printed 0.9 as "1" and 0.4 as "0").
+fn fmt_factor(f: f64) -> String {
+    if !(f.is_finite() && f > 0.0) {
+        return "0".into();
+    }
+    let decimals = (2 - f.log10().floor() as i32).clamp(0, 12) as usize;
+    let s = format!("{f:.decimals$}");
+    if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.').to_owned()
+    } else {
+        s
+    }
+}
+
 /// The summary `swarm run` prints.
 pub fn summary(r: &TrialResults, wall_s: f64, quiet: bool) -> String {
     let s = &r.scenario;
     let mut out = String::new();
     let head = format!(
-        "{:?} {:?} N={} seed={} {} s: total {} resources, median per robot {} (normal {}, faulty {}); {:.3} s wall, {:.0}x real time",
+        "{:?} {:?} N={} seed={} {} s: total {} resources, median per robot {} (normal {}, faulty {}); {:.3} s wall, {}x real time",
         s.trial.algorithm,
         s.trial.arena,
         s.trial.robots,
@@ -37,7 +52,7 @@ pub fn summary(r: &TrialResults, wall_s: f64, quiet: bool) -> String {
         fmt_median(r.median_resources_normal),
         fmt_median(r.median_resources_faulty),
         wall_s,
-        r.simulated_s / wall_s.max(1e-9)
+        fmt_factor(r.simulated_s / wall_s.max(1e-9))
     );
     if quiet {
         return head + "\n";
@@ -88,4 +103,15 @@ pub fn summary(r: &TrialResults, wall_s: f64, quiet: bool) -> String {
     out.push_str(&head);
     out.push('\n');
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::fmt_factor;
+
+    #[test]
+    fn speed_factors_keep_three_significant_digits() {
+        let got: Vec<String> = [5597.4, 237.4, 12.34, 5.678, 0.9, 0.4, 0.0123, 0.0].map(fmt_factor).into();
+        assert_eq!(got, ["5597", "237", "12.3", "5.68", "0.9", "0.4", "0.0123", "0"]);
+    }
 }

@@ -1,6 +1,7 @@
 //! The command line's arguments, one file per command, with their parsers.
 
 mod learn;
+pub mod num;
 mod reproduce;
 mod run;
 mod scale;

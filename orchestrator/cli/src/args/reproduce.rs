@@ -5,6 +5,12 @@ use std::path::PathBuf;
 use clap::ValueEnum;
 use swarm_orchestrator::Transport;
 
+use super::num::{int_in, seconds};
+
+/// The most trials run at once: far more threads than cores only cost memory (each
+/// holds a world).
+const MAX_JOBS: usize = 1024;
+
 /// `swarm reproduce` experiments.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub enum ExperimentArg {
@@ -34,23 +40,24 @@ pub struct ReproduceArgs {
     /// Which experiment(s).
     #[arg(value_enum, default_value = "all")]
     pub what: Vec<ExperimentArg>,
-    /// Replicates per scenario: seeds 1..=R [default: 10, the paper's; 2 with --quick].
-    #[arg(long, value_name = "R")]
+    /// Replicates per scenario: seeds 1..=R, R in [1, 1000] (seeds above 1000 are for
+    /// learning) [default: 10, the paper's; 2 with --quick].
+    #[arg(long, value_name = "R", allow_hyphen_values = true, value_parser = int_in(1u64, 1000, ""))]
     pub replicates: Option<u64>,
-    /// Trials run at once [default: every core].
-    #[arg(long, value_name = "J")]
+    /// Trials run at once, in [1, 1024] [default: every core].
+    #[arg(long, value_name = "J", allow_hyphen_values = true, value_parser = int_in(1usize, MAX_JOBS, ""))]
     pub jobs: Option<usize>,
     /// A first look: 2 replicates.
     #[arg(long)]
     pub quick: bool,
-    /// Simulated seconds per trial [default: 900, the paper's].
-    #[arg(long, value_name = "SECONDS", allow_negative_numbers = true)]
+    /// Simulated seconds per trial, in (0, 86400] [default: 900, the paper's].
+    #[arg(long, value_name = "SECONDS", allow_hyphen_values = true, value_parser = seconds)]
     pub duration: Option<f64>,
     /// Output folder (reused: finished trials are skipped).
     #[arg(long, value_name = "DIR", default_value = "reproduce")]
     pub out: PathBuf,
     /// Run only the K-th of N disjoint slices; combine the folders with `swarm merge`.
-    #[arg(long, value_name = "K/N", value_parser = swarm_studies::campaign::shard::parse_shard)]
+    #[arg(long, value_name = "K/N", allow_hyphen_values = true, value_parser = swarm_studies::campaign::shard::parse_shard)]
     pub shard: Option<swarm_studies::campaign::shard::Shard>,
     /// How the world and the agents talk.
     #[arg(long, value_enum, default_value_t = Transport::Inproc)]

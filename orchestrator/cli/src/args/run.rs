@@ -4,10 +4,13 @@ use std::path::PathBuf;
 
 use clap::ValueEnum;
 use swarm_orchestrator::Transport;
+use swarm_protocol::scenario::MAX_ROBOTS;
 use swarm_protocol::scenario::{
     Algorithm, ArenaKind, DetectorKind, FaultModel, ResolutionPolicy, Suppression,
 };
 use swarm_protocol::Exchange;
+
+use super::num::{int_in, max_speed};
 
 /// `--noise` levels of `swarm run`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
@@ -25,7 +28,7 @@ pub struct RunArgs {
     #[arg(long, value_name = "FILE.toml")]
     pub config: Option<PathBuf>,
     /// Number of robots N [default: 10].
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", allow_hyphen_values = true, value_parser = int_in(1u32, MAX_ROBOTS, "trial.robots"))]
     pub robots: Option<u32>,
     /// Foraging algorithm [default: gpf].
     #[arg(long, value_enum)]
@@ -34,10 +37,10 @@ pub struct RunArgs {
     #[arg(long, value_enum)]
     pub arena: Option<ArenaKind>,
     /// Seed of every random choice in the trial.
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, allow_hyphen_values = true, value_parser = int_in(0u64, u64::MAX, ""))]
     pub seed: u64,
     /// Simulated seconds [default: 900].
-    #[arg(long, value_name = "SECONDS", allow_negative_numbers = true)]
+    #[arg(long, value_name = "SECONDS", allow_hyphen_values = true)]
     pub duration: Option<f64>,
     /// Unchecked faults, as in the paper's Table Bases: none, motor:SHARE[:P] or
     /// sensor:SHARE[:P] (SHARE of the swarm afflicted, drop probability P per second,
@@ -52,7 +55,7 @@ pub struct RunArgs {
     #[arg(long, value_enum)]
     pub detector: Option<DetectorKind>,
     /// Threshold of the ideal detector: a fault when any coefficient drops below it.
-    #[arg(long, value_name = "X", allow_negative_numbers = true)]
+    #[arg(long, value_name = "X", allow_hyphen_values = true)]
     pub d0: Option<f64>,
     /// What happens to a robot detected as faulty [default: none].
     #[arg(long, value_enum)]
@@ -66,11 +69,11 @@ pub struct RunArgs {
     #[arg(long, value_enum)]
     pub exchange: Option<Exchange>,
     /// The radio range R_c of --exchange local, metres [default: 5], in (0, 100000].
-    #[arg(long = "range", value_name = "R_C", allow_negative_numbers = true)]
+    #[arg(long = "range", value_name = "R_C", allow_hyphen_values = true)]
     pub range: Option<f64>,
     /// Scale the arena (and its nests and blocks) by this factor, in [0.1, 100]
     /// [default: 1, the paper's 10 m x 10 m].
-    #[arg(long, value_name = "K", allow_negative_numbers = true)]
+    #[arg(long, value_name = "K", allow_hyphen_values = true)]
     pub arena_scale: Option<f64>,
     /// Sensing and odometry noise at a named level: none, or turtlebot3 (the README's
     /// hardware-based reference); other levels go in the `[noise]` section of --config.
@@ -79,14 +82,16 @@ pub struct RunArgs {
     /// How the world and the agents talk [default: ipc; inproc with --record].
     #[arg(long, value_enum)]
     pub transport: Option<Transport>,
-    /// ipc: an agent silent for this many wall-clock milliseconds is treated as dead.
-    #[arg(long, value_name = "MS", default_value_t = 2000)]
+    /// ipc: an agent silent for this many wall-clock milliseconds is treated as dead, in
+    /// [10, 3600000].
+    #[arg(long, value_name = "MS", default_value_t = 2000, allow_hyphen_values = true, value_parser = int_in(10u64, 3_600_000, ""))]
     pub agent_timeout_ms: u64,
-    /// ipc: run at most this many times real time (0: as fast as possible).
-    #[arg(long, value_name = "X", default_value_t = 0.0, allow_negative_numbers = true)]
+    /// ipc: run at most this many times real time, in [0.01, 1000000] (0: as fast as
+    /// possible).
+    #[arg(long, value_name = "X", default_value_t = 0.0, allow_hyphen_values = true, value_parser = max_speed)]
     pub max_speed: f64,
     /// ipc test hook: at this tick every agent also sends malformed messages.
-    #[arg(long, hide = true, default_value_t = 0)]
+    #[arg(long, hide = true, default_value_t = 0, allow_hyphen_values = true, value_parser = int_in(0u64, u64::MAX, ""))]
     pub inject_bad_at_tick: u64,
     /// Write the results JSON here.
     #[arg(long, value_name = "FILE.json")]

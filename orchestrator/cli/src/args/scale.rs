@@ -4,19 +4,25 @@ use std::path::PathBuf;
 
 use swarm_orchestrator::Transport;
 use swarm_protocol::scenario::Suppression;
+use swarm_protocol::scenario::MAX_ROBOTS;
 use swarm_protocol::Exchange;
+
+use super::num::{int_in, seconds};
+
+/// The most seeds per grid point (as `swarm reproduce --replicates`).
+const MAX_SEEDS: u64 = 1000;
 
 /// `swarm bench-ipc` arguments.
 #[derive(Debug, clap::Args)]
 pub struct BenchArgs {
-    /// Swarm sizes, comma-separated.
-    #[arg(long, value_delimiter = ',', default_values_t = [5u32, 10, 20, 50, 100])]
+    /// Swarm sizes, comma-separated (each in [1, 1000]).
+    #[arg(long, value_delimiter = ',', default_values_t = [5u32, 10, 20, 50, 100], allow_hyphen_values = true, value_parser = int_in(1u32, MAX_ROBOTS, ""))]
     pub robots: Vec<u32>,
-    /// Simulated seconds per trial.
-    #[arg(long, default_value_t = 60.0)]
+    /// Simulated seconds per trial, in (0, 86400].
+    #[arg(long, default_value_t = 60.0, allow_hyphen_values = true, value_parser = seconds)]
     pub duration: f64,
     /// Seed.
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, allow_hyphen_values = true, value_parser = int_in(0u64, u64::MAX, ""))]
     pub seed: u64,
 }
 
@@ -24,7 +30,7 @@ pub struct BenchArgs {
 #[derive(Debug, clap::Args)]
 pub struct ScaleArgs {
     /// Swarm sizes of the grid, comma-separated (each in [1, 1000]).
-    #[arg(long, value_delimiter = ',', default_values_t = [5u32, 10, 20, 50, 100, 200])]
+    #[arg(long, value_delimiter = ',', default_values_t = [5u32, 10, 20, 50, 100, 200], allow_hyphen_values = true, value_parser = int_in(1u32, MAX_ROBOTS, ""))]
     pub robots: Vec<u32>,
     /// Transports of the grid, comma-separated.
     #[arg(long, value_enum, value_delimiter = ',', default_values_t = [Transport::Ipc, Transport::Inproc])]
@@ -33,26 +39,26 @@ pub struct ScaleArgs {
     #[arg(long, value_enum, value_delimiter = ',', default_values_t = [Exchange::Global, Exchange::Local])]
     pub exchange: Vec<Exchange>,
     /// Radio ranges R_c of the local policy, metres, comma-separated (each in (0, 100000]).
-    #[arg(long = "range", value_name = "R_C", value_delimiter = ',', default_values_t = [5.0], allow_negative_numbers = true)]
+    #[arg(long = "range", value_name = "R_C", value_delimiter = ',', default_values_t = [5.0], allow_hyphen_values = true)]
     pub ranges: Vec<f64>,
-    /// Seeds 1..=S per grid point.
-    #[arg(long, value_name = "S", default_value_t = 3)]
+    /// Seeds 1..=S per grid point, S in [1, 1000].
+    #[arg(long, value_name = "S", default_value_t = 3, allow_hyphen_values = true, value_parser = int_in(1u64, MAX_SEEDS, ""))]
     pub seeds: u64,
     /// Simulated seconds per grid trial.
-    #[arg(long, value_name = "SECONDS", default_value_t = 60.0, allow_negative_numbers = true)]
+    #[arg(long, value_name = "SECONDS", default_value_t = 60.0, allow_hyphen_values = true)]
     pub duration: f64,
     /// Keep this many robots per paper-sized (10 m x 10 m) arena: the arena of N robots is
-    /// scaled by sqrt(N / D) (arena.scale). 0: the paper's arena at every size.
-    #[arg(long, value_name = "D", default_value_t = 10)]
+    /// scaled by sqrt(N / D) (arena.scale). 0: the paper's arena at every size. In [0, 1000].
+    #[arg(long, value_name = "D", default_value_t = 10, allow_hyphen_values = true, value_parser = int_in(0u32, MAX_ROBOTS, ""))]
     pub density_robots: u32,
     /// Swarm sizes of the trade-off study (degrading swarms, AAPD, T_P), comma-separated.
-    #[arg(long, value_delimiter = ',', default_values_t = [10u32, 20, 50])]
+    #[arg(long, value_delimiter = ',', default_values_t = [10u32, 20, 50], allow_hyphen_values = true, value_parser = int_in(1u32, MAX_ROBOTS, ""))]
     pub trade_off_robots: Vec<u32>,
-    /// Seeds 1..=S of the trade-off study.
-    #[arg(long, value_name = "S", default_value_t = 6)]
+    /// Seeds 1..=S of the trade-off study, S in [1, 1000].
+    #[arg(long, value_name = "S", default_value_t = 6, allow_hyphen_values = true, value_parser = int_in(1u64, MAX_SEEDS, ""))]
     pub trade_off_seeds: u64,
     /// Simulated seconds per trade-off trial.
-    #[arg(long, value_name = "SECONDS", default_value_t = 900.0, allow_negative_numbers = true)]
+    #[arg(long, value_name = "SECONDS", default_value_t = 900.0, allow_hyphen_values = true)]
     pub trade_off_duration: f64,
     /// AAPD suppression variants of the trade-off study, comma-separated: sum (the
     /// paper's), swarm, heard.
@@ -67,8 +73,9 @@ pub struct ScaleArgs {
     /// Where to write COMMUNICATION.md [default: <out>/COMMUNICATION.md].
     #[arg(long, value_name = "FILE")]
     pub doc: Option<PathBuf>,
-    /// Wall milliseconds after which a silent agent of an ipc run counts as dead.
-    #[arg(long, value_name = "MS", default_value_t = 10_000)]
+    /// Wall milliseconds after which a silent agent of an ipc run counts as dead, in
+    /// [10, 3600000].
+    #[arg(long, value_name = "MS", default_value_t = 10_000, allow_hyphen_values = true, value_parser = int_in(10u64, 3_600_000, ""))]
     pub agent_timeout_ms: u64,
     /// No progress lines.
     #[arg(long)]

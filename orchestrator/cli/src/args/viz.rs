@@ -9,7 +9,7 @@ pub struct RenderArgs {
     #[arg(value_name = "FILE.mcap")]
     pub recording: PathBuf,
     /// Simulated time of the frame, s (the nearest recorded tick; clamped to the run).
-    #[arg(long, value_name = "SECONDS", default_value_t = 0.0, allow_negative_numbers = true)]
+    #[arg(long, value_name = "SECONDS", default_value_t = 0.0, allow_hyphen_values = true)]
     pub at: f64,
     /// The image: `.png` or `.svg`.
     #[arg(long, value_name = "FRAME.png|FRAME.svg")]
@@ -18,7 +18,8 @@ pub struct RenderArgs {
     #[arg(long)]
     pub ranges: bool,
     /// Draw the last SECONDS of every robot's path.
-    #[arg(long, value_name = "SECONDS", num_args = 0..=1, default_missing_value = "20")]
+    // Negative numbers, not any hyphen value: `--trails --ranges` is the default trail.
+    #[arg(long, value_name = "SECONDS", num_args = 0..=1, default_missing_value = "20", allow_negative_numbers = true)]
     pub trails: Option<f64>,
 }
 

@@ -14,12 +14,7 @@ use crate::summary::summary;
 /// `swarm run`: one trial.
 pub fn run(args: &RunArgs) -> Result<(), CliError> {
     let scenario = scenario_from_args(args)?;
-    if !(args.max_speed.is_finite() && args.max_speed >= 0.0) {
-        return Err(CliError::Input(format!(
-            "invalid value for --max-speed: got {}; accepted: a number >= 0 (0: as fast as possible)",
-            args.max_speed
-        )));
-    }
+    // --max-speed is checked as it is parsed (args::num::max_speed): 0 or [0.01, 1e6].
     if !(10..=3_600_000).contains(&args.agent_timeout_ms) {
         return Err(CliError::Input(format!(
             "invalid value for --agent-timeout-ms: got {}; accepted: an integer in [10, 3600000]",

@@ -6,6 +6,8 @@ use swarm_viz::record::Recording;
 use crate::args::{RenderArgs, ReplayArgs};
 use crate::error::CliError;
 
+/// The recording at `path`: a regular file, at most
+/// [`swarm_viz::record::reader::MAX_RECORDING_BYTES`], that decodes.
 fn load_recording(path: &std::path::Path) -> Result<Recording, CliError> {
     swarm_viz::record::read(path).map_err(|e| CliError::Input(format!("invalid recording: {e}")))
 }
