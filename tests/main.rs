@@ -4,6 +4,7 @@
 
 mod support;
 
+mod bad_inputs;
 mod behaviour;
 mod cli;
 mod determinism;
