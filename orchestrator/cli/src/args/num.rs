@@ -4,16 +4,16 @@
 
 use std::fmt::Display;
 
-/// A parser of integers in `[lo, hi]`; `field` (may be empty) names the scenario key the
-/// flag sets.
-pub fn int_in<T>(lo: T, hi: T, field: &'static str) -> impl Fn(&str) -> Result<T, String> + Clone
+/// A parser of integers in `[lo, hi]`; `note` (may be empty) follows the range in the
+/// message: the scenario key the flag sets, or why the range is what it is.
+pub fn int_in<T>(lo: T, hi: T, note: &'static str) -> impl Fn(&str) -> Result<T, String> + Clone
 where
     T: Copy + Display + TryFrom<i128> + TryInto<i128> + Send + Sync + 'static,
 {
     move |s: &str| {
-        let accepted = match field {
+        let accepted = match note {
             "" => format!("an integer in [{lo}, {hi}]"),
-            f => format!("an integer in [{lo}, {hi}] ({f})"),
+            n => format!("an integer in [{lo}, {hi}] ({n})"),
         };
         let v: i128 = s.parse().map_err(|_| format!("got `{s}`; accepted: {accepted}"))?;
         let in_range = lo.try_into().is_ok_and(|l: i128| l <= v) && hi.try_into().is_ok_and(|h: i128| v <= h);

@@ -42,7 +42,7 @@ pub struct ReproduceArgs {
     pub what: Vec<ExperimentArg>,
     /// Replicates per scenario: seeds 1..=R, R in [1, 1000] (seeds above 1000 are for
     /// learning) [default: 10, the paper's; 2 with --quick].
-    #[arg(long, value_name = "R", allow_hyphen_values = true, value_parser = int_in(1u64, 1000, ""))]
+    #[arg(long, value_name = "R", allow_hyphen_values = true, value_parser = int_in(1u64, 1000, "seeds above 1000 are for learning"))]
     pub replicates: Option<u64>,
     /// Trials run at once, in [1, 1024] [default: every core].
     #[arg(long, value_name = "J", allow_hyphen_values = true, value_parser = int_in(1usize, MAX_JOBS, ""))]
