@@ -316,11 +316,15 @@ fn every_bad_input_of_the_corpus_exits_2_naming_it_without_panic_hang_or_leftove
     });
     let mut ran = ran.into_inner().unwrap();
     ran.sort_by_key(|(i, _)| *i);
-    report(&cases, &ran, started.elapsed());
+    let verdict = report(&cases, &ran, started.elapsed());
     let _ = std::fs::remove_dir_all(&dir);
+    if let Err(e) = verdict {
+        panic!("{e}");
+    }
 }
 
-fn report(cases: &[Case], ran: &[(usize, Ran)], wall: Duration) {
+/// Prints the counts and every failure; the verdict.
+fn report(cases: &[Case], ran: &[(usize, Ran)], wall: Duration) -> Result<(), String> {
     let pids: Vec<u32> = ran.iter().map(|(_, r)| r.pid).collect();
     // Processes of any case still alive once all have ended: counted, then killed.
     let strays = marked(&format!("{}:", std::process::id()));
@@ -347,12 +351,11 @@ fn report(cases: &[Case], ran: &[(usize, Ran)], wall: Duration) {
     for f in &left {
         println!("  left behind: {}", f.display());
     }
-    assert!(
-        failures.is_empty() && left.is_empty() && strays.is_empty(),
-        "{} of {} bad inputs not refused as they should be",
-        failures.len(),
-        ran.len()
-    );
+    if failures.is_empty() && left.is_empty() && strays.is_empty() {
+        Ok(())
+    } else {
+        Err(format!("{} of {} bad inputs not refused as they should be", failures.len(), ran.len()))
+    }
 }
 
 #[test]
