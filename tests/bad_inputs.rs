@@ -227,7 +227,7 @@ fn run_case(c: &Case, fx: &Fixtures, dir: &Path) -> Ran {
 }
 
 /// Files of the runs of `pids` in /dev/shm or the iceoryx2 folder (a run id starts with
-/// its orchestrator's pid in hex, then six hex digits), also one folder down (a per-user
+/// its orchestrator's pid in hex, see [`run_pid`]), also one folder down (a per-user
 /// folder); other runs' folders are not entered.
 fn leftovers(pids: &[u32]) -> Vec<PathBuf> {
     let pids: std::collections::HashSet<u32> = pids.iter().copied().collect();
@@ -249,25 +249,27 @@ fn leftovers(pids: &[u32]) -> Vec<PathBuf> {
     found
 }
 
-/// The orchestrator pid in the name of a run's file: `sw_<pid hex><6 hex>_...`, or
-/// `sw_pp<pid hex>_...` for the ping-pong of `swarm bench-ipc`.
+/// The orchestrator pid in the name of a run's file: `sw_<pid hex>r<6 hex>_...` (see
+/// `launcher::new_run_id`), or `sw_pp<pid hex>_...` for the ping-pong of `swarm bench-ipc`.
 fn run_pid(name: &str) -> Option<u32> {
     let id = name.strip_prefix("sw_")?.split('_').next()?;
     let pid = match id.strip_prefix("pp") {
         Some(pid) => pid,
-        None => id.len().checked_sub(6).map(|n| &id[..n])?,
+        None => {
+            let (pid, clock) = id.split_once('r')?;
+            (clock.len() == 6 && clock.bytes().all(|b| b.is_ascii_hexdigit())).then_some(pid)?
+        }
     };
-    u32::from_str_radix(pid, 16)
-        .ok()
-        .filter(|_| id.trim_start_matches("pp").bytes().all(|b| b.is_ascii_hexdigit()))
+    u32::from_str_radix(pid, 16).ok()
 }
 
 #[test]
 fn a_run_file_names_its_orchestrator() {
-    assert_eq!(run_pid("sw_11131ecbb2_root"), Some(0x1113));
-    assert_eq!(run_pid("sw_11131ecbb2_9204dd_node.0_10_0.global_mgmt"), Some(0x1113));
+    assert_eq!(run_pid("sw_1113r1ecbb2_root"), Some(0x1113));
+    assert_eq!(run_pid("sw_1113r1ecbb2_9204dd_node.0_10_0.global_mgmt"), Some(0x1113));
     assert_eq!(run_pid("sw_pp14fc_112437a1.dynamic"), Some(0x14fc));
-    assert_eq!(run_pid("sw_1ecbb2_root"), None);
+    assert_eq!(run_pid("sw_r1ecbb2_root"), None);
+    assert_eq!(run_pid("sw_1113r1ecb_root"), None);
     assert_eq!(run_pid("iceoryx2"), None);
 }
 
