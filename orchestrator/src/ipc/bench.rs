@@ -68,6 +68,7 @@ pub fn pong_main(run_id: &str) -> Result<(), IpcError> {
 pub fn ping_pong(round_trips: usize) -> Result<Latency, IpcError> {
     let run_id = format!("pp{:x}", std::process::id());
     let result = (|| {
+        super::launcher::prepare(&run_id)?;
         let cfg = run_config(&run_id)?;
         let node = make_node(&cfg, "ping")?;
         let (tx, rx) = ports(&node, "bench/ping", "bench/pong")?;
