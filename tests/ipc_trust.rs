@@ -1,7 +1,8 @@
 //! Trust and loud failure of the ipc transport, with the real binary: a run's files are
 //! its user's alone (another user can open none of them), and a machine that cannot
-//! hold a run (a tiny /dev/shm, a low descriptor limit), an agent that crashes or a
-//! Ctrl-C while the agents start never pass as results and leave nothing behind.
+//! hold a run (a tiny /dev/shm, a low descriptor limit, too little memory), an agent that
+//! crashes or a Ctrl-C while the agents start never pass as results and leave nothing
+//! behind.
 
 use std::os::unix::fs::MetadataExt;
 use std::path::PathBuf;
@@ -268,4 +269,45 @@ fn ctrl_c_while_many_agents_start_stops_the_run_and_leaves_nothing() {
     assert!(!out.exists(), "results of a run that never started were written");
     assert_gone(&pids, orchestrator);
     std::fs::remove_dir_all(dir).unwrap();
+}
+
+/// A fresh memory cgroup (v1) below this process's own, limited to `bytes`; `None` where
+/// none can be made (no memory controller mounted, or no right to make one).
+fn memory_cgroup(name: &str, bytes: u64) -> Option<PathBuf> {
+    let own = std::fs::read_to_string("/proc/self/cgroup").ok()?;
+    let path = own.lines().find_map(|l| l.split_once(":memory:").map(|(_, p)| p.to_string()))?;
+    let dir = PathBuf::from("/sys/fs/cgroup/memory").join(path.trim_start_matches('/')).join(name);
+    let _ = std::fs::remove_dir(&dir);
+    std::fs::create_dir(&dir).ok()?;
+    let limited = std::fs::write(dir.join("memory.limit_in_bytes"), bytes.to_string()).is_ok();
+    // without swap accounting there is no memsw file: the limit above is the whole limit
+    let _ = std::fs::write(dir.join("memory.memsw.limit_in_bytes"), bytes.to_string());
+    if !limited {
+        let _ = std::fs::remove_dir(&dir);
+        return None;
+    }
+    Some(dir)
+}
+
+#[test]
+fn a_run_ended_by_the_out_of_memory_killer_fails_naming_it() {
+    // N = 100 touches about 550 MB (agents, world and /dev/shm); the cgroup allows 300 MB
+    let Some(cg) = memory_cgroup(&format!("swarm-test-{}", std::process::id()), 300 << 20) else {
+        eprintln!("skipped: cannot make a memory cgroup (v1) here");
+        return;
+    };
+    let procs = cg.join("cgroup.procs");
+    let o = Command::new("sh")
+        .args(["-c", "echo $$ > \"$1\" && exec \"$0\" run --quiet --robots 100 --duration 30"])
+        .arg(swarm_bin())
+        .arg(&procs)
+        .output()
+        .unwrap();
+    let removed = std::fs::remove_dir(&cg);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(err.contains("out-of-memory killer") && err.contains("N = 100 needs more memory"), "{err}");
+    let run_id = err.split("of run ").nth(1).and_then(|r| r.split_whitespace().next()).expect("a run id");
+    assert!(leftovers(run_id).is_empty(), "{:?}", leftovers(run_id));
+    removed.unwrap();
 }

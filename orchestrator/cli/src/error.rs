@@ -48,10 +48,20 @@ impl From<swarm_orchestrator::TrialError> for CliError {
     fn from(e: swarm_orchestrator::TrialError) -> Self {
         match e {
             swarm_orchestrator::TrialError::World(e) => CliError::Input(e.to_string()),
-            swarm_orchestrator::TrialError::Ipc(
-                e @ swarm_orchestrator::ipc::IpcError::Interrupted { .. },
-            ) => CliError::InterruptedEarly(e.to_string()),
-            swarm_orchestrator::TrialError::Ipc(e) => CliError::Run(e.to_string()),
+            swarm_orchestrator::TrialError::Ipc(e) => e.into(),
+        }
+    }
+}
+
+impl From<swarm_orchestrator::ipc::IpcError> for CliError {
+    /// Ctrl-C before the first tick ends a run without results (130); any other failure
+    /// of the transport is one while running (1), never bad input: the input was checked.
+    fn from(e: swarm_orchestrator::ipc::IpcError) -> Self {
+        match e {
+            e @ swarm_orchestrator::ipc::IpcError::Interrupted { .. } => {
+                CliError::InterruptedEarly(e.to_string())
+            }
+            e => CliError::Run(e.to_string()),
         }
     }
 }

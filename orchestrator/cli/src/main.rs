@@ -30,11 +30,11 @@ fn main() -> ExitCode {
         Command::LearnY(args) => commands::learn::learn_y(args),
         Command::BenchIpc(b) => swarm_orchestrator::ipc::bench::run(&b.robots, b.duration, b.seed)
             .map(|_| ())
-            .map_err(|e| CliError::Run(e.to_string())),
+            .map_err(CliError::from),
         Command::InternalWorld => return swarm_orchestrator::ipc::world_main(),
         Command::InternalAgent { robot } => return swarm_orchestrator::ipc::agent_main(*robot),
         Command::InternalPong { run_id } => {
-            swarm_orchestrator::ipc::bench::pong_main(run_id).map_err(|e| CliError::Run(e.to_string()))
+            swarm_orchestrator::ipc::bench::pong_main(run_id).map_err(CliError::from)
         }
         Command::Reproduce(args) => commands::reproduce::reproduce(args),
         Command::Scale(args) => commands::scale::scale(args),

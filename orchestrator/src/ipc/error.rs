@@ -234,18 +234,20 @@ pub enum IpcError {
         /// The robots of the run.
         robots: usize,
     },
-    /// Agents of the run did not start: they said no hello within the hello phase's
-    /// deadline, or died (or fell silent) before their first command. An infrastructure
-    /// failure, never a robot's death in the trial.
+    /// The world's account of a failed start: agents said no hello within the hello
+    /// phase's deadline, or died (or fell silent) before their first command. An
+    /// infrastructure failure, never a robot's death in the trial; the world reports it and
+    /// exits, and the orchestrator fails the run ([`IpcError::AgentsDidNotStart`] is its
+    /// verdict when the world's results show the same).
     #[error(
         "{} of {robots} agents {what}: robot{} {}; the agents' own errors, if any, are printed above; \
          check the free shared memory (`df -h /dev/shm`), the open-file limit (`ulimit -n`) and the \
          machine's load",
         failed.len(),
         if failed.len() == 1 { "" } else { "s" },
-        first_robots(failed)
+        short_list(failed)
     )]
-    AgentsDidNotStart {
+    StartFailed {
         /// What they did not do ("never said hello within 5.1 s", ...).
         what: String,
         /// The robots of the run.
@@ -262,16 +264,6 @@ pub enum IpcError {
         /// How long the agent waited, whole seconds.
         waited_s: u64,
     },
-}
-
-/// The first few of `robots`, and how many more.
-fn first_robots(robots: &[u32]) -> String {
-    const SHOWN: usize = 8;
-    let ids: Vec<String> = robots.iter().take(SHOWN).map(u32::to_string).collect();
-    match robots.len().saturating_sub(SHOWN) {
-        0 => ids.join(", "),
-        more => format!("{} and {more} more", ids.join(", ")),
-    }
 }
 
 /// What became of a run's files after it failed: `cleaned up`, or the files that could not
@@ -311,7 +303,7 @@ impl std::fmt::Display for Bytes {
 }
 
 /// The first few of `robots`, and how many more.
-fn short_list(robots: &[u32]) -> String {
+pub(crate) fn short_list(robots: &[u32]) -> String {
     let shown: Vec<String> = robots.iter().take(8).map(u32::to_string).collect();
     match robots.len().saturating_sub(8) {
         0 => shown.join(", "),

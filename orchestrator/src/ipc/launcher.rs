@@ -18,7 +18,7 @@ use super::assemble::communication;
 use super::cells::CellGrid;
 use super::children::{signal_name, Exit, Proc};
 use super::control::{read_frame, Handoff, STOP_BYTE};
-use super::error::IpcError;
+use super::error::{short_list, Bytes, IpcError};
 use super::figures::{AgentReport, Death, WorldReport};
 use super::names::run_prefix;
 use super::options::IpcOptions;
@@ -129,7 +129,7 @@ pub fn run(scenario: &Scenario, seed: u64, opts: &IpcOptions) -> Result<RunRepor
 
 /// Before any child: this user's private directory, the run's root in it, and the run's
 /// management segment, owner-only (see [`private`]).
-fn prepare(run_id: &str) -> Result<(), IpcError> {
+pub(crate) fn prepare(run_id: &str) -> Result<(), IpcError> {
     let cfg = run_config(run_id)?;
     let [root, nodes, services] = run_dirs(&cfg);
     private::create_run_dirs(&root, &[nodes, services])?;
@@ -159,6 +159,9 @@ struct Supervisor<'a> {
     next_mode_check: Instant,
     /// How long the world has to report after the stop request.
     stop_grace: Duration,
+    /// The kernel's count of OOM kills when the run began, and the memory then available.
+    oom_at_start: Option<u64>,
+    mem_at_start: Option<u64>,
 }
 
 impl<'a> Supervisor<'a> {
@@ -173,7 +176,23 @@ impl<'a> Supervisor<'a> {
             loose: Vec::new(),
             next_mode_check: Instant::now(),
             stop_grace: STOP_GRACE + Duration::from_millis(agent_timeout_ms),
+            oom_at_start: preflight::oom_kills(),
+            mem_at_start: preflight::mem_available(),
         }
+    }
+
+    /// If the kernel's out-of-memory killer has killed processes since the run began,
+    /// the likely cause of a SIGKILL, with its leading "; ".
+    fn oom_cause(&self) -> Option<String> {
+        let killed = preflight::oom_kills()?.checked_sub(self.oom_at_start?).filter(|&k| k > 0)?;
+        let mem = self.mem_at_start.map_or(" ?".into(), |m| format!(" {} available at the start", Bytes(m)));
+        Some(format!(
+            "; the kernel's out-of-memory killer killed {killed} process{} during the run (`oom_kill` of \
+             its memory cgroup, or of /proc/vmstat): N = {} needs more memory than the run was allowed (the machine had{mem}; a \
+             container's or cgroup's memory limit may be lower); run fewer robots",
+            if killed == 1 { "" } else { "es" },
+            self.n
+        ))
     }
 
     fn supervise(mut self, exe: &std::path::Path, handoff: &Handoff) -> Result<Reports, IpcError> {
@@ -273,7 +292,12 @@ impl<'a> Supervisor<'a> {
             },
             None => ("vanished".into(), false),
         };
-        let cause = if shm_likely { self.shm_cause() } else { String::new() };
+        let oom = world.status.and_then(|s| s.signal()) == Some(libc::SIGKILL);
+        let cause = match () {
+            _ if oom => self.oom_cause().unwrap_or_default(),
+            _ if shm_likely => self.shm_cause(),
+            _ => String::new(),
+        };
         IpcError::WorldDied {
             run_id: self.run_id.into(),
             how: how.into(),
@@ -380,6 +404,18 @@ impl<'a> Supervisor<'a> {
     /// part, an interruption before the first tick, files open to others. Gives every
     /// death: the world's, and agents killed from outside before it noticed.
     fn judge(&self, report: &WorldReport) -> Result<Vec<Death>, IpcError> {
+        if let Some(cause) = self.oom_cause() {
+            // an agent the OOM killer ended is the machine's failure, not its robot's
+            if let Some(robot) = self.agents.iter().position(|a| a.exit() == Exit::Killed(libc::SIGKILL)) {
+                return Err(IpcError::AgentFailed {
+                    run_id: self.run_id.into(),
+                    robot: robot as u32,
+                    how: "was killed by SIGKILL".into(),
+                    cause: cause.into(),
+                    cleanup: Default::default(),
+                });
+            }
+        }
         for (robot, a) in self.agents.iter().enumerate() {
             let Exit::Failed(how) = a.exit() else { continue };
             let when = match report.deaths.iter().find(|d| d.robot as usize == robot) {
@@ -392,6 +428,24 @@ impl<'a> Supervisor<'a> {
             return Err(self.agent_failed(robot, how, when));
         }
         let dead: Vec<&Death> = report.deaths.iter().filter(|d| d.tick == 0).collect();
+        if report.interrupted && report.ticks == 0 {
+            // stopped during the hello: the agents not yet started are named, no results
+            let mut phase = "before the first tick".to_string();
+            if !dead.is_empty() {
+                let robots: Vec<u32> = dead.iter().map(|d| d.robot).collect();
+                phase += &format!(
+                    " ({} of {} agents had not started: robots {})",
+                    robots.len(),
+                    self.n,
+                    short_list(&robots)
+                );
+            }
+            return Err(IpcError::Interrupted {
+                run_id: self.run_id.into(),
+                phase,
+                cleanup: Default::default(),
+            });
+        }
         if !dead.is_empty() {
             let mut causes: Vec<&str> = dead.iter().map(|d| d.cause.as_str()).collect();
             causes.dedup();
@@ -400,14 +454,6 @@ impl<'a> Supervisor<'a> {
                 robots: self.n,
                 dead: dead.iter().map(|d| d.robot).collect(),
                 causes: (causes.join(", ") + &self.shm_cause()).into(),
-                cleanup: Default::default(),
-            });
-        }
-        if report.interrupted && report.ticks == 0 {
-            let phase = "before the first tick".to_string();
-            return Err(IpcError::Interrupted {
-                run_id: self.run_id.into(),
-                phase,
                 cleanup: Default::default(),
             });
         }

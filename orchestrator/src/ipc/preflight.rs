@@ -93,6 +93,32 @@ pub fn check(scenario: &Scenario) -> Result<(), IpcError> {
     Ok(())
 }
 
+/// Processes the kernel's out-of-memory killer has killed in this process's memory
+/// cgroup (the `oom_kill` count of cgroup v1's `memory.oom_control` or v2's
+/// `memory.events`), or where there is none, in the whole machine since boot (`oom_kill`
+/// of /proc/vmstat, Linux 4.13 on), if known. Compared before and after a run, it tells
+/// an OOM kill (no memory for N) from a SIGKILL a user sent; the cgroup's count keeps a
+/// run in another cgroup that ran out of memory from being blamed here.
+pub fn oom_kills() -> Option<u64> {
+    let count = |path: &str| -> Option<u64> {
+        let text = std::fs::read_to_string(path).ok()?;
+        text.lines().find_map(|l| l.strip_prefix("oom_kill ")).and_then(|v| v.trim().parse().ok())
+    };
+    let own = std::fs::read_to_string("/proc/self/cgroup").unwrap_or_default();
+    let cgroup = own.lines().find_map(|l| match l.split_once(":memory:") {
+        Some((_, p)) => count(&format!("/sys/fs/cgroup/memory{p}/memory.oom_control")),
+        None => l.strip_prefix("0::").and_then(|p| count(&format!("/sys/fs/cgroup{p}/memory.events"))),
+    });
+    cgroup.or_else(|| count("/proc/vmstat"))
+}
+
+/// Bytes of memory available to new processes (`MemAvailable` of /proc/meminfo), if known.
+pub fn mem_available() -> Option<u64> {
+    let text = std::fs::read_to_string("/proc/meminfo").ok()?;
+    let kb = text.lines().find_map(|l| l.strip_prefix("MemAvailable:"))?;
+    kb.trim().trim_end_matches("kB").trim().parse::<u64>().ok().map(|k| k * 1024)
+}
+
 /// Why a process of a run of `robots` probably failed, if /dev/shm is (nearly) full now,
 /// with its leading "; ": a SIGBUS on a tmpfs page, or a segment that could not be
 /// created.

@@ -11,7 +11,7 @@
 //! `local` exchange, then the commands), and the shutdown (every agent asked to exit).
 //!
 //! An agent that never says hello, or dies before its first command, is a failed start
-//! ([`IpcError::AgentsDidNotStart`]), not a robot's death. Every phase checks the stop
+//! ([`IpcError::StartFailed`]), not a robot's death. Every phase checks the stop
 //! flags at least every 100 ms; an interrupted wait is retried; the agent timeout adapts
 //! to the load ([`AgentTimeout`]).
 

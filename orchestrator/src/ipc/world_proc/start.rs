@@ -1,7 +1,7 @@
 //! The world's start: the hello phase (every agent's ports exist before tick 0) and
 //! what makes a start fail. An agent that never says hello, or dies before its first
 //! command, is no robot's death in the trial but a failed start
-//! ([`IpcError::AgentsDidNotStart`]), which the world reports and exits on.
+//! ([`IpcError::StartFailed`]), which the world reports and exits on.
 
 use std::time::Instant;
 
@@ -78,7 +78,7 @@ impl WorldProcess<'_> {
     }
 
     fn did_not_start(&self, what: String, failed: Vec<u32>) -> IpcError {
-        IpcError::AgentsDidNotStart { what, robots: self.n, failed }
+        IpcError::StartFailed { what, robots: self.n, failed }
     }
 
     /// Stopped during the hello: the partial results list every agent that has not said

@@ -189,7 +189,13 @@ pub fn measure(
             p.model_mismatch = mismatch;
         }
         Transport::Ipc => {
-            let out = launcher::run(s, seed, ipc).map_err(TrialError::Ipc)?;
+            let out = match launcher::run(s, seed, ipc) {
+                // stopped before its first tick: nothing to report, the study stops
+                Err(swarm_orchestrator::ipc::IpcError::Interrupted { .. }) => {
+                    return Err(MeasureError::Interrupted)
+                }
+                r => r.map_err(TrialError::Ipc)?,
+            };
             p.equals_inproc = Some(out.results.to_json() == run.results_json);
             let c = out.communication.expect("an ipc run reports its communication");
             if c.interrupted {
