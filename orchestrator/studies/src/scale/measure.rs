@@ -144,6 +144,14 @@ impl From<TrialError> for MeasureError {
     }
 }
 
+/// One ipc trial; stopped before its first tick (no results) it is the study's interruption.
+fn run_ipc(s: &Scenario, seed: u64, ipc: &IpcOptions) -> Result<swarm_orchestrator::RunReport, MeasureError> {
+    match launcher::run(s, seed, ipc) {
+        Err(swarm_orchestrator::ipc::IpcError::Interrupted { .. }) => Err(MeasureError::Interrupted),
+        r => Ok(r.map_err(TrialError::Ipc)?),
+    }
+}
+
 /// Runs one point.
 pub fn measure(
     s: &Scenario,
@@ -189,13 +197,7 @@ pub fn measure(
             p.model_mismatch = mismatch;
         }
         Transport::Ipc => {
-            let out = match launcher::run(s, seed, ipc) {
-                // stopped before its first tick: nothing to report, the study stops
-                Err(swarm_orchestrator::ipc::IpcError::Interrupted { .. }) => {
-                    return Err(MeasureError::Interrupted)
-                }
-                r => r.map_err(TrialError::Ipc)?,
-            };
+            let out = run_ipc(s, seed, ipc)?;
             p.equals_inproc = Some(out.results.to_json() == run.results_json);
             let c = out.communication.expect("an ipc run reports its communication");
             if c.interrupted {
