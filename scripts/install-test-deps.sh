@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Installs, where missing, the system packages the tests need (Debian, as root):
 # - the campaign's figures draw text with FreeType and a font found through fontconfig;
-# - tests/viz.rs opens the HTML replay in headless Chromium.
+# - tests/viz.rs opens the HTML replay in headless Chromium;
+# - scripts/slurm-test.sh starts a one-node Slurm (slurm-wlm, with munge for its auth).
 # Everything else comes from crates.io through cargo.
 set -euo pipefail
 export DEBIAN_FRONTEND=noninteractive
@@ -9,6 +10,8 @@ missing=()
 { pkg-config --exists freetype2 2>/dev/null && fc-list 2>/dev/null | grep -q .; } ||
   missing+=(pkg-config libfreetype-dev fontconfig fonts-dejavu-core)
 command -v chromium >/dev/null 2>&1 || missing+=(chromium)
+{ command -v slurmctld && command -v slurmd && command -v sbatch; } >/dev/null 2>&1 || missing+=(slurm-wlm)
+command -v munged >/dev/null 2>&1 || missing+=(munge)
 if [ ${#missing[@]} -gt 0 ]; then
   apt-get update -qq
   apt-get install -y -qq "${missing[@]}" >/dev/null

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The test command (what `.ci/run` runs): the system packages the tests need, then every
 # test of the workspace, run from a copy of the repository's files (those git tracks, and
-# new ones it does not ignore) in a fresh folder. A test, doc or build step that needs a
+# new ones it does not ignore) in a fresh folder, then the Slurm workflow
+# (scripts/slurm-test.sh). A test, doc or build step that needs a
 # file outside the repository fails here, as it would on a fresh clone.
 # Extra arguments go to `cargo test` (e.g. `scripts/test.sh -p swarm-world`).
 set -euo pipefail
@@ -20,3 +21,7 @@ else
 fi
 cd "$copy"
 CARGO_TARGET_DIR="$root/target/standalone/target" cargo test --release --workspace "$@"
+# the cluster workflow on a real one-node Slurm (docs/REPRODUCE.md), with the binary just built
+if [ $# -eq 0 ]; then
+  scripts/slurm-test.sh "$root/target/standalone/target/release/swarm"
+fi
