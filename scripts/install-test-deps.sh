@@ -13,3 +13,9 @@ if [ ${#missing[@]} -gt 0 ]; then
   apt-get update -qq
   apt-get install -y -qq "${missing[@]}" >/dev/null
 fi
+# tests/viz.rs checks recordings with the official Python MCAP reader and jsonschema (pip).
+if ! python3 -c 'import mcap, jsonschema' 2>/dev/null; then
+  python3 -m pip --version >/dev/null 2>&1 || { apt-get update -qq; apt-get install -y -qq python3-pip >/dev/null; }
+  python3 -m pip install -q mcap jsonschema 2>/dev/null ||
+    python3 -m pip install -q --break-system-packages mcap jsonschema
+fi

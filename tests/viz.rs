@@ -5,6 +5,7 @@ use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
 use crate::support::*;
+use swarm_viz::layout::Layout;
 use swarm_viz::record::messages::StateMsg;
 use swarm_viz::record::{self, FrameMsg, Recording};
 use swarm_viz::{palette, render, replay};
@@ -58,11 +59,12 @@ fn close(a: (u8, u8, u8), b: (u8, u8, u8), tolerance: i32) -> bool {
     d(a.0, b.0) <= tolerance && d(a.1, b.1) <= tolerance && d(a.2, b.2) <= tolerance
 }
 
-/// A point of the base strip at least `clear` m from every body of `frame`.
+/// A point of the base at least `clear` m from every body of `frame`.
 fn free_base_point(rec: &Recording, frame: &FrameMsg, clear: f64) -> (f64, f64) {
-    let y = rec.arena.base_height / 2.0;
+    let [x0, y0, x1, y1] = rec.arena.base;
+    let y = (y0 + y1) / 2.0;
     (1..100)
-        .map(|i| (rec.arena.width * i as f64 / 100.0, y))
+        .map(|i| (x0 + (x1 - x0) * i as f64 / 100.0, y))
         .find(|&(x, y)| frame.bodies.iter().all(|b| (b.x - x).hypot(b.y - y) > clear))
         .expect("a free spot in the base")
 }
@@ -120,7 +122,7 @@ fn recording_leaves_the_results_unchanged_and_holds_every_tick() {
     let summary = mcap::Summary::read(&bytes).unwrap().expect("a summary section");
     let mut topics: Vec<&str> = summary.channels.values().map(|c| c.topic.as_str()).collect();
     topics.sort();
-    assert_eq!(topics, ["/arena", "/bodies", "/detections", "/resolution"]);
+    assert_eq!(topics, ["/arena", "/bodies", "/detections", "/resolution", "/scene"]);
     for c in summary.channels.values() {
         assert_eq!(c.message_encoding, "json");
         let schema = c.schema.as_ref().expect("a schema");
@@ -179,6 +181,11 @@ fn a_rendered_frame_shows_nests_base_walls_and_a_dark_shut_down_robot() {
     run_ok(&["render", path_str(&mcap), "--at", "60", "--out", path_str(&svg), "--ranges", "--trails", "10"]);
     let text = std::fs::read_to_string(&svg).unwrap();
     assert!(text.starts_with("<svg"), "{}", &text[..80.min(text.len())]);
+    // Text as text elements (selectable), not thousands of pixel squares.
+    assert!(text.contains("<text") && text.contains("DETECTIONS SO FAR"), "no <text> elements");
+    assert!(text.contains(">1 M</text>"), "no scale bar label");
+    let rects = text.matches("<rect").count();
+    assert!(rects < 200, "{rects} rectangles: text drawn as pixels?");
     assert!(text.contains(&palette::hex(palette::HULK).to_uppercase()));
     assert!(text.contains(&palette::hex(palette::TRAIL).to_uppercase()));
 
@@ -340,8 +347,7 @@ fn the_html_replay_seeks_and_shows_robots_where_the_recording_puts_them() {
     let frame = rec.frame_at(seconds);
     let url = format!("file://{}#t={seconds}", html.display());
     let l = replay::layout(&rec);
-    let (canvas_w, canvas_h) =
-        (l.len(rec.arena.width).round() as u32, l.len(rec.arena.height).round() as u32);
+    let (canvas_w, canvas_h) = replay::canvas_size(&rec);
     let (img, stderr) = screenshot(&url, &dir, (canvas_w + 20, canvas_h + 140));
     // The page logs nothing: any console line (an uncaught error above all) is a failure.
     let console = console_lines(&stderr);
@@ -355,6 +361,23 @@ fn the_html_replay_seeks_and_shows_robots_where_the_recording_puts_them() {
     assert_ne!(pixel(&img, ((w - 3) as f64, (h - 3) as f64)), (255, 0, 255), "the page script failed");
 
     assert_robots_drawn_where_recorded(&rec, frame, &|x, y| pixel(&img, l.to_px_f(x, y)));
+
+    // A click on a robot inspects it: its id, slot, mode; its coefficient plot.
+    let b = frame.bodies.iter().find(|b| b.slot.is_some()).unwrap();
+    let (cx, cy) = l.to_px_f(b.x, b.y);
+    let (dom, stderr) =
+        dump_dom(&format!("file://{}#t={seconds}&click={cx:.1},{cy:.1}", html.display()), &dir);
+    assert!(console_lines(&stderr).is_empty(), "{stderr}");
+    let shown = element_text(&dom, "inspect-text");
+    let want = format!("body {}  slot {}  ", b.id, b.slot.unwrap());
+    assert!(shown.starts_with(&want), "inspecting ({cx}, {cy}): {shown:?}, want {want:?}...");
+    let mode = swarm_protocol::ControllerMode::from_u32(b.mode.unwrap()).unwrap();
+    assert!(shown.contains(&format!("mode {mode:?}")) && shown.contains("d_S "), "{shown:?}");
+    // A click on the empty floor selects nothing.
+    let (fx, fy) = free_base_point(&rec, frame, 5.0 * rec.arena.robot_radius);
+    let (fx, fy) = l.to_px_f(fx, fy);
+    let (dom, _) = dump_dom(&format!("file://{}#t={seconds}&click={fx:.1},{fy:.1}", html.display()), &dir);
+    assert_eq!(element_text(&dom, "inspect-text"), "no robot there");
 
     // `&play` starts playing from the seek: simulated time moves on.
     let (dom, stderr) = dump_dom(&format!("file://{}#t=10&speed=5&play", html.display()), &dir);
@@ -430,5 +453,144 @@ fn a_900_s_recording_of_20_robots_stays_small() {
     let per_robot_hour = mb / (20.0 * 900.0 / 3600.0);
     // README: 0.48 MB per robot-hour; a regression past 1 MB fails.
     assert!(per_robot_hour < 1.0, "{mb:.2} MB, {per_robot_hour:.2} MB per robot-hour");
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+/// Of 16 points around `(x, y)` at `radius_px` (within 2 px), how many show the detection
+/// red; `at` reads the picture's pixel at a pixel position.
+fn red_ring_points(
+    at: &dyn Fn(f64, f64) -> (u8, u8, u8),
+    l: &Layout,
+    (x, y): (f64, f64),
+    radius_px: f64,
+) -> usize {
+    let (cx, cy) = l.to_px_f(x, y);
+    (0..16)
+        .filter(|k| {
+            let a = *k as f64 * std::f64::consts::PI / 8.0;
+            (-4..=4).any(|d| {
+                let r = radius_px + d as f64 / 2.0;
+                close(at(cx + r * a.cos(), cy + r * a.sin()), palette::DETECTION, 60)
+            })
+        })
+        .count()
+}
+
+/// A frame of a T_R run where a robot detected outside the base is a hulk while its slot's
+/// replacement is in the arena far from it, both within the detection's flag time: the
+/// frame index, the hulk and the replacement.
+fn shut_down_and_replaced(rec: &Recording) -> (usize, record::BodyMsg, record::BodyMsg) {
+    let flag = (record::messages::DETECTION_FLAG_S / rec.arena.dt).round() as u64;
+    for d in rec.detections.iter().filter(|d| !d.in_base) {
+        for (i, f) in
+            rec.frames.iter().enumerate().filter(|(_, f)| f.tick >= d.tick && f.tick < d.tick + flag)
+        {
+            let hulk = f.bodies.iter().find(|b| b.id == d.body);
+            let new = f.bodies.iter().find(|b| b.slot == Some(d.robot) && b.id != d.body);
+            let (Some(hulk), Some(new)) = (hulk, new) else { continue };
+            // No other flagged body near either, so each ring is its own.
+            let others = record::messages::recent_detections(&rec.detections, f.tick, rec.arena.dt)
+                .filter(|o| o.body != d.body)
+                .filter_map(|o| f.bodies.iter().find(|b| b.id == o.body))
+                .all(|b| (b.x - hulk.x).hypot(b.y - hulk.y) > 0.6 && (b.x - new.x).hypot(b.y - new.y) > 0.6);
+            if hulk.state == StateMsg::Hulk && (hulk.x - new.x).hypot(hulk.y - new.y) > 1.0 && others {
+                return (i, hulk.clone(), new.clone());
+            }
+        }
+    }
+    panic!("the T_R run shut no robot down outside the base with its replacement in view");
+}
+
+#[test]
+fn the_detection_ring_is_on_the_shut_down_body_not_on_its_replacement() {
+    chromium();
+    let dir = scratch("viz-ring");
+    let (mcap, png, html) = (dir.join("run.mcap"), dir.join("frame.png"), dir.join("replay.html"));
+    shutdown_run(&["--record", path_str(&mcap)]);
+    let rec = record::read(&mcap).unwrap();
+    let (i, hulk, new) = shut_down_and_replaced(&rec);
+    let t = rec.frames[i].t;
+    let ring = |l: &Layout| l.len(rec.arena.robot_radius) + 7.0;
+
+    run_ok(&["render", path_str(&mcap), "--at", &t.to_string(), "--out", path_str(&png)]);
+    let img = image::open(&png).unwrap().to_rgb8();
+    let l = render::layout(&rec);
+    let at = |x: f64, y: f64| pixel(&img, (x, y));
+    let (on_hulk, on_new) = (
+        red_ring_points(&at, &l, (hulk.x, hulk.y), ring(&l)),
+        red_ring_points(&at, &l, (new.x, new.y), ring(&l)),
+    );
+    assert!(
+        on_hulk >= 12,
+        "frame at {t} s: the shut-down body {} shows {on_hulk} of 16 ring points",
+        hulk.id
+    );
+    assert!(
+        on_new <= 2,
+        "frame at {t} s: the replacement {} (slot {:?}) is ringed ({on_new} of 16)",
+        new.id,
+        new.slot
+    );
+
+    run_ok(&["replay", path_str(&mcap), "--html", path_str(&html)]);
+    let l = replay::layout(&rec);
+    let (w, h) = replay::canvas_size(&rec);
+    let (img, stderr) = screenshot(&format!("file://{}#t={t}", html.display()), &dir, (w + 20, h + 300));
+    assert!(console_lines(&stderr).is_empty(), "{stderr}");
+    let at = |x: f64, y: f64| pixel(&img, (x, y));
+    let (on_hulk, on_new) = (
+        red_ring_points(&at, &l, (hulk.x, hulk.y), ring(&l)),
+        red_ring_points(&at, &l, (new.x, new.y), ring(&l)),
+    );
+    assert!(
+        on_hulk >= 12,
+        "replay at {t} s: the shut-down body {} shows {on_hulk} of 16 ring points",
+        hulk.id
+    );
+    assert!(on_new <= 2, "replay at {t} s: the replacement {} is ringed ({on_new} of 16)", new.id);
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+#[test]
+fn a_recording_is_foxglove_scene_and_validates_with_the_official_mcap_reader() {
+    let dir = scratch("viz-foxglove");
+    let mcap = dir.join("run.mcap");
+    shutdown_run(&["--record", path_str(&mcap)]);
+    let script = repo_root().join("tests/python/check_mcap.py");
+    let o = Command::new("python3").arg(&script).arg(&mcap).output().expect("python3 runs");
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        !stderr.contains("ModuleNotFoundError"),
+        "the Python `mcap` and `jsonschema` packages are missing (scripts/install-test-deps.sh installs them): {stderr}"
+    );
+    assert!(o.status.success(), "check_mcap.py: {stderr}");
+    let counts: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let rec = record::read(&mcap).unwrap();
+    let scenes = counts["messages"]["/scene"].as_u64().unwrap();
+    assert_eq!(scenes, rec.frames.len() as u64 / record::writer::SCENE_EVERY_TICKS);
+    assert_eq!(counts["messages"]["/bodies"].as_u64().unwrap(), rec.frames.len() as u64);
+    assert!(counts["scene_bodies_checked"].as_u64().unwrap() >= 8 * scenes);
+    // Body ids are stable and never reused: one per first robot and per replacement.
+    let mut ids: Vec<u32> = rec.frames.iter().flat_map(|f| f.bodies.iter().map(|b| b.id)).collect();
+    ids.sort();
+    ids.dedup();
+    let replacements = rec.resolution.last().unwrap().counts.replacements;
+    let n = ids.len() as u64;
+    assert!(n > 8 && n <= 8 + replacements, "{n} ids for 8 robots and {replacements} replacements");
+    for f in &rec.frames {
+        let mut here: Vec<u32> = f.bodies.iter().map(|b| b.id).collect();
+        here.sort();
+        here.dedup();
+        assert_eq!(here.len(), f.bodies.len(), "an id twice at tick {}", f.tick);
+    }
+    for d in &rec.detections {
+        let f = &rec.frames[rec.frame_index_at(d.t)];
+        assert!(
+            f.bodies.iter().any(|b| b.id == d.body),
+            "detection of body {} at {} s: no such body",
+            d.body,
+            d.t
+        );
+    }
     std::fs::remove_dir_all(dir).unwrap();
 }

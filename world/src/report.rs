@@ -81,6 +81,9 @@ impl SlotReport {
 /// One body as a recorder or a renderer sees it (ground truth, not an observation).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct BodyView {
+    /// The body's id: stable for the whole trial and never reused (a replacement is a new
+    /// body, a new id), unlike its slot.
+    pub id: u32,
     /// The slot whose robot it is, `None` for a shut-down hulk.
     pub slot: Option<RobotId>,
     /// Physical state.
@@ -102,9 +105,11 @@ pub struct BodyView {
 }
 
 impl BodyView {
-    /// The view of `b`, which senses within `range` and whose agent reported `mode`.
-    pub(crate) fn of(b: &Body, range: f64, mode: Option<(u32, bool)>) -> Self {
+    /// The view of body `id`, `b`, which senses within `range` and whose agent reported
+    /// `mode`.
+    pub(crate) fn of(id: u32, b: &Body, range: f64, mode: Option<(u32, bool)>) -> Self {
         BodyView {
+            id,
             slot: b.slot,
             state: b.state,
             pose: [b.pos.x, b.pos.y, b.theta],

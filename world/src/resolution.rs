@@ -39,6 +39,9 @@ pub struct DetectionRecord {
     pub tick: u64,
     /// Which slot.
     pub robot: RobotId,
+    /// Which body (its [`crate::BodyView::id`]): under `T_R` the slot moves on to a
+    /// replacement the same tick, the body stays where it was detected.
+    pub body: u32,
     /// What it blamed.
     pub kind: FaultKind,
     /// The paper's `delta`: `min(d_l, d_r)` for a motor fault, `d_S` for a sensor fault.
@@ -127,7 +130,7 @@ impl Resolver {
             let found = self.detect(body.coefficients, command);
             let new = if body.maintenance { 0 } else { found & !body.detected };
             if new != 0 {
-                self.record(tick, slot as RobotId, &mut slots.bodies[b], arena, new);
+                self.record(tick, slot as RobotId, b as u32, &mut slots.bodies[b], arena, new);
                 match self.policy {
                     ResolutionPolicy::None => {}
                     ResolutionPolicy::Predictive => slots.bodies[b].maintenance = true,
@@ -193,8 +196,8 @@ impl Resolver {
         }
     }
 
-    /// Records the detections `bits` of `body` (slot `robot`) with their `delta`.
-    fn record(&mut self, tick: u64, robot: RobotId, body: &mut Body, arena: &Arena, bits: u32) {
+    /// Records the detections `bits` of body `id`, `body` (slot `robot`), with their `delta`.
+    fn record(&mut self, tick: u64, robot: RobotId, id: u32, body: &mut Body, arena: &Arena, bits: u32) {
         body.detected |= bits;
         let c = body.coefficients.all();
         let in_base = arena.in_base(&body.pos);
@@ -208,6 +211,7 @@ impl Resolver {
                 self.done.detections.push(DetectionRecord {
                     tick,
                     robot,
+                    body: id,
                     kind,
                     delta,
                     coefficients: c,

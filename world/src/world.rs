@@ -144,11 +144,12 @@ impl World {
     pub fn bodies(&self) -> Vec<BodyView> {
         self.bodies
             .iter()
-            .filter(|b| b.solid())
-            .map(|b| {
+            .enumerate()
+            .filter(|(_, b)| b.solid())
+            .map(|(id, b)| {
                 let range = sensing_range(self.r_max, b.coefficients.get(SENSOR));
                 let mode = b.slot.and_then(|s| self.commands[s as usize]).map(|c| (c.mode, c.networked != 0));
-                BodyView::of(b, range, mode)
+                BodyView::of(id as u32, b, range, mode)
             })
             .collect()
     }

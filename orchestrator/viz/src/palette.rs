@@ -1,6 +1,8 @@
 //! The colours of the pictures, after the paper's figures: a white floor, the base strip
 //! light green, nests grey, wall blocks dark; healthy robots light, failed ones dark.
 
+use crate::record::messages::StateMsg;
+
 /// An sRGB colour.
 pub type Rgb = (u8, u8, u8);
 
@@ -50,6 +52,15 @@ pub const ALL: [(&str, Rgb); 14] = [
     ("detection", DETECTION),
     ("text", TEXT),
 ];
+
+/// The fill of a body in `state`: light while it can move, dark once failed or shut down.
+pub fn body(state: StateMsg) -> Rgb {
+    match state {
+        StateMsg::Active => HEALTHY,
+        StateMsg::Immobile => IMMOBILE,
+        StateMsg::Hulk => HULK,
+    }
+}
 
 /// `#rrggbb`.
 pub fn hex(c: Rgb) -> String {

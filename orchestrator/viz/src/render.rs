@@ -9,8 +9,8 @@ use swarm_orchestrator::files::{OutputError, Staged};
 use super::font;
 use super::layout::Layout;
 use super::palette::{self, Rgb};
-use crate::record::messages::StateMsg;
-use crate::record::{BodyMsg, Recording};
+use crate::record::messages::{recent_detections, StateMsg};
+use crate::record::Recording;
 
 /// The image formats of `swarm render`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -65,13 +65,18 @@ fn rgb(c: Rgb) -> RGBColor {
     RGBColor(c.0, c.1, c.2)
 }
 
-/// The fill of a body: light while it can move, dark once failed or shut down.
-pub fn body_fill(b: &BodyMsg) -> Rgb {
-    match b.state {
-        StateMsg::Active => palette::HEALTHY,
-        StateMsg::Immobile => palette::IMMOBILE,
-        StateMsg::Hulk => palette::HULK,
-    }
+/// How a frame's text is drawn.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TextMode {
+    /// With the pixel font of [`font`], as squares: a bitmap needs no system font.
+    Pixels,
+    /// As text elements (SVG `<text>`: selectable, small, drawn by the viewer's font).
+    Vector,
+}
+
+/// Font size of vector text for pixel-font `scale` (the pixel font is 7 pixels high).
+fn vector_font_px(scale: i32) -> f64 {
+    (font::GLYPH_H * scale) as f64 * 1.3
 }
 
 /// A ring around a legend swatch: colour and width.
@@ -81,13 +86,22 @@ type DrawResult<DB> = Result<(), DrawingAreaErrorKind<<DB as DrawingBackend>::Er
 
 fn text<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
+    mode: TextMode,
     s: &str,
     x: i32,
     y: i32,
     scale: i32,
 ) -> DrawResult<DB> {
-    for (px, py, size) in font::pixels(s, x, y, scale) {
-        area.draw(&Rectangle::new([(px, py), (px + size, py + size)], rgb(palette::TEXT).filled()))?;
+    match mode {
+        TextMode::Pixels => {
+            for (px, py, size) in font::pixels(s, x, y, scale) {
+                area.draw(&Rectangle::new([(px, py), (px + size, py + size)], rgb(palette::TEXT).filled()))?;
+            }
+        }
+        TextMode::Vector => {
+            let style = ("sans-serif", vector_font_px(scale)).into_font().color(&rgb(palette::TEXT));
+            area.draw_text(s, &style, (x, y - scale))?;
+        }
     }
     Ok(())
 }
@@ -101,12 +115,13 @@ fn disc<DB: DrawingBackend>(
     area.draw(&Circle::new(c, r.round().max(1.0) as i32, style))
 }
 
-/// Draws frame `index` of `rec` on `area`.
+/// Draws frame `index` of `rec` on `area`, its text in `mode`.
 pub fn draw<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     rec: &Recording,
     index: usize,
     opt: &RenderOptions,
+    mode: TextMode,
 ) -> DrawResult<DB> {
     let a = &rec.arena;
     let l = layout(rec);
@@ -129,23 +144,66 @@ pub fn draw<DB: DrawingBackend>(
     for (p, q) in [((0, 0), (w, y0)), ((0, y1), (w, h)), ((0, 0), (x0, h)), ((x1, 0), (w, h))] {
         area.draw(&Rectangle::new([p, q], rgb(palette::FLOOR).filled()))?;
     }
-    area.draw(&Rectangle::new([(x0 - 1, y0 - 1), (x1 + 1, y1 + 1)], rgb(palette::WALL).stroke_width(3)))?;
-    // Detections of the last 3 s: a red ring.
+    draw_outer_walls(area, rec, &l)?;
+    // Recent detections: a red ring on the body detected (by id: under T_R its slot has
+    // passed to a replacement in the base the same tick).
     let r = l.len(a.robot_radius);
-    let recent = (3.0 / a.dt).round() as u64;
-    for d in rec.detections.iter().filter(|d| d.tick <= frame.tick && d.tick + recent > frame.tick) {
-        if let Some(b) = frame.bodies.iter().find(|b| b.slot == Some(d.robot)) {
+    for d in recent_detections(&rec.detections, frame.tick, a.dt) {
+        if let Some(b) = frame.bodies.iter().find(|b| b.id == d.body) {
             disc(area, l.to_px(b.x, b.y), r + 7.0, rgb(palette::DETECTION).stroke_width(2))?;
         }
     }
+
     // Title: the simulated time and the run.
     let s = &a.scenario;
     let title = format!(
         "T = {:.1} S   {:?} {:?}  N = {}  SEED {}",
         frame.t, s.trial.algorithm, s.trial.arena, a.robots, a.seed
     );
-    text(area, &title, MARGIN as i32, 16, 2)?;
-    legend(area, rec, index, x1 + 30)
+    text(area, mode, &title, MARGIN as i32, 16, 2)?;
+    legend(area, rec, index, x1 + 30, mode)
+}
+
+/// The outer walls: a band just outside the arena's edge.
+fn draw_outer_walls<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    rec: &Recording,
+    l: &Layout,
+) -> DrawResult<DB> {
+    let a = &rec.arena;
+    let (x0, y0) = l.to_px(0.0, a.height);
+    let (x1, y1) = l.to_px(a.width, 0.0);
+    let t = OUTER_WALL_PX;
+    for (p, q) in [
+        ((x0 - t, y0 - t), (x1 + t, y0)),
+        ((x0 - t, y1), (x1 + t, y1 + t)),
+        ((x0 - t, y0), (x0, y1)),
+        ((x1, y0), (x1 + t, y1)),
+    ] {
+        area.draw(&Rectangle::new([p, q], rgb(palette::WALL).filled()))?;
+    }
+    Ok(())
+}
+
+/// Thickness the outer walls are drawn with, pixels.
+pub const OUTER_WALL_PX: i32 = 6;
+
+/// Length of the scale bar, m.
+pub const SCALE_BAR_M: f64 = 1.0;
+
+/// A [`SCALE_BAR_M`] scale bar at the arena's scale, its left end at `(x, y)`, labelled.
+fn scale_bar<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    l: &Layout,
+    (x, y): (i32, i32),
+    mode: TextMode,
+) -> DrawResult<DB> {
+    let x1 = x + l.len(SCALE_BAR_M).round() as i32;
+    area.draw(&Rectangle::new([(x, y + 5), (x1, y + 9)], rgb(palette::TEXT).filled()))?;
+    for tick in [x, x1 - 2] {
+        area.draw(&Rectangle::new([(tick, y), (tick + 2, y + 14)], rgb(palette::TEXT).filled()))?;
+    }
+    text(area, mode, &format!("{SCALE_BAR_M} M"), x1 + 10, y, 2)
 }
 
 /// The base strip, nests, wall blocks, then the arena's edge.
@@ -157,8 +215,8 @@ fn draw_arena<DB: DrawingBackend>(
     let a = &rec.arena;
     let (x0, y0) = l.to_px(0.0, a.height);
     let (x1, y1) = l.to_px(a.width, 0.0);
-    let (_, yb) = l.to_px(0.0, a.base_height);
-    area.draw(&Rectangle::new([(x0, yb), (x1, y1)], rgb(palette::BASE).filled()))?;
+    let [bx0, by0, bx1, by1] = a.base;
+    area.draw(&Rectangle::new([l.to_px(bx0, by1), l.to_px(bx1, by0)], rgb(palette::BASE).filled()))?;
     for n in &a.nests {
         disc(area, l.to_px(n.x, n.y), l.len(n.radius), rgb(palette::NEST).filled())?;
     }
@@ -214,7 +272,7 @@ fn draw_robots<DB: DrawingBackend>(
     let r = l.len(a.robot_radius);
     for b in &rec.frames[index].bodies {
         let c = l.to_px(b.x, b.y);
-        disc(area, c, r, rgb(body_fill(b)).filled())?;
+        disc(area, c, r, rgb(palette::body(b.state)).filled())?;
         disc(area, c, r, rgb(palette::WALL).stroke_width(1))?;
         let (ct, st) = (b.theta.cos(), b.theta.sin());
         let rim = |k: f64| l.to_px(b.x + k * a.robot_radius * ct, b.y + k * a.robot_radius * st);
@@ -237,6 +295,7 @@ fn legend<DB: DrawingBackend>(
     rec: &Recording,
     index: usize,
     x: i32,
+    mode: TextMode,
 ) -> DrawResult<DB> {
     let frame = &rec.frames[index];
     let mut y = (MARGIN + TITLE_H) as i32 + 10;
@@ -258,23 +317,23 @@ fn legend<DB: DrawingBackend>(
     ];
     for (label, fill, ring) in entries {
         swatch(y, fill, ring)?;
-        text(area, label, x + 30, y, 2)?;
+        text(area, mode, label, x + 30, y, 2)?;
         y += step;
     }
     disc(area, (x + 9, y + 7), 5.0, rgb(palette::CARRYING).filled())?;
-    text(area, "CARRYING A RESOURCE", x + 30, y, 2)?;
+    text(area, mode, "CARRYING A RESOURCE", x + 30, y, 2)?;
     y += step;
     disc(area, (x + 9, y + 7), 12.0, rgb(palette::DETECTION).stroke_width(2))?;
-    text(area, "DETECTED (LAST 3 S)", x + 30, y, 2)?;
+    text(area, mode, "DETECTED (LAST 3 S)", x + 30, y, 2)?;
     y += step;
     disc(area, (x + 9, y + 7), 9.0, rgb(palette::NEST).filled())?;
-    text(area, "NEST", x + 30, y, 2)?;
+    text(area, mode, "NEST", x + 30, y, 2)?;
     y += step;
     area.draw(&Rectangle::new([(x, y), (x + 18, y + 14)], rgb(palette::BASE).filled()))?;
-    text(area, "BASE", x + 30, y, 2)?;
+    text(area, mode, "BASE", x + 30, y, 2)?;
     y += step;
     area.draw(&Rectangle::new([(x, y), (x + 18, y + 14)], rgb(palette::WALL).filled()))?;
-    text(area, "WALL", x + 30, y, 2)?;
+    text(area, mode, "WALL", x + 30, y, 2)?;
     y += step + 10;
     let counts = |state: StateMsg| frame.bodies.iter().filter(|b| b.state == state).count();
     let detections = rec.detections.iter().filter(|d| d.tick <= frame.tick).count();
@@ -286,10 +345,10 @@ fn legend<DB: DrawingBackend>(
         format!("CARRYING {}", frame.bodies.iter().filter(|b| b.carrying).count()),
     ];
     for line in lines {
-        text(area, &line, x, y, 2)?;
+        text(area, mode, &line, x, y, 2)?;
         y += 22;
     }
-    Ok(())
+    scale_bar(area, &layout(rec), (x, y + 10), mode)
 }
 
 /// A frame that could not be drawn to its file.
@@ -324,12 +383,12 @@ pub fn render_file(
     match format {
         ImageFormat::Png => {
             let area = BitMapBackend::new(staged.path(), size).into_drawing_area();
-            draw(&area, rec, index, opt).map_err(|e| fail(e.to_string()))?;
+            draw(&area, rec, index, opt, TextMode::Pixels).map_err(|e| fail(e.to_string()))?;
             area.present().map_err(|e| fail(e.to_string()))?;
         }
         ImageFormat::Svg => {
             let area = SVGBackend::new(staged.path(), size).into_drawing_area();
-            draw(&area, rec, index, opt).map_err(|e| fail(e.to_string()))?;
+            draw(&area, rec, index, opt, TextMode::Vector).map_err(|e| fail(e.to_string()))?;
             area.present().map_err(|e| fail(e.to_string()))?;
         }
     }

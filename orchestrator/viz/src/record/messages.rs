@@ -1,10 +1,13 @@
-//! The recorded messages, one struct per channel, and their JSON schemas.
+//! The recorded messages, one struct per channel, and their JSON schemas, generated from
+//! these types by [`schema_of`] (descriptions from the doc comments, units in them and in
+//! an `x-unit` keyword, `required` from every field that is not optional).
 //!
 //! Floats are rounded on the way out (poses to 0.1 mm, angles to 1e-4 rad) to keep the
 //! recording small; recording only observes, so this rounding never reaches the trial.
 
+use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
-use serde_json::{json, Value};
+use serde_json::Value;
 use swarm_protocol::Scenario;
 use swarm_world::{BodyState, BodyView, DetectionRecord, FaultKind, Resolution, World};
 
@@ -18,6 +21,24 @@ pub const BODIES_TOPIC: &str = "/bodies";
 pub const DETECTIONS_TOPIC: &str = "/detections";
 /// Topic of the resolution counters.
 pub const RESOLUTION_TOPIC: &str = "/resolution";
+/// Topic of the Foxglove 3D scene (see [`super::scene`]).
+pub const SCENE_TOPIC: &str = "/scene";
+
+/// How long a detection is flagged (a red ring) in frames, the replay and `/scene`, s.
+pub const DETECTION_FLAG_S: f64 = 3.0;
+
+/// The JSON schema of `T`, with every subschema inline (viewers need no `$ref`).
+pub fn schema_of<T: JsonSchema>() -> Value {
+    let generator = schemars::generate::SchemaSettings::draft2020_12()
+        .with(|s| s.inline_subschemas = true)
+        .into_generator();
+    generator.into_root_schema_for::<T>().to_value()
+}
+
+/// The recording's time of `tick`, ns (MCAP's `log_time`, Foxglove's timestamps).
+pub fn time_ns(tick: u64, dt: f64) -> u64 {
+    (tick as f64 * dt * 1e9).round() as u64
+}
 
 /// Rounds to `1 / scale`.
 pub fn round_to(x: f64, scale: f64) -> f64 {
@@ -25,45 +46,57 @@ pub fn round_to(x: f64, scale: f64) -> f64 {
 }
 
 /// A nest: centre and radius, m.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[schemars(title = "swarm.Nest")]
 pub struct NestMsg {
     /// Centre x, m.
+    #[schemars(extend("x-unit" = "m"))]
     pub x: f64,
     /// Centre y, m.
+    #[schemars(extend("x-unit" = "m"))]
     pub y: f64,
     /// Radius, m.
+    #[schemars(extend("x-unit" = "m"))]
     pub radius: f64,
 }
 
-/// `/arena`: the static scene.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+/// `/arena`: the static scene, written once at time 0.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[schemars(title = "swarm.Arena")]
 pub struct ArenaMsg {
-    /// Format tag.
+    /// Format tag, `swarm-recording/2`.
     pub format: String,
-    /// Arena width, m.
+    /// Arena width (x extent), m; the arena is `[0, width] x [0, height]`, walled all round.
+    #[schemars(extend("x-unit" = "m"))]
     pub width: f64,
-    /// Arena height, m.
+    /// Arena height (y extent), m.
+    #[schemars(extend("x-unit" = "m"))]
     pub height: f64,
-    /// The base is the strip `0 <= y <= base_height`.
-    pub base_height: f64,
+    /// The base, `[x0, y0, x1, y1]`, m.
+    #[schemars(extend("x-unit" = "m"))]
+    pub base: [f64; 4],
     /// Resource nests.
     pub nests: Vec<NestMsg>,
-    /// Wall blocks inside the arena, `[x0, y0, x1, y1]` (the outer walls are the arena's edge).
+    /// Wall blocks inside the arena, `[x0, y0, x1, y1]`, m (the outer walls are the arena's edge).
+    #[schemars(extend("x-unit" = "m"))]
     pub blocks: Vec<[f64; 4]>,
     /// Robot radius, m.
+    #[schemars(extend("x-unit" = "m"))]
     pub robot_radius: f64,
     /// Tick length, s.
+    #[schemars(extend("x-unit" = "s"))]
     pub dt: f64,
-    /// Robot slots.
+    /// Robot slots (the swarm size N).
     pub robots: u32,
     /// Run seed.
     pub seed: u64,
-    /// The complete scenario.
+    /// The complete scenario (as `swarm scenario` writes it, in JSON).
+    #[schemars(with = "serde_json::Map<String, Value>")]
     pub scenario: Scenario,
 }
 
 /// The format tag of [`ArenaMsg::format`].
-pub const FORMAT: &str = "swarm-recording/1";
+pub const FORMAT: &str = "swarm-recording/2";
 
 impl ArenaMsg {
     /// The arena of `world`.
@@ -73,7 +106,7 @@ impl ArenaMsg {
             format: FORMAT.into(),
             width: a.width,
             height: a.height,
-            base_height: a.base_height,
+            base: [0.0, 0.0, a.width, a.base_height],
             nests: a
                 .nests
                 .iter()
@@ -90,7 +123,7 @@ impl ArenaMsg {
 }
 
 /// A body's physical state, as recorded.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum StateMsg {
     /// Driven by its agent.
@@ -102,31 +135,43 @@ pub enum StateMsg {
 }
 
 /// One body at one tick.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[schemars(title = "swarm.Body")]
 pub struct BodyMsg {
-    /// Its slot, `None` for a hulk.
+    /// The body's id, stable for the whole trial and never reused: a `T_R` replacement is
+    /// a new body with a new id in the same slot.
+    pub id: u32,
+    /// Its slot (the robot id of the results), `null` once shut down (a hulk).
     pub slot: Option<u32>,
     /// Physical state.
     pub state: StateMsg,
     /// Position x, m.
+    #[schemars(extend("x-unit" = "m"))]
     pub x: f64,
     /// Position y, m.
+    #[schemars(extend("x-unit" = "m"))]
     pub y: f64,
-    /// Heading, rad.
+    /// Heading, rad, counter-clockwise from +x.
+    #[schemars(extend("x-unit" = "rad"))]
     pub theta: f64,
     /// Measured speed, m/s.
+    #[schemars(extend("x-unit" = "m/s"))]
     pub v: f64,
     /// Measured turn rate, rad/s.
+    #[schemars(extend("x-unit" = "rad/s"))]
     pub omega: f64,
-    /// `[d_l, d_r, d_S]`.
+    /// The degradation coefficients `[d_l, d_r, d_S]` (left motor, right motor, sensor), 1 healthy.
+    #[schemars(extend("x-unit" = "1"))]
     pub coefficients: [f64; 3],
     /// Sensing range, m.
+    #[schemars(extend("x-unit" = "m"))]
     pub range: f64,
     /// Carries a resource.
     pub carrying: bool,
     /// Under `T_P`: going home for repair.
     pub maintenance: bool,
-    /// Controller mode code (`protocol::ControllerMode`), `None` without an agent.
+    /// Controller mode: 0 explore, 1 avoid, 2 approach, 3 return to base, 4 wait, 5
+    /// stopped; `null` without an agent (a hulk).
     pub mode: Option<u32>,
     /// LPF: networked, as its agent reported.
     pub networked: bool,
@@ -145,6 +190,7 @@ impl BodyMsg {
             None => (None, false),
         };
         Self {
+            id: b.id,
             slot: b.slot,
             state,
             x: round_to(b.pose[0], 1e4),
@@ -168,30 +214,40 @@ impl BodyMsg {
 }
 
 /// `/bodies`: every solid body after one tick.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[schemars(title = "swarm.Frame")]
 pub struct FrameMsg {
-    /// The tick.
+    /// The tick (1/6 s at the paper's 6 Hz).
     pub tick: u64,
     /// Simulated time, s.
+    #[schemars(extend("x-unit" = "s"))]
     pub t: f64,
     /// Every solid body.
     pub bodies: Vec<BodyMsg>,
 }
 
 /// `/detections`: one detection.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[schemars(title = "swarm.Detection")]
 pub struct DetectionMsg {
     /// When.
     pub tick: u64,
     /// Simulated time, s.
+    #[schemars(extend("x-unit" = "s"))]
     pub t: f64,
-    /// Which slot.
+    /// Which slot (the results' `robot`).
     pub robot: u32,
+    /// Which body ([`BodyMsg::id`]): under `T_R` the slot passes to a replacement the
+    /// same tick, the detected body stays where it was.
+    pub body: u32,
     /// `motor` or `sensor`.
+    #[schemars(regex(pattern = "^(motor|sensor)$"))]
     pub kind: String,
-    /// `min(d_l, d_r)` or `d_S` at the detection.
+    /// The paper's `delta`: `min(d_l, d_r)` (motor) or `d_S` (sensor) at the detection.
+    #[schemars(extend("x-unit" = "1"))]
     pub delta: f64,
-    /// `[d_l, d_r, d_S]`.
+    /// `[d_l, d_r, d_S]` at the detection.
+    #[schemars(extend("x-unit" = "1"))]
     pub coefficients: [f64; 3],
     /// The blamed coefficient was still high.
     pub false_detection: bool,
@@ -206,6 +262,7 @@ impl DetectionMsg {
             tick: d.tick,
             t: d.tick as f64 * dt,
             robot: d.robot,
+            body: d.body,
             kind: match d.kind {
                 FaultKind::Motor => "motor".into(),
                 FaultKind::Sensor => "sensor".into(),
@@ -219,13 +276,27 @@ impl DetectionMsg {
 }
 
 /// `/resolution`: the counters, when one of them changes.
-#[derive(Clone, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
+#[schemars(title = "swarm.Resolution")]
 pub struct ResolutionMsg {
     /// The tick.
     pub tick: u64,
     /// The counters so far (the results' own, flattened beside the tick).
     #[serde(flatten)]
+    #[schemars(schema_with = "counts_schema")]
     pub counts: ResolutionCounts,
+}
+
+/// The schema of [`ResolutionCounts`], from its own field names (all counts, never negative).
+fn counts_schema(_: &mut schemars::SchemaGenerator) -> schemars::Schema {
+    let names = serde_json::to_value(ResolutionCounts::default()).expect("counts serialise");
+    let names: Vec<String> = names.as_object().expect("an object").keys().cloned().collect();
+    let props: serde_json::Map<String, Value> = names
+        .iter()
+        .map(|n| (n.clone(), serde_json::json!({"type": "integer", "minimum": 0, "description": format!("`{n}` so far (as in the results)")})))
+        .collect();
+    let schema = serde_json::json!({"type": "object", "properties": props, "required": names});
+    schema.try_into().expect("an object schema")
 }
 
 impl ResolutionMsg {
@@ -240,76 +311,13 @@ impl ResolutionMsg {
     }
 }
 
-fn num() -> Value {
-    json!({"type": "number"})
-}
-
-fn int() -> Value {
-    json!({"type": "integer"})
-}
-
-fn triple() -> Value {
-    json!({"type": "array", "items": num(), "minItems": 3, "maxItems": 3})
-}
-
-/// JSON schema of `/arena`.
-pub fn arena_schema() -> Value {
-    json!({
-        "title": "swarm.Arena", "type": "object",
-        "properties": {
-            "format": {"type": "string"}, "width": num(), "height": num(), "base_height": num(),
-            "nests": {"type": "array", "items": {"type": "object", "properties": {"x": num(), "y": num(), "radius": num()}}},
-            "blocks": {"type": "array", "items": {"type": "array", "items": num()}},
-            "robot_radius": num(), "dt": num(), "robots": int(), "seed": int(),
-            "scenario": {"type": "object"}
-        }
-    })
-}
-
-/// JSON schema of `/bodies`.
-pub fn frame_schema() -> Value {
-    json!({
-        "title": "swarm.Frame", "type": "object",
-        "properties": {
-            "tick": int(), "t": num(),
-            "bodies": {"type": "array", "items": {"type": "object", "properties": {
-                "slot": {"type": ["integer", "null"]},
-                "state": {"type": "string", "enum": ["active", "immobile", "hulk"]},
-                "x": num(), "y": num(), "theta": num(), "v": num(), "omega": num(),
-                "coefficients": triple(), "range": num(), "carrying": {"type": "boolean"},
-                "maintenance": {"type": "boolean"},
-                "mode": {"type": ["integer", "null"], "description": "0 explore, 1 avoid, 2 approach, 3 return to base, 4 wait, 5 stopped"},
-                "networked": {"type": "boolean"}
-            }}}
-        }
-    })
-}
-
-/// JSON schema of `/detections`.
-pub fn detection_schema() -> Value {
-    json!({
-        "title": "swarm.Detection", "type": "object",
-        "properties": {
-            "tick": int(), "t": num(), "robot": int(),
-            "kind": {"type": "string", "enum": ["motor", "sensor"]},
-            "delta": num(), "coefficients": triple(),
-            "false_detection": {"type": "boolean"}, "in_base": {"type": "boolean"}
-        }
-    })
-}
-
-/// JSON schema of `/resolution`.
-pub fn resolution_schema() -> Value {
-    let names = [
-        "tick",
-        "detections",
-        "false_detections",
-        "repairs",
-        "strandings",
-        "shutdowns",
-        "removals",
-        "replacements",
-    ];
-    let props: serde_json::Map<String, Value> = names.iter().map(|n| (n.to_string(), int())).collect();
-    json!({"title": "swarm.Resolution", "type": "object", "properties": props})
+/// Bodies detected within the last [`DETECTION_FLAG_S`] up to `tick`: the detections to
+/// flag on the frame of `tick`.
+pub fn recent_detections(
+    detections: &[DetectionMsg],
+    tick: u64,
+    dt: f64,
+) -> impl Iterator<Item = &DetectionMsg> {
+    let recent = (DETECTION_FLAG_S / dt).round() as u64;
+    detections.iter().filter(move |d| d.tick <= tick && d.tick + recent > tick)
 }

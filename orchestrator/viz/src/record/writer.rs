@@ -17,6 +17,11 @@ use swarm_world::World;
 
 use super::error::RecordError;
 use super::messages::*;
+use super::scene::{scene_update, SceneUpdate};
+
+/// `/scene` is written every this many ticks (2 Hz at the paper's 6 Hz): smooth enough to
+/// watch, and it keeps the recording small (a whole scene per message).
+pub const SCENE_EVERY_TICKS: u64 = 3;
 
 /// Writes a trial, tick by tick, to an MCAP file. It only reads the world.
 pub struct Recorder {
@@ -25,11 +30,12 @@ pub struct Recorder {
     scenario: Scenario,
     seed: u64,
     dt: f64,
-    channels: [u16; 4],
+    channels: [u16; 5],
     sequence: u32,
     detections_written: usize,
+    detections: Vec<DetectionMsg>,
+    arena: Option<ArenaMsg>,
     last_resolution: ResolutionMsg,
-    arena_written: bool,
     error: Option<String>,
 }
 
@@ -37,6 +43,7 @@ const ARENA: usize = 0;
 const BODIES: usize = 1;
 const DETECTIONS: usize = 2;
 const RESOLUTION: usize = 3;
+const SCENE: usize = 4;
 
 impl Recorder {
     /// Starts the recording of `path` (zstd-compressed chunks) with the channels of
@@ -51,14 +58,8 @@ impl Recorder {
             .library(concat!("swarm ", env!("CARGO_PKG_VERSION")))
             .create(BufWriter::new(file))
             .map_err(|e| fail(&e))?;
-        let mut channels = [0u16; 4];
-        let specs = [
-            (ARENA_TOPIC, "swarm.Arena", arena_schema()),
-            (BODIES_TOPIC, "swarm.Frame", frame_schema()),
-            (DETECTIONS_TOPIC, "swarm.Detection", detection_schema()),
-            (RESOLUTION_TOPIC, "swarm.Resolution", resolution_schema()),
-        ];
-        for (i, (topic, name, schema)) in specs.into_iter().enumerate() {
+        let mut channels = [0u16; 5];
+        for (i, (topic, name, schema)) in channel_specs().into_iter().enumerate() {
             let data = serde_json::to_vec(&schema).expect("schema serialises");
             let schema_id = writer.add_schema(name, "jsonschema", &data).map_err(|e| fail(&e))?;
             channels[i] =
@@ -73,8 +74,9 @@ impl Recorder {
             channels,
             sequence: 0,
             detections_written: 0,
+            detections: Vec::new(),
+            arena: None,
             last_resolution: ResolutionMsg::default(),
-            arena_written: false,
             error: None,
         })
     }
@@ -84,7 +86,7 @@ impl Recorder {
             return;
         }
         let data = serde_json::to_vec(msg).expect("message serialises");
-        let time = (tick as f64 * self.dt * 1e9).round() as u64;
+        let time = time_ns(tick, self.dt);
         let header = MessageHeader {
             channel_id: self.channels[channel],
             sequence: self.sequence,
@@ -100,11 +102,14 @@ impl Recorder {
     /// Records the world after a tick (call it from the tick loop's observer).
     pub fn on_tick(&mut self, world: &World) {
         let tick = world.tick();
-        if !self.arena_written {
-            let arena = ArenaMsg::new(&self.scenario, self.seed, world);
-            self.write(ARENA, 0, &arena);
-            self.arena_written = true;
-        }
+        let arena = match self.arena.take() {
+            Some(a) => a,
+            None => {
+                let a = ArenaMsg::new(&self.scenario, self.seed, world);
+                self.write(ARENA, 0, &a);
+                a
+            }
+        };
         let frame = FrameMsg {
             tick,
             t: round_to(tick as f64 * self.dt, 1e6),
@@ -115,8 +120,16 @@ impl Recorder {
         while self.detections_written < res.detections.len() {
             let d = DetectionMsg::new(&res.detections[self.detections_written], self.dt);
             self.write(DETECTIONS, d.tick, &d);
+            self.detections.push(d);
             self.detections_written += 1;
         }
+        if tick % SCENE_EVERY_TICKS == 0 {
+            let detected: Vec<u32> =
+                recent_detections(&self.detections, tick, self.dt).map(|d| d.body).collect();
+            let scene = scene_update(&arena, &frame.bodies, &detected, time_ns(tick, self.dt));
+            self.write(SCENE, tick, &scene);
+        }
+        self.arena = Some(arena);
         let counters = ResolutionMsg::new(res, tick);
         if counters.counters_differ(&self.last_resolution) {
             self.write(RESOLUTION, tick, &counters);
@@ -137,6 +150,17 @@ impl Recorder {
         self.staged.commit()?;
         Ok(())
     }
+}
+
+/// Every channel: topic, schema name, JSON schema; in the order of the channel indices.
+pub fn channel_specs() -> [(&'static str, &'static str, serde_json::Value); 5] {
+    [
+        (ARENA_TOPIC, "swarm.Arena", schema_of::<ArenaMsg>()),
+        (BODIES_TOPIC, "swarm.Frame", schema_of::<FrameMsg>()),
+        (DETECTIONS_TOPIC, "swarm.Detection", schema_of::<DetectionMsg>()),
+        (RESOLUTION_TOPIC, "swarm.Resolution", schema_of::<ResolutionMsg>()),
+        (SCENE_TOPIC, "foxglove.SceneUpdate", schema_of::<SceneUpdate>()),
+    ]
 }
 
 /// The reason of an MCAP error: its I/O error when it has one ("No space left on device"),
