@@ -22,3 +22,4 @@ mod safe_output;
 mod scale;
 mod structure;
 mod viz;
+mod viz_scene;

@@ -5,7 +5,6 @@ use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
 use crate::support::*;
-use swarm_viz::layout::Layout;
 use swarm_viz::record::messages::StateMsg;
 use swarm_viz::record::{self, FrameMsg, Recording};
 use swarm_viz::{palette, render, replay};
@@ -33,34 +32,34 @@ const SHUTDOWN_RUN: &[&str] = &[
     "1",
 ];
 
-fn path_str(p: &Path) -> &str {
+pub(crate) fn path_str(p: &Path) -> &str {
     p.to_str().expect("utf-8 temp path")
 }
 
-fn run_ok(args: &[&str]) {
+pub(crate) fn run_ok(args: &[&str]) {
     let o = swarm(args);
     assert!(o.status.success(), "swarm {args:?}: {}", String::from_utf8_lossy(&o.stderr));
 }
 
 /// Runs `SHUTDOWN_RUN` with `extra` arguments.
-fn shutdown_run(extra: &[&str]) {
+pub(crate) fn shutdown_run(extra: &[&str]) {
     let mut args = SHUTDOWN_RUN.to_vec();
     args.extend_from_slice(extra);
     run_ok(&args);
 }
 
-fn pixel(img: &image::RgbImage, (x, y): (f64, f64)) -> (u8, u8, u8) {
+pub(crate) fn pixel(img: &image::RgbImage, (x, y): (f64, f64)) -> (u8, u8, u8) {
     let p = img.get_pixel(x.round() as u32, y.round() as u32);
     (p[0], p[1], p[2])
 }
 
-fn close(a: (u8, u8, u8), b: (u8, u8, u8), tolerance: i32) -> bool {
+pub(crate) fn close(a: (u8, u8, u8), b: (u8, u8, u8), tolerance: i32) -> bool {
     let d = |x: u8, y: u8| (x as i32 - y as i32).abs();
     d(a.0, b.0) <= tolerance && d(a.1, b.1) <= tolerance && d(a.2, b.2) <= tolerance
 }
 
 /// A point of the base at least `clear` m from every body of `frame`.
-fn free_base_point(rec: &Recording, frame: &FrameMsg, clear: f64) -> (f64, f64) {
+pub(crate) fn free_base_point(rec: &Recording, frame: &FrameMsg, clear: f64) -> (f64, f64) {
     let [x0, y0, x1, y1] = rec.arena.base;
     let y = (y0 + y1) / 2.0;
     (1..100)
@@ -183,7 +182,7 @@ fn a_rendered_frame_shows_nests_base_walls_and_a_dark_shut_down_robot() {
     assert!(text.starts_with("<svg"), "{}", &text[..80.min(text.len())]);
     // Text as text elements (selectable), not thousands of pixel squares.
     assert!(text.contains("<text") && text.contains("DETECTIONS SO FAR"), "no <text> elements");
-    assert!(text.contains(">1 M</text>"), "no scale bar label");
+    assert!(text.contains("1 M\n</text>"), "no scale bar label");
     let rects = text.matches("<rect").count();
     assert!(rects < 200, "{rects} rectangles: text drawn as pixels?");
     assert!(text.contains(&palette::hex(palette::HULK).to_uppercase()));
@@ -206,8 +205,10 @@ fn truncated_or_corrupt_recordings_give_a_clear_error_not_a_panic() {
     for k in (0..bytes.len()).step_by((bytes.len() / 97).max(1)) {
         assert!(record::read_bytes(&bytes[..k]).is_err(), "cut at {k} of {} read as complete", bytes.len());
     }
+    // Flip bytes in the middle of the first chunk's compressed records.
     let mut flipped = bytes.clone();
-    let mid = flipped.len() / 2;
+    let chunk = &mcap::Summary::read(&bytes).unwrap().unwrap().chunk_indexes[0];
+    let mid = (chunk.chunk_start_offset + chunk.chunk_length / 2) as usize;
     for b in &mut flipped[mid..mid + 16] {
         *b ^= 0x5a;
     }
@@ -239,7 +240,7 @@ fn truncated_or_corrupt_recordings_give_a_clear_error_not_a_panic() {
 
 /// The Chromium binary: `$CHROMIUM`, else `chromium` on the PATH. Absent, the test fails
 /// (CI installs it: .ci/run).
-fn chromium() -> PathBuf {
+pub(crate) fn chromium() -> PathBuf {
     let name = std::env::var("CHROMIUM").unwrap_or_else(|_| "chromium".into());
     let found = std::env::var_os("PATH")
         .into_iter()
@@ -305,12 +306,12 @@ fn headless(url: &str, dir: &Path, extra: &[String]) -> (String, String) {
 }
 
 /// The console lines Chromium logged (the replay page logs none).
-fn console_lines(stderr: &str) -> Vec<&str> {
+pub(crate) fn console_lines(stderr: &str) -> Vec<&str> {
     stderr.lines().filter(|l| l.contains(":CONSOLE")).collect()
 }
 
 /// Screenshots `url` in headless Chromium; returns the image and Chromium's stderr.
-fn screenshot(url: &str, dir: &Path, size: (u32, u32)) -> (image::RgbImage, String) {
+pub(crate) fn screenshot(url: &str, dir: &Path, size: (u32, u32)) -> (image::RgbImage, String) {
     let shot = dir.join("shot.png");
     let extra = [format!("--screenshot={}", shot.display()), format!("--window-size={},{}", size.0, size.1)];
     let (_, stderr) = headless(url, dir, &extra);
@@ -453,144 +454,5 @@ fn a_900_s_recording_of_20_robots_stays_small() {
     let per_robot_hour = mb / (20.0 * 900.0 / 3600.0);
     // README: 0.48 MB per robot-hour; a regression past 1 MB fails.
     assert!(per_robot_hour < 1.0, "{mb:.2} MB, {per_robot_hour:.2} MB per robot-hour");
-    std::fs::remove_dir_all(dir).unwrap();
-}
-
-/// Of 16 points around `(x, y)` at `radius_px` (within 2 px), how many show the detection
-/// red; `at` reads the picture's pixel at a pixel position.
-fn red_ring_points(
-    at: &dyn Fn(f64, f64) -> (u8, u8, u8),
-    l: &Layout,
-    (x, y): (f64, f64),
-    radius_px: f64,
-) -> usize {
-    let (cx, cy) = l.to_px_f(x, y);
-    (0..16)
-        .filter(|k| {
-            let a = *k as f64 * std::f64::consts::PI / 8.0;
-            (-4..=4).any(|d| {
-                let r = radius_px + d as f64 / 2.0;
-                close(at(cx + r * a.cos(), cy + r * a.sin()), palette::DETECTION, 60)
-            })
-        })
-        .count()
-}
-
-/// A frame of a T_R run where a robot detected outside the base is a hulk while its slot's
-/// replacement is in the arena far from it, both within the detection's flag time: the
-/// frame index, the hulk and the replacement.
-fn shut_down_and_replaced(rec: &Recording) -> (usize, record::BodyMsg, record::BodyMsg) {
-    let flag = (record::messages::DETECTION_FLAG_S / rec.arena.dt).round() as u64;
-    for d in rec.detections.iter().filter(|d| !d.in_base) {
-        for (i, f) in
-            rec.frames.iter().enumerate().filter(|(_, f)| f.tick >= d.tick && f.tick < d.tick + flag)
-        {
-            let hulk = f.bodies.iter().find(|b| b.id == d.body);
-            let new = f.bodies.iter().find(|b| b.slot == Some(d.robot) && b.id != d.body);
-            let (Some(hulk), Some(new)) = (hulk, new) else { continue };
-            // No other flagged body near either, so each ring is its own.
-            let others = record::messages::recent_detections(&rec.detections, f.tick, rec.arena.dt)
-                .filter(|o| o.body != d.body)
-                .filter_map(|o| f.bodies.iter().find(|b| b.id == o.body))
-                .all(|b| (b.x - hulk.x).hypot(b.y - hulk.y) > 0.6 && (b.x - new.x).hypot(b.y - new.y) > 0.6);
-            if hulk.state == StateMsg::Hulk && (hulk.x - new.x).hypot(hulk.y - new.y) > 1.0 && others {
-                return (i, hulk.clone(), new.clone());
-            }
-        }
-    }
-    panic!("the T_R run shut no robot down outside the base with its replacement in view");
-}
-
-#[test]
-fn the_detection_ring_is_on_the_shut_down_body_not_on_its_replacement() {
-    chromium();
-    let dir = scratch("viz-ring");
-    let (mcap, png, html) = (dir.join("run.mcap"), dir.join("frame.png"), dir.join("replay.html"));
-    shutdown_run(&["--record", path_str(&mcap)]);
-    let rec = record::read(&mcap).unwrap();
-    let (i, hulk, new) = shut_down_and_replaced(&rec);
-    let t = rec.frames[i].t;
-    let ring = |l: &Layout| l.len(rec.arena.robot_radius) + 7.0;
-
-    run_ok(&["render", path_str(&mcap), "--at", &t.to_string(), "--out", path_str(&png)]);
-    let img = image::open(&png).unwrap().to_rgb8();
-    let l = render::layout(&rec);
-    let at = |x: f64, y: f64| pixel(&img, (x, y));
-    let (on_hulk, on_new) = (
-        red_ring_points(&at, &l, (hulk.x, hulk.y), ring(&l)),
-        red_ring_points(&at, &l, (new.x, new.y), ring(&l)),
-    );
-    assert!(
-        on_hulk >= 12,
-        "frame at {t} s: the shut-down body {} shows {on_hulk} of 16 ring points",
-        hulk.id
-    );
-    assert!(
-        on_new <= 2,
-        "frame at {t} s: the replacement {} (slot {:?}) is ringed ({on_new} of 16)",
-        new.id,
-        new.slot
-    );
-
-    run_ok(&["replay", path_str(&mcap), "--html", path_str(&html)]);
-    let l = replay::layout(&rec);
-    let (w, h) = replay::canvas_size(&rec);
-    let (img, stderr) = screenshot(&format!("file://{}#t={t}", html.display()), &dir, (w + 20, h + 300));
-    assert!(console_lines(&stderr).is_empty(), "{stderr}");
-    let at = |x: f64, y: f64| pixel(&img, (x, y));
-    let (on_hulk, on_new) = (
-        red_ring_points(&at, &l, (hulk.x, hulk.y), ring(&l)),
-        red_ring_points(&at, &l, (new.x, new.y), ring(&l)),
-    );
-    assert!(
-        on_hulk >= 12,
-        "replay at {t} s: the shut-down body {} shows {on_hulk} of 16 ring points",
-        hulk.id
-    );
-    assert!(on_new <= 2, "replay at {t} s: the replacement {} is ringed ({on_new} of 16)", new.id);
-    std::fs::remove_dir_all(dir).unwrap();
-}
-
-#[test]
-fn a_recording_is_foxglove_scene_and_validates_with_the_official_mcap_reader() {
-    let dir = scratch("viz-foxglove");
-    let mcap = dir.join("run.mcap");
-    shutdown_run(&["--record", path_str(&mcap)]);
-    let script = repo_root().join("tests/python/check_mcap.py");
-    let o = Command::new("python3").arg(&script).arg(&mcap).output().expect("python3 runs");
-    let stderr = String::from_utf8_lossy(&o.stderr);
-    assert!(
-        !stderr.contains("ModuleNotFoundError"),
-        "the Python `mcap` and `jsonschema` packages are missing (scripts/install-test-deps.sh installs them): {stderr}"
-    );
-    assert!(o.status.success(), "check_mcap.py: {stderr}");
-    let counts: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
-    let rec = record::read(&mcap).unwrap();
-    let scenes = counts["messages"]["/scene"].as_u64().unwrap();
-    assert_eq!(scenes, rec.frames.len() as u64 / record::writer::SCENE_EVERY_TICKS);
-    assert_eq!(counts["messages"]["/bodies"].as_u64().unwrap(), rec.frames.len() as u64);
-    assert!(counts["scene_bodies_checked"].as_u64().unwrap() >= 8 * scenes);
-    // Body ids are stable and never reused: one per first robot and per replacement.
-    let mut ids: Vec<u32> = rec.frames.iter().flat_map(|f| f.bodies.iter().map(|b| b.id)).collect();
-    ids.sort();
-    ids.dedup();
-    let replacements = rec.resolution.last().unwrap().counts.replacements;
-    let n = ids.len() as u64;
-    assert!(n > 8 && n <= 8 + replacements, "{n} ids for 8 robots and {replacements} replacements");
-    for f in &rec.frames {
-        let mut here: Vec<u32> = f.bodies.iter().map(|b| b.id).collect();
-        here.sort();
-        here.dedup();
-        assert_eq!(here.len(), f.bodies.len(), "an id twice at tick {}", f.tick);
-    }
-    for d in &rec.detections {
-        let f = &rec.frames[rec.frame_index_at(d.t)];
-        assert!(
-            f.bodies.iter().any(|b| b.id == d.body),
-            "detection of body {} at {} s: no such body",
-            d.body,
-            d.t
-        );
-    }
     std::fs::remove_dir_all(dir).unwrap();
 }

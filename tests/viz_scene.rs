@@ -1,0 +1,149 @@
+//! Seeing a run in other tools and by body (issue 13): the `/scene` channel and the
+//! schemas checked by the official Python MCAP reader and `jsonschema`, stable body ids,
+//! and the detection ring on the body detected, not on its slot's replacement.
+
+use std::process::Command;
+
+use crate::support::*;
+use crate::viz::{chromium, close, console_lines, path_str, pixel, run_ok, screenshot, shutdown_run};
+use swarm_viz::layout::Layout;
+use swarm_viz::record::messages::StateMsg;
+use swarm_viz::record::{self, Recording};
+use swarm_viz::{palette, render, replay};
+
+/// Of 16 points around `(x, y)` at `radius_px` (within 2 px), how many show the detection
+/// red; `at` reads the picture's pixel at a pixel position.
+fn red_ring_points(
+    at: &dyn Fn(f64, f64) -> (u8, u8, u8),
+    l: &Layout,
+    (x, y): (f64, f64),
+    radius_px: f64,
+) -> usize {
+    let (cx, cy) = l.to_px_f(x, y);
+    (0..16)
+        .filter(|k| {
+            let a = *k as f64 * std::f64::consts::PI / 8.0;
+            (-4..=4).any(|d| {
+                let r = radius_px + d as f64 / 2.0;
+                close(at(cx + r * a.cos(), cy + r * a.sin()), palette::DETECTION, 60)
+            })
+        })
+        .count()
+}
+
+/// A frame of a T_R run where a robot detected outside the base is a hulk while its slot's
+/// replacement is in the arena far from it, both within the detection's flag time: the
+/// frame index, the hulk and the replacement.
+fn shut_down_and_replaced(rec: &Recording) -> (usize, record::BodyMsg, record::BodyMsg) {
+    let flag = (record::messages::DETECTION_FLAG_S / rec.arena.dt).round() as u64;
+    for d in rec.detections.iter().filter(|d| !d.in_base) {
+        for (i, f) in
+            rec.frames.iter().enumerate().filter(|(_, f)| f.tick >= d.tick && f.tick < d.tick + flag)
+        {
+            let hulk = f.bodies.iter().find(|b| b.id == d.body);
+            let new = f.bodies.iter().find(|b| b.slot == Some(d.robot) && b.id != d.body);
+            let (Some(hulk), Some(new)) = (hulk, new) else { continue };
+            // No other flagged body near either, so each ring is its own.
+            let others = record::messages::recent_detections(&rec.detections, f.tick, rec.arena.dt)
+                .filter(|o| o.body != d.body)
+                .filter_map(|o| f.bodies.iter().find(|b| b.id == o.body))
+                .all(|b| (b.x - hulk.x).hypot(b.y - hulk.y) > 0.6 && (b.x - new.x).hypot(b.y - new.y) > 0.6);
+            if hulk.state == StateMsg::Hulk && (hulk.x - new.x).hypot(hulk.y - new.y) > 1.0 && others {
+                return (i, hulk.clone(), new.clone());
+            }
+        }
+    }
+    panic!("the T_R run shut no robot down outside the base with its replacement in view");
+}
+
+#[test]
+fn the_detection_ring_is_on_the_shut_down_body_not_on_its_replacement() {
+    chromium();
+    let dir = scratch("viz-ring");
+    let (mcap, png, html) = (dir.join("run.mcap"), dir.join("frame.png"), dir.join("replay.html"));
+    shutdown_run(&["--record", path_str(&mcap)]);
+    let rec = record::read(&mcap).unwrap();
+    let (i, hulk, new) = shut_down_and_replaced(&rec);
+    let t = rec.frames[i].t;
+    let ring = |l: &Layout| l.len(rec.arena.robot_radius) + 7.0;
+
+    run_ok(&["render", path_str(&mcap), "--at", &t.to_string(), "--out", path_str(&png)]);
+    let img = image::open(&png).unwrap().to_rgb8();
+    let l = render::layout(&rec);
+    let at = |x: f64, y: f64| pixel(&img, (x, y));
+    let (on_hulk, on_new) = (
+        red_ring_points(&at, &l, (hulk.x, hulk.y), ring(&l)),
+        red_ring_points(&at, &l, (new.x, new.y), ring(&l)),
+    );
+    assert!(
+        on_hulk >= 12,
+        "frame at {t} s: the shut-down body {} shows {on_hulk} of 16 ring points",
+        hulk.id
+    );
+    assert!(
+        on_new <= 2,
+        "frame at {t} s: the replacement {} (slot {:?}) is ringed ({on_new} of 16)",
+        new.id,
+        new.slot
+    );
+
+    run_ok(&["replay", path_str(&mcap), "--html", path_str(&html)]);
+    let l = replay::layout(&rec);
+    let (w, h) = replay::canvas_size(&rec);
+    let (img, stderr) = screenshot(&format!("file://{}#t={t}", html.display()), &dir, (w + 20, h + 300));
+    assert!(console_lines(&stderr).is_empty(), "{stderr}");
+    let at = |x: f64, y: f64| pixel(&img, (x, y));
+    let (on_hulk, on_new) = (
+        red_ring_points(&at, &l, (hulk.x, hulk.y), ring(&l)),
+        red_ring_points(&at, &l, (new.x, new.y), ring(&l)),
+    );
+    assert!(
+        on_hulk >= 12,
+        "replay at {t} s: the shut-down body {} shows {on_hulk} of 16 ring points",
+        hulk.id
+    );
+    assert!(on_new <= 2, "replay at {t} s: the replacement {} is ringed ({on_new} of 16)", new.id);
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+#[test]
+fn a_recording_is_foxglove_scene_and_validates_with_the_official_mcap_reader() {
+    let dir = scratch("viz-foxglove");
+    let mcap = dir.join("run.mcap");
+    shutdown_run(&["--record", path_str(&mcap)]);
+    let script = repo_root().join("tests/python/check_mcap.py");
+    let o = Command::new("python3").arg(&script).arg(&mcap).output().expect("python3 runs");
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        !stderr.contains("ModuleNotFoundError"),
+        "the Python `mcap` and `jsonschema` packages are missing (scripts/install-test-deps.sh installs them): {stderr}"
+    );
+    assert!(o.status.success(), "check_mcap.py: {stderr}");
+    let counts: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let rec = record::read(&mcap).unwrap();
+    let scenes = counts["messages"]["/scene"].as_u64().unwrap();
+    assert_eq!(scenes, rec.frames.len() as u64 / record::writer::SCENE_EVERY_TICKS);
+    assert_eq!(counts["messages"]["/bodies"].as_u64().unwrap(), rec.frames.len() as u64);
+    assert!(counts["scene_bodies_checked"].as_u64().unwrap() >= 8 * scenes);
+    // Body ids are stable and never reused: one per first robot and per replacement.
+    let mut ids: Vec<u32> = rec.frames.iter().flat_map(|f| f.bodies.iter().map(|b| b.id)).collect();
+    ids.sort();
+    ids.dedup();
+    let replacements = rec.resolution.last().unwrap().counts.replacements;
+    let n = ids.len() as u64;
+    assert!(n > 8 && n <= 8 + replacements, "{n} ids for 8 robots and {replacements} replacements");
+    for f in &rec.frames {
+        let mut here: Vec<u32> = f.bodies.iter().map(|b| b.id).collect();
+        here.sort();
+        here.dedup();
+        assert_eq!(here.len(), f.bodies.len(), "an id twice at tick {}", f.tick);
+    }
+    // A detection names the body its slot drove the tick before (one removed in the base
+    // is gone from the detection's own frame).
+    for d in &rec.detections {
+        let f = &rec.frames[rec.frame_index_at(d.t) - 1];
+        let b = f.bodies.iter().find(|b| b.id == d.body);
+        assert_eq!(b.and_then(|b| b.slot), Some(d.robot), "detection of body {} at {} s", d.body, d.t);
+    }
+    std::fs::remove_dir_all(dir).unwrap();
+}
