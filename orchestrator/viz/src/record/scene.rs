@@ -222,7 +222,7 @@ pub struct SceneEntity {
     pub lifetime: Duration,
     /// Follows its frame.
     pub frame_locked: bool,
-    /// For a body: its slot, state, mode and coefficients.
+    /// For a body: its slot and state (its coefficients are on `/bodies`, to plot).
     pub metadata: Vec<KeyValuePair>,
     /// Always empty.
     #[schemars(length(max = 0))]
@@ -337,11 +337,9 @@ pub fn body_entity(a: &ArenaMsg, b: &BodyMsg, detected: bool, timestamp: Time) -
     let mut e = SceneEntity::new(timestamp, format!("body {}", b.id));
     let r = a.robot_radius;
     let slot = b.slot.map_or("none (shut down)".into(), |s| s.to_string());
-    let [dl, dr, ds] = b.coefficients;
     e.metadata = vec![
         KeyValuePair { key: "slot".into(), value: slot },
         KeyValuePair { key: "state".into(), value: format!("{:?}", b.state).to_lowercase() },
-        KeyValuePair { key: "coefficients".into(), value: format!("{dl} {dr} {ds}") },
     ];
     if detected {
         e.cylinders.push(disc(b.x, b.y, 0.0, r + 0.07, 0.006, palette::DETECTION));

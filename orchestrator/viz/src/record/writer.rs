@@ -19,9 +19,9 @@ use super::error::RecordError;
 use super::messages::*;
 use super::scene::{scene_update, SceneUpdate};
 
-/// `/scene` is written every this many ticks (2 Hz at the paper's 6 Hz): smooth enough to
+/// `/scene` is written every this many ticks (1 Hz at the paper's 6 Hz): enough to
 /// watch, and it keeps the recording small (a whole scene per message).
-pub const SCENE_EVERY_TICKS: u64 = 3;
+pub const SCENE_EVERY_TICKS: u64 = 6;
 
 /// Writes a trial, tick by tick, to an MCAP file. It only reads the world.
 pub struct Recorder {
