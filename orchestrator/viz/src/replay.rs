@@ -69,7 +69,7 @@ pub fn data(rec: &Recording) -> Value {
     let every = (HISTORY_S / a.dt).round().max(1.0) as u64;
     let mut history: BTreeMap<u32, Vec<[i64; 4]>> = BTreeMap::new();
     for (i, f) in rec.frames.iter().enumerate() {
-        if f.tick % every != 0 && i + 1 != rec.frames.len() {
+        if !f.tick.is_multiple_of(every) && i + 1 != rec.frames.len() {
             continue;
         }
         for b in &f.bodies {

@@ -123,7 +123,7 @@ impl Recorder {
             self.detections.push(d);
             self.detections_written += 1;
         }
-        if tick % SCENE_EVERY_TICKS == 0 {
+        if tick.is_multiple_of(SCENE_EVERY_TICKS) {
             let detected: Vec<u32> =
                 recent_detections(&self.detections, tick, self.dt).map(|d| d.body).collect();
             let scene = scene_update(&arena, &frame.bodies, &detected, time_ns(tick, self.dt));
