@@ -32,37 +32,38 @@ const SHUTDOWN_RUN: &[&str] = &[
     "1",
 ];
 
-fn path_str(p: &Path) -> &str {
+pub(crate) fn path_str(p: &Path) -> &str {
     p.to_str().expect("utf-8 temp path")
 }
 
-fn run_ok(args: &[&str]) {
+pub(crate) fn run_ok(args: &[&str]) {
     let o = swarm(args);
     assert!(o.status.success(), "swarm {args:?}: {}", String::from_utf8_lossy(&o.stderr));
 }
 
 /// Runs `SHUTDOWN_RUN` with `extra` arguments.
-fn shutdown_run(extra: &[&str]) {
+pub(crate) fn shutdown_run(extra: &[&str]) {
     let mut args = SHUTDOWN_RUN.to_vec();
     args.extend_from_slice(extra);
     run_ok(&args);
 }
 
-fn pixel(img: &image::RgbImage, (x, y): (f64, f64)) -> (u8, u8, u8) {
+pub(crate) fn pixel(img: &image::RgbImage, (x, y): (f64, f64)) -> (u8, u8, u8) {
     let p = img.get_pixel(x.round() as u32, y.round() as u32);
     (p[0], p[1], p[2])
 }
 
-fn close(a: (u8, u8, u8), b: (u8, u8, u8), tolerance: i32) -> bool {
+pub(crate) fn close(a: (u8, u8, u8), b: (u8, u8, u8), tolerance: i32) -> bool {
     let d = |x: u8, y: u8| (x as i32 - y as i32).abs();
     d(a.0, b.0) <= tolerance && d(a.1, b.1) <= tolerance && d(a.2, b.2) <= tolerance
 }
 
-/// A point of the base strip at least `clear` m from every body of `frame`.
-fn free_base_point(rec: &Recording, frame: &FrameMsg, clear: f64) -> (f64, f64) {
-    let y = rec.arena.base_height / 2.0;
+/// A point of the base at least `clear` m from every body of `frame`.
+pub(crate) fn free_base_point(rec: &Recording, frame: &FrameMsg, clear: f64) -> (f64, f64) {
+    let [x0, y0, x1, y1] = rec.arena.base;
+    let y = (y0 + y1) / 2.0;
     (1..100)
-        .map(|i| (rec.arena.width * i as f64 / 100.0, y))
+        .map(|i| (x0 + (x1 - x0) * i as f64 / 100.0, y))
         .find(|&(x, y)| frame.bodies.iter().all(|b| (b.x - x).hypot(b.y - y) > clear))
         .expect("a free spot in the base")
 }
@@ -120,7 +121,7 @@ fn recording_leaves_the_results_unchanged_and_holds_every_tick() {
     let summary = mcap::Summary::read(&bytes).unwrap().expect("a summary section");
     let mut topics: Vec<&str> = summary.channels.values().map(|c| c.topic.as_str()).collect();
     topics.sort();
-    assert_eq!(topics, ["/arena", "/bodies", "/detections", "/resolution"]);
+    assert_eq!(topics, ["/arena", "/bodies", "/detections", "/resolution", "/scene"]);
     for c in summary.channels.values() {
         assert_eq!(c.message_encoding, "json");
         let schema = c.schema.as_ref().expect("a schema");
@@ -179,6 +180,11 @@ fn a_rendered_frame_shows_nests_base_walls_and_a_dark_shut_down_robot() {
     run_ok(&["render", path_str(&mcap), "--at", "60", "--out", path_str(&svg), "--ranges", "--trails", "10"]);
     let text = std::fs::read_to_string(&svg).unwrap();
     assert!(text.starts_with("<svg"), "{}", &text[..80.min(text.len())]);
+    // Text as text elements (selectable), not thousands of pixel squares.
+    assert!(text.contains("<text") && text.contains("DETECTIONS SO FAR"), "no <text> elements");
+    assert!(text.contains("1 M\n</text>"), "no scale bar label");
+    let rects = text.matches("<rect").count();
+    assert!(rects < 200, "{rects} rectangles: text drawn as pixels?");
     assert!(text.contains(&palette::hex(palette::HULK).to_uppercase()));
     assert!(text.contains(&palette::hex(palette::TRAIL).to_uppercase()));
 
@@ -199,8 +205,10 @@ fn truncated_or_corrupt_recordings_give_a_clear_error_not_a_panic() {
     for k in (0..bytes.len()).step_by((bytes.len() / 97).max(1)) {
         assert!(record::read_bytes(&bytes[..k]).is_err(), "cut at {k} of {} read as complete", bytes.len());
     }
+    // Flip bytes in the middle of the first chunk's compressed records.
     let mut flipped = bytes.clone();
-    let mid = flipped.len() / 2;
+    let chunk = &mcap::Summary::read(&bytes).unwrap().unwrap().chunk_indexes[0];
+    let mid = (chunk.chunk_start_offset + chunk.chunk_length / 2) as usize;
     for b in &mut flipped[mid..mid + 16] {
         *b ^= 0x5a;
     }
@@ -232,7 +240,7 @@ fn truncated_or_corrupt_recordings_give_a_clear_error_not_a_panic() {
 
 /// The Chromium binary: `$CHROMIUM`, else `chromium` on the PATH. Absent, the test fails
 /// (CI installs it: .ci/run).
-fn chromium() -> PathBuf {
+pub(crate) fn chromium() -> PathBuf {
     let name = std::env::var("CHROMIUM").unwrap_or_else(|_| "chromium".into());
     let found = std::env::var_os("PATH")
         .into_iter()
@@ -298,12 +306,12 @@ fn headless(url: &str, dir: &Path, extra: &[String]) -> (String, String) {
 }
 
 /// The console lines Chromium logged (the replay page logs none).
-fn console_lines(stderr: &str) -> Vec<&str> {
+pub(crate) fn console_lines(stderr: &str) -> Vec<&str> {
     stderr.lines().filter(|l| l.contains(":CONSOLE")).collect()
 }
 
 /// Screenshots `url` in headless Chromium; returns the image and Chromium's stderr.
-fn screenshot(url: &str, dir: &Path, size: (u32, u32)) -> (image::RgbImage, String) {
+pub(crate) fn screenshot(url: &str, dir: &Path, size: (u32, u32)) -> (image::RgbImage, String) {
     let shot = dir.join("shot.png");
     let extra = [format!("--screenshot={}", shot.display()), format!("--window-size={},{}", size.0, size.1)];
     let (_, stderr) = headless(url, dir, &extra);
@@ -340,8 +348,7 @@ fn the_html_replay_seeks_and_shows_robots_where_the_recording_puts_them() {
     let frame = rec.frame_at(seconds);
     let url = format!("file://{}#t={seconds}", html.display());
     let l = replay::layout(&rec);
-    let (canvas_w, canvas_h) =
-        (l.len(rec.arena.width).round() as u32, l.len(rec.arena.height).round() as u32);
+    let (canvas_w, canvas_h) = replay::canvas_size(&rec);
     let (img, stderr) = screenshot(&url, &dir, (canvas_w + 20, canvas_h + 140));
     // The page logs nothing: any console line (an uncaught error above all) is a failure.
     let console = console_lines(&stderr);
@@ -355,6 +362,23 @@ fn the_html_replay_seeks_and_shows_robots_where_the_recording_puts_them() {
     assert_ne!(pixel(&img, ((w - 3) as f64, (h - 3) as f64)), (255, 0, 255), "the page script failed");
 
     assert_robots_drawn_where_recorded(&rec, frame, &|x, y| pixel(&img, l.to_px_f(x, y)));
+
+    // A click on a robot inspects it: its id, slot, mode; its coefficient plot.
+    let b = frame.bodies.iter().find(|b| b.slot.is_some()).unwrap();
+    let (cx, cy) = l.to_px_f(b.x, b.y);
+    let (dom, stderr) =
+        dump_dom(&format!("file://{}#t={seconds}&click={cx:.1},{cy:.1}", html.display()), &dir);
+    assert!(console_lines(&stderr).is_empty(), "{stderr}");
+    let shown = element_text(&dom, "inspect-text");
+    let want = format!("body {}  slot {}  ", b.id, b.slot.unwrap());
+    assert!(shown.starts_with(&want), "inspecting ({cx}, {cy}): {shown:?}, want {want:?}...");
+    let mode = swarm_protocol::ControllerMode::from_u32(b.mode.unwrap()).unwrap();
+    assert!(shown.contains(&format!("mode {mode:?}")) && shown.contains("d_S "), "{shown:?}");
+    // A click on the empty floor selects nothing.
+    let (fx, fy) = free_base_point(&rec, frame, 5.0 * rec.arena.robot_radius);
+    let (fx, fy) = l.to_px_f(fx, fy);
+    let (dom, _) = dump_dom(&format!("file://{}#t={seconds}&click={fx:.1},{fy:.1}", html.display()), &dir);
+    assert_eq!(element_text(&dom, "inspect-text"), "no robot there");
 
     // `&play` starts playing from the seek: simulated time moves on.
     let (dom, stderr) = dump_dom(&format!("file://{}#t=10&speed=5&play", html.display()), &dir);
