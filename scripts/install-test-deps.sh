@@ -19,6 +19,6 @@ fi
 # tests/viz.rs checks recordings with the official Python MCAP reader and jsonschema (pip).
 if ! python3 -c 'import mcap, jsonschema' 2>/dev/null; then
   python3 -m pip --version >/dev/null 2>&1 || { apt-get update -qq; apt-get install -y -qq python3-pip >/dev/null; }
-  python3 -m pip install -q mcap jsonschema 2>/dev/null ||
-    python3 -m pip install -q --break-system-packages mcap jsonschema
+  python3 -m pip install -q mcap==1.6.0 jsonschema==4.26.0 2>/dev/null ||
+    python3 -m pip install -q --break-system-packages mcap==1.6.0 jsonschema==4.26.0
 fi
