@@ -21,4 +21,5 @@ mod resolution;
 mod safe_output;
 mod scale;
 mod structure;
+mod tidy;
 mod viz;

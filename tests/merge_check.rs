@@ -59,15 +59,32 @@ fn assert_refused(o: &Output, out: &Path, says: &[&str]) {
     assert!(!out.exists(), "nothing is written when merge refuses");
 }
 
+/// The fields of a CSV line (commas inside double quotes kept; no escaped quotes in
+/// trials.csv).
+fn csv_fields(line: &str) -> Vec<String> {
+    let mut fields = vec![String::new()];
+    let mut quoted = false;
+    for c in line.chars() {
+        match c {
+            '"' => quoted = !quoted,
+            ',' if !quoted => fields.push(String::new()),
+            c => fields.last_mut().unwrap().push(c),
+        }
+    }
+    fields
+}
+
 /// A copy of folder `from` with line `line` (from 1) of its `trials.csv` changed by `f`.
 fn with_line(from: &Path, to: &Path, line: usize, f: impl FnOnce(&mut Vec<String>)) {
     std::fs::create_dir_all(to).unwrap();
     std::fs::copy(from.join("campaign.json"), to.join("campaign.json")).unwrap();
     let text = std::fs::read_to_string(from.join("trials.csv")).unwrap();
     let mut lines: Vec<String> = text.lines().map(String::from).collect();
-    let mut fields: Vec<String> = lines[line - 1].split(',').map(String::from).collect();
+    let mut fields: Vec<String> = csv_fields(&lines[line - 1]);
     f(&mut fields);
-    lines[line - 1] = fields.join(",");
+    let quoted: Vec<String> =
+        fields.iter().map(|x| if x.contains(',') { format!("\"{x}\"") } else { x.clone() }).collect();
+    lines[line - 1] = quoted.join(",");
     let lines: Vec<String> = lines.into_iter().filter(|l| !l.is_empty()).collect();
     std::fs::write(to.join("trials.csv"), lines.join("\n") + "\n").unwrap();
 }
@@ -130,39 +147,45 @@ fn malformed_rows_are_refused_naming_the_file_and_line() {
         (
             "short-slots",
             3,
-            Box::new(|f: &mut Vec<String>| f[3] = "0 0 0".into()),
+            Box::new(|f: &mut Vec<String>| f[9] = "[0,0,0]".into()),
             ":3: `resources_per_slot` has 3 slots",
         ),
         (
             "short-afflicted",
             2,
-            Box::new(|f: &mut Vec<String>| f[4] = "1".into()),
+            Box::new(|f: &mut Vec<String>| f[10] = "[true]".into()),
             ":2: `afflicted` has 1 slots",
         ),
         (
             "overflow",
             2,
-            Box::new(|f: &mut Vec<String>| f[2] = "99999999999".into()),
+            Box::new(|f: &mut Vec<String>| f[8] = "99999999999".into()),
             ":2: `total_resources` is `99999999999`",
         ),
         (
             "nan-count",
             3,
-            Box::new(|f: &mut Vec<String>| f[8] = "NaN".into()),
+            Box::new(|f: &mut Vec<String>| f[14] = "NaN".into()),
             ":3: `false_detections` is `NaN`",
         ),
         (
             "nan-delta",
             2,
-            Box::new(|f: &mut Vec<String>| f[5] = "0.5 NaN".into()),
-            ":2: `motor_deltas` holds `NaN`",
+            Box::new(|f: &mut Vec<String>| f[11] = "[0.5,NaN]".into()),
+            ":2: `motor_deltas` is `[0.5,NaN]`: not a JSON array of finite numbers",
         ),
-        ("few-fields", 3, Box::new(|f: &mut Vec<String>| f.truncate(10)), ":3: 10 fields, expected 14"),
-        ("seed", 2, Box::new(|f: &mut Vec<String>| f[1] = "3".into()), ":2: `seed` is 3: outside 1..=2"),
+        ("few-fields", 3, Box::new(|f: &mut Vec<String>| f.truncate(10)), ":3: 10 fields, expected 20"),
+        ("seed", 2, Box::new(|f: &mut Vec<String>| f[7] = "3".into()), ":2: `seed` is 3: outside 1..=2"),
+        (
+            "key-column",
+            2,
+            Box::new(|f: &mut Vec<String>| f[4] = "20".into()),
+            ":2: `robots` is `20`, but the key `aapd/gpf-open-n10/tp",
+        ),
         (
             "other-shard",
             2,
-            Box::new(|f: &mut Vec<String>| f[1] = "1".into()),
+            Box::new(|f: &mut Vec<String>| f[7] = "1".into()),
             ":2: trial aapd/gpf-open-n10/tp seed 1 belongs to shard 1/2",
         ),
     ];
@@ -181,7 +204,13 @@ fn shards_of_another_campaign_or_version_are_refused_naming_the_field() {
     let out = dir.path().join("m");
     let manifest = std::fs::read_to_string(s2.join("campaign.json")).unwrap();
     for (name, from, to, says) in [
-        ("version", "\"version\": \"0.1.0\"", "\"version\": \"0.0.9\"", ":8: `version` is 0.0.9"),
+        (
+            "version",
+            "\"swarm_version\": \"0.1.0\"",
+            "\"swarm_version\": \"0.0.9\"",
+            ":8: `swarm_version` is 0.0.9",
+        ),
+        ("commit", "\"git_commit\": \"", "\"git_commit\": \"0ther", ":9: `git_commit` is 0ther"),
         ("replicates", "\"replicates\": 2", "\"replicates\": 3", ":5: `replicates` is 3"),
         ("duration", "\"duration_s\": 10.0", "\"duration_s\": 20.0", ":6: `duration_s` is 20"),
         ("experiments", "\"aapd-deltas\"", "\"table-bases\"", ":2: `experiments` is table-bases"),
@@ -196,4 +225,41 @@ fn shards_of_another_campaign_or_version_are_refused_naming_the_field() {
     }
     // a shard beside the whole campaign: one is sharded, the other not
     assert_refused(&merge(&[&s1, &whole], &out, &[]), &out, &["`shard` is absent (not a shard)"]);
+}
+
+#[test]
+fn every_manifest_names_the_version_and_commit_and_a_folder_from_before_them_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let (whole, s1, _) = campaign(dir.path());
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(whole.join("campaign.json")).unwrap()).unwrap();
+    assert_eq!(v["swarm_version"], env!("CARGO_PKG_VERSION"));
+    let commit = v["git_commit"].as_str().unwrap();
+    assert!(
+        commit == "unknown" || (commit.len() == 40 && commit.bytes().all(|b| b.is_ascii_hexdigit())),
+        "{commit}"
+    );
+    // a folder as an older swarm left it: `version`, no commit
+    let old = dir.path().join("old");
+    std::fs::create_dir_all(&old).unwrap();
+    let manifest = std::fs::read_to_string(s1.join("campaign.json")).unwrap();
+    let before: String = manifest
+        .lines()
+        .filter(|l| !l.contains("\"git_commit\""))
+        .map(|l| l.replace("\"swarm_version\"", "\"version\"").replace("\"0.1.0\",", "\"0.1.0\""))
+        .collect::<Vec<_>>()
+        .join("\n");
+    std::fs::write(old.join("campaign.json"), before).unwrap();
+    let out = dir.path().join("m");
+    assert_refused(
+        &merge(&[&s1, &old], &out, &[]),
+        &out,
+        &["swarm 0.1.0 (commit not recorded)", "new folder"],
+    );
+    // nor is it resumed
+    let mut args = CAMPAIGN.to_vec();
+    args.extend(["--shard", "1/2", "--out", s(&old)]);
+    let o = swarm(&args);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("swarm 0.1.0 (commit not recorded)"), "{}", stderr(&o));
 }

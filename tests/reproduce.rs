@@ -16,7 +16,7 @@ fn rows(dir: &Path) -> Vec<String> {
         .unwrap_or_default()
         .lines()
         .skip(1)
-        .filter(|l| l.split(',').count() == 14)
+        .filter(|l| swarm_studies::campaign::store::TrialRow::parse(l).is_some())
         .map(String::from)
         .collect()
 }
@@ -93,6 +93,29 @@ fn a_tiny_campaign_writes_every_table_figure_and_claim() {
         "figures/aapd-sizes.png",
     ] {
         assert!(report.contains(link), "REPORT.md does not embed {link}");
+    }
+    // every CSV loads in Python with numeric columns numeric, the key in columns
+    let trials = out.join("trials.csv");
+    crate::tidy::assert_tidy_csv(
+        &trials,
+        &["robots", "seed", "total_resources", "detections", "replacements"],
+    );
+    let text = std::fs::read_to_string(&trials).unwrap();
+    assert!(text.starts_with("key,experiment,algorithm,arena,robots,variant,d0,seed,"), "{}", &text[..200]);
+    assert!(
+        text.contains("\nd0/lpf-constrained-n10/tp/0.1,d0,lpf,constrained,10,tp,0.1,1,"),
+        "the key in columns"
+    );
+    for (table, numeric) in [
+        ("table-bases", &["robots", "ours_R", "paper_R", "ours_R_star", "paper_R_star", "trials"][..]),
+        ("d0-sweep", &["robots", "d0", "median_resources_per_robot", "median_total"]),
+        ("table-aapd", &["robots", "median_T_P", "best_d0", "ours_vs_T_R_pct", "paper_vs_best_T_R_star_pct"]),
+        ("table-aapd-heard", &["ours_vs_T_R_pct", "paper_vs_T_R_pct"]),
+        ("aapd-deltas", &["detections", "q1", "median", "q3", "paper_median"]),
+        ("aapd-deltas-heard", &["q1", "median"]),
+        ("aapd-sizes", &["robots", "motor_q1", "sensor_median", "false_per_10_robot_hours"]),
+    ] {
+        crate::tidy::assert_tidy_csv(&t.join(format!("{table}.csv")), numeric);
     }
     // A rerun finds everything done.
     let again =

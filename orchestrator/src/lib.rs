@@ -10,6 +10,7 @@
 //! - [`transport`]: the choice between the two;
 //! - [`results`]: the deterministic results of a trial;
 //! - [`report`]: a run's report: the results and, apart, the ipc-only communication;
+//! - [`provenance`]: the version and git commit written beside the results;
 //! - [`files`]: writing outputs whole, never through a link or onto a device, checked first.
 //!
 //! The studies over many trials (`swarm-studies`), the recording and drawing of a trial
@@ -53,6 +54,7 @@ pub mod files;
 pub mod host;
 pub mod inproc;
 pub mod ipc;
+pub mod provenance;
 pub mod report;
 pub mod results;
 pub mod transport;

@@ -4,13 +4,25 @@
 use serde::{Deserialize, Serialize};
 
 use crate::ipc::Communication;
+use crate::provenance::Provenance;
 use crate::results::TrialResults;
+
+/// A report as written: the provenance keys first, at top level (reading a report back
+/// ignores them).
+#[derive(Serialize)]
+struct Written<'a> {
+    #[serde(flatten)]
+    provenance: Provenance,
+    #[serde(flatten)]
+    report: &'a RunReport,
+}
 
 /// One run's report, as `swarm run --out` writes it.
 ///
-/// The results come first and are a pure function of (scenario, seed), so they compare
-/// equal across transports; the `communication` section, written after them, exists for
-/// ipc runs only.
+/// The file opens with the writer's [`Provenance`] (`swarm_version`, `git_commit`); the
+/// results follow and are a pure function of (scenario, seed), so they compare equal
+/// across transports; the `communication` section, written after them, exists for ipc
+/// runs only.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct RunReport {
     /// The trial's results.
@@ -27,10 +39,11 @@ impl RunReport {
         Self { results, communication: None }
     }
 
-    /// The report as pretty JSON (the bytes `--out` writes). Without a `communication`
-    /// section these are exactly [`TrialResults::to_json`]'s.
+    /// The report as pretty JSON (the bytes `--out` writes): this build's provenance,
+    /// then the results as [`TrialResults::to_json`] has them, then `communication`.
     pub fn to_json(&self) -> String {
-        let mut s = serde_json::to_string_pretty(self).expect("reports serialise");
+        let written = Written { provenance: Provenance::current(), report: self };
+        let mut s = serde_json::to_string_pretty(&written).expect("reports serialise");
         s.push('\n');
         s
     }

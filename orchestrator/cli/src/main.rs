@@ -21,13 +21,14 @@ use error::CliError;
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    let g = cli.globals();
     let outcome = match &cli.command {
-        Command::Run(args) => commands::run::run(args),
+        Command::Run(args) => commands::run::run(args, g),
         Command::Scenario => {
             print!("{DEFAULT_SCENARIO_TOML}");
             Ok(())
         }
-        Command::LearnY(args) => commands::learn::learn_y(args),
+        Command::LearnY(args) => commands::learn::learn_y(args, g),
         Command::BenchIpc(b) => swarm_orchestrator::ipc::bench::run(&b.robots, b.duration, b.seed)
             .map(|_| ())
             .map_err(CliError::from),
@@ -36,11 +37,14 @@ fn main() -> ExitCode {
         Command::InternalPong { run_id } => {
             swarm_orchestrator::ipc::bench::pong_main(run_id).map_err(CliError::from)
         }
-        Command::Reproduce(args) => commands::reproduce::reproduce(args),
-        Command::Scale(args) => commands::scale::scale(args),
+        Command::Reproduce(args) => commands::reproduce::reproduce(args, g),
+        Command::Scale(args) => commands::scale::scale(args, g),
         Command::Merge(args) => commands::reproduce::merge(args),
         Command::Render(args) => commands::viz::render(args),
         Command::Replay(args) => commands::viz::replay(args),
+        Command::Export(args) => commands::export::export(args),
+        Command::Completions { shell } => commands::help::completions(*shell),
+        Command::Man => commands::help::man(),
     };
     match outcome {
         Ok(()) => ExitCode::SUCCESS,

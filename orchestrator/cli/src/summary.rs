@@ -1,7 +1,7 @@
 //! The summary `swarm run` prints.
 
 use swarm_orchestrator::results::TrialResults;
-use swarm_protocol::scenario::{DetectorKind, FaultModel};
+use swarm_protocol::scenario::{Algorithm, ArenaKind, DetectorKind, FaultModel};
 use swarm_world::FaultKind;
 
 fn describe_faults(f: &FaultModel) -> String {
@@ -15,6 +15,19 @@ fn describe_faults(f: &FaultModel) -> String {
         }
         FaultModel::All { p_min, p_max } => format!("every coefficient, p ~ U[{p_min}, {p_max}]"),
     }
+}
+
+/// `GPF, open arena`: the setup in the paper's words.
+pub fn describe_setup(algorithm: Algorithm, arena: ArenaKind) -> String {
+    let alg = match algorithm {
+        Algorithm::Gpf => "GPF",
+        Algorithm::Lpf => "LPF",
+    };
+    let arena = match arena {
+        ArenaKind::Open => "open",
+        ArenaKind::Constrained => "constrained",
+    };
+    format!("{alg}, {arena} arena,")
 }
 
 fn fmt_median(m: Option<f64>) -> String {
@@ -41,9 +54,8 @@ pub fn summary(r: &TrialResults, wall_s: f64, quiet: bool) -> String {
     let s = &r.scenario;
     let mut out = String::new();
     let head = format!(
-        "{:?} {:?} N={} seed={} {} s: total {} resources, median per robot {} (normal {}, faulty {}); {:.3} s wall, {}x real time",
-        s.trial.algorithm,
-        s.trial.arena,
+        "{} N={} seed={} {} s: total {} resources, median per robot {} (normal {}, faulty {}); {:.3} s wall, {}x real time",
+        describe_setup(s.trial.algorithm, s.trial.arena),
         s.trial.robots,
         r.seed,
         r.simulated_s,
@@ -107,7 +119,13 @@ pub fn summary(r: &TrialResults, wall_s: f64, quiet: bool) -> String {
 
 #[cfg(test)]
 mod tests {
-    use super::fmt_factor;
+    use super::*;
+
+    #[test]
+    fn the_setup_reads_as_the_paper_writes_it() {
+        assert_eq!(describe_setup(Algorithm::Gpf, ArenaKind::Open), "GPF, open arena,");
+        assert_eq!(describe_setup(Algorithm::Lpf, ArenaKind::Constrained), "LPF, constrained arena,");
+    }
 
     #[test]
     fn speed_factors_keep_three_significant_digits() {

@@ -7,13 +7,33 @@ mod run;
 mod scale;
 mod viz;
 
+use std::path::{Path, PathBuf};
+
 use clap::{Parser, Subcommand};
 
 pub use self::learn::LearnArgs;
 pub use self::reproduce::{ExperimentArg, MergeArgs, ReproduceArgs};
 pub use self::run::{NoiseArg, RunArgs};
 pub use self::scale::{BenchArgs, ScaleArgs};
-pub use self::viz::{RenderArgs, ReplayArgs};
+pub use self::viz::{ExportArgs, RenderArgs, ReplayArgs};
+
+/// The file name that means standard output in an output flag (`--out -`).
+pub const STDOUT: &str = "-";
+
+/// Whether an output flag's path means standard output.
+pub fn is_stdout(path: &Path) -> bool {
+    path.as_os_str() == STDOUT
+}
+
+/// The path of an output flag, `-` (standard output) included: an empty name is refused
+/// at parse time (exit 2), as no file can have it.
+pub fn out_path(s: &str) -> Result<PathBuf, String> {
+    if s.is_empty() {
+        Err("got an empty name; accepted: a file path, or - for standard output".into())
+    } else {
+        Ok(PathBuf::from(s))
+    }
+}
 
 /// Fault-tolerant foraging swarms after O'Keeffe, "Anticipating Degradation" (RA-L 2025).
 #[derive(Debug, Parser)]
@@ -22,6 +42,28 @@ pub struct Cli {
     /// What to do.
     #[command(subcommand)]
     pub command: Command,
+    /// Print less: a run prints only its one-line summary; no progress.
+    #[arg(long, short, global = true)]
+    pub quiet: bool,
+    /// No progress bar and no progress lines (a long run, `reproduce`, `scale`).
+    #[arg(long, global = true)]
+    pub no_progress: bool,
+}
+
+impl Cli {
+    /// The flags every subcommand takes.
+    pub fn globals(&self) -> Globals {
+        Globals { quiet: self.quiet, progress: !(self.quiet || self.no_progress) }
+    }
+}
+
+/// The global flags, as the commands use them.
+#[derive(Clone, Copy, Debug)]
+pub struct Globals {
+    /// `-q`.
+    pub quiet: bool,
+    /// Show progress (neither `-q` nor `--no-progress`).
+    pub progress: bool,
 }
 
 /// The subcommands.
@@ -65,4 +107,14 @@ pub enum Command {
     Render(RenderArgs),
     /// Write a recording as one self-contained HTML page that plays it.
     Replay(ReplayArgs),
+    /// Write a recording as tables: one CSV row per robot per tick (`--csv`).
+    Export(ExportArgs),
+    /// Print a shell completion script, e.g. `swarm completions bash > ~/.local/share/bash-completion/completions/swarm`.
+    Completions {
+        /// The shell.
+        #[arg(value_enum)]
+        shell: clap_complete::Shell,
+    },
+    /// Print the manual page (roff), e.g. `swarm man > swarm.1 && man ./swarm.1`.
+    Man,
 }

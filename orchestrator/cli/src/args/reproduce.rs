@@ -62,9 +62,6 @@ pub struct ReproduceArgs {
     /// How the world and the agents talk.
     #[arg(long, value_enum, default_value_t = Transport::Inproc)]
     pub transport: Transport,
-    /// No progress bar.
-    #[arg(long)]
-    pub no_progress: bool,
 }
 
 /// `swarm merge` arguments.

@@ -79,7 +79,8 @@ pub struct RunArgs {
     /// hardware-based reference); other levels go in the `[noise]` section of --config.
     #[arg(long, value_enum, value_name = "LEVEL")]
     pub noise: Option<NoiseArg>,
-    /// How the world and the agents talk [default: ipc; inproc with --record].
+    /// How the world and the agents talk [default: ipc, one process per robot; --record
+    /// needs inproc and says so].
     #[arg(long, value_enum)]
     pub transport: Option<Transport>,
     /// ipc: an agent silent for this many wall-clock milliseconds is treated as dead, in
@@ -93,15 +94,17 @@ pub struct RunArgs {
     /// ipc test hook: at this tick every agent also sends malformed messages.
     #[arg(long, hide = true, default_value_t = 0, allow_hyphen_values = true, value_parser = int_in(0u64, u64::MAX, ""))]
     pub inject_bad_at_tick: u64,
-    /// Write the results JSON here.
-    #[arg(long, value_name = "FILE.json")]
+    /// Write the results JSON here (`-`: standard output, the summary goes to stderr).
+    #[arg(long, value_name = "FILE.json", value_parser = super::out_path)]
     pub out: Option<PathBuf>,
-    /// Record every tick to this MCAP file (see `swarm render`, `swarm replay`).
-    #[arg(long, value_name = "FILE.mcap")]
+    /// Write one CSV row per robot here (`-`: standard output): its final coefficients,
+    /// resources, energy, time stuck and failures.
+    #[arg(long, value_name = "FILE.csv", value_parser = super::out_path)]
+    pub csv: Option<PathBuf>,
+    /// Record every tick to this MCAP file (see `swarm render`, `swarm replay`, `swarm
+    /// export`; not `-`: the file is written as the run goes).
+    #[arg(long, value_name = "FILE.mcap", value_parser = super::out_path)]
     pub record: Option<PathBuf>,
-    /// Print only the one-line summary.
-    #[arg(long, short)]
-    pub quiet: bool,
 }
 
 const DEFAULT_FAULT_P: f64 = 0.33;

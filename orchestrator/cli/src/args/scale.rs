@@ -77,7 +77,4 @@ pub struct ScaleArgs {
     /// [10, 3600000].
     #[arg(long, value_name = "MS", default_value_t = 10_000, allow_hyphen_values = true, value_parser = int_in(10u64, 3_600_000, ""))]
     pub agent_timeout_ms: u64,
-    /// No progress lines.
-    #[arg(long)]
-    pub no_progress: bool,
 }

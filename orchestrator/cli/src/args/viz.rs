@@ -11,8 +11,8 @@ pub struct RenderArgs {
     /// Simulated time of the frame, s (the nearest recorded tick; clamped to the run).
     #[arg(long, value_name = "SECONDS", default_value_t = 0.0, allow_hyphen_values = true)]
     pub at: f64,
-    /// The image: `.png` or `.svg`.
-    #[arg(long, value_name = "FRAME.png|FRAME.svg")]
+    /// The image: `.png` or `.svg` (not `-`: the name gives the format).
+    #[arg(long, value_name = "FRAME.png|FRAME.svg", value_parser = super::out_path)]
     pub out: PathBuf,
     /// Draw every robot's sensing range.
     #[arg(long)]
@@ -29,7 +29,19 @@ pub struct ReplayArgs {
     /// The recording.
     #[arg(value_name = "FILE.mcap")]
     pub recording: PathBuf,
-    /// The HTML page to write.
-    #[arg(long, value_name = "OUT.html")]
-    pub html: PathBuf,
+    /// The HTML page to write (`-`: standard output).
+    #[arg(long, alias = "html", value_name = "OUT.html", value_parser = super::out_path)]
+    pub out: PathBuf,
+}
+
+/// `swarm export` arguments.
+#[derive(Debug, clap::Args)]
+pub struct ExportArgs {
+    /// The recording.
+    #[arg(value_name = "FILE.mcap")]
+    pub recording: PathBuf,
+    /// Write one row per robot per tick here (`-`: standard output): tick, t, slot,
+    /// state, pose, speed, coefficients, sensing range, what it carries and its mode.
+    #[arg(long, value_name = "FILE.csv", value_parser = super::out_path)]
+    pub csv: PathBuf,
 }

@@ -1,15 +1,13 @@
 //! `swarm learn-y`.
 
-use swarm_orchestrator::files::write_atomically;
-
-use crate::args::LearnArgs;
+use crate::args::{is_stdout, Globals, LearnArgs};
 use crate::error::CliError;
 use std::time::Instant;
 
 use crate::scenario::load_config;
 
 /// `swarm learn-y`: learns Y_M and Y_S and writes them.
-pub fn learn_y(args: &LearnArgs) -> Result<(), CliError> {
+pub fn learn_y(args: &LearnArgs, g: Globals) -> Result<(), CliError> {
     let scenario = load_config(args.config.as_deref())?;
     for (flag, v) in [
         ("--motor-below", args.motor_below),
@@ -49,18 +47,25 @@ pub fn learn_y(args: &LearnArgs) -> Result<(), CliError> {
         self_tolerance: args.self_tolerance,
     };
     let started = Instant::now();
-    let y = swarm_studies::learn::learn(&spec, |done, all| eprint!("\rlearning: {done}/{all} runs"))
-        .map_err(|e| CliError::Run(e.to_string()))?;
-    eprintln!();
+    let y = swarm_studies::learn::learn(&spec, |done, all| {
+        if g.progress {
+            eprint!("\rlearning: {done}/{all} runs")
+        }
+    })
+    .map_err(|e| CliError::Run(e.to_string()))?;
+    if g.progress {
+        eprintln!();
+    }
     let text = serde_json::to_string_pretty(&y).expect("serialises") + "\n";
-    write_atomically(&args.out, text.as_bytes()).map_err(super::output("--out"))?;
-    println!(
+    super::write_output("--out", &args.out, text.as_bytes())?;
+    let say = if is_stdout(&args.out) { |s: String| eprintln!("{s}") } else { |s: String| println!("{s}") };
+    say(format!(
         "learned {} motor and {} sensor signatures from {} seeds in {:.1} s; written to {}",
         y.motor.len(),
         y.sensor.len(),
         spec.seeds.len(),
         started.elapsed().as_secs_f64(),
         args.out.display()
-    );
+    ));
     Ok(())
 }

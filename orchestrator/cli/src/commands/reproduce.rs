@@ -3,11 +3,12 @@
 use swarm_orchestrator::RunOptions;
 use swarm_protocol::Scenario;
 
-use crate::args::{ExperimentArg, ReproduceArgs};
+use crate::args::{ExperimentArg, Globals, ReproduceArgs};
 use crate::error::CliError;
 
 /// `swarm reproduce`: the paper's experiments.
-pub fn reproduce(args: &ReproduceArgs) -> Result<(), CliError> {
+pub fn reproduce(args: &ReproduceArgs, g: Globals) -> Result<(), CliError> {
+    super::refuse_stdout("--out", &args.out, "a folder (a campaign is many files)")?;
     use swarm_studies::campaign::experiments::Experiment;
     let replicates = args.replicates.unwrap_or(if args.quick { 2 } else { 10 });
     if !(1..=1000).contains(&replicates) {
@@ -38,7 +39,7 @@ pub fn reproduce(args: &ReproduceArgs) -> Result<(), CliError> {
         out: args.out.clone(),
         shard: args.shard,
         run: RunOptions { transport: args.transport, ..RunOptions::default() },
-        progress: !args.no_progress,
+        progress: g.progress,
     };
     swarm_studies::campaign::check_outputs(&args.out).map_err(super::output("--out"))?;
     let outcome = swarm_studies::campaign::reproduce(&campaign)?;
@@ -73,6 +74,7 @@ pub fn reproduce(args: &ReproduceArgs) -> Result<(), CliError> {
 
 /// `swarm merge`: combines the shards of one campaign into one folder.
 pub fn merge(args: &crate::args::MergeArgs) -> Result<(), CliError> {
+    super::refuse_stdout("--out", &args.out, "a folder (a campaign is many files)")?;
     swarm_studies::campaign::check_outputs(&args.out).map_err(super::output("--out"))?;
     let merged = swarm_studies::campaign::merge(&args.dirs, &args.out, args.allow_partial)?;
     if merged.missing > 0 {

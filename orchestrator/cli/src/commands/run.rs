@@ -2,18 +2,72 @@
 
 use std::time::Instant;
 
-use swarm_orchestrator::files::write_atomically;
+use swarm_orchestrator::results::TrialResults;
 use swarm_orchestrator::{run_trial, RunOptions, RunReport, Simulation, Transport};
+use swarm_studies::campaign::progress::Progress;
 use swarm_viz::record::Recorder;
 
-use crate::args::RunArgs;
+use crate::args::{is_stdout, Globals, RunArgs};
 use crate::error::CliError;
 use crate::scenario::scenario_from_args;
 use crate::summary::summary;
 
+/// The columns of `swarm run --csv`, one row per robot (slot).
+pub const ROBOTS_HEADER: [&str; 17] = [
+    "seed",
+    "slot",
+    "resources",
+    "afflicted",
+    "d_l",
+    "d_r",
+    "d_s",
+    "p_d_l",
+    "p_d_r",
+    "p_d_s",
+    "energy_used",
+    "seconds_stuck",
+    "longest_in_place_s",
+    "motor_failed_at_s",
+    "sensor_failed_at_s",
+    "carrying_at_end",
+    "detections",
+];
+
+/// `swarm run --csv`: one row per robot, in slot order.
+pub fn robots_csv(r: &TrialResults) -> String {
+    let rows = r.robots.iter().map(|x| {
+        let [d_l, d_r, d_s] = x.coefficients;
+        let [p_l, p_r, p_s] = x.probabilities;
+        let detections = r.detections.iter().filter(|d| d.robot == x.slot).count();
+        vec![
+            r.seed.to_string(),
+            x.slot.to_string(),
+            x.resources.to_string(),
+            x.afflicted.to_string(),
+            super::float(d_l),
+            super::float(d_r),
+            super::float(d_s),
+            super::float(p_l),
+            super::float(p_r),
+            super::float(p_s),
+            super::float(x.energy_used),
+            super::float(x.seconds_stuck),
+            super::float(x.longest_in_place_s),
+            super::cell(x.motor_failed_at_s),
+            super::cell(x.sensor_failed_at_s),
+            x.carrying.to_string(),
+            detections.to_string(),
+        ]
+    });
+    super::csv_text(&ROBOTS_HEADER, rows)
+}
+
 /// `swarm run`: one trial.
-pub fn run(args: &RunArgs) -> Result<(), CliError> {
+pub fn run(args: &RunArgs, g: Globals) -> Result<(), CliError> {
     let scenario = scenario_from_args(args)?;
+    if let Some(p) = &args.record {
+        super::refuse_stdout("--record", p, "a file path (the recording is written as the run goes)")?;
+    }
     // --max-speed is checked as it is parsed (args::num::max_speed): 0 or [0.01, 1e6].
     if !(10..=3_600_000).contains(&args.agent_timeout_ms) {
         return Err(CliError::Input(format!(
@@ -21,6 +75,15 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
             args.agent_timeout_ms
         )));
     }
+    // Human text goes to stderr when an output takes standard output.
+    let to_stdout = [&args.out, &args.csv].into_iter().flatten().any(|p| is_stdout(p));
+    let say = |text: &str| {
+        if to_stdout {
+            eprint!("{text}");
+        } else {
+            print!("{text}");
+        }
+    };
     // A recording reads the world every tick, which lives in this process only in-process.
     let transport = match (args.transport, &args.record) {
         (Some(Transport::Ipc), Some(_)) => return Err(CliError::Input(
@@ -29,7 +92,12 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
                 .into(),
         )),
         (Some(t), _) => t,
-        (None, Some(_)) => Transport::Inproc,
+        (None, Some(_)) => {
+            if !g.quiet {
+                eprintln!("--record: running inproc (the recorder reads the world in this process; the results are those of ipc)");
+            }
+            Transport::Inproc
+        }
         (None, None) => Transport::Ipc,
     };
     let options = RunOptions {
@@ -41,45 +109,78 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
             exe: None,
         },
     };
-    super::check_outputs(&[("--out", args.out.as_deref()), ("--record", args.record.as_deref())])?;
+    super::check_outputs(&[
+        ("--out", args.out.as_deref()),
+        ("--csv", args.csv.as_deref()),
+        ("--record", args.record.as_deref()),
+    ])?;
     let started = Instant::now();
-    let report = match &args.record {
-        None => run_trial(&scenario, args.seed, &options),
-        Some(path) => {
-            let mut recorder = Recorder::create(path, &scenario, args.seed).map_err(record_error)?;
-            let results = Simulation::new(&scenario, args.seed).map(|mut sim| {
-                while !sim.is_done() {
-                    sim.step();
-                    recorder.on_tick(sim.world());
-                }
-                sim.finish()
-            });
-            recorder.finish().map_err(record_error)?;
-            results.map(RunReport::of).map_err(swarm_orchestrator::TrialError::World)
-        }
-    }
-    .map_err(CliError::from)?;
+    let report = match transport {
+        Transport::Ipc => run_trial(&scenario, args.seed, &options).map_err(CliError::from)?,
+        Transport::Inproc => run_inproc(&scenario, args.seed, args.record.as_deref(), g)?,
+    };
     let wall = started.elapsed().as_secs_f64();
-    print!("{}", summary(&report.results, wall, args.quiet));
+    say(&summary(&report.results, wall, g.quiet));
     let interrupted = report.communication.as_ref().is_some_and(|c| c.interrupted);
     if let Some(c) = &report.communication {
-        if !args.quiet || interrupted || !c.deaths.is_empty() {
-            print!("{}", c.summary());
+        if !g.quiet || interrupted || !c.deaths.is_empty() {
+            say(&c.summary());
         }
     }
-    if let Some(path) = &args.out {
-        write_atomically(path, report.to_json().as_bytes()).map_err(super::output("--out"))?;
-        if !args.quiet {
-            println!("results written to {}", path.display());
+    let outputs = [
+        ("--out", &args.out, "results", report.to_json()),
+        (
+            "--csv",
+            &args.csv,
+            "per-robot table",
+            args.csv.as_ref().map(|_| robots_csv(&report.results)).unwrap_or_default(),
+        ),
+    ];
+    for (flag, path, what, text) in outputs {
+        if let Some(path) = path {
+            super::write_output(flag, path, text.as_bytes())?;
+            if !g.quiet && !is_stdout(path) {
+                say(&format!("{what} written to {}\n", path.display()));
+            }
         }
     }
-    if let (Some(path), false) = (&args.record, args.quiet) {
-        println!("recording written to {}", path.display());
+    if let (Some(path), false) = (&args.record, g.quiet) {
+        say(&format!("recording written to {}\n", path.display()));
     }
     if interrupted {
         return Err(CliError::Interrupted);
     }
     Ok(())
+}
+
+/// An in-process run, stepped here so that a recording reads the world after every tick
+/// and progress (ticks, with an ETA) shows on stderr.
+fn run_inproc(
+    scenario: &swarm_protocol::Scenario,
+    seed: u64,
+    record: Option<&std::path::Path>,
+    g: Globals,
+) -> Result<RunReport, CliError> {
+    let mut recorder =
+        record.map(|p| Recorder::create(p, scenario, seed)).transpose().map_err(record_error)?;
+    let ticks = (scenario.trial.duration_s / scenario.dt()).ceil() as u64;
+    let results = Simulation::new(scenario, seed).map(|mut sim| {
+        let mut progress = Progress::new(g.progress, ticks, "ticks");
+        while !sim.is_done() {
+            sim.step();
+            if let Some(r) = &mut recorder {
+                r.on_tick(sim.world());
+            }
+            progress.inc(1);
+        }
+        progress.finish();
+        sim.finish()
+    });
+    if let Some(r) = recorder {
+        r.finish().map_err(record_error)?;
+    }
+    let results = results.map_err(|e| CliError::from(swarm_orchestrator::TrialError::World(e)))?;
+    Ok(RunReport::of(results))
 }
 
 /// A recording that could not be made: a refused path is bad input (exit 2), a failed

@@ -2,10 +2,14 @@
 
 use swarm_protocol::Exchange;
 
-use crate::args::ScaleArgs;
+use crate::args::{Globals, ScaleArgs};
 use crate::error::CliError;
 
-fn scale_study(args: &ScaleArgs) -> Result<swarm_studies::scale::ScaleStudy, CliError> {
+fn scale_study(args: &ScaleArgs, g: Globals) -> Result<swarm_studies::scale::ScaleStudy, CliError> {
+    super::refuse_stdout("--out", &args.out, "a folder (the study is many files)")?;
+    if let Some(doc) = &args.doc {
+        super::refuse_stdout("--doc", doc, "a file path (written with the study's other files)")?;
+    }
     use swarm_studies::scale::policy::{Policy, PolicyStudy};
     let bad = |flag: &str, accepted: &str, got: String| {
         CliError::Input(format!("invalid value for `{flag}`: got {got}; accepted: {accepted}"))
@@ -78,13 +82,13 @@ fn scale_study(args: &ScaleArgs) -> Result<swarm_studies::scale::ScaleStudy, Cli
         doc: args.doc.clone().unwrap_or_else(|| args.out.join("COMMUNICATION.md")),
         command,
         agent_timeout_ms: args.agent_timeout_ms,
-        progress: !args.no_progress,
+        progress: g.progress,
     })
 }
 
 /// `swarm scale`: the scaling study.
-pub fn scale(args: &ScaleArgs) -> Result<(), CliError> {
-    let study = scale_study(args)?;
+pub fn scale(args: &ScaleArgs, g: Globals) -> Result<(), CliError> {
+    let study = scale_study(args, g)?;
     // every scenario of the grid must be valid before the first trial runs
     for &n in &study.robots {
         for p in &study.policies {

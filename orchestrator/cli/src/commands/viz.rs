@@ -1,6 +1,5 @@
 //! `swarm render` and `swarm replay`.
 
-use swarm_orchestrator::files::write_atomically;
 use swarm_viz::record::Recording;
 
 use crate::args::{RenderArgs, ReplayArgs};
@@ -8,7 +7,7 @@ use crate::error::CliError;
 
 /// The recording at `path`: a regular file, at most
 /// [`swarm_viz::record::reader::MAX_RECORDING_BYTES`], that decodes.
-fn load_recording(path: &std::path::Path) -> Result<Recording, CliError> {
+pub fn load_recording(path: &std::path::Path) -> Result<Recording, CliError> {
     swarm_viz::record::read(path).map_err(|e| CliError::Input(format!("invalid recording: {e}")))
 }
 
@@ -27,6 +26,11 @@ pub fn render(args: &RenderArgs) -> Result<(), CliError> {
             )));
         }
     }
+    super::refuse_stdout(
+        "--out",
+        &args.out,
+        "a file name ending in .png or .svg (the name gives the format)",
+    )?;
     let format = swarm_viz::render::ImageFormat::from_path(&args.out).ok_or_else(|| {
         CliError::Input(format!(
             "invalid value for `--out`: got {}; accepted: a file name ending in .png or .svg",
@@ -49,15 +53,17 @@ pub fn render(args: &RenderArgs) -> Result<(), CliError> {
 
 /// `swarm replay`: the HTML replay.
 pub fn replay(args: &ReplayArgs) -> Result<(), CliError> {
-    super::check_outputs(&[("--html", Some(&args.html))])?;
+    super::check_outputs(&[("--out", Some(&args.out))])?;
     let recording = load_recording(&args.recording)?;
     let html = swarm_viz::replay::html(&recording);
-    write_atomically(&args.html, html.as_bytes()).map_err(super::output("--html"))?;
-    println!(
-        "replay of {:.1} s ({} frames) written to {}",
-        recording.duration_s(),
-        recording.frames.len(),
-        args.html.display()
-    );
+    super::write_output("--out", &args.out, html.as_bytes())?;
+    if !crate::args::is_stdout(&args.out) {
+        println!(
+            "replay of {:.1} s ({} frames) written to {}",
+            recording.duration_s(),
+            recording.frames.len(),
+            args.out.display()
+        );
+    }
     Ok(())
 }

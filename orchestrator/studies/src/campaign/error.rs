@@ -50,15 +50,27 @@ pub enum InputError {
         /// The asked shard.
         shard: Option<String>,
     },
-    /// `--out` holds a campaign written by another version of the program.
-    #[error("{} holds a campaign of swarm {old}; this is swarm {new}: use another --out", out.display())]
+    /// `--out` holds a campaign written by another build of the program.
+    #[error("{} holds a campaign of {old}; this is {new}: use another --out", out.display())]
     OtherVersion {
         /// The folder.
         out: PathBuf,
-        /// The version that wrote it.
+        /// The version and commit that wrote it.
         old: String,
-        /// This version.
-        new: &'static str,
+        /// This build's.
+        new: String,
+    },
+    /// A campaign folder written before provenance was recorded: its `trials.csv` has the
+    /// old layout (one packed `key`, space-separated lists).
+    #[error(
+        "{} holds a campaign of {writer}, written before campaign.json recorded `git_commit` and trials.csv split the key into columns: this version cannot resume or merge it; run the campaign again into a new folder",
+        dir.display()
+    )]
+    BeforeProvenance {
+        /// The folder.
+        dir: PathBuf,
+        /// Its manifest's writer, as [`super::Manifest::writer`] gives it.
+        writer: String,
     },
     /// A folder to merge holds no manifest.
     #[error("{} holds no {MANIFEST}: not a campaign folder", .0.display())]

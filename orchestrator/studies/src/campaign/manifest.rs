@@ -13,7 +13,7 @@ pub const MANIFEST: &str = "campaign.json";
 
 /// The version of the program, recorded in each manifest: trials of two versions may
 /// differ, so `swarm merge` refuses to mix them.
-pub const VERSION: &str = env!("CARGO_PKG_VERSION");
+pub const VERSION: &str = swarm_orchestrator::provenance::SWARM_VERSION;
 
 /// What a campaign folder was asked to hold.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -27,9 +27,14 @@ pub struct Manifest {
     /// `K/N` for a shard.
     pub shard: Option<String>,
     /// The version of the program that wrote it ([`VERSION`]; `None`: a folder written
-    /// before versions were recorded).
+    /// before versions were recorded). Older folders spelled the key `version`.
+    #[serde(default, alias = "version", skip_serializing_if = "Option::is_none")]
+    pub swarm_version: Option<String>,
+    /// The git commit of the build that wrote it
+    /// ([`swarm_orchestrator::provenance::GIT_COMMIT`]; `None`: a folder written before
+    /// commits were recorded, whose `trials.csv` packs the scenario into one `key`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub version: Option<String>,
+    pub git_commit: Option<String>,
 }
 
 /// Why a manifest could not be used.
@@ -53,6 +58,15 @@ pub enum ManifestError {
 }
 
 impl Manifest {
+    /// The writer as text for a message: `swarm 0.1.0 (commit 3f2a...)`.
+    pub fn writer(&self) -> String {
+        format!(
+            "swarm {} (commit {})",
+            self.swarm_version.as_deref().unwrap_or("of an unrecorded version"),
+            self.git_commit.as_deref().unwrap_or("not recorded")
+        )
+    }
+
     /// Its experiments, parsed.
     pub fn experiments(&self) -> Result<Vec<Experiment>, ManifestError> {
         self.experiments

@@ -1,6 +1,6 @@
 //! `swarm merge`: the shards of one campaign into one folder, with the outputs of an
 //! unsharded run, once their descriptions agree (experiments, replicates, trial length,
-//! version, shard count) and their rows cover every trial of the campaign exactly once.
+//! version and commit, shard count) and their rows cover every trial of the campaign exactly once.
 //! With `allow_partial`, missing trials are allowed and the report's first line counts
 //! them; duplicates and malformed rows never are.
 
@@ -51,6 +51,9 @@ fn read_folder(dir: &Path) -> Result<Folder, InputError> {
     let manifest = Manifest::read(dir)?.ok_or_else(|| InputError::NotACampaign(dir.into()))?;
     let file = dir.join(MANIFEST);
     let text = std::fs::read_to_string(&file).map_err(|source| MergeError::Read { file, source })?;
+    if manifest.git_commit.is_none() {
+        return Err(InputError::BeforeProvenance { dir: dir.into(), writer: manifest.writer() });
+    }
     let mut folder = Folder { dir: dir.into(), manifest, text, shard: None };
     if let Some(spec) = &folder.manifest.shard {
         let line = folder.line_of("shard");
@@ -62,7 +65,7 @@ fn read_folder(dir: &Path) -> Result<Folder, InputError> {
 }
 
 /// The fields two shards of one campaign share, as text for a message.
-fn description(f: &Folder) -> [(&'static str, String); 5] {
+fn description(f: &Folder) -> [(&'static str, String); 6] {
     let m = &f.manifest;
     let mut experiments = m.experiments.clone();
     experiments.sort();
@@ -71,9 +74,12 @@ fn description(f: &Folder) -> [(&'static str, String); 5] {
         ("replicates", m.replicates.to_string()),
         ("duration_s", m.duration_s.to_string()),
         (
-            "version",
-            m.version.clone().unwrap_or_else(|| "absent (written before versions were recorded)".into()),
+            "swarm_version",
+            m.swarm_version
+                .clone()
+                .unwrap_or_else(|| "absent (written before versions were recorded)".into()),
         ),
+        ("git_commit", m.git_commit.clone().unwrap_or_else(|| "absent".into())),
         ("shard", f.shard.map_or("absent (not a shard)".into(), |s| format!("of {} shards", s.count))),
     ]
 }

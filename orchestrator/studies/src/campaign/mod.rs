@@ -11,6 +11,7 @@
 //! - [`figures`]: the figures (PNG and SVG);
 //! - [`claims`]: each of the paper's claims checked; [`report`]: `REPORT.md`;
 //! - [`outputs`]: the pre-flight check of a campaign folder, and writing its outputs;
+//! - [`progress`]: a bar on a terminal, a plain line every 10 s in a log;
 //! - [`error`]: why a campaign command failed.
 //!
 //! An output folder holds `campaign.json` (what was asked), `trials.csv`, `tables/`,
@@ -27,6 +28,7 @@ pub mod manifest;
 pub mod merge;
 pub mod outputs;
 pub mod paper;
+pub mod progress;
 pub mod report;
 pub mod rows;
 pub mod runner;
@@ -100,7 +102,8 @@ pub fn reproduce(c: &Campaign) -> Result<Outcome, CampaignError> {
         replicates: c.replicates,
         duration_s: c.duration_s,
         shard: c.shard.map(|s| format!("{}/{}", s.index, s.count)),
-        version: Some(manifest::VERSION.to_string()),
+        swarm_version: Some(manifest::VERSION.to_string()),
+        git_commit: Some(swarm_orchestrator::provenance::GIT_COMMIT.to_string()),
     };
     check_same_campaign(&c.out, &manifest)?;
     manifest.write(&c.out).map_err(RunError::Manifest)?;
@@ -115,12 +118,20 @@ pub fn reproduce(c: &Campaign) -> Result<Outcome, CampaignError> {
     Ok(Outcome { run, outputs })
 }
 
-/// Refuses to add trials of another length or shard to the campaign already in `out`.
+/// Refuses to add trials of another build, length or shard to the campaign already in
+/// `out`.
 fn check_same_campaign(out: &Path, manifest: &Manifest) -> Result<(), InputError> {
     if let Some(old) = Manifest::read(out)? {
-        if let Some(v) = old.version.filter(|v| Some(v) != manifest.version.as_ref()) {
-            // its trials may differ from this version's: adding to them would mix the two
-            return Err(InputError::OtherVersion { out: out.to_path_buf(), old: v, new: manifest::VERSION });
+        if old.git_commit.is_none() {
+            return Err(InputError::BeforeProvenance { dir: out.to_path_buf(), writer: old.writer() });
+        }
+        if old.swarm_version != manifest.swarm_version || old.git_commit != manifest.git_commit {
+            // its trials may differ from this build's: adding to them would mix the two
+            return Err(InputError::OtherVersion {
+                out: out.to_path_buf(),
+                old: old.writer(),
+                new: manifest.writer(),
+            });
         }
         if old.duration_s != manifest.duration_s || old.shard != manifest.shard {
             return Err(InputError::OtherCampaign {

@@ -1,7 +1,7 @@
 //! The strict reading of a trials file for `swarm merge`: line 1 is the header, and every
-//! other line is a complete row of a trial of the campaign (a known key, a seed of its
-//! replicates, one entry per robot in each slot list, numbers that fit and are finite);
-//! anything else is refused, naming the file, the line and the field.
+//! other line is a complete row of a trial of the campaign (a known key with its own
+//! columns, a seed of its replicates, one entry per robot in each slot list, numbers that
+//! fit and are finite); anything else is refused, naming the file, the line and the field.
 //!
 //! (Resuming a campaign reads leniently instead, [`super::store::read`]: there a torn last
 //! line is the expected trace of a killed run, and its trial simply runs again.)
@@ -11,7 +11,7 @@ use std::path::Path;
 use std::str::FromStr;
 
 use super::error::{InputError, MergeError};
-use super::store::{TrialRow, HEADER};
+use super::store::{csv_fields, KeyColumns, TrialRow, COLUMNS, HEADER, OLD_HEADER};
 
 /// The rows of the trials file `file` with their line numbers (none if the file is absent:
 /// a shard that finished no trial). `robots` gives each scenario key of the campaign its
@@ -30,6 +30,12 @@ pub fn read_strict(
     let mut lines = text.lines();
     match lines.next() {
         Some(h) if h == HEADER => {}
+        Some(h) if h == OLD_HEADER => {
+            return Err(bad(
+                1,
+                "the layout written before campaigns recorded `git_commit` (one packed `key`, space-separated lists): run the campaign again with this version".into(),
+            ))
+        }
         Some(h) => return Err(bad(1, format!("expected the header `{HEADER}`, got `{}`", clip(h)))),
         None => return Err(bad(1, format!("empty file: expected the header `{HEADER}`"))),
     }
@@ -53,17 +59,14 @@ fn whole<T: FromStr>(field: &str, s: &str, max: u64) -> Result<T, String> {
     s.parse().map_err(|_| format!("`{field}` is `{}`: not a whole number in [0, {max}]", clip(s)))
 }
 
-fn wholes<T: FromStr>(field: &str, s: &str, max: u64) -> Result<Vec<T>, String> {
-    s.split_whitespace().map(|t| whole(field, t, max)).collect()
+/// A JSON array of `T` (whole numbers, booleans), or what is wrong with it.
+fn list<T: serde::de::DeserializeOwned>(field: &str, s: &str, what: &str) -> Result<Vec<T>, String> {
+    serde_json::from_str(s).map_err(|_| format!("`{field}` is `{}`: not a JSON array of {what}", clip(s)))
 }
 
 fn finite(field: &str, s: &str) -> Result<Vec<f64>, String> {
-    s.split_whitespace()
-        .map(|t| match t.parse::<f64>() {
-            Ok(v) if v.is_finite() => Ok(v),
-            _ => Err(format!("`{field}` holds `{}` where a finite number is required", clip(t))),
-        })
-        .collect()
+    // serde_json refuses NaN and infinities, which JSON cannot spell
+    list(field, s, "finite numbers")
 }
 
 fn slots<T>(field: &str, v: Vec<T>, robots: usize) -> Result<Vec<T>, String> {
@@ -77,38 +80,50 @@ fn slots<T>(field: &str, v: Vec<T>, robots: usize) -> Result<Vec<T>, String> {
 /// One line as a row of the campaign, or what is wrong with it.
 fn parse(line: &str, robots: &HashMap<String, usize>, replicates: u64) -> Result<TrialRow, String> {
     let names: Vec<&str> = HEADER.split(',').collect();
-    let f: Vec<&str> = line.split(',').collect();
-    if f.len() != names.len() {
-        return Err(format!("{} fields, expected {} (`{HEADER}`)", f.len(), names.len()));
+    let f = csv_fields(line).ok_or("an unterminated quote")?;
+    if f.len() != COLUMNS {
+        return Err(format!("{} fields, expected {COLUMNS} (`{HEADER}`)", f.len()));
     }
-    let n = *robots.get(f[0]).ok_or_else(|| {
-        format!("unknown trial key `{}`: not a scenario of this campaign's experiments", clip(f[0]))
+    let n = *robots.get(&f[0]).ok_or_else(|| {
+        format!("unknown trial key `{}`: not a scenario of this campaign's experiments", clip(&f[0]))
     })?;
-    let seed: u64 = whole("seed", f[1], u64::MAX)?;
+    let k = KeyColumns::of(&f[0])
+        .ok_or_else(|| format!("trial key `{}` has no ALG-ARENA-nN part", clip(&f[0])))?;
+    let want =
+        [k.experiment, k.algorithm, k.arena, k.robots.to_string(), k.variant, k.d0.unwrap_or_default()];
+    for (i, w) in want.iter().enumerate() {
+        if f[1 + i] != *w {
+            return Err(format!(
+                "`{}` is `{}`, but the key `{}` says `{w}`",
+                names[1 + i],
+                clip(&f[1 + i]),
+                f[0]
+            ));
+        }
+    }
+    let seed: u64 = whole("seed", &f[7], u64::MAX)?;
     if !(1..=replicates).contains(&seed) {
         return Err(format!("`seed` is {seed}: outside 1..={replicates}, the campaign's replicates"));
     }
-    let total: u32 = whole("total_resources", f[2], u32::MAX.into())?;
-    let resources: Vec<u32> = slots("resources_per_slot", wholes(names[3], f[3], u32::MAX.into())?, n)?;
+    let total: u32 = whole("total_resources", &f[8], u32::MAX.into())?;
+    let resources: Vec<u32> =
+        slots("resources_per_slot", list(names[9], &f[9], "whole numbers in [0, 4294967295]")?, n)?;
     if resources.iter().map(|&r| u64::from(r)).sum::<u64>() != u64::from(total) {
         return Err(format!("`total_resources` is {total}, not the sum of `resources_per_slot`"));
     }
-    let afflicted: Vec<u8> = slots("afflicted", wholes(names[4], f[4], 1)?, n)?;
-    if afflicted.iter().any(|&a| a > 1) {
-        return Err("`afflicted` holds a value other than 0 or 1".into());
-    }
+    let afflicted: Vec<bool> = slots("afflicted", list(names[10], &f[10], "true or false")?, n)?;
     let mut counts = [0u64; 7];
     for (k, c) in counts.iter_mut().enumerate() {
-        *c = whole(names[7 + k], f[7 + k], u64::MAX)?;
+        *c = whole(names[13 + k], &f[13 + k], u64::MAX)?;
     }
     Ok(TrialRow {
         key: f[0].to_string(),
         seed,
         total_resources: total,
         resources,
-        afflicted: afflicted.into_iter().map(|a| a == 1).collect(),
-        motor_deltas: finite(names[5], f[5])?,
-        sensor_deltas: finite(names[6], f[6])?,
+        afflicted,
+        motor_deltas: finite(names[11], &f[11])?,
+        sensor_deltas: finite(names[12], &f[12])?,
         counts,
     })
 }
@@ -118,28 +133,42 @@ mod tests {
     use super::*;
 
     fn robots() -> HashMap<String, usize> {
-        HashMap::from([("k".to_string(), 2)])
+        HashMap::from([("bases/gpf-open-n2/none".to_string(), 2)])
     }
 
     #[test]
     fn a_row_of_the_campaign_parses_and_every_flaw_is_named() {
-        let ok = "k,1,3,1 2,0 1,0.5,,1,0,0,0,0,0,0";
-        assert_eq!(parse(ok, &robots(), 2).unwrap().resources, [1, 2]);
+        let k = "bases/gpf-open-n2/none,bases,gpf,open,2,none,";
+        let row = |rest: &str| format!("{k}{rest}");
+        let ok = row(r#",1,3,"[1,2]","[false,true]","[0.5]","[]",1,0,0,0,0,0,0"#);
+        assert_eq!(parse(&ok, &robots(), 2).unwrap().resources, [1, 2]);
         for (line, says) in [
-            ("k,1,3,1 2,0 1,0.5,,1,0,0,0,0,0", "13 fields"),
-            ("x,1,3,1 2,0 1,0.5,,1,0,0,0,0,0,0", "unknown trial key `x`"),
-            ("k,3,3,1 2,0 1,0.5,,1,0,0,0,0,0,0", "outside 1..=2"),
-            ("k,1,99999999999,1 2,0 1,0.5,,1,0,0,0,0,0,0", "`total_resources` is `99999999999`"),
-            ("k,1,NaN,1 2,0 1,0.5,,1,0,0,0,0,0,0", "`total_resources` is `NaN`"),
-            ("k,1,3,3,0 1,0.5,,1,0,0,0,0,0,0", "1 slots"),
-            ("k,1,4,1 2,0 1,0.5,,1,0,0,0,0,0,0", "not the sum"),
-            ("k,1,3,1 2,0 2,0.5,,1,0,0,0,0,0,0", "other than 0 or 1"),
-            ("k,1,3,1 2,0 1,NaN,,1,0,0,0,0,0,0", "`motor_deltas` holds `NaN`"),
-            ("k,1,3,1 2,0 1,0.5,inf,1,0,0,0,0,0,0", "`sensor_deltas` holds `inf`"),
-            ("k,1,3,1 2,0 1,0.5,,-1,0,0,0,0,0,0", "`detections` is `-1`"),
+            (row(r#",1,3,"[1,2]","[false,true]","[0.5]","[]",1,0,0,0,0,0"#), "19 fields"),
+            (ok.replace(",gpf,open,2,", ",lpf,open,2,"), "`algorithm` is `lpf`, but the key"),
+            (row(r#",3,3,"[1,2]","[false,true]","[0.5]","[]",1,0,0,0,0,0,0"#), "outside 1..=2"),
+            (
+                row(r#",1,99999999999,"[1,2]","[false,true]","[0.5]","[]",1,0,0,0,0,0,0"#),
+                "`total_resources` is `99999999999`",
+            ),
+            (
+                row(r#",1,NaN,"[1,2]","[false,true]","[0.5]","[]",1,0,0,0,0,0,0"#),
+                "`total_resources` is `NaN`",
+            ),
+            (row(r#",1,3,"[3]","[false,true]","[0.5]","[]",1,0,0,0,0,0,0"#), "1 slots"),
+            (row(r#",1,4,"[1,2]","[false,true]","[0.5]","[]",1,0,0,0,0,0,0"#), "not the sum"),
+            (row(r#",1,3,"[1,2]","[0,2]","[0.5]","[]",1,0,0,0,0,0,0"#), "`afflicted` is `[0,2]`"),
+            (row(r#",1,3,"[1,2]","[false,true]","[NaN]","[]",1,0,0,0,0,0,0"#), "`motor_deltas` is `[NaN]`"),
+            (
+                row(r#",1,3,"[1,2]","[false,true]","[0.5]","[1e999]",1,0,0,0,0,0,0"#),
+                "`sensor_deltas` is `[1e999]`",
+            ),
+            (row(r#",1,3,"[1,2]","[false,true]","[0.5]","[]",-1,0,0,0,0,0,0"#), "`detections` is `-1`"),
+            (row(r#",1,3,"[1,2"#), "unterminated quote"),
         ] {
-            let e = parse(line, &robots(), 2).unwrap_err();
+            let e = parse(&line, &robots(), 2).unwrap_err();
             assert!(e.contains(says), "{line}: {e}");
         }
+        let x = ok.replacen("bases/gpf-open-n2/none", "x", 1);
+        assert!(parse(&x, &robots(), 2).unwrap_err().contains("unknown trial key `x`"));
     }
 }

@@ -10,9 +10,8 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::mpsc;
 use std::time::Instant;
 
-use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-
 use super::experiments::Job;
+use super::progress::Progress;
 use super::store::{self, StoreError, TrialRow};
 use crate::files::FileError;
 use swarm_orchestrator::{run_trial, RunOptions};
@@ -66,17 +65,7 @@ pub fn run(
     let todo: Vec<&Job> = jobs.iter().filter(|j| !done.contains(&(j.key.clone(), j.seed))).collect();
     let mut summary = RunSummary { skipped: jobs.len() - todo.len(), ..Default::default() };
     let mut file = store::open_append(trials_path)?;
-    let bar = ProgressBar::with_draw_target(
-        Some(todo.len() as u64),
-        if progress { ProgressDrawTarget::stderr() } else { ProgressDrawTarget::hidden() },
-    );
-    bar.set_style(
-        ProgressStyle::with_template(
-            "{elapsed_precise} [{bar:40}] {pos}/{len} trials, {per_sec}, ETA {eta}  {msg}",
-        )
-        .expect("a valid template")
-        .progress_chars("=> "),
-    );
+    let mut bar = Progress::new(progress, todo.len() as u64, "trials");
     let next = AtomicUsize::new(0);
     let (tx, rx) = mpsc::channel::<Result<TrialRow, Failure>>();
     std::thread::scope(|scope| -> Result<(), StoreError> {
@@ -106,16 +95,16 @@ pub fn run(
                     summary.ran += 1;
                 }
                 Err(f) => {
-                    bar.println(format!("trial failed: scenario {} seed {}: {}", f.key, f.seed, f.error));
+                    bar.println(&format!("trial failed: scenario {} seed {}: {}", f.key, f.seed, f.error));
                     summary.failures.push(f);
-                    bar.set_message(format!("{} failed", summary.failures.len()));
+                    bar.set_note(format!("{} failed", summary.failures.len()));
                 }
             }
             bar.inc(1);
         }
         Ok(())
     })?;
-    bar.finish_and_clear();
+    bar.finish();
     summary.wall_s = started.elapsed().as_secs_f64();
     Ok(summary)
 }

@@ -19,6 +19,18 @@ pub fn num(v: Option<f64>) -> String {
     v.map_or("-".into(), |v| format!("{}", (v * 100.0).round() / 100.0))
 }
 
+/// A number as the CSV tables hold it: rounded as [`num`] rounds it, an empty cell for
+/// none (pandas reads it as NaN, and the column stays numeric).
+pub fn csv_num(v: Option<f64>) -> String {
+    v.map_or(String::new(), |v| num(Some(v)))
+}
+
+/// A percentage as the CSV tables hold it: a whole number, signed only when negative, an
+/// empty cell for none.
+pub fn csv_pct(v: Option<f64>) -> String {
+    v.map_or(String::new(), |v| format!("{}", v.round() + 0.0))
+}
+
 /// A percentage as Table AAPD prints it: `+64`, `-6`, `--` for none.
 pub fn pct_cell(v: Option<f64>) -> String {
     match v {
@@ -57,7 +69,7 @@ fn deltas_table(d: &Deltas) -> (String, String) {
                 );
             }
             None => {
-                csv += &format!("{kind},0,-,-,-,{paper}\n");
+                csv += &format!("{kind},0,,,,{paper}\n");
                 md += &format!("| {kind} | 0 | - | - | {paper} |\n");
             }
         }
@@ -79,14 +91,14 @@ fn aapd_table(rows: &[AapdRow]) -> (String, String) {
             experiments::alg_name(s.algorithm),
             experiments::arena_name(s.arena),
             s.robots,
-            num(a.tp),
-            num(a.tr),
-            num(a.best_tr_star.map(|b| b.0)),
-            a.best_tr_star.map_or("-".into(), |b| format!("{:.1}", b.1)),
-            pct_cell(a.vs_tr),
-            pct_cell(ptr),
-            pct_cell(a.vs_tr_star),
-            pct_cell(pstar),
+            csv_num(a.tp),
+            csv_num(a.tr),
+            csv_num(a.best_tr_star.map(|b| b.0)),
+            a.best_tr_star.map_or(String::new(), |b| format!("{:.1}", b.1)),
+            csv_pct(a.vs_tr),
+            csv_pct(ptr),
+            csv_pct(a.vs_tr_star),
+            csv_pct(pstar),
             a.trials
         );
         md += &format!(
@@ -109,7 +121,7 @@ fn sizes_table(cells: &[SizesCell]) -> (String, String) {
     let mut csv = String::from("suppression,exchange,algorithm,arena,robots,motor_detections,motor_q1,motor_median,motor_q3,sensor_detections,sensor_q1,sensor_median,sensor_q3,fault_free_detections,fault_free_robot_hours,false_per_10_robot_hours,trials\n");
     let quartiles = |v: &[f64]| match summary(v) {
         Some(s) => format!("{},{:.3},{:.3},{:.3}", s.count, s.q1, s.median, s.q3),
-        None => "0,-,-,-".into(),
+        None => "0,,,".into(),
     };
     let med = |v: &[f64]| median_f64(v).map_or("-".into(), |m| format!("{m:.2}"));
     let mut md = String::from("Median delta of AAPD's detections in degrading swarms (T_P, every coefficient p ~ U[0.01, 0.15]) and detections per 10 robot-hours in fault-free swarms (all false), per suppression variant.\n\n| exchange | setup |");
@@ -132,7 +144,7 @@ fn sizes_table(cells: &[SizesCell]) -> (String, String) {
             quartiles(&c.sensor),
             c.false_detections,
             c.robot_hours,
-            c.false_per_10_robot_hours().map_or("-".into(), |v| format!("{v:.2}")),
+            c.false_per_10_robot_hours().map_or(String::new(), |v| format!("{v:.2}")),
             c.trials,
         );
     }
@@ -203,11 +215,11 @@ fn bases_table(agg: &Aggregate) -> (String, String) {
             experiments::arena_name(s.arena),
             s.robots,
             BASES_FAULTS[c.faults],
-            num(c.r),
+            csv_num(c.r),
             pr,
-            num(c.r_star),
-            ps.map_or("-".into(), |v| v.to_string()),
-            num(c.total),
+            csv_num(c.r_star),
+            csv_num(ps),
+            csv_num(c.total),
             c.trials
         );
     }
@@ -251,8 +263,8 @@ fn sweep_table(agg: &Aggregate) -> (String, String) {
             s.robots,
             if p.predictive { "T_P*" } else { "T_R*" },
             p.d0,
-            num(p.median),
-            num(p.total),
+            csv_num(p.median),
+            csv_num(p.total),
             p.trials
         );
     }
@@ -297,5 +309,10 @@ mod tests {
         assert_eq!(pct_cell(Some(-6.0)), "-6");
         assert_eq!(pct_cell(Some(-0.2)), "0");
         assert_eq!(num(Some(7.5)), "7.5");
+        assert_eq!((csv_num(None), csv_num(Some(0.52750000001))), (String::new(), "0.53".to_string()));
+        assert_eq!(
+            [csv_pct(Some(450.2)), csv_pct(Some(-6.0)), csv_pct(Some(-0.2)), csv_pct(None)],
+            ["450", "-6", "0", ""]
+        );
     }
 }

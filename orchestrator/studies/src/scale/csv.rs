@@ -1,10 +1,33 @@
-//! `scale.csv` and `trade-off.csv`: rows of serialisable structs as CSV.
+//! `scale.csv` and `trade-off.csv`: rows of serialisable structs as CSV, tidy for pandas:
+//! an empty cell for none, floats to six significant digits (a measurement holds no more;
+//! `0.5275000000000001` is `0.5275`), a list as a quoted JSON array (`"[0.445,0.8625]"`).
 
-fn csv_value(v: &serde_json::Value) -> String {
+use serde_json::Value;
+
+/// `v` to six significant digits, printed as the shortest decimal that reads back as it.
+pub fn round6(v: f64) -> f64 {
+    if v.is_finite() {
+        format!("{v:.5e}").parse().unwrap_or(v)
+    } else {
+        v
+    }
+}
+
+/// Whole numbers as they are, other numbers through [`round6`], inside arrays too.
+fn rounded(v: &Value) -> Value {
     match v {
-        serde_json::Value::Null => String::new(),
-        serde_json::Value::String(s) => s.replace(',', ";"),
-        serde_json::Value::Array(a) => a.iter().map(csv_value).collect::<Vec<_>>().join(" "),
+        Value::Number(n) if n.is_f64() => n.as_f64().map_or(Value::Null, |f| Value::from(round6(f))),
+        Value::Array(a) => Value::Array(a.iter().map(rounded).collect()),
+        other => other.clone(),
+    }
+}
+
+fn csv_value(v: &Value) -> String {
+    match rounded(v) {
+        Value::Null => String::new(),
+        Value::String(s) if s.contains([',', '"', '\n']) => format!("\"{}\"", s.replace('"', "\"\"")),
+        Value::String(s) => s,
+        a @ Value::Array(_) => format!("\"{a}\""),
         other => other.to_string(),
     }
 }
@@ -44,5 +67,16 @@ mod tests {
         let csv = to_csv(&[p.clone(), p]);
         assert_eq!(csv.lines().count(), 3);
         assert!(csv.starts_with("transport,exchange,range_m,n,seed,"), "{csv}");
+    }
+
+    #[test]
+    fn cells_are_tidy() {
+        let v = |j: &str| csv_value(&serde_json::from_str(j).unwrap());
+        assert_eq!(v("0.5275000000000001"), "0.5275");
+        assert_eq!(v("[0.445, 0.8625]"), "\"[0.445,0.8625]\"");
+        assert_eq!(v("null"), "");
+        assert_eq!(v("12"), "12");
+        assert_eq!(v("1271.069674616332"), "1271.07");
+        assert_eq!(v("\"a,b\""), "\"a,b\"");
     }
 }
