@@ -13,14 +13,13 @@ mod summary;
 
 use std::process::ExitCode;
 
-use clap::Parser;
 use swarm_protocol::scenario::DEFAULT_SCENARIO_TOML;
 
-use args::{Cli, Command};
+use args::Command;
 use error::CliError;
 
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    let cli = args::parse();
     let g = cli.globals();
     let outcome = match &cli.command {
         Command::Run(args) => commands::run::run(args, g),

@@ -17,6 +17,20 @@ pub use self::run::{NoiseArg, RunArgs};
 pub use self::scale::{BenchArgs, ScaleArgs};
 pub use self::viz::{ExportArgs, RenderArgs, ReplayArgs};
 
+/// The command line, its `--version` naming the git commit of the build as well.
+pub fn command() -> clap::Command {
+    use clap::CommandFactory;
+    let p = swarm_orchestrator::provenance::Provenance::current();
+    Cli::command().version(format!("{} (commit {})", p.swarm_version, p.git_commit))
+}
+
+/// The parsed command line (exits 2 with clap's message on bad input).
+pub fn parse() -> Cli {
+    use clap::FromArgMatches;
+    let matches = command().get_matches();
+    Cli::from_arg_matches(&matches).unwrap_or_else(|e| e.exit())
+}
+
 /// The file name that means standard output in an output flag (`--out -`).
 pub const STDOUT: &str = "-";
 

@@ -30,8 +30,22 @@ pub struct ReplayArgs {
     #[arg(value_name = "FILE.mcap")]
     pub recording: PathBuf,
     /// The HTML page to write (`-`: standard output).
-    #[arg(long, alias = "html", value_name = "OUT.html", value_parser = super::out_path)]
-    pub out: PathBuf,
+    #[arg(long, value_name = "OUT.html", value_parser = super::out_path)]
+    pub out: Option<PathBuf>,
+    /// The older spelling of `--out`.
+    #[arg(long, hide = true, conflicts_with = "out", value_name = "OUT.html", value_parser = super::out_path)]
+    pub html: Option<PathBuf>,
+}
+
+impl ReplayArgs {
+    /// The page's flag, as typed, and path; `None` if neither is given.
+    pub fn page(&self) -> Option<(&'static str, &std::path::Path)> {
+        match (&self.out, &self.html) {
+            (Some(p), _) => Some(("--out", p)),
+            (None, Some(p)) => Some(("--html", p)),
+            (None, None) => None,
+        }
+    }
 }
 
 /// `swarm export` arguments.

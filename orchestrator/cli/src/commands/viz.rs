@@ -53,16 +53,22 @@ pub fn render(args: &RenderArgs) -> Result<(), CliError> {
 
 /// `swarm replay`: the HTML replay.
 pub fn replay(args: &ReplayArgs) -> Result<(), CliError> {
-    super::check_outputs(&[("--out", Some(&args.out))])?;
+    let (flag, out) = args.page().ok_or_else(|| {
+        CliError::Input(
+            "missing the page to write: --out OUT.html (or its older spelling --html; - for standard output)"
+                .into(),
+        )
+    })?;
+    super::check_outputs(&[(flag, Some(out))])?;
     let recording = load_recording(&args.recording)?;
     let html = swarm_viz::replay::html(&recording);
-    super::write_output("--out", &args.out, html.as_bytes())?;
-    if !crate::args::is_stdout(&args.out) {
+    super::write_output(flag, out, html.as_bytes())?;
+    if !crate::args::is_stdout(out) {
         println!(
             "replay of {:.1} s ({} frames) written to {}",
             recording.duration_s(),
             recording.frames.len(),
-            args.out.display()
+            out.display()
         );
     }
     Ok(())
