@@ -233,3 +233,21 @@ fn quiet_and_no_progress_are_global_and_completions_and_man_print() {
     let o = swarm(&["completions", "tcsh"]);
     assert_eq!(o.status.code(), Some(2));
 }
+
+#[test]
+fn the_committed_campaign_and_study_csvs_are_tidy() {
+    let root = repo_root();
+    let mut files = vec![root.join("docs/results/trials.csv")];
+    for dir in ["docs/results/tables", "docs/communication"] {
+        for e in std::fs::read_dir(root.join(dir)).unwrap() {
+            let p = e.unwrap().path();
+            if p.extension().is_some_and(|x| x == "csv") {
+                files.push(p);
+            }
+        }
+    }
+    assert!(files.len() >= 10, "{files:?}");
+    for f in files {
+        assert_tidy_csv(&f, &[]);
+    }
+}
