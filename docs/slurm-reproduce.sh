@@ -8,8 +8,9 @@
 #     "target/release/swarm merge campaign/shard-* --out campaign/merged"
 #
 # A task that is preempted or times out can simply be requeued (`scontrol requeue`): it
-# skips the trials its folder already holds. Every task must use the same --replicates
-# and --duration, or `swarm merge` refuses the folders.
+# skips the trials its folder already holds. Every task must use the same --seeds,
+# --duration and swarm build, or `swarm merge` refuses the folders. The log gets a
+# progress line every 10 s.
 #SBATCH --job-name=swarm-reproduce
 #SBATCH --array=1-8
 #SBATCH --cpus-per-task=4
@@ -23,8 +24,7 @@ CAMPAIGN=${CAMPAIGN:-campaign}
 REPLICATES=${REPLICATES:-10}
 
 "$SWARM" reproduce all \
-  --replicates "$REPLICATES" \
+  --seeds "1..=$REPLICATES" \
   --jobs "${SLURM_CPUS_PER_TASK:-1}" \
   --shard "${SLURM_ARRAY_TASK_ID}/${SLURM_ARRAY_TASK_COUNT}" \
-  --out "$CAMPAIGN/shard-${SLURM_ARRAY_TASK_ID}" \
-  --no-progress
+  --out "$CAMPAIGN/shard-${SLURM_ARRAY_TASK_ID}"

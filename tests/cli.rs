@@ -126,3 +126,39 @@ fn run_takes_the_exchange_policy_and_refuses_a_bad_range_naming_the_flag() {
     );
     std::fs::remove_dir_all(dir).unwrap();
 }
+
+#[test]
+fn studies_take_seeds_as_a_range_from_one_and_the_older_spellings_still_parse() {
+    assert_input_error(
+        &["reproduce", "table-bases", "--seeds", "2..=5"],
+        &["--seeds", "1..=S with S in [1, 1000]"],
+    );
+    assert_input_error(&["reproduce", "table-bases", "--seeds", "1..=1001"], &["--seeds", "1..=S"]);
+    assert_input_error(&["scale", "--seeds", "0"], &["--seeds", "1..=S"]);
+    assert_input_error(&["scale", "--trade-off-seeds", "3..=4"], &["--trade-off-seeds", "1..=S"]);
+    assert_input_error(&["reproduce", "--seeds", "1..=2", "--replicates", "2"], &["--replicates", "--seeds"]);
+    let dir = scratch("cli-seeds");
+    let (a, b) = (dir.join("a"), dir.join("b"));
+    let run = |out: &std::path::Path, seeds: [&str; 2]| {
+        let o = swarm(&[
+            "reproduce",
+            "aapd-deltas",
+            seeds[0],
+            seeds[1],
+            "--duration",
+            "5",
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        String::from_utf8(o.stdout).unwrap()
+    };
+    assert!(run(&a, ["--seeds", "1..=2"]).starts_with("4 trials run"));
+    assert!(run(&b, ["--replicates", "2"]).starts_with("4 trials run"));
+    assert_eq!(std::fs::read(a.join("trials.csv")).unwrap(), std::fs::read(b.join("trials.csv")).unwrap());
+    let help = String::from_utf8(swarm(&["reproduce", "--help"]).stdout).unwrap();
+    assert!(help.contains("--seeds <1..=R>") && !help.contains("--replicates"), "{help}");
+    let help = String::from_utf8(swarm(&["run", "--help"]).stdout).unwrap();
+    assert!(help.contains("default: ipc for one trial"), "the transport rule is stated: {help}");
+    std::fs::remove_dir_all(dir).unwrap();
+}

@@ -16,7 +16,8 @@ pub struct LearnArgs {
     /// Base scenario (its detector timing, add rule, arena and swarm size are used).
     #[arg(long, value_name = "FILE.toml")]
     pub config: Option<PathBuf>,
-    /// Learning seeds: A..=B, A-B or a comma list. Keep them apart from evaluation seeds.
+    /// Learning seeds: A..=B (or A-B, or a comma list). Keep them apart from evaluation
+    /// seeds (1..=1000).
     #[arg(long, default_value = "1001..=1010", value_parser = parse_seeds, allow_hyphen_values = true)]
     pub seeds: SeedList,
     /// Label a motor signature faulty when --motor-above < min(d_l, d_r) < this.

@@ -24,6 +24,23 @@ where
     }
 }
 
+/// A parser of the seeds of a study whose seeds run from 1, `--seeds 1..=S`, as the last
+/// seed `S` in `[1, max]`; a bare `S` (the older spelling) means the same.
+pub fn seeds_from_one(max: u64) -> impl Fn(&str) -> Result<u64, String> + Clone {
+    move |s: &str| {
+        let accepted = format!("1..=S with S in [1, {max}] (the study's seeds run from 1)");
+        let last = match s.split_once("..=") {
+            Some((a, b)) if a.trim() == "1" => b.trim(),
+            Some(_) => return Err(format!("got `{s}`; accepted: {accepted}")),
+            None => s.trim(),
+        };
+        match last.parse::<u64>() {
+            Ok(v) if (1..=max).contains(&v) => Ok(v),
+            _ => Err(format!("got `{s}`; accepted: {accepted}")),
+        }
+    }
+}
+
 /// A number of seconds in `(0, 86400]` (a trial of at most a day, as `trial.duration_s`).
 pub fn seconds(s: &str) -> Result<f64, String> {
     let accepted = "seconds in (0, 86400]";
@@ -72,6 +89,16 @@ mod tests {
         assert_eq!(seed("-1").unwrap_err(), "got -1; accepted: an integer in [0, 18446744073709551615]");
         let jobs = int_in(1usize, 1024, "");
         assert!(jobs("0").is_err() && jobs("1024").is_ok());
+    }
+
+    #[test]
+    fn seeds_run_from_one() {
+        let seeds = seeds_from_one(1000);
+        assert_eq!(seeds("1..=10"), Ok(10));
+        assert_eq!(seeds("10"), Ok(10));
+        for bad in ["0", "2..=5", "1..=0", "1..=1001", "x", "-1"] {
+            assert!(seeds(bad).unwrap_err().contains("1..=S with S in [1, 1000]"), "{bad}");
+        }
     }
 
     #[test]

@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use clap::ValueEnum;
 use swarm_orchestrator::Transport;
 
-use super::num::{int_in, seconds};
+use super::num::{int_in, seconds, seeds_from_one};
 
 /// The most trials run at once: far more threads than cores only cost memory (each
 /// holds a world).
@@ -40,9 +40,12 @@ pub struct ReproduceArgs {
     /// Which experiment(s).
     #[arg(value_enum, default_value = "all")]
     pub what: Vec<ExperimentArg>,
-    /// Replicates per scenario: seeds 1..=R, R in [1, 1000] (seeds above 1000 are for
-    /// learning) [default: 10, the paper's; 2 with --quick].
-    #[arg(long, value_name = "R", allow_hyphen_values = true, value_parser = int_in(1u64, 1000, "seeds above 1000 are for learning"))]
+    /// Seeds of every scenario, 1..=R (R replicates), R in [1, 1000] (seeds above 1000
+    /// are for learning) [default: 1..=10, the paper's; 1..=2 with --quick].
+    #[arg(long, value_name = "1..=R", allow_hyphen_values = true, value_parser = seeds_from_one(1000))]
+    pub seeds: Option<u64>,
+    /// The older spelling of `--seeds 1..=R`.
+    #[arg(long, hide = true, conflicts_with = "seeds", value_name = "R", allow_hyphen_values = true, value_parser = int_in(1u64, 1000, "seeds above 1000 are for learning"))]
     pub replicates: Option<u64>,
     /// Trials run at once, in [1, 1024] [default: every core].
     #[arg(long, value_name = "J", allow_hyphen_values = true, value_parser = int_in(1usize, MAX_JOBS, ""))]
@@ -59,8 +62,9 @@ pub struct ReproduceArgs {
     /// Run only the K-th of N disjoint slices; combine the folders with `swarm merge`.
     #[arg(long, value_name = "K/N", allow_hyphen_values = true, value_parser = swarm_studies::campaign::shard::parse_shard)]
     pub shard: Option<swarm_studies::campaign::shard::Shard>,
-    /// How the world and the agents talk.
-    #[arg(long, value_enum, default_value_t = Transport::Inproc)]
+    /// How the world and the agents talk [default: inproc: a study runs its trials in
+    /// this process (the same results as ipc, which one trial defaults to)].
+    #[arg(long, value_enum, default_value_t = Transport::Inproc, hide_default_value = true)]
     pub transport: Transport,
 }
 

@@ -79,8 +79,9 @@ pub struct RunArgs {
     /// hardware-based reference); other levels go in the `[noise]` section of --config.
     #[arg(long, value_enum, value_name = "LEVEL")]
     pub noise: Option<NoiseArg>,
-    /// How the world and the agents talk [default: ipc, one process per robot; --record
-    /// needs inproc and says so].
+    /// How the world and the agents talk [default: ipc for one trial (one process per
+    /// robot); studies of many trials (reproduce, learn-y) run inproc; --record runs inproc,
+    /// saying so: the recorder reads the world in this process; the results are the same].
     #[arg(long, value_enum)]
     pub transport: Option<Transport>,
     /// ipc: an agent silent for this many wall-clock milliseconds is treated as dead, in

@@ -7,7 +7,7 @@ use swarm_protocol::scenario::Suppression;
 use swarm_protocol::scenario::MAX_ROBOTS;
 use swarm_protocol::Exchange;
 
-use super::num::{int_in, seconds};
+use super::num::{int_in, seconds, seeds_from_one};
 
 /// The most seeds per grid point (as `swarm reproduce --replicates`).
 const MAX_SEEDS: u64 = 1000;
@@ -32,8 +32,9 @@ pub struct ScaleArgs {
     /// Swarm sizes of the grid, comma-separated (each in [1, 1000]).
     #[arg(long, value_delimiter = ',', default_values_t = [5u32, 10, 20, 50, 100, 200], allow_hyphen_values = true, value_parser = int_in(1u32, MAX_ROBOTS, ""))]
     pub robots: Vec<u32>,
-    /// Transports of the grid, comma-separated.
-    #[arg(long, value_enum, value_delimiter = ',', default_values_t = [Transport::Ipc, Transport::Inproc])]
+    /// Transports of the grid, comma-separated (the study compares them) [default:
+    /// ipc,inproc].
+    #[arg(long, hide_default_value = true, value_enum, value_delimiter = ',', default_values_t = [Transport::Ipc, Transport::Inproc])]
     pub transport: Vec<Transport>,
     /// Window-exchange policies, comma-separated.
     #[arg(long, value_enum, value_delimiter = ',', default_values_t = [Exchange::Global, Exchange::Local])]
@@ -41,8 +42,8 @@ pub struct ScaleArgs {
     /// Radio ranges R_c of the local policy, metres, comma-separated (each in (0, 100000]).
     #[arg(long = "range", value_name = "R_C", value_delimiter = ',', default_values_t = [5.0], allow_hyphen_values = true)]
     pub ranges: Vec<f64>,
-    /// Seeds 1..=S per grid point, S in [1, 1000].
-    #[arg(long, value_name = "S", default_value_t = 3, allow_hyphen_values = true, value_parser = int_in(1u64, MAX_SEEDS, ""))]
+    /// Seeds of every grid point, 1..=S, S in [1, 1000] [default: 1..=3].
+    #[arg(long, value_name = "1..=S", default_value_t = 3, hide_default_value = true, allow_hyphen_values = true, value_parser = seeds_from_one(MAX_SEEDS))]
     pub seeds: u64,
     /// Simulated seconds per grid trial.
     #[arg(long, value_name = "SECONDS", default_value_t = 60.0, allow_hyphen_values = true)]
@@ -54,8 +55,8 @@ pub struct ScaleArgs {
     /// Swarm sizes of the trade-off study (degrading swarms, AAPD, T_P), comma-separated.
     #[arg(long, value_delimiter = ',', default_values_t = [10u32, 20, 50], allow_hyphen_values = true, value_parser = int_in(1u32, MAX_ROBOTS, ""))]
     pub trade_off_robots: Vec<u32>,
-    /// Seeds 1..=S of the trade-off study, S in [1, 1000].
-    #[arg(long, value_name = "S", default_value_t = 6, allow_hyphen_values = true, value_parser = int_in(1u64, MAX_SEEDS, ""))]
+    /// Seeds of the trade-off study, 1..=S, S in [1, 1000] [default: 1..=6].
+    #[arg(long, value_name = "1..=S", default_value_t = 6, hide_default_value = true, allow_hyphen_values = true, value_parser = seeds_from_one(MAX_SEEDS))]
     pub trade_off_seeds: u64,
     /// Simulated seconds per trade-off trial.
     #[arg(long, value_name = "SECONDS", default_value_t = 900.0, allow_hyphen_values = true)]

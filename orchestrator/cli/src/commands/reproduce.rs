@@ -10,7 +10,7 @@ use crate::error::CliError;
 pub fn reproduce(args: &ReproduceArgs, g: Globals) -> Result<(), CliError> {
     super::refuse_stdout("--out", &args.out, "a folder (a campaign is many files)")?;
     use swarm_studies::campaign::experiments::Experiment;
-    let replicates = args.replicates.unwrap_or(if args.quick { 2 } else { 10 });
+    let replicates = args.seeds.or(args.replicates).unwrap_or(if args.quick { 2 } else { 10 });
     if !(1..=1000).contains(&replicates) {
         return Err(CliError::Input(format!(
             "invalid value for `--replicates`: got {replicates}; accepted: an integer in [1, 1000] (seeds above 1000 are for learning)"
