@@ -29,7 +29,7 @@ pub const TICKS_HEADER: [&str; 18] = [
 
 /// A body's state as the recording names it (`active`, `immobile`, `hulk`).
 fn state_name(b: &BodyMsg) -> String {
-    match serde_json::to_value(&b.state) {
+    match serde_json::to_value(b.state) {
         Ok(serde_json::Value::String(s)) => s,
         _ => format!("{:?}", b.state).to_lowercase(),
     }
