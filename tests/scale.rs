@@ -48,6 +48,18 @@ fn the_analytic_model_gives_the_measured_counts_exactly() {
     }
 }
 
+/// Every CSV of the study loads in Python with numeric columns numeric.
+fn assert_tidy_study_csvs(out: &std::path::Path, trade: &str) {
+    for (f, numeric) in [
+        ("scale.csv", &["n", "seed", "range_m", "real_time_factor", "tick_p50_us", "wall_s"][..]),
+        ("trade-off.csv", &["n", "arena_scale", "motor_delta_median", "false_per_robot_hour", "trials"]),
+        ("policy-trials.csv", &["seed", "total_resources", "detections"]),
+    ] {
+        crate::tidy::assert_tidy_csv(&out.join(f), numeric);
+    }
+    assert!(!trade.contains(" 0.") && trade.contains("\"["), "lists are JSON arrays: {trade}");
+}
+
 #[test]
 fn the_study_command_produces_every_output_and_resumes() {
     let dir = scratch("scale");
@@ -98,14 +110,7 @@ fn the_study_command_produces_every_output_and_resumes() {
     // 2 policies x 2 suppression variants (the paper's sum, heard)
     assert_eq!(trade.lines().count(), 1 + 4, "{trade}");
     assert!(trade.contains("local-3m heard"), "{trade}");
-    for (f, numeric) in [
-        ("scale.csv", &["n", "seed", "range_m", "real_time_factor", "tick_p50_us", "wall_s"][..]),
-        ("trade-off.csv", &["n", "arena_scale", "motor_delta_median", "false_per_robot_hour", "trials"]),
-        ("policy-trials.csv", &["seed", "total_resources", "detections"]),
-    ] {
-        crate::tidy::assert_tidy_csv(&out.join(f), numeric);
-    }
-    assert!(!trade.contains(" 0.") && trade.contains("\"["), "lists are JSON arrays: {trade}");
+    assert_tidy_study_csvs(&out, &trade);
     let md = std::fs::read_to_string(&doc).unwrap();
     for needle in [
         "## Findings",

@@ -78,7 +78,14 @@ fn recording_leaves_the_results_unchanged_and_holds_every_tick() {
     let recorded_text = std::fs::read_to_string(&recorded).unwrap();
     assert_eq!(read_report(&plain).results, read_report(&recorded).results, "recording changed the results");
     let a = read_report(&plain).results.to_json();
-    assert_eq!(a, recorded_text, "an in-process report is its results' JSON, byte for byte");
+    // the file opens with its provenance (swarm_version, git_commit), then the results
+    let results_text: String = recorded_text
+        .lines()
+        .enumerate()
+        .filter(|(i, _)| !(1..=2).contains(i))
+        .map(|(_, l)| format!("{l}\n"))
+        .collect();
+    assert_eq!(a, results_text, "an in-process report is its results' JSON, byte for byte");
     // The recording is as deterministic as the trial: byte for byte.
     let again = dir.join("again.mcap");
     shutdown_run(&["--record", path_str(&again)]);

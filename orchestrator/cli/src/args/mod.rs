@@ -2,16 +2,16 @@
 
 mod learn;
 pub mod num;
+pub mod out;
 mod reproduce;
 mod run;
 mod scale;
 mod viz;
 
-use std::path::{Path, PathBuf};
-
 use clap::{Parser, Subcommand};
 
 pub use self::learn::LearnArgs;
+pub use self::out::{is_stdout, STDOUT};
 pub use self::reproduce::{ExperimentArg, MergeArgs, ReproduceArgs};
 pub use self::run::{NoiseArg, RunArgs};
 pub use self::scale::{BenchArgs, ScaleArgs};
@@ -29,24 +29,6 @@ pub fn parse() -> Cli {
     use clap::FromArgMatches;
     let matches = command().get_matches();
     Cli::from_arg_matches(&matches).unwrap_or_else(|e| e.exit())
-}
-
-/// The file name that means standard output in an output flag (`--out -`).
-pub const STDOUT: &str = "-";
-
-/// Whether an output flag's path means standard output.
-pub fn is_stdout(path: &Path) -> bool {
-    path.as_os_str() == STDOUT
-}
-
-/// The path of an output flag, `-` (standard output) included: an empty name is refused
-/// at parse time (exit 2), as no file can have it.
-pub fn out_path(s: &str) -> Result<PathBuf, String> {
-    if s.is_empty() {
-        Err("got an empty name; accepted: a file path, or - for standard output".into())
-    } else {
-        Ok(PathBuf::from(s))
-    }
 }
 
 /// Fault-tolerant foraging swarms after O'Keeffe, "Anticipating Degradation" (RA-L 2025).

@@ -96,15 +96,15 @@ pub struct RunArgs {
     #[arg(long, hide = true, default_value_t = 0, allow_hyphen_values = true, value_parser = int_in(0u64, u64::MAX, ""))]
     pub inject_bad_at_tick: u64,
     /// Write the results JSON here (`-`: standard output, the summary goes to stderr).
-    #[arg(long, value_name = "FILE.json", value_parser = super::out_path)]
+    #[arg(long, value_name = "FILE.json", value_parser = super::out::out_path)]
     pub out: Option<PathBuf>,
     /// Write one CSV row per robot here (`-`: standard output): its final coefficients,
     /// resources, energy, time stuck and failures.
-    #[arg(long, value_name = "FILE.csv", value_parser = super::out_path)]
+    #[arg(long, value_name = "FILE.csv", value_parser = super::out::out_path)]
     pub csv: Option<PathBuf>,
     /// Record every tick to this MCAP file (see `swarm render`, `swarm replay`, `swarm
     /// export`; not `-`: the file is written as the run goes).
-    #[arg(long, value_name = "FILE.mcap", value_parser = super::out_path)]
+    #[arg(long, value_name = "FILE.mcap", value_parser = super::out::out_path)]
     pub record: Option<PathBuf>,
 }
 

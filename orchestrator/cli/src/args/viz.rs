@@ -12,7 +12,7 @@ pub struct RenderArgs {
     #[arg(long, value_name = "SECONDS", default_value_t = 0.0, allow_hyphen_values = true)]
     pub at: f64,
     /// The image: `.png` or `.svg` (not `-`: the name gives the format).
-    #[arg(long, value_name = "FRAME.png|FRAME.svg", value_parser = super::out_path)]
+    #[arg(long, value_name = "FRAME.png|FRAME.svg", value_parser = super::out::out_path)]
     pub out: PathBuf,
     /// Draw every robot's sensing range.
     #[arg(long)]
@@ -30,10 +30,10 @@ pub struct ReplayArgs {
     #[arg(value_name = "FILE.mcap")]
     pub recording: PathBuf,
     /// The HTML page to write (`-`: standard output).
-    #[arg(long, value_name = "OUT.html", value_parser = super::out_path)]
+    #[arg(long, value_name = "OUT.html", value_parser = super::out::out_path)]
     pub out: Option<PathBuf>,
     /// The older spelling of `--out`.
-    #[arg(long, hide = true, conflicts_with = "out", value_name = "OUT.html", value_parser = super::out_path)]
+    #[arg(long, hide = true, conflicts_with = "out", value_name = "OUT.html", value_parser = super::out::out_path)]
     pub html: Option<PathBuf>,
 }
 
@@ -56,6 +56,6 @@ pub struct ExportArgs {
     pub recording: PathBuf,
     /// Write one row per robot per tick here (`-`: standard output): tick, t, slot,
     /// state, pose, speed, coefficients, sensing range, what it carries and its mode.
-    #[arg(long, value_name = "FILE.csv", value_parser = super::out_path)]
+    #[arg(long, value_name = "FILE.csv", value_parser = super::out::out_path)]
     pub csv: PathBuf,
 }

@@ -84,22 +84,7 @@ pub fn run(args: &RunArgs, g: Globals) -> Result<(), CliError> {
             print!("{text}");
         }
     };
-    // A recording reads the world every tick, which lives in this process only in-process.
-    let transport = match (args.transport, &args.record) {
-        (Some(Transport::Ipc), Some(_)) => return Err(CliError::Input(
-            "--record needs --transport inproc: the recorder reads the world every tick, in this process \
-                 (the results are the same as over ipc)"
-                .into(),
-        )),
-        (Some(t), _) => t,
-        (None, Some(_)) => {
-            if !g.quiet {
-                eprintln!("--record: running inproc (the recorder reads the world in this process; the results are those of ipc)");
-            }
-            Transport::Inproc
-        }
-        (None, None) => Transport::Ipc,
-    };
+    let transport = transport_of(args, g)?;
     let options = RunOptions {
         transport,
         ipc: swarm_orchestrator::ipc::IpcOptions {
@@ -151,6 +136,27 @@ pub fn run(args: &RunArgs, g: Globals) -> Result<(), CliError> {
         return Err(CliError::Interrupted);
     }
     Ok(())
+}
+
+/// The transport of a run: `--transport`, else ipc; a recording reads the world every
+/// tick, which lives in this process only in-process, so `--record` runs inproc (saying so)
+/// and refuses an explicit ipc.
+fn transport_of(args: &RunArgs, g: Globals) -> Result<Transport, CliError> {
+    Ok(match (args.transport, &args.record) {
+        (Some(Transport::Ipc), Some(_)) => return Err(CliError::Input(
+            "--record needs --transport inproc: the recorder reads the world every tick, in this process \
+                 (the results are the same as over ipc)"
+                .into(),
+        )),
+        (Some(t), _) => t,
+        (None, Some(_)) => {
+            if !g.quiet {
+                eprintln!("--record: running inproc (the recorder reads the world in this process; the results are those of ipc)");
+            }
+            Transport::Inproc
+        }
+        (None, None) => Transport::Ipc,
+    })
 }
 
 /// An in-process run, stepped here so that a recording reads the world after every tick
