@@ -251,3 +251,41 @@ fn the_committed_campaign_and_study_csvs_are_tidy() {
         assert_tidy_csv(&f, &[]);
     }
 }
+
+#[test]
+fn off_a_terminal_progress_is_a_plain_line_with_an_eta_unless_turned_off() {
+    // stderr is a pipe here, as in a Slurm log; the interval is shortened for the test
+    let run = |extra: &[&str]| {
+        let mut args = vec!["run", "--transport", "inproc", "--robots", "2", "--duration", "20"];
+        args.extend(extra);
+        let o = std::process::Command::new(swarm_bin())
+            .args(&args)
+            .env("SWARM_PROGRESS_EVERY_S", "0")
+            .output()
+            .unwrap();
+        assert!(o.status.success());
+        String::from_utf8(o.stderr).unwrap()
+    };
+    let err = run(&[]);
+    let lines: Vec<&str> = err.lines().filter(|l| l.starts_with("progress: ")).collect();
+    assert!(lines.len() >= 100, "a line per tick at interval 0: {err}");
+    assert!(lines[0].starts_with("progress: 1/120 ticks (1%),") && lines[0].contains("ETA"), "{}", lines[0]);
+    assert!(lines.last().unwrap().starts_with("progress: 120/120 ticks (100%)"), "{err}");
+    for off in ["--no-progress", "-q"] {
+        assert!(!run(&[off]).contains("progress: "), "{off}");
+    }
+    // a campaign too
+    let dir = scratch("tidy-progress");
+    let o = std::process::Command::new(swarm_bin())
+        .args(["reproduce", "aapd-deltas", "--seeds", "1..=1", "--duration", "5", "--out", s(&dir.join("c"))])
+        .env("SWARM_PROGRESS_EVERY_S", "0")
+        .output()
+        .unwrap();
+    assert!(o.status.success());
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("progress: 2/2 trials (100%)"),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    std::fs::remove_dir_all(dir).unwrap();
+}

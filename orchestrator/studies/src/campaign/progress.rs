@@ -1,6 +1,6 @@
 //! Progress of many steps on stderr: an indicatif bar with its ETA on a terminal, and
-//! where stderr is not one (a Slurm log, a pipe) a plain line every [`LINE_EVERY`], so a
-//! log shows the run moving long before it ends.
+//! where stderr is not one (a Slurm log, a pipe) a plain line every [`LINE_EVERY`] (or
+//! [`LINE_EVERY_ENV`] seconds), so a log shows the run moving long before it ends.
 
 use std::io::IsTerminal;
 use std::time::{Duration, Instant};
@@ -10,11 +10,23 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 /// How often a plain progress line is written when stderr is not a terminal.
 pub const LINE_EVERY: Duration = Duration::from_secs(10);
 
+/// The environment variable that sets another interval, in seconds (`0`: a line per
+/// step), so a test can see the lines without waiting.
+pub const LINE_EVERY_ENV: &str = "SWARM_PROGRESS_EVERY_S";
+
+fn line_every() -> Duration {
+    std::env::var(LINE_EVERY_ENV)
+        .ok()
+        .and_then(|v| v.parse::<f64>().ok())
+        .filter(|s| s.is_finite() && *s >= 0.0)
+        .map_or(LINE_EVERY, Duration::from_secs_f64)
+}
+
 /// Where progress goes.
 enum Sink {
     Hidden,
     Bar(ProgressBar),
-    Lines { last: Instant },
+    Lines { last: Instant, every: Duration },
 }
 
 /// The progress of `total` steps of one kind (`trials`, `ticks`).
@@ -62,7 +74,7 @@ impl Progress {
                 );
                 Sink::Bar(bar)
             }
-            (true, false) => Sink::Lines { last: Instant::now() },
+            (true, false) => Sink::Lines { last: Instant::now(), every: line_every() },
         };
         Self { sink, what, total, done: 0, started: Instant::now(), note: String::new() }
     }
@@ -73,8 +85,8 @@ impl Progress {
         match &mut self.sink {
             Sink::Hidden => {}
             Sink::Bar(bar) => bar.inc(n),
-            Sink::Lines { last } => {
-                if last.elapsed() >= LINE_EVERY {
+            Sink::Lines { last, every } => {
+                if last.elapsed() >= *every {
                     *last = Instant::now();
                     let elapsed = self.started.elapsed().as_secs_f64();
                     eprintln!("{}", line(self.what, self.done, self.total, elapsed, &self.note));
@@ -104,7 +116,7 @@ impl Progress {
         match &self.sink {
             Sink::Hidden => {}
             Sink::Bar(bar) => bar.finish_and_clear(),
-            Sink::Lines { .. } if self.started.elapsed() < LINE_EVERY => {}
+            Sink::Lines { every, .. } if self.started.elapsed() < *every => {}
             Sink::Lines { .. } => {
                 let elapsed = self.started.elapsed().as_secs_f64();
                 eprintln!("{}", line(self.what, self.done, self.total, elapsed, &self.note));
