@@ -25,7 +25,8 @@
 #
 # A task that failed, timed out or was preempted is rerun with `scontrol requeue JOBID_K`,
 # or resubmitted alone with `sbatch --array=K docs/slurm-reproduce.sh` (SHARDS comes from
-# $CAMPAIGN/shards): it skips the trials its folder already holds.
+# $CAMPAIGN/shards): it skips the trials its folder already holds. The log gets a
+# progress line every 10 s.
 #SBATCH --job-name=swarm-reproduce
 #SBATCH --array=1-8
 #SBATCH --cpus-per-task=2
@@ -75,7 +76,7 @@ fi
 echo "slurm-reproduce: task $k of $SHARDS (job ${SLURM_JOB_ID:-?}, restart ${SLURM_RESTART_COUNT:-0}) on $(hostname): $EXPERIMENTS, $REPLICATES replicates, $DURATION s"
 # shellcheck disable=SC2086 # EXPERIMENTS is a list
 "$SWARM" reproduce $EXPERIMENTS \
-  --replicates "$REPLICATES" \
+  --seeds "1..=$REPLICATES" \
   --duration "$DURATION" \
   --jobs "${SLURM_CPUS_PER_TASK:-1}" \
   --shard "$k/$SHARDS" \

@@ -21,5 +21,6 @@ mod resolution;
 mod safe_output;
 mod scale;
 mod structure;
+mod tidy;
 mod viz;
 mod viz_scene;

@@ -2,6 +2,7 @@
 
 mod learn;
 pub mod num;
+pub mod out;
 mod reproduce;
 mod run;
 mod scale;
@@ -10,10 +11,25 @@ mod viz;
 use clap::{Parser, Subcommand};
 
 pub use self::learn::LearnArgs;
+pub use self::out::{is_stdout, STDOUT};
 pub use self::reproduce::{ExperimentArg, MergeArgs, ReproduceArgs};
 pub use self::run::{NoiseArg, RunArgs};
 pub use self::scale::{BenchArgs, ScaleArgs};
-pub use self::viz::{RenderArgs, ReplayArgs};
+pub use self::viz::{ExportArgs, RenderArgs, ReplayArgs};
+
+/// The command line, its `--version` naming the git commit of the build as well.
+pub fn command() -> clap::Command {
+    use clap::CommandFactory;
+    let p = swarm_orchestrator::provenance::Provenance::current();
+    Cli::command().version(format!("{} (commit {})", p.swarm_version, p.git_commit))
+}
+
+/// The parsed command line (exits 2 with clap's message on bad input).
+pub fn parse() -> Cli {
+    use clap::FromArgMatches;
+    let matches = command().get_matches();
+    Cli::from_arg_matches(&matches).unwrap_or_else(|e| e.exit())
+}
 
 /// Fault-tolerant foraging swarms after O'Keeffe, "Anticipating Degradation" (RA-L 2025).
 #[derive(Debug, Parser)]
@@ -22,6 +38,28 @@ pub struct Cli {
     /// What to do.
     #[command(subcommand)]
     pub command: Command,
+    /// Print less: a run prints only its one-line summary; no progress.
+    #[arg(long, short, global = true)]
+    pub quiet: bool,
+    /// No progress bar and no progress lines (a long run, `reproduce`, `scale`).
+    #[arg(long, global = true)]
+    pub no_progress: bool,
+}
+
+impl Cli {
+    /// The flags every subcommand takes.
+    pub fn globals(&self) -> Globals {
+        Globals { quiet: self.quiet, progress: !(self.quiet || self.no_progress) }
+    }
+}
+
+/// The global flags, as the commands use them.
+#[derive(Clone, Copy, Debug)]
+pub struct Globals {
+    /// `-q`.
+    pub quiet: bool,
+    /// Show progress (neither `-q` nor `--no-progress`).
+    pub progress: bool,
 }
 
 /// The subcommands.
@@ -65,4 +103,14 @@ pub enum Command {
     Render(RenderArgs),
     /// Write a recording as one self-contained HTML page that plays it.
     Replay(ReplayArgs),
+    /// Write a recording as tables: one CSV row per robot per tick (`--csv`).
+    Export(ExportArgs),
+    /// Print a shell completion script, e.g. `swarm completions bash > ~/.local/share/bash-completion/completions/swarm`.
+    Completions {
+        /// The shell.
+        #[arg(value_enum)]
+        shell: clap_complete::Shell,
+    },
+    /// Print the manual page (roff), e.g. `swarm man > swarm.1 && man ./swarm.1`.
+    Man,
 }
