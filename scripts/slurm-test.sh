@@ -119,7 +119,8 @@ say "one-node Slurm up ($host, $cpus CPUs) in $((SECONDS - started)) s"
 
 # --- the array, as documented, with small settings; the CPUs fit the node
 settings=(EXPERIMENTS="table-bases d0-sweep" REPLICATES=2 DURATION=300)
-export SWARM=$swarm CAMPAIGN=$tmp/run/campaign "${settings[@]}"
+# a progress line every second (10 s by default), so these short tasks log some
+export SWARM=$swarm CAMPAIGN=$tmp/run/campaign SWARM_PROGRESS_EVERY_S=1 "${settings[@]}"
 cd "$tmp/run"
 submit() { sbatch --parsable --export=ALL "$@" | cut -d';' -f1; }
 array=$(submit --array=1-2 --cpus-per-task=1 "$repo/docs/slurm-reproduce.sh")
@@ -168,6 +169,7 @@ for k in 1 2; do
   log=$tmp/run/reproduce-${array}_$k.log
   [ "$k" = 1 ] && log=$tmp/run/reproduce-${again}_1.log
   grep -q "task $k of 2" "$log" || die "task $k's rerun did not see 2 shards: $(cat "$log")"
+  grep -q "progress:" "$log" || die "task $k's log has no progress line: $(tail -3 "$log")"
   grep -q "${kept[$k]} already on record" "$log" ||
     die "task $k's rerun did not resume from the ${kept[$k]} trials on record: $(tail -3 "$log")"
 done
@@ -177,7 +179,7 @@ wait_for 120 "the second merge has ended" ended "$merge2"
 say "task 2 requeued and task 1 resubmitted resumed from their trials on record; the merge completed"
 
 # --- the merged campaign equals an unsharded run
-"$swarm" reproduce $EXPERIMENTS --replicates "$REPLICATES" --duration "$DURATION" \
+"$swarm" reproduce $EXPERIMENTS --seeds "1..=$REPLICATES" --duration "$DURATION" \
   --out "$tmp/run/whole" >"$tmp/run/whole.log" 2>&1 || die "the unsharded run failed"
 diff -r "$tmp/run/whole" "$CAMPAIGN/merged" >"$tmp/run/diff.txt" ||
   die "the merged campaign differs from the unsharded run: $(head -c 2000 "$tmp/run/diff.txt")"
