@@ -128,7 +128,7 @@ fn recording_leaves_the_results_unchanged_and_holds_every_tick() {
     let summary = mcap::Summary::read(&bytes).unwrap().expect("a summary section");
     let mut topics: Vec<&str> = summary.channels.values().map(|c| c.topic.as_str()).collect();
     topics.sort();
-    assert_eq!(topics, ["/arena", "/bodies", "/detections", "/resolution", "/scene"]);
+    assert_eq!(topics, ["/arena", "/bodies", "/detections", "/detectors", "/resolution", "/scene"]);
     for c in summary.channels.values() {
         assert_eq!(c.message_encoding, "json");
         let schema = c.schema.as_ref().expect("a schema");
@@ -327,12 +327,12 @@ pub(crate) fn screenshot(url: &str, dir: &Path, size: (u32, u32)) -> (image::Rgb
 }
 
 /// The page's DOM after its script ran, and Chromium's stderr.
-fn dump_dom(url: &str, dir: &Path) -> (String, String) {
+pub(crate) fn dump_dom(url: &str, dir: &Path) -> (String, String) {
     headless(url, dir, &["--dump-dom".to_string()])
 }
 
 /// The text of the element with id `id` in a dumped DOM.
-fn element_text<'a>(dom: &'a str, id: &str) -> &'a str {
+pub(crate) fn element_text<'a>(dom: &'a str, id: &str) -> &'a str {
     let at = dom.find(&format!("id=\"{id}\"")).unwrap_or_else(|| panic!("no #{id} in the page"));
     let open = at + dom[at..].find('>').unwrap() + 1;
     let close = open + dom[open..].find('<').unwrap();

@@ -1,11 +1,14 @@
 //! Seeing a run in other tools and by body (issue 13): the `/scene` channel and the
 //! schemas checked by the official Python MCAP reader and `jsonschema`, stable body ids,
-//! and the detection ring on the body detected, not on its slot's replacement.
+//! the detection ring on the body detected, not on its slot's replacement, and the AAPD
+//! repertoires recorded and shown when a robot is inspected.
 
 use std::process::Command;
 
 use crate::support::*;
-use crate::viz::{chromium, close, console_lines, path_str, pixel, run_ok, screenshot, shutdown_run};
+use crate::viz::{
+    chromium, close, console_lines, dump_dom, element_text, path_str, pixel, run_ok, screenshot, shutdown_run,
+};
 use swarm_viz::layout::Layout;
 use swarm_viz::record::messages::StateMsg;
 use swarm_viz::record::{self, Recording};
@@ -145,5 +148,46 @@ fn a_recording_is_foxglove_scene_and_validates_with_the_official_mcap_reader() {
         let b = f.bodies.iter().find(|b| b.id == d.body);
         assert_eq!(b.and_then(|b| b.slot), Some(d.robot), "detection of body {} at {} s", d.body, d.t);
     }
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+#[test]
+fn an_aapd_recording_holds_every_robots_repertoires_and_the_replay_shows_them() {
+    chromium();
+    let dir = scratch("viz-detectors");
+    let (mcap, html) = (dir.join("run.mcap"), dir.join("replay.html"));
+    let args = ["run", "-q", "--transport", "inproc", "--robots", "5", "--duration", "120", "--seed", "3"];
+    run_ok(
+        &[&args[..], &["--detector", "aapd", "--degrade-all", "0.01:0.15", "--record", path_str(&mcap)]]
+            .concat(),
+    );
+    let script = repo_root().join("tests/python/check_mcap.py");
+    let o = Command::new("python3").arg(&script).arg(&mcap).output().expect("python3 runs");
+    assert!(o.status.success(), "check_mcap.py: {}", String::from_utf8_lossy(&o.stderr));
+    let rec = record::read(&mcap).unwrap();
+    // once a simulated second, every robot, its body the one in its slot
+    assert_eq!(rec.detectors.len() as u64, rec.frames.len() as u64 / record::writer::SCENE_EVERY_TICKS);
+    for m in &rec.detectors {
+        assert_eq!(m.robots.iter().map(|d| d.robot).collect::<Vec<_>>(), (0..5).collect::<Vec<_>>());
+        let frame = &rec.frames[rec.frames.partition_point(|f| f.tick < m.tick)];
+        for d in &m.robots {
+            assert!(frame.bodies.iter().any(|b| b.id == d.body && b.slot == Some(d.robot)), "{d:?}");
+        }
+    }
+    let last = rec.detectors.last().unwrap();
+    assert!(last.robots.iter().any(|d| d.motor.members > 0 && d.sensor.members > 0), "{last:?}");
+    // inspecting a robot shows its repertoires
+    run_ok(&["replay", path_str(&mcap), "--out", path_str(&html)]);
+    let t = 100.0;
+    let frame = rec.frame_at(t);
+    let b = frame.bodies.iter().find(|b| b.slot.is_some()).unwrap();
+    let (cx, cy) = replay::layout(&rec).to_px_f(b.x, b.y);
+    let (dom, stderr) = dump_dom(&format!("file://{}#t={t}&click={cx:.1},{cy:.1}", html.display()), &dir);
+    assert!(console_lines(&stderr).is_empty(), "{stderr}");
+    let shown = element_text(&dom, "inspect-text");
+    assert!(
+        shown.contains("X_M ") && shown.contains(" signatures, max x ") && shown.contains("X_S "),
+        "{shown:?}"
+    );
     std::fs::remove_dir_all(dir).unwrap();
 }

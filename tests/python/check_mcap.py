@@ -22,6 +22,7 @@ EXPECTED = {
     "/detections": "swarm.Detection",
     "/resolution": "swarm.Resolution",
     "/scene": "foxglove.SceneUpdate",
+    "/detectors": "swarm.Detectors",
 }
 
 

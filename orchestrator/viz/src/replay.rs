@@ -3,7 +3,8 @@
 //! sensing ranges, detections flagged as they happen, zoom (wheel) and pan (drag),
 //! keyboard controls (space plays or pauses, arrows step a tick, shift+arrows 10 s) and a
 //! click on a robot to inspect it: its id, slot, state and mode, and a plot of its
-//! coefficients over time with its detections marked.
+//! coefficients over time with its detections marked and, with the AAPD detector, the
+//! largest population scores of its repertoires `X_M` and `X_S` (a fault past 1).
 //!
 //! The canvas holds the arena alone, [`ARENA_PX`] pixels along its longer side, with a
 //! [`MARGIN_PX`] band for the outer walls, at the page's top-left corner: before any zoom
@@ -61,8 +62,9 @@ pub const HISTORY_S: f64 = 1.0;
 /// The data the page plays, compact: per frame `[tick, then` [`STRIDE`] `numbers per body:
 /// id, slot (-1 for a hulk), state (0 active, 1 immobile, 2 hulk), x mm, y mm, theta
 /// mrad, flags, range mm, mode (-1 without an agent)]`; per body id its coefficient
-/// history every [`HISTORY_S`], `[tick, d_l, d_r, d_S]` in thousandths; detections as
-/// `[tick, slot, kind, delta, body id]`.
+/// history every [`HISTORY_S`], `[tick, d_l, d_r, d_S]` in thousandths; per body id its
+/// repertoires' history (AAPD only), `[tick, max x_i of X_M, of X_S` in thousandths`,
+/// members of X_M, of X_S]`; detections as `[tick, slot, kind, delta, body id]`.
 pub fn data(rec: &Recording) -> Value {
     let a = &rec.arena;
     let mm = |v: f64| (v * 1000.0).round() as i64;
@@ -75,6 +77,18 @@ pub fn data(rec: &Recording) -> Value {
         for b in &f.bodies {
             let [dl, dr, ds] = b.coefficients.map(mm);
             history.entry(b.id).or_default().push([f.tick as i64, dl, dr, ds]);
+        }
+    }
+    let mut populations: BTreeMap<u32, Vec<[i64; 5]>> = BTreeMap::new();
+    for m in &rec.detectors {
+        for d in &m.robots {
+            populations.entry(d.body).or_default().push([
+                m.tick as i64,
+                mm(d.motor.max_score),
+                mm(d.sensor.max_score),
+                i64::from(d.motor.members),
+                i64::from(d.sensor.members),
+            ]);
         }
     }
     let frames: Vec<Value> = rec
@@ -138,6 +152,7 @@ pub fn data(rec: &Recording) -> Value {
         "modes": (0..).map_while(swarm_protocol::ControllerMode::from_u32).map(|m| format!("{m:?}")).collect::<Vec<_>>(),
         "flag_s": DETECTION_FLAG_S,
         "history": history,
+        "populations": populations,
         "detections": detections,
     })
 }

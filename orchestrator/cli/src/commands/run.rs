@@ -176,6 +176,7 @@ fn run_inproc(
             sim.step();
             if let Some(r) = &mut recorder {
                 r.on_tick(sim.world());
+                r.on_detectors(sim.world(), sim.controllers());
             }
             progress.inc(1);
         }

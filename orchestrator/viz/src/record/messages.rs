@@ -23,6 +23,8 @@ pub const DETECTIONS_TOPIC: &str = "/detections";
 pub const RESOLUTION_TOPIC: &str = "/resolution";
 /// Topic of the Foxglove 3D scene (see [`super::scene`]).
 pub const SCENE_TOPIC: &str = "/scene";
+/// Topic of the robots' AAPD repertoires (recorded with the AAPD detector only).
+pub const DETECTORS_TOPIC: &str = "/detectors";
 
 /// How long a detection is flagged (a red ring) in frames, the replay and `/scene`, s.
 pub const DETECTION_FLAG_S: f64 = 3.0;
@@ -320,4 +322,50 @@ pub fn recent_detections(
 ) -> impl Iterator<Item = &DetectionMsg> {
     let recent = (DETECTION_FLAG_S / dt).round() as u64;
     detections.iter().filter(move |d| d.tick <= tick && d.tick + recent > tick)
+}
+
+/// One robot's repertoire, `X_M` or `X_S`, summarised: how many signatures it holds and
+/// the largest population score `x_i` among them (the robot detects a fault when some
+/// `x_i` exceeds 1).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct RepertoireMsg {
+    /// Signatures in the repertoire.
+    pub members: u32,
+    /// The largest population score `x_i`, 0 when empty.
+    #[schemars(extend("x-unit" = "1"))]
+    pub max_score: f64,
+}
+
+impl RepertoireMsg {
+    /// The summary of `r`.
+    pub fn new(r: &swarm_agent::detector::repertoire::Repertoire) -> Self {
+        let max = r.members().iter().map(|m| m.x).fold(0.0, f64::max);
+        Self { members: r.members().len() as u32, max_score: round_to(max, 1e4) }
+    }
+}
+
+/// One robot's detector in a [`DetectorsMsg`].
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct DetectorMsg {
+    /// The robot's slot (its agent).
+    pub robot: u32,
+    /// The body in the slot ([`BodyMsg::id`]).
+    pub body: u32,
+    /// The motor repertoire `X_M`.
+    pub motor: RepertoireMsg,
+    /// The sensor repertoire `X_S`.
+    pub sensor: RepertoireMsg,
+}
+
+/// `/detectors`: every robot's AAPD repertoires, once a simulated second.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[schemars(title = "swarm.Detectors")]
+pub struct DetectorsMsg {
+    /// The tick.
+    pub tick: u64,
+    /// Simulated time, s.
+    #[schemars(extend("x-unit" = "s"))]
+    pub t: f64,
+    /// Every robot with an agent, by slot.
+    pub robots: Vec<DetectorMsg>,
 }

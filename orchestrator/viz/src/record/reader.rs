@@ -16,6 +16,9 @@ pub struct Recording {
     pub detections: Vec<DetectionMsg>,
     /// The resolution counters each time they changed.
     pub resolution: Vec<ResolutionMsg>,
+    /// The agents' AAPD repertoires once a second (empty without the detector, or when
+    /// the recording was made where the agents were out of reach).
+    pub detectors: Vec<DetectorsMsg>,
 }
 
 impl Recording {
@@ -57,6 +60,7 @@ pub fn read_bytes(bytes: &[u8]) -> Result<Recording, RecordError> {
     let mut frames = Vec::new();
     let mut detections = Vec::new();
     let mut resolution = Vec::new();
+    let mut detectors = Vec::new();
     for (i, message) in stream.enumerate() {
         let m = message.map_err(|e| bad(format!("after {i} messages: {e}")))?;
         let parse_err = |e: serde_json::Error| bad(format!("message {i} on {}: {e}", m.channel.topic));
@@ -71,6 +75,7 @@ pub fn read_bytes(bytes: &[u8]) -> Result<Recording, RecordError> {
             BODIES_TOPIC => frames.push(serde_json::from_slice::<FrameMsg>(&m.data).map_err(parse_err)?),
             DETECTIONS_TOPIC => detections.push(serde_json::from_slice(&m.data).map_err(parse_err)?),
             RESOLUTION_TOPIC => resolution.push(serde_json::from_slice(&m.data).map_err(parse_err)?),
+            DETECTORS_TOPIC => detectors.push(serde_json::from_slice(&m.data).map_err(parse_err)?),
             _ => {}
         }
     }
@@ -81,7 +86,7 @@ pub fn read_bytes(bytes: &[u8]) -> Result<Recording, RecordError> {
     if frames.windows(2).any(|w| w[0].tick >= w[1].tick) {
         return Err(bad("frames out of tick order".into()));
     }
-    Ok(Recording { arena, frames, detections, resolution })
+    Ok(Recording { arena, frames, detections, resolution, detectors })
 }
 
 #[cfg(test)]

@@ -30,7 +30,7 @@ pub struct Recorder {
     scenario: Scenario,
     seed: u64,
     dt: f64,
-    channels: [u16; 5],
+    channels: [u16; 6],
     sequence: u32,
     detections_written: usize,
     detections: Vec<DetectionMsg>,
@@ -44,6 +44,7 @@ const BODIES: usize = 1;
 const DETECTIONS: usize = 2;
 const RESOLUTION: usize = 3;
 const SCENE: usize = 4;
+const DETECTORS: usize = 5;
 
 impl Recorder {
     /// Starts the recording of `path` (zstd-compressed chunks) with the channels of
@@ -58,7 +59,7 @@ impl Recorder {
             .library(concat!("swarm ", env!("CARGO_PKG_VERSION")))
             .create(BufWriter::new(file))
             .map_err(|e| fail(&e))?;
-        let mut channels = [0u16; 5];
+        let mut channels = [0u16; 6];
         for (i, (topic, name, schema)) in channel_specs().into_iter().enumerate() {
             let data = serde_json::to_vec(&schema).expect("schema serialises");
             let schema_id = writer.add_schema(name, "jsonschema", &data).map_err(|e| fail(&e))?;
@@ -137,6 +138,36 @@ impl Recorder {
         }
     }
 
+    /// Records the agents' AAPD repertoires after a tick, once a simulated second (call it
+    /// beside [`Recorder::on_tick`] where the agents are at hand: an in-process run).
+    /// Nothing is written for agents without the detector.
+    pub fn on_detectors<'a>(
+        &mut self,
+        world: &World,
+        agents: impl IntoIterator<Item = &'a swarm_agent::Agent>,
+    ) {
+        let tick = world.tick();
+        if !tick.is_multiple_of(SCENE_EVERY_TICKS) {
+            return;
+        }
+        let bodies = world.bodies();
+        let robots: Vec<DetectorMsg> = agents
+            .into_iter()
+            .filter_map(|a| {
+                let d = a.detector()?;
+                let robot = a.id();
+                let body = bodies.iter().find(|b| b.slot == Some(robot))?.id;
+                let (motor, sensor) =
+                    (RepertoireMsg::new(d.motor_repertoire()), RepertoireMsg::new(d.sensor_repertoire()));
+                Some(DetectorMsg { robot, body, motor, sensor })
+            })
+            .collect();
+        if !robots.is_empty() {
+            let msg = DetectorsMsg { tick, t: round_to(tick as f64 * self.dt, 1e6), robots };
+            self.write(DETECTORS, tick, &msg);
+        }
+    }
+
     /// Writes the summary, flushes the file to disk and puts it in place; on any error
     /// the temporary file is removed and the error names the cause.
     pub fn finish(mut self) -> Result<(), RecordError> {
@@ -153,13 +184,14 @@ impl Recorder {
 }
 
 /// Every channel: topic, schema name, JSON schema; in the order of the channel indices.
-pub fn channel_specs() -> [(&'static str, &'static str, serde_json::Value); 5] {
+pub fn channel_specs() -> [(&'static str, &'static str, serde_json::Value); 6] {
     [
         (ARENA_TOPIC, "swarm.Arena", schema_of::<ArenaMsg>()),
         (BODIES_TOPIC, "swarm.Frame", schema_of::<FrameMsg>()),
         (DETECTIONS_TOPIC, "swarm.Detection", schema_of::<DetectionMsg>()),
         (RESOLUTION_TOPIC, "swarm.Resolution", schema_of::<ResolutionMsg>()),
         (SCENE_TOPIC, "foxglove.SceneUpdate", schema_of::<SceneUpdate>()),
+        (DETECTORS_TOPIC, "swarm.Detectors", schema_of::<DetectorsMsg>()),
     ]
 }
 
