@@ -26,7 +26,8 @@ pub const MAX_OBSTACLES: usize = 16;
 pub const MAX_SENSED_ROBOTS: usize = 64;
 /// Capacity of [`Beacon::links`]: the robots this robot senses, nearest first.
 pub const MAX_BEACON_LINKS: usize = 64;
-/// Number of resource nests in either arena.
+/// Capacity of [`Observation::nests`]: the nest readings an observation carries (the
+/// paper's arenas have 3 nests; an arena with more reports its nearest visible ones).
 pub const NEST_COUNT: usize = 3;
 /// Capacity of a [`BehaviouralWindow`], samples (the paper's `|W|` = 300).
 pub const WINDOW_CAPACITY: usize = 300;
@@ -138,7 +139,8 @@ pub struct Observation {
     pub obstacles: [ObstacleReading; MAX_OBSTACLES],
     /// Nearest robots first.
     pub robots: [RobotReading; MAX_SENSED_ROBOTS],
-    /// The nests, in the scenario's order.
+    /// The nests, in the scenario's order; in an arena of more than [`NEST_COUNT`]
+    /// nests, the nearest visible ones, still in the scenario's order.
     pub nests: [NestReading; NEST_COUNT],
     /// Whom this robot's radio reaches this tick, both ways: what it and they send now
     /// (see [`crate::radio`]).

@@ -12,6 +12,7 @@
 //! assert!(Scenario::from_toml_str("[trial]\nrobots = 0").is_err());
 //! ```
 
+mod arena;
 mod behaviour;
 mod communication;
 mod degradation;
@@ -23,6 +24,7 @@ mod validate;
 
 use serde::{Deserialize, Serialize};
 
+pub use self::arena::{preset_toml, Base, MAX_NESTS};
 pub use self::behaviour::{BaseNode, ForagingConfig, MetricsConfig, NoiseConfig, Occlusion, SensingConfig};
 pub use self::communication::{CommunicationConfig, Exchange};
 pub use self::degradation::{Battery, DegradationConfig, FaultModel, MotorLoad, PowerConfig};
@@ -31,7 +33,7 @@ pub use self::detector::{
     Suppression,
 };
 pub use self::geometry::{MAX_BLOCKS, SPAWN_GAP};
-pub use self::trial::{Algorithm, ArenaConfig, ArenaKind, RobotConfig, TrialConfig, MAX_ROBOTS};
+pub use self::trial::{Algorithm, ArenaConfig, ArenaKind, RobotConfig, Starts, TrialConfig, MAX_ROBOTS};
 use crate::error::{ConfigError, Location};
 
 /// The commented default scenario, as `swarm scenario` prints it.
@@ -125,7 +127,7 @@ impl Scenario {
     /// How many robots the world's starting grid fits in the base: cells of at least one
     /// robot's width plus [`SPAWN_GAP`], as the world lays them out.
     pub fn base_capacity(&self) -> u32 {
-        geometry::base_capacity(&self.arena, &self.robot)
+        geometry::capacity(self.arena.base_rect(), self.arena.scale, &self.robot)
     }
 
     /// `seconds` of simulated time as a whole number of ticks (rounded).
@@ -157,6 +159,7 @@ impl Scenario {
         validate::arena_layout(&self.arena)?;
         geometry::nests(&self.arena, self.trial.arena)?;
         geometry::blocks(&self.arena, self.trial.arena)?;
+        geometry::base(&self.arena, self.trial.arena)?;
         validate::robot(&self.robot)?;
         geometry::room(&self.trial, &self.arena, &self.robot)?;
         validate::power_and_sensing(&self.power, &self.sensing)?;
@@ -167,18 +170,28 @@ impl Scenario {
     }
 }
 
+/// Keys the defaults leave unset (TOML has no "none"), accepted where a user gives them.
+const UNSET_BY_DEFAULT: [&str; 2] = ["trial.seed", "arena.base"];
+
+/// Tables replaced whole rather than merged: their keys depend on their `kind`.
+const REPLACED_WHOLE: [&str; 2] = ["degradation.faults", "arena.starts"];
+
 /// Merges `user` over `base` key by key; a key the defaults lack is refused, with its
-/// dotted path. Tables merge recursively, except `degradation.faults`, which is replaced
-/// whole (its keys depend on its `kind`).
+/// dotted path, unless it is one of [`UNSET_BY_DEFAULT`]. Tables merge recursively,
+/// except those of [`REPLACED_WHOLE`].
 fn merge_into(base: &mut toml::Table, user: &toml::Table, path: &str) -> Result<(), ConfigError> {
     for (key, value) in user {
         let full = if path.is_empty() { key.clone() } else { format!("{path}.{key}") };
+        if UNSET_BY_DEFAULT.contains(&full.as_str()) {
+            base.insert(key.clone(), value.clone());
+            continue;
+        }
         let Some(slot) = base.get_mut(key) else {
             let known: Vec<&str> = base.keys().map(String::as_str).collect();
             return Err(ConfigError::new(full, format!("one of: {}", known.join(", ")), "an unknown key"));
         };
         match (slot, value) {
-            (toml::Value::Table(b), toml::Value::Table(u)) if full != "degradation.faults" => {
+            (toml::Value::Table(b), toml::Value::Table(u)) if !REPLACED_WHOLE.contains(&full.as_str()) => {
                 merge_into(b, u, &full)?
             }
             (slot, value) => *slot = value.clone(),
@@ -216,6 +229,30 @@ mod tests {
         let explicit = Scenario::from_toml_str("[noise]\nrange = 0.0\npower = 0.0").unwrap();
         assert_eq!(explicit, s);
         assert_eq!(NoiseConfig::TURTLEBOT3.scaled(2.0).range, 2.0 * NoiseConfig::TURTLEBOT3.range);
+    }
+
+    #[test]
+    fn the_entities_beyond_the_paper_are_read_and_left_out_while_at_their_presets() {
+        let s = Scenario::default();
+        let (toml, json) = (s.to_toml_string(), serde_json::to_string(&s).unwrap());
+        for key in ["seed", "walls", "starts", "base"] {
+            let (in_toml, in_json) = (format!("\n{key} ="), format!("\"{key}\":"));
+            assert!(!toml.contains(&in_toml) && !json.contains(&in_json), "{key}");
+        }
+        let text = "[trial]\nseed = 7\n[arena]\nbase = [0.0, 0.0, 2.0, 10.0]\nnests = [[5.0, 5.0]]\n\
+                    walls = [[4.0, 7.0, 6.0, 7.5]]\nstarts = { kind = \"uniform\", region = [3.0, 1.0, 9.0, 3.0] }";
+        let f = Scenario::from_toml_str(text).unwrap();
+        assert_eq!(f.trial.seed, Some(7));
+        assert_eq!(f.arena.base, Some([0.0, 0.0, 2.0, 10.0]));
+        assert_eq!(f.arena.walls.len(), 1);
+        assert_eq!(f.arena.starts, Starts::Uniform { region: Some([3.0, 1.0, 9.0, 3.0]) });
+        assert_eq!(Scenario::from_toml_str(&f.to_toml_string()).unwrap(), f);
+        let u = Scenario::from_toml_str("[arena]\nstarts = { kind = \"uniform\" }").unwrap();
+        assert_eq!(u.arena.starts, Starts::Uniform { region: None });
+        let e = Scenario::from_toml_str("[arena]\nstarts = { kind = \"random\" }").unwrap_err();
+        assert!(e.field.starts_with("arena.starts"), "{e}");
+        let e = Scenario::from_toml_str("[trial]\nseed = -1").unwrap_err();
+        assert_eq!(e.field, "trial.seed");
     }
 
     #[test]

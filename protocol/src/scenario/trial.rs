@@ -16,7 +16,9 @@ pub enum Algorithm {
     Lpf,
 }
 
-/// Which arena.
+/// Which arena preset: the paper's two environments. A preset decides whether
+/// `arena.blocks` are placed; the base, the nests and `arena.walls` are the file's in
+/// either.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 #[serde(rename_all = "lowercase")]
@@ -41,9 +43,17 @@ pub struct TrialConfig {
     pub duration_s: f64,
     /// Control and sampling rate (the paper's 6 Hz).
     pub tick_hz: u32,
+    /// The run seed, when the file gives it (`--seed` overrides it; left out, the run's
+    /// default seed). Left out of a serialised scenario while unset.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub seed: Option<u64>,
 }
 
-/// `[arena]`: geometry, metres.
+/// `[arena]`: geometry, metres (before `scale`). Rectangles are `[x0, y0, x1, y1]`.
+///
+/// The entities added beyond the paper (`base`, `walls`, `starts`) are left out of a
+/// serialised scenario while they have their preset values, so the paper's scenarios
+/// (and every results file holding one) keep their bytes.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ArenaConfig {
@@ -51,16 +61,49 @@ pub struct ArenaConfig {
     pub width: f64,
     /// Arena height (y).
     pub height: f64,
-    /// The base is `0 <= y <= base_height`.
+    /// The preset base: the strip `0 <= y <= base_height` (unless `base` is given).
     pub base_height: f64,
-    /// Nest centres.
+    /// A base anywhere: a rectangle that replaces the strip.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub base: Option<[f64; 4]>,
+    /// Nest centres (at least one).
     pub nests: Vec<[f64; 2]>,
     /// Nest radius.
     pub nest_radius: f64,
-    /// Wall blocks of the constrained arena, `[x0, y0, x1, y1]`.
+    /// Wall blocks of the constrained preset (placed only under `trial.arena =
+    /// "constrained"`).
     pub blocks: Vec<[f64; 4]>,
+    /// Wall rectangles of one's own, placed in either arena (beside the preset's blocks).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub walls: Vec<[f64; 4]>,
+    /// Where robots start.
+    #[serde(default, skip_serializing_if = "Starts::is_grid")]
+    pub starts: Starts,
     /// Uniform scale of all of the above.
     pub scale: f64,
+}
+
+/// `arena.starts`: where the robots of tick 0 are placed.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "lowercase", deny_unknown_fields)]
+pub enum Starts {
+    /// On a grid of equal cells spread over the base (the paper's setup).
+    #[default]
+    Grid,
+    /// Uniformly at random in `region` (the base if left out), at least `SPAWN_GAP`
+    /// apart and clear of every wall, drawn from the run seed's `world.starts` stream.
+    Uniform {
+        /// The rectangle the robots' centres are drawn in.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        region: Option<[f64; 4]>,
+    },
+}
+
+impl Starts {
+    /// True for the grid (the preset, left out of a serialised scenario).
+    pub fn is_grid(&self) -> bool {
+        *self == Starts::Grid
+    }
 }
 
 /// `[robot]`: the TurtleBot3-like platform.

@@ -5,9 +5,10 @@ use super::behaviour::{ForagingConfig, MetricsConfig, NoiseConfig, SensingConfig
 use super::communication::CommunicationConfig;
 use super::degradation::{DegradationConfig, FaultModel, PowerConfig};
 use super::detector::DetectorConfig;
-use super::trial::{ArenaConfig, RobotConfig, TrialConfig, MAX_ROBOTS};
+use super::arena::MAX_NESTS;
+use super::trial::{ArenaConfig, RobotConfig, Starts, TrialConfig, MAX_ROBOTS};
 use crate::error::ConfigError;
-use crate::message::{NEST_COUNT, WINDOW_CAPACITY};
+use crate::message::WINDOW_CAPACITY;
 
 /// `[trial]`; `ticks` is the trial's length in ticks, which must be at least one.
 pub fn trial(t: &TrialConfig, ticks: u64) -> Result<(), ConfigError> {
@@ -42,12 +43,13 @@ pub fn communication(c: &CommunicationConfig) -> Result<(), ConfigError> {
     range("communication.range_m", c.range_m, 0.0, 100_000.0, false)
 }
 
-/// `[arena]`: the nests inside it and well-formed wall blocks.
+/// `[arena]`: the nests inside it, and well-formed rectangles (blocks, walls, the base,
+/// the start region).
 pub fn arena_layout(a: &ArenaConfig) -> Result<(), ConfigError> {
-    if a.nests.len() != NEST_COUNT {
+    if !(1..=MAX_NESTS).contains(&a.nests.len()) {
         return Err(ConfigError::new(
             "arena.nests",
-            format!("exactly {NEST_COUNT} nest centres"),
+            format!("from 1 to {MAX_NESTS} nest centres"),
             a.nests.len(),
         ));
     }
@@ -55,17 +57,28 @@ pub fn arena_layout(a: &ArenaConfig) -> Result<(), ConfigError> {
         range(&format!("arena.nests[{i}][0]"), n[0], 0.0, a.width, true)?;
         range(&format!("arena.nests[{i}][1]"), n[1], 0.0, a.height, true)?;
     }
-    for (i, b) in a.blocks.iter().enumerate() {
-        let ok = b.iter().all(|v| v.is_finite()) && b[0] < b[2] && b[1] < b[3];
-        if !ok {
-            return Err(ConfigError::new(
-                format!("arena.blocks[{i}]"),
-                "[x0, y0, x1, y1] with x0 < x1 and y0 < y1",
-                format!("{b:?}"),
-            ));
+    for (name, list) in [("arena.blocks", &a.blocks), ("arena.walls", &a.walls)] {
+        for (i, b) in list.iter().enumerate() {
+            rectangle(&format!("{name}[{i}]"), b)?;
         }
     }
+    if let Some(b) = &a.base {
+        rectangle("arena.base", b)?;
+    }
+    if let Starts::Uniform { region: Some(r) } = &a.starts {
+        rectangle("arena.starts.region", r)?;
+    }
     Ok(())
+}
+
+/// A rectangle `[x0, y0, x1, y1]` of finite numbers with `x0 < x1` and `y0 < y1`.
+fn rectangle(field: &str, b: &[f64; 4]) -> Result<(), ConfigError> {
+    let ok = b.iter().all(|v| v.is_finite()) && b[0] < b[2] && b[1] < b[3];
+    if ok {
+        Ok(())
+    } else {
+        Err(ConfigError::new(field, "[x0, y0, x1, y1] with x0 < x1 and y0 < y1", format!("{b:?}")))
+    }
 }
 
 /// `[robot]`.
