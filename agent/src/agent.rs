@@ -4,7 +4,7 @@
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use swarm_protocol::message::{obs_flags, SensedLink};
-use swarm_protocol::scenario::{Algorithm, BaseNode, DetectorKind};
+use swarm_protocol::scenario::{Algorithm, Base, BaseNode, DetectorKind};
 use swarm_protocol::seed::stream_seed;
 use swarm_protocol::{
     Beacon, BehaviouralWindow, Command, ControllerMode, Observation, RobotId, Scenario, MAX_BEACON_LINKS,
@@ -31,7 +31,7 @@ pub struct AgentOutput {
 pub struct Agent {
     id: RobotId,
     algorithm: Algorithm,
-    base_height: f64,
+    base: Base,
     base_node: BaseNode,
     link_range: f64,
     min_free: u32,
@@ -56,7 +56,7 @@ impl Agent {
         Self {
             id,
             algorithm: scenario.trial.algorithm,
-            base_height: scenario.arena.base_height * scenario.arena.scale,
+            base: Base::of(scenario),
             base_node: scenario.foraging.lpf_base_node,
             link_range: scenario.foraging.lpf_link_range,
             min_free: scenario.detector.lpf_min_free_robots,
@@ -107,7 +107,7 @@ impl Agent {
                 let base = match (in_base, self.base_node) {
                     (true, _) => 0.0,
                     (false, BaseNode::Inside) => f64::INFINITY,
-                    (false, BaseNode::Strip) => (obs.pose[1] - self.base_height).max(0.0),
+                    (false, BaseNode::Strip) => self.base.distance(obs.pose[0], obs.pose[1]),
                 };
                 let closest = status.closest_robot_node.min(base);
                 (status.networked, status.networked && closest <= self.link_range)

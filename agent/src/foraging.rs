@@ -13,6 +13,7 @@
 
 use rand::Rng;
 use swarm_protocol::message::obs_flags;
+use swarm_protocol::scenario::Base;
 use swarm_protocol::{Action, ControllerMode, Observation, Scenario};
 
 use crate::navigation::{blocking, choose_side, clearance, skirt, steer, wrap};
@@ -45,6 +46,8 @@ pub struct ForagingParams {
     pub keep_right_margin: f64,
     /// Random-walk legs that start inside the base head out of it.
     pub leave_base: bool,
+    /// The base: where a robot returns to, and which way is out of it.
+    pub base: Base,
 }
 
 impl ForagingParams {
@@ -65,6 +68,7 @@ impl ForagingParams {
             unstick_for: ticks(f.unstick_for_s),
             keep_right_margin: f.keep_right_margin_deg.to_radians(),
             leave_base: f.explore_leaves_base,
+            base: Base::of(s),
         }
     }
 }
@@ -204,7 +208,8 @@ impl Forager {
             return Ok((self.escape_heading, ControllerMode::Avoid));
         }
         if returning {
-            return Ok((-std::f64::consts::FRAC_PI_2, ControllerMode::ReturnToBase));
+            let [x, y, _] = obs.pose;
+            return Ok((self.params.base.heading_from(x, y), ControllerMode::ReturnToBase));
         }
         let nearest =
             obs.nests.iter().filter(|n| n.visible != 0).min_by(|a, b| a.distance.total_cmp(&b.distance));
@@ -230,11 +235,14 @@ impl Forager {
     fn leg_heading<R: Rng>(&self, obs: &Observation, rng: &mut R) -> f64 {
         let (p, heading) = (self.params, obs.pose[2]);
         if p.leave_base && obs.has(obs_flags::IN_BASE) {
-            let up = rng.random_range(0.0..std::f64::consts::PI);
+            // The half-plane out of the base: [0, pi) for the paper's strip, exactly.
+            use std::f64::consts::{FRAC_PI_2, PI};
+            let out = p.base.exit_heading;
+            let up = (out - FRAC_PI_2) + rng.random_range(0.0..PI);
             if clearance(obs.obstacles(), heading, up, CLEARANCE_HALF_WIDTH) > p.avoid_distance {
                 up
             } else {
-                let along = if rng.random_bool(0.5) { 0.0 } else { std::f64::consts::PI };
+                let along = if rng.random_bool(0.5) { out - FRAC_PI_2 } else { out + FRAC_PI_2 };
                 along + rng.random_range(-SIDEWAYS_SPREAD..SIDEWAYS_SPREAD)
             }
         } else {

@@ -1,9 +1,10 @@
-//! The arena: outer walls, wall blocks, the base strip and the resource nests.
+//! The arena: outer walls, wall rectangles (the constrained preset's blocks and the
+//! scenario's walls), the base rectangle and the resource nests.
 
 use nalgebra::{Point2, Vector2};
 use parry2d::bounding_volume::Aabb;
 use parry2d::query::{PointQuery, Ray, RayCast};
-use swarm_protocol::scenario::{ArenaKind, Occlusion};
+use swarm_protocol::scenario::{Base, Occlusion};
 use swarm_protocol::Scenario;
 
 /// A resource nest: an inexhaustible disc on the floor.
@@ -29,14 +30,16 @@ pub struct Arena {
     pub width: f64,
     /// Height (y extent), m.
     pub height: f64,
-    /// The base is the strip `0 <= y <= base_height`.
-    pub base_height: f64,
+    /// The base rectangle (the paper's: the strip `0 <= y <= base_height`).
+    pub base: Base,
     /// The nests, in the scenario's order.
     pub nests: Vec<Nest>,
-    /// Every solid box: the four outer walls (as boxes outside the arena) then the
-    /// blocks. Robots collide with all of them.
+    /// Every solid box: the four outer walls (as boxes outside the arena), then the
+    /// constrained preset's blocks (if placed), then the scenario's walls. Robots collide
+    /// with all of them.
     pub walls: Vec<Aabb>,
-    /// The boxes that block line of sight (the blocks, if occlusion is on).
+    /// The boxes that block line of sight (every box but the outer walls, if occlusion
+    /// is on).
     pub occluders: Vec<Aabb>,
 }
 
@@ -57,12 +60,11 @@ impl Arena {
             aabb(-t, -t, w + t, 0.0),
             aabb(-t, h, w + t, h + t),
         ];
-        let blocks: Vec<Aabb> = match scenario.trial.arena {
-            ArenaKind::Open => Vec::new(),
-            ArenaKind::Constrained => {
-                a.blocks.iter().map(|b| aabb(b[0] * k, b[1] * k, b[2] * k, b[3] * k)).collect()
-            }
-        };
+        let blocks: Vec<Aabb> = a
+            .placed_walls(scenario.trial.arena)
+            .iter()
+            .map(|b| aabb(b[0] * k, b[1] * k, b[2] * k, b[3] * k))
+            .collect();
         walls.extend(blocks.iter().copied());
         let occluders = match scenario.sensing.occlusion {
             Occlusion::Walls => blocks,
@@ -71,7 +73,7 @@ impl Arena {
         Self {
             width: w,
             height: h,
-            base_height: a.base_height * k,
+            base: Base::of(scenario),
             nests: a
                 .nests
                 .iter()
@@ -82,14 +84,14 @@ impl Arena {
         }
     }
 
-    /// True if `p` is inside the base strip.
+    /// True if `p` is inside the base.
     pub fn in_base(&self, p: &Point2<f64>) -> bool {
-        p.y <= self.base_height
+        self.base.contains(p.x, p.y)
     }
 
-    /// Distance from `p` to the base strip (0 inside).
+    /// Distance from `p` to the base (0 inside).
     pub fn base_distance(&self, p: &Point2<f64>) -> f64 {
-        (p.y - self.base_height).max(0.0)
+        self.base.distance(p.x, p.y)
     }
 
     /// The closest point of wall box `i` to `p`, and its distance (0 if inside).
@@ -119,6 +121,8 @@ impl Arena {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    use swarm_protocol::scenario::ArenaKind;
 
     fn scenario(kind: ArenaKind) -> Scenario {
         let mut s = Scenario::default();
@@ -156,5 +160,21 @@ mod tests {
         assert!(!a.line_of_sight(&Point2::new(2.0, 4.0), &Point2::new(5.0, 4.0)));
         assert!(a.line_of_sight(&Point2::new(2.0, 3.0), &Point2::new(2.0, 6.9)));
         assert!(a.line_of_sight(&Point2::new(2.0, 8.0), &Point2::new(5.0, 8.0)));
+    }
+
+    #[test]
+    fn walls_stand_in_either_arena_and_the_base_can_be_anywhere() {
+        let mut s = scenario(ArenaKind::Open);
+        s.arena.walls = vec![[4.0, 4.0, 6.0, 5.0]];
+        s.arena.base = Some([0.0, 0.0, 2.0, 10.0]);
+        s.arena.scale = 2.0;
+        let a = Arena::new(&s);
+        assert_eq!(a.walls.len(), 5);
+        assert_eq!((a.walls[4].mins, a.walls[4].maxs), (Point2::new(8.0, 8.0), Point2::new(12.0, 10.0)));
+        assert!(!a.line_of_sight(&Point2::new(10.0, 6.0), &Point2::new(10.0, 12.0)));
+        assert!(a.in_base(&Point2::new(3.9, 19.0)) && !a.in_base(&Point2::new(4.1, 1.0)));
+        assert_eq!(a.base_distance(&Point2::new(10.0, 1.0)), 6.0);
+        s.trial.arena = ArenaKind::Constrained;
+        assert_eq!(Arena::new(&s).walls.len(), 9, "the preset's blocks, then the walls");
     }
 }

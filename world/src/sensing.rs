@@ -9,7 +9,7 @@
 
 use nalgebra::Point2;
 use swarm_protocol::message::{NestReading, ObstacleReading, RobotReading};
-use swarm_protocol::{Observation, RobotId, MAX_OBSTACLES, MAX_SENSED_ROBOTS};
+use swarm_protocol::{Observation, RobotId, MAX_OBSTACLES, MAX_SENSED_ROBOTS, NEST_COUNT};
 
 use crate::arena::Arena;
 
@@ -169,16 +169,19 @@ fn sense_robots(
     }
 }
 
-/// Each nest whose edge is within `range` with line of sight to its nearest point.
+/// Each nest whose edge is within `range` with line of sight to its nearest point. An
+/// arena of more nests than an observation holds reports the [`NEST_COUNT`] nearest
+/// visible ones (ties: the first), still in the scenario's order, so the nearest visible
+/// nest, which the controller heads for, is always among them.
 fn sense_nests(arena: &Arena, frame: &Frame, range: f64, obs: &mut Observation) {
     let p = frame.p;
-    for (k, nest) in arena.nests.iter().enumerate() {
+    let reading = |nest: &crate::arena::Nest| {
         let to_centre = nest.center - p;
         let dc = to_centre.norm();
         let edge = (dc - nest.radius).max(0.0);
         let nearest_point = if dc > nest.radius { p + to_centre * (edge / dc) } else { p };
         let visible = edge <= range && arena.line_of_sight(&p, &nearest_point);
-        obs.nests[k] = if visible {
+        if visible {
             NestReading {
                 visible: 1,
                 _pad: 0,
@@ -187,7 +190,23 @@ fn sense_nests(arena: &Arena, frame: &Frame, range: f64, obs: &mut Observation) 
             }
         } else {
             NestReading::default()
-        };
+        }
+    };
+    if arena.nests.len() <= NEST_COUNT {
+        for (k, nest) in arena.nests.iter().enumerate() {
+            obs.nests[k] = reading(nest);
+        }
+        obs.nests[arena.nests.len()..].fill(NestReading::default());
+        return;
+    }
+    let mut seen: Vec<(usize, NestReading)> =
+        arena.nests.iter().map(reading).enumerate().filter(|(_, r)| r.visible != 0).collect();
+    seen.sort_by(|a, b| a.1.distance.total_cmp(&b.1.distance).then(a.0.cmp(&b.0)));
+    seen.truncate(NEST_COUNT);
+    seen.sort_by_key(|(k, _)| *k);
+    obs.nests = [NestReading::default(); NEST_COUNT];
+    for (slot, (_, r)) in seen.into_iter().enumerate() {
+        obs.nests[slot] = r;
     }
 }
 
@@ -257,6 +276,26 @@ mod tests {
         sense(&arena, &bodies, 0, 0.0, R, Ranges { bodies: 0.0, nests: 0.5 }, &mut obs);
         assert_eq!(obs.nests[1].visible, 0, "1.5 m off");
         assert_eq!(obs.robot_count, 0);
+    }
+
+    #[test]
+    fn of_five_nests_the_three_nearest_visible_are_reported_in_order() {
+        let mut s = Scenario::default();
+        s.arena.nests = vec![[1.5, 8.0], [5.0, 8.0], [8.5, 8.0], [2.0, 4.5], [8.0, 4.5]];
+        let arena = Arena::new(&s);
+        let bodies = [Seen { pos: Point2::new(7.0, 5.0), slot: Some(0) }];
+        let mut obs = Observation::empty(0, 0);
+        sense(&arena, &bodies, 0, 0.0, R, Ranges::all(4.5), &mut obs);
+        // Edges: nest 4 at 0.12, nest 2 at 2.35, nest 1 at 2.61, nest 3 at 4.02 (visible,
+        // the fourth nearest), nest 0 out of range: 1, 2, 4 in the scenario's order.
+        let d: Vec<f64> = obs.nests.iter().map(|n| n.distance).collect();
+        assert!(obs.nests.iter().all(|n| n.visible == 1));
+        assert!((d[0] - (2.0f64.hypot(3.0) - 1.0)).abs() < 1e-12, "{d:?}");
+        assert!((d[1] - (1.5f64.hypot(3.0) - 1.0)).abs() < 1e-12, "{d:?}");
+        assert!((d[2] - (1.0f64.hypot(0.5) - 1.0)).abs() < 1e-12, "{d:?}");
+        // Out of sight of all but one: that one first, the rest empty.
+        sense(&arena, &bodies, 0, 0.0, R, Ranges::all(0.5), &mut obs);
+        assert_eq!(obs.nests.iter().map(|n| n.visible).collect::<Vec<_>>(), [1, 0, 0]);
     }
 
     #[test]

@@ -39,8 +39,9 @@ pub struct CellGrid {
     pub size: f64,
     /// How far from a robot the cells it subscribes to may be: `R_c + CELL_MARGIN_M`.
     pub reach: f64,
-    /// Height of the base strip, m (robots start, and replacements appear, there).
-    pub base_height: f64,
+    /// Where robots appear, m: the rectangle `[x0, y0, x1, y1]` around the base (where
+    /// replacements appear) and the start region.
+    pub arrivals: [f64; 4],
 }
 
 impl CellGrid {
@@ -61,7 +62,7 @@ impl CellGrid {
             rows: side(h),
             size,
             reach,
-            base_height: s.arena.base_height * s.arena.scale,
+            arrivals: arrivals(s),
         })
     }
 
@@ -127,8 +128,9 @@ impl CellGrid {
         match pose {
             Some([x, y]) if self.contains(x, y) => self.cells_near(x, y, self.reach),
             _ => {
-                let top = self.row(self.base_height + self.reach);
-                (0..=top).flat_map(|r| (0..self.cols).map(move |c| r * self.cols + c)).collect()
+                let [x0, y0, x1, y1] = self.arrivals;
+                let (cols, rows) = (self.col(x0 - self.reach)..=self.col(x1 + self.reach), self.row(y0 - self.reach)..=self.row(y1 + self.reach));
+                rows.flat_map(|r| cols.clone().map(move |c| r * self.cols + c)).collect()
             }
         }
     }
@@ -150,6 +152,17 @@ impl CellGrid {
             && (0.0..=self.cols as f64 * self.size).contains(&x)
             && (0.0..=self.rows as f64 * self.size).contains(&y)
     }
+}
+
+/// The rectangle around the base and the start region of `s`, scaled.
+fn arrivals(s: &Scenario) -> [f64; 4] {
+    let k = s.arena.scale;
+    let base = s.arena.base_rect();
+    let region = match s.arena.starts {
+        swarm_protocol::scenario::Starts::Uniform { region: Some(r) } => r,
+        _ => base,
+    };
+    [base[0].min(region[0]) * k, base[1].min(region[1]) * k, base[2].max(region[2]) * k, base[3].max(region[3]) * k]
 }
 
 #[cfg(test)]

@@ -9,7 +9,7 @@ use serde::{Deserialize, Serialize};
 pub enum BaseNode {
     /// At distance 0 for a robot inside the base, out of reach for any other.
     Inside,
-    /// At the robot's distance to the base strip.
+    /// At the robot's distance to the base (named for the paper's strip).
     Strip,
 }
 

@@ -73,7 +73,7 @@ impl ArenaMsg {
             format: FORMAT.into(),
             width: a.width,
             height: a.height,
-            base_height: a.base_height,
+            base_height: a.base.y1,
             nests: a
                 .nests
                 .iter()
