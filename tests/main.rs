@@ -5,6 +5,7 @@
 mod support;
 
 mod bad_inputs;
+mod arena_files;
 mod behaviour;
 mod cli;
 mod determinism;

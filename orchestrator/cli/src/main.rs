@@ -14,7 +14,7 @@ mod summary;
 use std::process::ExitCode;
 
 use clap::Parser;
-use swarm_protocol::scenario::DEFAULT_SCENARIO_TOML;
+use swarm_protocol::scenario::{preset_toml, ArenaKind};
 
 use args::{Cli, Command};
 use error::CliError;
@@ -23,8 +23,8 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let outcome = match &cli.command {
         Command::Run(args) => commands::run::run(args),
-        Command::Scenario => {
-            print!("{DEFAULT_SCENARIO_TOML}");
+        Command::Scenario(args) => {
+            print!("{}", preset_toml(args.preset.unwrap_or(ArenaKind::Open)));
             Ok(())
         }
         Command::LearnY(args) => commands::learn::learn_y(args),

@@ -32,9 +32,22 @@ pub fn load_config(path: Option<&std::path::Path>) -> Result<Scenario, CliError>
     })
 }
 
+/// The run seed when neither the file nor `--seed` gives one.
+pub const DEFAULT_SEED: u64 = 1;
+
+/// The seed of `swarm run`: `--seed`, else the file's `trial.seed`, else [`DEFAULT_SEED`]
+/// (`scenario` is [`scenario_from_args`]'s, which holds `--seed` where the file had one).
+pub fn run_seed(args: &RunArgs, scenario: &Scenario) -> u64 {
+    args.seed.or(scenario.trial.seed).unwrap_or(DEFAULT_SEED)
+}
+
 /// Builds the scenario of `swarm run`: defaults, then the config file, then the flags.
 pub fn scenario_from_args(args: &RunArgs) -> Result<Scenario, CliError> {
     let mut scenario = load_config(args.config.as_deref())?;
+    // A file that names its seed keeps naming the one the run uses.
+    if let (Some(seed), Some(_)) = (args.seed, scenario.trial.seed) {
+        scenario.trial.seed = Some(seed);
+    }
     if let Some(n) = args.robots {
         scenario.trial.robots = n;
     }

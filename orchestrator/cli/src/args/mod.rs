@@ -5,6 +5,7 @@ pub mod num;
 mod reproduce;
 mod run;
 mod scale;
+mod scenario;
 mod viz;
 
 use clap::{Parser, Subcommand};
@@ -13,6 +14,7 @@ pub use self::learn::LearnArgs;
 pub use self::reproduce::{ExperimentArg, MergeArgs, ReproduceArgs};
 pub use self::run::{NoiseArg, RunArgs};
 pub use self::scale::{BenchArgs, ScaleArgs};
+pub use self::scenario::ScenarioArgs;
 pub use self::viz::{RenderArgs, ReplayArgs};
 
 /// Fault-tolerant foraging swarms after O'Keeffe, "Anticipating Degradation" (RA-L 2025).
@@ -29,8 +31,9 @@ pub struct Cli {
 pub enum Command {
     /// Run one trial and print a summary (and write results JSON with --out).
     Run(RunArgs),
-    /// Print the complete default scenario as commented TOML (a starting point for --config).
-    Scenario,
+    /// Print the complete default scenario as commented TOML (a starting point for --config):
+    /// every key, the arena's entities (nests, walls, base, start positions) and the seed.
+    Scenario(ScenarioArgs),
     /// Learn the faulty repertoires Y_M and Y_S of the AAPD detector from labelled runs.
     LearnY(LearnArgs),
     /// Benchmark the ipc transport: N = 5 ... 100 over 60 simulated seconds, and an event

@@ -24,7 +24,9 @@ pub enum NoiseArg {
 /// `swarm run` arguments. Flags override the `--config` file, which overrides the defaults.
 #[derive(Debug, clap::Args)]
 pub struct RunArgs {
-    /// Scenario file (TOML, any subset of the keys `swarm scenario` prints).
+    /// Scenario file (TOML, any subset of the keys `swarm scenario` prints). Every flag
+    /// below overrides the file's value: --seed its trial.seed, --duration its
+    /// trial.duration_s, --robots its trial.robots, and so on.
     #[arg(long, value_name = "FILE.toml")]
     pub config: Option<PathBuf>,
     /// Number of robots N [default: 10].
@@ -36,10 +38,12 @@ pub struct RunArgs {
     /// Arena [default: open].
     #[arg(long, value_enum)]
     pub arena: Option<ArenaKind>,
-    /// Seed of every random choice in the trial.
-    #[arg(long, default_value_t = 1, allow_hyphen_values = true, value_parser = int_in(0u64, u64::MAX, ""))]
-    pub seed: u64,
-    /// Simulated seconds [default: 900].
+    /// Seed of every random choice in the trial; overrides the --config file's
+    /// trial.seed [default: the file's, else 1].
+    #[arg(long, allow_hyphen_values = true, value_parser = int_in(0u64, u64::MAX, ""))]
+    pub seed: Option<u64>,
+    /// Simulated seconds; overrides the --config file's trial.duration_s [default: the
+    /// file's, else 900].
     #[arg(long, value_name = "SECONDS", allow_hyphen_values = true)]
     pub duration: Option<f64>,
     /// Unchecked faults, as in the paper's Table Bases: none, motor:SHARE[:P] or

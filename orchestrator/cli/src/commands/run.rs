@@ -8,12 +8,13 @@ use swarm_viz::record::Recorder;
 
 use crate::args::RunArgs;
 use crate::error::CliError;
-use crate::scenario::scenario_from_args;
+use crate::scenario::{run_seed, scenario_from_args};
 use crate::summary::summary;
 
 /// `swarm run`: one trial.
 pub fn run(args: &RunArgs) -> Result<(), CliError> {
     let scenario = scenario_from_args(args)?;
+    let seed = run_seed(args, &scenario);
     // --max-speed is checked as it is parsed (args::num::max_speed): 0 or [0.01, 1e6].
     if !(10..=3_600_000).contains(&args.agent_timeout_ms) {
         return Err(CliError::Input(format!(
@@ -44,10 +45,10 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
     super::check_outputs(&[("--out", args.out.as_deref()), ("--record", args.record.as_deref())])?;
     let started = Instant::now();
     let report = match &args.record {
-        None => run_trial(&scenario, args.seed, &options),
+        None => run_trial(&scenario, seed, &options),
         Some(path) => {
-            let mut recorder = Recorder::create(path, &scenario, args.seed).map_err(record_error)?;
-            let results = Simulation::new(&scenario, args.seed).map(|mut sim| {
+            let mut recorder = Recorder::create(path, &scenario, seed).map_err(record_error)?;
+            let results = Simulation::new(&scenario, seed).map(|mut sim| {
                 while !sim.is_done() {
                     sim.step();
                     recorder.on_tick(sim.world());
