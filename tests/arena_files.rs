@@ -84,7 +84,8 @@ fn a_presets_file_reads_back_to_the_presets_scenario() {
         let file = dir.join(format!("{preset}.toml"));
         std::fs::write(&file, &text).unwrap();
         let short = ["--transport", "inproc", "--duration", "30"];
-        let from_file = run_to(&dir, "file.json", &[&["--config", file.to_str().unwrap()][..], &short].concat());
+        let from_file =
+            run_to(&dir, "file.json", &[&["--config", file.to_str().unwrap()][..], &short].concat());
         let from_flag = run_to(&dir, "flag.json", &[&["--arena", preset][..], &short].concat());
         // The results hold the whole scenario: the same bytes are the same scenario.
         assert_eq!(from_file.results.to_json(), from_flag.results.to_json(), "{preset}");
@@ -103,7 +104,8 @@ fn the_seed_and_the_length_come_from_the_file_and_flags_override_them() {
     let inproc = ["--transport", "inproc", "--faults", "motor:0.4"];
     let from_file = run_to(&dir, "file.json", &[&["--config", config][..], &inproc].concat());
     assert_eq!((from_file.results.seed, from_file.results.ticks), (9, 240));
-    let from_flags = run_to(&dir, "flags.json", &[&["--seed", "9", "--duration", "40"][..], &inproc].concat());
+    let from_flags =
+        run_to(&dir, "flags.json", &[&["--seed", "9", "--duration", "40"][..], &inproc].concat());
     let mut same = from_file.results.clone();
     same.scenario.trial.seed = None;
     assert_eq!(same.to_json(), from_flags.results.to_json(), "the file's seed is the run's seed");

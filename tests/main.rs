@@ -4,8 +4,8 @@
 
 mod support;
 
-mod bad_inputs;
 mod arena_files;
+mod bad_inputs;
 mod behaviour;
 mod cli;
 mod determinism;

@@ -160,8 +160,8 @@ fn start_uniform(
             .then(|| {
                 (0..UNIFORM_TRIES).find_map(|_| {
                     let p = Point2::new(rng.random_range(lo.0..=hi.0), rng.random_range(lo.1..=hi.1));
-                    let clear = arena.disc_is_clear(&p, radius)
-                        && spots.iter().all(|q| (p - q).norm() >= apart);
+                    let clear =
+                        arena.disc_is_clear(&p, radius) && spots.iter().all(|q| (p - q).norm() >= apart);
                     clear.then_some(p)
                 })
             })

@@ -57,13 +57,7 @@ impl CellGrid {
         let reach = s.communication.range_m + CELL_MARGIN_M;
         let size = reach.max(w.max(h) / Self::MAX_SIDE as f64);
         let side = |len: f64| ((len / size).ceil() as usize).clamp(1, Self::MAX_SIDE);
-        Some(Self {
-            cols: side(w),
-            rows: side(h),
-            size,
-            reach,
-            arrivals: arrivals(s),
-        })
+        Some(Self { cols: side(w), rows: side(h), size, reach, arrivals: arrivals(s) })
     }
 
     /// Number of cells.
@@ -129,7 +123,10 @@ impl CellGrid {
             Some([x, y]) if self.contains(x, y) => self.cells_near(x, y, self.reach),
             _ => {
                 let [x0, y0, x1, y1] = self.arrivals;
-                let (cols, rows) = (self.col(x0 - self.reach)..=self.col(x1 + self.reach), self.row(y0 - self.reach)..=self.row(y1 + self.reach));
+                let (cols, rows) = (
+                    self.col(x0 - self.reach)..=self.col(x1 + self.reach),
+                    self.row(y0 - self.reach)..=self.row(y1 + self.reach),
+                );
                 rows.flat_map(|r| cols.clone().map(move |c| r * self.cols + c)).collect()
             }
         }
@@ -162,7 +159,12 @@ fn arrivals(s: &Scenario) -> [f64; 4] {
         swarm_protocol::scenario::Starts::Uniform { region: Some(r) } => r,
         _ => base,
     };
-    [base[0].min(region[0]) * k, base[1].min(region[1]) * k, base[2].max(region[2]) * k, base[3].max(region[3]) * k]
+    [
+        base[0].min(region[0]) * k,
+        base[1].min(region[1]) * k,
+        base[2].max(region[2]) * k,
+        base[3].max(region[3]) * k,
+    ]
 }
 
 #[cfg(test)]

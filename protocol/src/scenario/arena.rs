@@ -123,9 +123,7 @@ pub fn preset_toml(kind: ArenaKind) -> String {
     let default = super::DEFAULT_SCENARIO_TOML;
     match kind {
         ArenaKind::Open => default.to_owned(),
-        ArenaKind::Constrained => {
-            default.replacen("\narena = \"open\"\n", "\narena = \"constrained\"\n", 1)
-        }
+        ArenaKind::Constrained => default.replacen("\narena = \"open\"\n", "\narena = \"constrained\"\n", 1),
     }
 }
 

@@ -89,7 +89,8 @@ pub fn nests(a: &ArenaConfig, kind: ArenaKind) -> Result<(), ConfigError> {
 /// each inside the arena and clear of the base (robots start across the base, so a wall
 /// there would hold some of them inside it).
 pub fn blocks(a: &ArenaConfig, kind: ArenaKind) -> Result<(), ConfigError> {
-    if kind == ArenaKind::Open && !a.blocks.is_empty() && a.blocks != super::Scenario::default().arena.blocks {
+    if kind == ArenaKind::Open && !a.blocks.is_empty() && a.blocks != super::Scenario::default().arena.blocks
+    {
         return Err(ConfigError::new(
             "arena.blocks",
             "under trial.arena = \"open\" the constrained preset's blocks (not placed) or none: \
@@ -246,9 +247,8 @@ fn reachable(a: &ArenaConfig, walls: &[[f64; 4]], r: f64, nest: usize) -> bool {
     };
     // Cells a robot's centre in the base reaches: those overlapping the base shrunk by r.
     let [bx0, by0, bx1, by1] = a.base_rect().map(|v| v * k);
-    let in_base = |i: usize, j: usize| {
-        xs[i] < bx1 - r && xs[i + 1] > bx0 + r && ys[j] < by1 - r && ys[j + 1] > by0 + r
-    };
+    let in_base =
+        |i: usize, j: usize| xs[i] < bx1 - r && xs[i + 1] > bx0 + r && ys[j] < by1 - r && ys[j + 1] > by0 + r;
     let mut seen = vec![false; nx * ny];
     let mut todo: Vec<(usize, usize)> = (0..nx)
         .flat_map(|i| (0..ny).map(move |j| (i, j)))

@@ -1,11 +1,11 @@
 //! The accepted range of every field, one check per section: a field out of range is a
 //! [`ConfigError`] that names it (dotted, as in the TOML) and says what is accepted.
 
+use super::arena::MAX_NESTS;
 use super::behaviour::{ForagingConfig, MetricsConfig, NoiseConfig, SensingConfig};
 use super::communication::CommunicationConfig;
 use super::degradation::{DegradationConfig, FaultModel, PowerConfig};
 use super::detector::DetectorConfig;
-use super::arena::MAX_NESTS;
 use super::trial::{ArenaConfig, RobotConfig, Starts, TrialConfig, MAX_ROBOTS};
 use crate::error::ConfigError;
 use crate::message::WINDOW_CAPACITY;
