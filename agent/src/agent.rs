@@ -56,7 +56,7 @@ impl Agent {
         Self {
             id,
             algorithm: scenario.trial.algorithm,
-            base: Base::of(scenario),
+            base: Base::of(&scenario.arena),
             base_node: scenario.foraging.lpf_base_node,
             link_range: scenario.foraging.lpf_link_range,
             min_free: scenario.detector.lpf_min_free_robots,

@@ -68,7 +68,7 @@ impl ForagingParams {
             unstick_for: ticks(f.unstick_for_s),
             keep_right_margin: f.keep_right_margin_deg.to_radians(),
             leave_base: f.explore_leaves_base,
-            base: Base::of(s),
+            base: Base::of(&s.arena),
         }
     }
 }

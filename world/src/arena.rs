@@ -73,7 +73,7 @@ impl Arena {
         Self {
             width: w,
             height: h,
-            base: Base::of(scenario),
+            base: Base::of(&scenario.arena),
             nests: a
                 .nests
                 .iter()

@@ -1,12 +1,17 @@
 //! The arena's entities as the world and the agents use them: the base rectangle (the
 //! preset strip or the file's own), the wall rectangles placed in a given arena kind, and
-//! the presets `swarm scenario --preset` prints.
+//! the constrained preset's blocks.
 
 use super::trial::{ArenaConfig, ArenaKind};
 use crate::angle::atan2;
 
 /// The most nests an arena may have (every robot measures every nest each tick).
 pub const MAX_NESTS: usize = 100;
+
+/// The constrained preset's wall blocks (`default_scenario.toml` gives the same): they
+/// leave three corridors 2 m wide, x in [1, 3], [4, 6], [7, 9] for y in [2, 7].
+pub const CONSTRAINED_BLOCKS: [[f64; 4]; 4] =
+    [[0.0, 2.0, 1.0, 7.0], [3.0, 2.0, 4.0, 7.0], [6.0, 2.0, 7.0, 7.0], [9.0, 2.0, 10.0, 7.0]];
 
 impl ArenaConfig {
     /// The base as the file gives it (unscaled): `base`, else the strip of `base_height`
@@ -31,7 +36,7 @@ impl ArenaConfig {
 ///
 /// ```
 /// use swarm_protocol::{scenario::Base, Scenario};
-/// let b = Base::of(&Scenario::default());
+/// let b = Base::of(&Scenario::default().arena);
 /// assert!(b.contains(5.0, 1.0) && !b.contains(5.0, 3.0));
 /// assert_eq!(b.distance(5.0, 5.0), 3.0);
 /// assert_eq!(b.heading_from(5.0, 5.0), -std::f64::consts::FRAC_PI_2);
@@ -53,9 +58,8 @@ pub struct Base {
 }
 
 impl Base {
-    /// The base of `scenario`, scaled.
-    pub fn of(scenario: &super::Scenario) -> Self {
-        let a = &scenario.arena;
+    /// The base of the arena `a`, scaled.
+    pub fn of(a: &ArenaConfig) -> Self {
         let k = a.scale;
         let [x0, y0, x1, y1] = a.base_rect().map(|v| v * k);
         let (w, h) = (a.width * k, a.height * k);
@@ -117,16 +121,6 @@ impl Base {
     }
 }
 
-/// The complete, commented scenario file of a preset, as `swarm scenario --preset`
-/// prints it: the defaults with `trial.arena` set to `kind`.
-pub fn preset_toml(kind: ArenaKind) -> String {
-    let default = super::DEFAULT_SCENARIO_TOML;
-    match kind {
-        ArenaKind::Open => default.to_owned(),
-        ArenaKind::Constrained => default.replacen("\narena = \"open\"\n", "\narena = \"constrained\"\n", 1),
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -136,24 +130,25 @@ mod tests {
     #[test]
     fn the_presets_read_back_to_their_arena_kind() {
         for kind in [ArenaKind::Open, ArenaKind::Constrained] {
-            let s = Scenario::from_toml_str(&preset_toml(kind)).unwrap();
+            let s = Scenario::from_toml_str(&crate::scenario::preset_toml(kind)).unwrap();
             let mut expected = Scenario::default();
             expected.trial.arena = kind;
             assert_eq!(s, expected);
         }
+        assert_eq!(Scenario::default().arena.blocks, CONSTRAINED_BLOCKS);
     }
 
     #[test]
     fn a_base_on_the_left_is_left_to_the_right() {
         let mut s = Scenario::default();
         s.arena.base = Some([0.0, 0.0, 2.0, 10.0]);
-        let b = Base::of(&s);
+        let b = Base::of(&s.arena);
         assert_eq!(b.exit_heading, 0.0);
         assert_eq!(b.heading_from(5.0, 3.0), PI);
         assert_eq!(b.distance(5.0, 3.0), 3.0);
         let mut s = Scenario::default();
         s.arena.base = Some([4.0, 4.0, 6.0, 6.0]);
-        let b = Base::of(&s);
+        let b = Base::of(&s.arena);
         assert_eq!(b.heading_from(5.0, 9.0), -FRAC_PI_2);
         assert_eq!(b.heading_from(5.0, 1.0), FRAC_PI_2);
         assert_eq!(b.heading_from(1.0, 5.0), 0.0);

@@ -7,6 +7,7 @@
 //! (unscaled) numbers; the checks that involve the robots' size use the scaled arena, as
 //! the world does, because the robots' size does not scale.
 
+use super::arena::CONSTRAINED_BLOCKS;
 use super::trial::{ArenaConfig, ArenaKind, RobotConfig, Starts, TrialConfig};
 use crate::error::ConfigError;
 
@@ -89,8 +90,7 @@ pub fn nests(a: &ArenaConfig, kind: ArenaKind) -> Result<(), ConfigError> {
 /// each inside the arena and clear of the base (robots start across the base, so a wall
 /// there would hold some of them inside it).
 pub fn blocks(a: &ArenaConfig, kind: ArenaKind) -> Result<(), ConfigError> {
-    if kind == ArenaKind::Open && !a.blocks.is_empty() && a.blocks != super::Scenario::default().arena.blocks
-    {
+    if kind == ArenaKind::Open && !a.blocks.is_empty() && a.blocks != CONSTRAINED_BLOCKS {
         return Err(ConfigError::new(
             "arena.blocks",
             "under trial.arena = \"open\" the constrained preset's blocks (not placed) or none: \

@@ -24,7 +24,7 @@ mod validate;
 
 use serde::{Deserialize, Serialize};
 
-pub use self::arena::{preset_toml, Base, MAX_NESTS};
+pub use self::arena::{Base, CONSTRAINED_BLOCKS, MAX_NESTS};
 pub use self::behaviour::{BaseNode, ForagingConfig, MetricsConfig, NoiseConfig, Occlusion, SensingConfig};
 pub use self::communication::{CommunicationConfig, Exchange};
 pub use self::degradation::{Battery, DegradationConfig, FaultModel, MotorLoad, PowerConfig};
@@ -70,6 +70,16 @@ pub struct Scenario {
     /// written without the section.
     #[serde(default, skip_serializing_if = "NoiseConfig::is_off")]
     pub noise: NoiseConfig,
+}
+
+/// The complete, commented scenario file of a preset, as `swarm scenario --preset`
+/// prints it: the defaults with `trial.arena` set to `kind`.
+pub fn preset_toml(kind: ArenaKind) -> String {
+    let default = DEFAULT_SCENARIO_TOML;
+    match kind {
+        ArenaKind::Open => default.to_owned(),
+        ArenaKind::Constrained => default.replacen("\narena = \"open\"\n", "\narena = \"constrained\"\n", 1),
+    }
 }
 
 impl Default for Scenario {
