@@ -71,6 +71,26 @@ fn five_nests_a_base_on_the_left_and_walls_run_alike_inproc_and_over_ipc() {
 }
 
 #[test]
+fn starts_away_from_a_base_on_the_left_and_replacements_in_it_run_alike_over_ipc_under_local_exchange() {
+    use swarm_protocol::scenario::{DetectorKind, FaultModel, ResolutionPolicy};
+    let text = FIVE_NESTS.replace("region = [0.2, 3.0, 1.8, 7.0]", "region = [3.0, 5.5, 6.0, 6.5]")
+        + "[communication]\nexchange = \"local\"\nrange_m = 2.0\n";
+    let mut s = Scenario::from_toml_str(&text).unwrap();
+    s.trial.duration_s = 200.0;
+    // T_R: detected robots shut down and replacements wait for room in the left-hand
+    // base, which the world and every agent process must agree on.
+    s.degradation.faults = FaultModel::All { p_min: 0.05, p_max: 0.15 };
+    s.detector.kind = DetectorKind::Ideal;
+    s.detector.d0 = 0.95;
+    s.resolution.policy = ResolutionPolicy::Reactive;
+    let sim = swarm_orchestrator::Simulation::new(&s, 4).unwrap();
+    assert!(sim.world().bodies().iter().all(|b| b.pose[0] >= 3.0 && b.pose[1] >= 5.5));
+    let inproc = trial(&s, 4);
+    assert!(inproc.resolution.replacements > 0, "{:?}", inproc.resolution);
+    assert_eq!(ipc_trial(&s, 4).results.to_json(), inproc.to_json());
+}
+
+#[test]
 fn a_presets_file_reads_back_to_the_presets_scenario() {
     let dir = scratch("arena-presets");
     for preset in ["open", "constrained"] {
