@@ -4,6 +4,7 @@
 
 mod support;
 
+mod arena_files;
 mod bad_inputs;
 mod behaviour;
 mod cli;

@@ -6,6 +6,7 @@ pub mod out;
 mod reproduce;
 mod run;
 mod scale;
+mod scenario;
 mod viz;
 
 use clap::{Parser, Subcommand};
@@ -15,6 +16,7 @@ pub use self::out::{is_stdout, STDOUT};
 pub use self::reproduce::{ExperimentArg, MergeArgs, ReproduceArgs};
 pub use self::run::{NoiseArg, RunArgs};
 pub use self::scale::{BenchArgs, ScaleArgs};
+pub use self::scenario::ScenarioArgs;
 pub use self::viz::{ExportArgs, RenderArgs, ReplayArgs};
 
 /// The command line, its `--version` naming the git commit of the build as well.
@@ -67,8 +69,9 @@ pub struct Globals {
 pub enum Command {
     /// Run one trial and print a summary (and write results JSON with --out).
     Run(RunArgs),
-    /// Print the complete default scenario as commented TOML (a starting point for --config).
-    Scenario,
+    /// Print the complete default scenario as commented TOML (a starting point for --config):
+    /// every key, the arena's entities (nests, walls, base, start positions) and the seed.
+    Scenario(ScenarioArgs),
     /// Learn the faulty repertoires Y_M and Y_S of the AAPD detector from labelled runs.
     LearnY(LearnArgs),
     /// Benchmark the ipc transport: N = 5 ... 100 over 60 simulated seconds, and an event

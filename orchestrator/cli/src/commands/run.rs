@@ -9,7 +9,7 @@ use swarm_viz::record::Recorder;
 
 use crate::args::{is_stdout, Globals, RunArgs};
 use crate::error::CliError;
-use crate::scenario::scenario_from_args;
+use crate::scenario::{run_seed, scenario_from_args};
 use crate::summary::summary;
 
 /// The columns of `swarm run --csv`, one row per robot (slot).
@@ -68,6 +68,7 @@ pub fn run(args: &RunArgs, g: Globals) -> Result<(), CliError> {
     if let Some(p) = &args.record {
         super::refuse_stdout("--record", p, "a file path (the recording is written as the run goes)")?;
     }
+    let seed = run_seed(args, &scenario);
     // --max-speed is checked as it is parsed (args::num::max_speed): 0 or [0.01, 1e6].
     if !(10..=3_600_000).contains(&args.agent_timeout_ms) {
         return Err(CliError::Input(format!(
@@ -101,8 +102,8 @@ pub fn run(args: &RunArgs, g: Globals) -> Result<(), CliError> {
     ])?;
     let started = Instant::now();
     let report = match transport {
-        Transport::Ipc => run_trial(&scenario, args.seed, &options).map_err(CliError::from)?,
-        Transport::Inproc => run_inproc(&scenario, args.seed, args.record.as_deref(), g)?,
+        Transport::Ipc => run_trial(&scenario, seed, &options).map_err(CliError::from)?,
+        Transport::Inproc => run_inproc(&scenario, seed, args.record.as_deref(), g)?,
     };
     let wall = started.elapsed().as_secs_f64();
     say(&summary(&report.results, wall, g.quiet));

@@ -108,7 +108,7 @@ impl ArenaMsg {
             format: FORMAT.into(),
             width: a.width,
             height: a.height,
-            base: [0.0, 0.0, a.width, a.base_height],
+            base: [a.base.x0, a.base.y0, a.base.x1, a.base.y1],
             nests: a
                 .nests
                 .iter()
