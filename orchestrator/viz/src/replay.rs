@@ -68,29 +68,7 @@ pub const HISTORY_S: f64 = 1.0;
 pub fn data(rec: &Recording) -> Value {
     let a = &rec.arena;
     let mm = |v: f64| (v * 1000.0).round() as i64;
-    let every = (HISTORY_S / a.dt).round().max(1.0) as u64;
-    let mut history: BTreeMap<u32, Vec<[i64; 4]>> = BTreeMap::new();
-    for (i, f) in rec.frames.iter().enumerate() {
-        if !f.tick.is_multiple_of(every) && i + 1 != rec.frames.len() {
-            continue;
-        }
-        for b in &f.bodies {
-            let [dl, dr, ds] = b.coefficients.map(mm);
-            history.entry(b.id).or_default().push([f.tick as i64, dl, dr, ds]);
-        }
-    }
-    let mut populations: BTreeMap<u32, Vec<[i64; 5]>> = BTreeMap::new();
-    for m in &rec.detectors {
-        for d in &m.robots {
-            populations.entry(d.body).or_default().push([
-                m.tick as i64,
-                mm(d.motor.max_score),
-                mm(d.sensor.max_score),
-                i64::from(d.motor.members),
-                i64::from(d.sensor.members),
-            ]);
-        }
-    }
+    let (history, populations) = (coefficient_history(rec), repertoire_history(rec));
     let frames: Vec<Value> = rec
         .frames
         .iter()
@@ -155,6 +133,43 @@ pub fn data(rec: &Recording) -> Value {
         "populations": populations,
         "detections": detections,
     })
+}
+
+/// Per body id its coefficients every [`HISTORY_S`] (and at the last frame), `[tick,
+/// d_l, d_r, d_S]` in thousandths.
+fn coefficient_history(rec: &Recording) -> BTreeMap<u32, Vec<[i64; 4]>> {
+    let mm = |v: f64| (v * 1000.0).round() as i64;
+    let every = (HISTORY_S / rec.arena.dt).round().max(1.0) as u64;
+    let mut history: BTreeMap<u32, Vec<[i64; 4]>> = BTreeMap::new();
+    for (i, f) in rec.frames.iter().enumerate() {
+        if !f.tick.is_multiple_of(every) && i + 1 != rec.frames.len() {
+            continue;
+        }
+        for b in &f.bodies {
+            let [dl, dr, ds] = b.coefficients.map(mm);
+            history.entry(b.id).or_default().push([f.tick as i64, dl, dr, ds]);
+        }
+    }
+    history
+}
+
+/// Per body id its AAPD repertoires as recorded, `[tick, max x_i of X_M, of X_S` in
+/// thousandths`, members of X_M, of X_S]`.
+fn repertoire_history(rec: &Recording) -> BTreeMap<u32, Vec<[i64; 5]>> {
+    let mm = |v: f64| (v * 1000.0).round() as i64;
+    let mut populations: BTreeMap<u32, Vec<[i64; 5]>> = BTreeMap::new();
+    for m in &rec.detectors {
+        for d in &m.robots {
+            populations.entry(d.body).or_default().push([
+                m.tick as i64,
+                mm(d.motor.max_score),
+                mm(d.sensor.max_score),
+                i64::from(d.motor.members),
+                i64::from(d.sensor.members),
+            ]);
+        }
+    }
+    populations
 }
 
 /// The whole page.
