@@ -256,7 +256,7 @@ fn the_committed_campaign_and_study_csvs_are_tidy() {
 fn off_a_terminal_progress_is_a_plain_line_with_an_eta_unless_turned_off() {
     // stderr is a pipe here, as in a Slurm log; the interval is shortened for the test
     let run = |extra: &[&str]| {
-        let mut args = vec!["run", "--transport", "inproc", "--robots", "2", "--duration", "20"];
+        let mut args = vec!["run", "--robots", "2", "--duration", "20"];
         args.extend(extra);
         let o = std::process::Command::new(swarm_bin())
             .args(&args)
@@ -266,13 +266,20 @@ fn off_a_terminal_progress_is_a_plain_line_with_an_eta_unless_turned_off() {
         assert!(o.status.success());
         String::from_utf8(o.stderr).unwrap()
     };
-    let err = run(&[]);
-    let lines: Vec<&str> = err.lines().filter(|l| l.starts_with("progress: ")).collect();
-    assert!(lines.len() >= 100, "a line per tick at interval 0: {err}");
-    assert!(lines[0].starts_with("progress: 1/120 ticks (1%),") && lines[0].contains("ETA"), "{}", lines[0]);
-    assert!(lines.last().unwrap().starts_with("progress: 120/120 ticks (100%)"), "{err}");
-    for off in ["--no-progress", "-q"] {
-        assert!(!run(&[off]).contains("progress: "), "{off}");
+    // in process, and over ipc, where the world process runs the ticks and reports them
+    for transport in ["inproc", "ipc"] {
+        let err = run(&["--transport", transport]);
+        let lines: Vec<&str> = err.lines().filter(|l| l.starts_with("progress: ")).collect();
+        assert!(lines.len() >= 100, "{transport}: a line per tick at interval 0: {err}");
+        assert!(
+            lines[0].starts_with("progress: 1/120 ticks (1%),") && lines[0].contains("ETA"),
+            "{}",
+            lines[0]
+        );
+        assert!(lines.last().unwrap().starts_with("progress: 120/120 ticks (100%)"), "{transport}: {err}");
+        for off in ["--no-progress", "-q"] {
+            assert!(!run(&["--transport", transport, off]).contains("progress: "), "{transport} {off}");
+        }
     }
     // a campaign too
     let dir = scratch("tidy-progress");

@@ -54,6 +54,7 @@ pub mod files;
 pub mod host;
 pub mod inproc;
 pub mod ipc;
+pub mod progress;
 pub mod provenance;
 pub mod report;
 pub mod results;

@@ -33,6 +33,8 @@ pub struct Handoff {
     /// deterministic, so the orchestrator knows them): an agent subscribes to the cells
     /// around its own before its first observation. Empty under `global`.
     pub initial_positions: Vec<[f64; 2]>,
+    /// The world shows the trial's progress on stderr.
+    pub progress: bool,
 }
 
 impl Handoff {
@@ -46,6 +48,7 @@ impl Handoff {
             inject_bad_at_tick: 0,
             max_speed: 0.0,
             initial_positions: Vec::new(),
+            progress: false,
         }
     }
 

@@ -99,6 +99,7 @@ pub fn run(scenario: &Scenario, seed: u64, opts: &IpcOptions) -> Result<RunRepor
     let mut handoff = Handoff::new(&run_id, seed, scenario, opts.agent_timeout_ms);
     handoff.inject_bad_at_tick = opts.inject_bad_at_tick;
     handoff.max_speed = opts.max_speed;
+    handoff.progress = opts.progress;
     if CellGrid::of(scenario).is_some() {
         let world = swarm_world::World::new(scenario, seed).map_err(|e| IpcError::Scenario(e.to_string()))?;
         handoff.initial_positions = world.observations().iter().map(|o| [o.pose[0], o.pose[1]]).collect();

@@ -13,10 +13,13 @@ pub struct IpcOptions {
     /// binary serving them with [`super::entry::serve`]); `None`: this process's own
     /// executable (right for the CLI; a test binary names the `swarm` binary here).
     pub exe: Option<std::path::PathBuf>,
+    /// Show the trial's progress on stderr (ticks, with an ETA; see [`crate::progress`]),
+    /// written by the world process, which runs the ticks.
+    pub progress: bool,
 }
 
 impl Default for IpcOptions {
     fn default() -> Self {
-        Self { agent_timeout_ms: 2000, max_speed: 0.0, inject_bad_at_tick: 0, exe: None }
+        Self { agent_timeout_ms: 2000, max_speed: 0.0, inject_bad_at_tick: 0, exe: None, progress: false }
     }
 }

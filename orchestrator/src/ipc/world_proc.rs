@@ -100,6 +100,8 @@ struct WorldProcess<'c> {
     timeout: AgentTimeout,
     /// The world runs no tick faster than this (the `max_speed` option).
     min_tick_wall: Duration,
+    /// Show the ticks' progress on stderr (the hand-off's `progress`).
+    progress: bool,
     /// Under `local` exchange, a reset robot re-subscribes before anyone sends.
     local: bool,
     /// With the test hook, keep draining a robot's channel after its command: the
@@ -143,6 +145,7 @@ impl<'c> WorldProcess<'c> {
                 start_up_deadlines(n).0,
             ),
             min_tick_wall,
+            progress: h.progress,
             local: CellGrid::of(scenario).is_some(),
             inject: h.inject_bad_at_tick != 0,
             live: vec![true; n],
@@ -170,6 +173,7 @@ impl<'c> WorldProcess<'c> {
         let mut interrupted = false;
         let started = Instant::now();
         let startup_cpu_s = cpu_seconds();
+        let mut progress = crate::progress::Progress::new(self.progress, ticks, "ticks");
         for tick in 0..ticks {
             if self.stop.stop() {
                 interrupted = true;
@@ -193,7 +197,9 @@ impl<'c> WorldProcess<'c> {
             // in slices: a stop request or the orchestrator's death ends any pacing sleep
             sleep_unless_stopped(self.min_tick_wall.saturating_sub(t0.elapsed()), &self.stop);
             latency_ns.push(t0.elapsed().as_nanos() as u64);
+            progress.inc(1);
         }
+        progress.finish();
         if interrupted {
             self.note_dead_agents()?;
         }

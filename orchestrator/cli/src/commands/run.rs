@@ -2,9 +2,9 @@
 
 use std::time::Instant;
 
+use swarm_orchestrator::progress::Progress;
 use swarm_orchestrator::results::TrialResults;
 use swarm_orchestrator::{run_trial, RunOptions, RunReport, Simulation, Transport};
-use swarm_studies::campaign::progress::Progress;
 use swarm_viz::record::Recorder;
 
 use crate::args::{is_stdout, Globals, RunArgs};
@@ -93,6 +93,7 @@ pub fn run(args: &RunArgs, g: Globals) -> Result<(), CliError> {
             max_speed: args.max_speed,
             inject_bad_at_tick: args.inject_bad_at_tick,
             exe: None,
+            progress: g.progress,
         },
     };
     super::check_outputs(&[

@@ -28,7 +28,6 @@ pub mod manifest;
 pub mod merge;
 pub mod outputs;
 pub mod paper;
-pub mod progress;
 pub mod report;
 pub mod rows;
 pub mod runner;

@@ -11,9 +11,9 @@ use std::sync::mpsc;
 use std::time::Instant;
 
 use super::experiments::Job;
-use super::progress::Progress;
 use super::store::{self, StoreError, TrialRow};
 use crate::files::FileError;
+use swarm_orchestrator::progress::Progress;
 use swarm_orchestrator::{run_trial, RunOptions};
 
 /// A trial that did not finish.
