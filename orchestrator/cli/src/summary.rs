@@ -19,15 +19,7 @@ fn describe_faults(f: &FaultModel) -> String {
 
 /// `GPF, open arena`: the setup in the paper's words.
 pub fn describe_setup(algorithm: Algorithm, arena: ArenaKind) -> String {
-    let alg = match algorithm {
-        Algorithm::Gpf => "GPF",
-        Algorithm::Lpf => "LPF",
-    };
-    let arena = match arena {
-        ArenaKind::Open => "open",
-        ArenaKind::Constrained => "constrained",
-    };
-    format!("{alg}, {arena} arena,")
+    format!("{}, {} arena,", algorithm.paper_name(), arena.name())
 }
 
 fn fmt_median(m: Option<f64>) -> String {

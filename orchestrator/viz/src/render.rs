@@ -157,8 +157,12 @@ pub fn draw<DB: DrawingBackend>(
     // Title: the simulated time and the run.
     let s = &a.scenario;
     let title = format!(
-        "T = {:.1} S   {:?} {:?}  N = {}  SEED {}",
-        frame.t, s.trial.algorithm, s.trial.arena, a.robots, a.seed
+        "T = {:.1} S   {} {} ARENA  N = {}  SEED {}",
+        frame.t,
+        s.trial.algorithm.paper_name(),
+        s.trial.arena.name().to_uppercase(),
+        a.robots,
+        a.seed
     );
     text(area, mode, &title, MARGIN as i32, 16, 2)?;
     legend(area, rec, index, x1 + 30, mode)

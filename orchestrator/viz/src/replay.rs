@@ -118,7 +118,7 @@ pub fn data(rec: &Recording) -> Value {
         palette::ALL.iter().map(|(n, c)| (n.to_string(), json!(palette::hex(*c)))).collect();
     let s = &a.scenario;
     json!({
-        "title": format!("{:?} {:?} N = {} seed {}", s.trial.algorithm, s.trial.arena, a.robots, a.seed),
+        "title": format!("{} {} arena, N = {} seed {}", s.trial.algorithm.paper_name(), s.trial.arena.name(), a.robots, a.seed),
         "width": a.width, "height": a.height, "base": a.base,
         "nests": a.nests.iter().map(|n| json!([n.x, n.y, n.radius])).collect::<Vec<_>>(),
         "blocks": a.blocks,

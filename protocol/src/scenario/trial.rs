@@ -16,6 +16,16 @@ pub enum Algorithm {
     Lpf,
 }
 
+impl Algorithm {
+    /// The paper's name: `GPF`, `LPF`.
+    pub fn paper_name(self) -> &'static str {
+        match self {
+            Algorithm::Gpf => "GPF",
+            Algorithm::Lpf => "LPF",
+        }
+    }
+}
+
 /// Which arena preset: the paper's two environments. A preset decides whether
 /// `arena.blocks` are placed; the base, the nests and `arena.walls` are the file's in
 /// either.
@@ -27,6 +37,16 @@ pub enum ArenaKind {
     Open,
     /// Plus the wall blocks that leave three corridors.
     Constrained,
+}
+
+impl ArenaKind {
+    /// The preset's name as in the file: `open`, `constrained`.
+    pub fn name(self) -> &'static str {
+        match self {
+            ArenaKind::Open => "open",
+            ArenaKind::Constrained => "constrained",
+        }
+    }
 }
 
 /// `[trial]`: what is run.

@@ -4,7 +4,7 @@
 use swarm_protocol::scenario::{Algorithm, ArenaKind};
 
 use super::aggregate::{Aggregate, Deltas};
-use super::experiments::{self, Experiment, Setup};
+use super::experiments::{Experiment, Setup};
 use super::paper;
 use super::stats::median_f64;
 use super::tables::{num, pct_cell};
@@ -118,7 +118,7 @@ fn lpf_needs_more_than_five(agg: &Aggregate) -> Claim {
         if let (Some(a), Some(b)) = (r5, r10) {
             hits += (a < b) as usize;
         }
-        let name = experiments::arena_name(arena);
+        let name = arena.name();
         ours.push(format!("{name}: N=5 {} vs N=10 {}", num(r5), num(r10)));
         papers.push(format!(
             "{name}: N=5 {} vs N=10 {}",

@@ -82,12 +82,12 @@ impl Setup {
 
     /// `gpf-open-n5`.
     pub fn slug(&self) -> String {
-        format!("{}-{}-n{}", alg_name(self.algorithm), arena_name(self.arena), self.robots)
+        format!("{}-{}-n{}", alg_name(self.algorithm), self.arena.name(), self.robots)
     }
 
     /// `GPF open N=5`.
     pub fn label(&self) -> String {
-        format!("{} {} N={}", alg_name(self.algorithm).to_uppercase(), arena_name(self.arena), self.robots)
+        format!("{} {} N={}", alg_name(self.algorithm).to_uppercase(), self.arena.name(), self.robots)
     }
 
     fn scenario(&self, duration_s: Option<f64>) -> Scenario {
@@ -110,14 +110,6 @@ pub fn alg_name(a: Algorithm) -> &'static str {
     match a {
         Algorithm::Gpf => "gpf",
         Algorithm::Lpf => "lpf",
-    }
-}
-
-/// `open` / `constrained`.
-pub fn arena_name(a: ArenaKind) -> &'static str {
-    match a {
-        ArenaKind::Open => "open",
-        ArenaKind::Constrained => "constrained",
     }
 }
 

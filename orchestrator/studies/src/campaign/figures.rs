@@ -19,7 +19,7 @@ use swarm_orchestrator::files::Staged;
 use swarm_protocol::scenario::{Algorithm, ArenaKind, Suppression};
 
 use super::aggregate::{Aggregate, SizesCell};
-use super::experiments::{self, Setup, SIZES};
+use super::experiments::{Setup, SIZES};
 use super::paper;
 use super::stats::median_f64;
 use crate::files::FileError;
@@ -261,8 +261,7 @@ fn sizes_panel<DB: DrawingBackend>(
 where
     DB::ErrorType: 'static,
 {
-    let title =
-        format!("{} {}", experiments::alg_name(setup.0).to_uppercase(), experiments::arena_name(setup.1));
+    let title = format!("{} {}", setup.0.paper_name(), setup.1.name());
     let y_top = if row == 0 { 1.0 } else { top_false };
     let mut chart = ChartBuilder::on(area)
         .caption(title, (FONT, 16))

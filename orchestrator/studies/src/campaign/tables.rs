@@ -89,7 +89,7 @@ fn aapd_table(rows: &[AapdRow]) -> (String, String) {
         csv += &format!(
             "{},{},{},{},{},{},{},{},{},{},{},{}\n",
             experiments::alg_name(s.algorithm),
-            experiments::arena_name(s.arena),
+            s.arena.name(),
             s.robots,
             csv_num(a.tp),
             csv_num(a.tr),
@@ -138,7 +138,7 @@ fn sizes_table(cells: &[SizesCell]) -> (String, String) {
             c.suppression.name(),
             experiments::exchange_slug(c.local_range),
             experiments::alg_name(s.algorithm),
-            experiments::arena_name(s.arena),
+            s.arena.name(),
             s.robots,
             quartiles(&c.motor),
             quartiles(&c.sensor),
@@ -212,7 +212,7 @@ fn bases_table(agg: &Aggregate) -> (String, String) {
         csv += &format!(
             "{},{},{},{},{},{},{},{},{},{}\n",
             experiments::alg_name(s.algorithm),
-            experiments::arena_name(s.arena),
+            s.arena.name(),
             s.robots,
             BASES_FAULTS[c.faults],
             csv_num(c.r),
@@ -259,7 +259,7 @@ fn sweep_table(agg: &Aggregate) -> (String, String) {
         csv += &format!(
             "{},{},{},{},{:.1},{},{},{}\n",
             experiments::alg_name(s.algorithm),
-            experiments::arena_name(s.arena),
+            s.arena.name(),
             s.robots,
             if p.predictive { "T_P*" } else { "T_R*" },
             p.d0,
