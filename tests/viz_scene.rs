@@ -68,44 +68,35 @@ fn the_detection_ring_is_on_the_shut_down_body_not_on_its_replacement() {
     let rec = record::read(&mcap).unwrap();
     let (i, hulk, new) = shut_down_and_replaced(&rec);
     let t = rec.frames[i].t;
-    let ring = |l: &Layout| l.len(rec.arena.robot_radius) + 7.0;
+    // the ring on the shut-down body, hardly a point of it on the replacement
+    let assert_ringed = |what: &str, img: &image::RgbImage, l: &Layout| {
+        let at = |x: f64, y: f64| pixel(img, (x, y));
+        let ring = l.len(rec.arena.robot_radius) + 7.0;
+        let on_hulk = red_ring_points(&at, l, (hulk.x, hulk.y), ring);
+        let on_new = red_ring_points(&at, l, (new.x, new.y), ring);
+        assert!(
+            on_hulk >= 12,
+            "{what} at {t} s: the shut-down body {} shows {on_hulk} of 16 ring points",
+            hulk.id
+        );
+        assert!(
+            on_new <= 2,
+            "{what} at {t} s: the replacement {} (slot {:?}) is ringed ({on_new} of 16)",
+            new.id,
+            new.slot
+        );
+    };
 
     run_ok(&["render", path_str(&mcap), "--at", &t.to_string(), "--out", path_str(&png)]);
     let img = image::open(&png).unwrap().to_rgb8();
-    let l = render::layout(&rec);
-    let at = |x: f64, y: f64| pixel(&img, (x, y));
-    let (on_hulk, on_new) = (
-        red_ring_points(&at, &l, (hulk.x, hulk.y), ring(&l)),
-        red_ring_points(&at, &l, (new.x, new.y), ring(&l)),
-    );
-    assert!(
-        on_hulk >= 12,
-        "frame at {t} s: the shut-down body {} shows {on_hulk} of 16 ring points",
-        hulk.id
-    );
-    assert!(
-        on_new <= 2,
-        "frame at {t} s: the replacement {} (slot {:?}) is ringed ({on_new} of 16)",
-        new.id,
-        new.slot
-    );
+    assert_ringed("frame", &img, &render::layout(&rec));
 
     run_ok(&["replay", path_str(&mcap), "--html", path_str(&html)]);
     let l = replay::layout(&rec);
     let (w, h) = replay::canvas_size(&rec);
     let (img, stderr) = screenshot(&format!("file://{}#t={t}", html.display()), &dir, (w + 20, h + 300));
     assert!(console_lines(&stderr).is_empty(), "{stderr}");
-    let at = |x: f64, y: f64| pixel(&img, (x, y));
-    let (on_hulk, on_new) = (
-        red_ring_points(&at, &l, (hulk.x, hulk.y), ring(&l)),
-        red_ring_points(&at, &l, (new.x, new.y), ring(&l)),
-    );
-    assert!(
-        on_hulk >= 12,
-        "replay at {t} s: the shut-down body {} shows {on_hulk} of 16 ring points",
-        hulk.id
-    );
-    assert!(on_new <= 2, "replay at {t} s: the replacement {} is ringed ({on_new} of 16)", new.id);
+    assert_ringed("replay", &img, &l);
     std::fs::remove_dir_all(dir).unwrap();
 }
 

@@ -189,8 +189,8 @@ impl<'a> Supervisor<'a> {
         let mem = self.mem_at_start.map_or(" ?".into(), |m| format!(" {} available at the start", Bytes(m)));
         Some(format!(
             "; the kernel's out-of-memory killer killed {killed} process{} during the run (`oom_kill` of \
-             its memory cgroup, or of /proc/vmstat): N = {} needs more memory than the run was allowed (the machine had{mem}; a \
-             container's or cgroup's memory limit may be lower); run fewer robots",
+             its memory cgroup, or of /proc/vmstat): N = {} needs more memory than the run was allowed \
+             (the machine had{mem}; a container's or cgroup's memory limit may be lower); run fewer robots",
             if killed == 1 { "" } else { "es" },
             self.n
         ))
@@ -293,11 +293,12 @@ impl<'a> Supervisor<'a> {
             },
             None => ("vanished".into(), false),
         };
-        let oom = world.status.and_then(|s| s.signal()) == Some(libc::SIGKILL);
-        let cause = match () {
-            _ if oom => self.oom_cause().unwrap_or_default(),
-            _ if shm_likely => self.shm_cause(),
-            _ => String::new(),
+        let cause = if world.status.and_then(|s| s.signal()) == Some(libc::SIGKILL) {
+            self.oom_cause().unwrap_or_default()
+        } else if shm_likely {
+            self.shm_cause()
+        } else {
+            String::new()
         };
         IpcError::WorldDied {
             run_id: self.run_id.into(),
@@ -335,7 +336,10 @@ impl<'a> Supervisor<'a> {
 
     fn agent_failed(&self, robot: usize, how: String, when: String) -> IpcError {
         let sigbus = how.contains("SIGBUS");
-        let cause = self.shm_cause();
+        let cause = match how.contains("SIGKILL") {
+            true => self.oom_cause().unwrap_or_default(),
+            false => self.shm_cause(),
+        };
         let cause = if sigbus && cause.is_empty() {
             "; a shared-memory page could not be provided: /dev/shm ran full, or a file of the run was \
              truncated"
@@ -405,23 +409,27 @@ impl<'a> Supervisor<'a> {
     /// part, an interruption before the first tick, files open to others. Gives every
     /// death: the world's, and agents killed from outside before it noticed.
     fn judge(&self, report: &WorldReport) -> Result<Vec<Death>, IpcError> {
-        if let Some(cause) = self.oom_cause() {
+        let when = |robot: usize| {
+            report.deaths.iter().find(|d| d.robot as usize == robot).map(|d| match d.tick {
+                0 => "before the trial started".to_string(),
+                t => format!("at tick {t}"),
+            })
+        };
+        if self.oom_cause().is_some() {
             // an agent the OOM killer ended is the machine's failure, not its robot's
             if let Some(robot) = self.agents.iter().position(|a| a.exit() == Exit::Killed(libc::SIGKILL)) {
-                return Err(IpcError::AgentFailed {
-                    run_id: self.run_id.into(),
-                    robot: robot as u32,
-                    how: "was killed by SIGKILL".into(),
-                    cause: cause.into(),
-                    cleanup: Default::default(),
-                });
+                let how = format!("was killed by {}", signal_name(libc::SIGKILL));
+                return Err(self.agent_failed(
+                    robot,
+                    how,
+                    when(robot).unwrap_or_else(|| "after the trial".into()),
+                ));
             }
         }
         for (robot, a) in self.agents.iter().enumerate() {
             let Exit::Failed(how) = a.exit() else { continue };
-            let when = match report.deaths.iter().find(|d| d.robot as usize == robot) {
-                Some(d) if d.tick == 0 => "before the trial started".into(),
-                Some(d) => format!("at tick {}", d.tick),
+            let when = match when(robot) {
+                Some(w) => w,
                 // after the trial: its results stand, unless it crashed
                 None if !how.contains("signal") => continue,
                 None => "after the trial".into(),

@@ -67,7 +67,6 @@ pub const HISTORY_S: f64 = 1.0;
 /// members of X_M, of X_S]`; detections as `[tick, slot, kind, delta, body id]`.
 pub fn data(rec: &Recording) -> Value {
     let a = &rec.arena;
-    let mm = |v: f64| (v * 1000.0).round() as i64;
     let (history, populations) = (coefficient_history(rec), repertoire_history(rec));
     let frames: Vec<Value> = rec
         .frames
@@ -138,7 +137,6 @@ pub fn data(rec: &Recording) -> Value {
 /// Per body id its coefficients every [`HISTORY_S`] (and at the last frame), `[tick,
 /// d_l, d_r, d_S]` in thousandths.
 fn coefficient_history(rec: &Recording) -> BTreeMap<u32, Vec<[i64; 4]>> {
-    let mm = |v: f64| (v * 1000.0).round() as i64;
     let every = (HISTORY_S / rec.arena.dt).round().max(1.0) as u64;
     let mut history: BTreeMap<u32, Vec<[i64; 4]>> = BTreeMap::new();
     for (i, f) in rec.frames.iter().enumerate() {
@@ -156,7 +154,6 @@ fn coefficient_history(rec: &Recording) -> BTreeMap<u32, Vec<[i64; 4]>> {
 /// Per body id its AAPD repertoires as recorded, `[tick, max x_i of X_M, of X_S` in
 /// thousandths`, members of X_M, of X_S]`.
 fn repertoire_history(rec: &Recording) -> BTreeMap<u32, Vec<[i64; 5]>> {
-    let mm = |v: f64| (v * 1000.0).round() as i64;
     let mut populations: BTreeMap<u32, Vec<[i64; 5]>> = BTreeMap::new();
     for m in &rec.detectors {
         for d in &m.robots {
@@ -170,6 +167,11 @@ fn repertoire_history(rec: &Recording) -> BTreeMap<u32, Vec<[i64; 5]>> {
         }
     }
     populations
+}
+
+/// `v` in thousandths, as the page's data holds lengths and scores.
+fn mm(v: f64) -> i64 {
+    (v * 1000.0).round() as i64
 }
 
 /// The whole page.
