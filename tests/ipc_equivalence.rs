@@ -57,8 +57,9 @@ fn ipc_equals_inproc_with_the_aapd_detector_on() {
         let r = assert_same(&s, 22);
         assert!(!r.results.detections.is_empty(), "the run must exercise detection ({policy:?})");
         let c = r.communication.unwrap();
-        let windows = c.services.iter().filter(|x| x.service.starts_with("swarm/peer/window/"));
-        assert!(windows.map(|x| x.messages).sum::<u64>() > 0, "windows went over the bus");
+        let windows = c.services.iter().filter(|x| x.service == "swarm/peer/board/*/window");
+        assert!(windows.map(|x| x.messages).sum::<u64>() > 0, "windows went over the boards");
+        assert!(c.delivered.windows > 0, "{:?}", c.delivered);
     }
 }
 
@@ -93,8 +94,10 @@ fn two_runs_at_the_same_time_give_what_each_gives_alone() {
 
 #[test]
 fn malformed_commands_and_beacons_are_refused_and_counted_never_applied() {
+    // GPF without a detector: its controllers use no beacon, so the trial must stay the
+    // inproc one although three beacons of every robot are refused
     let n = 5u32;
-    let mut s = scenario(n, Algorithm::Lpf, ArenaKind::Open, FaultModel::None);
+    let mut s = scenario(n, Algorithm::Gpf, ArenaKind::Open, FaultModel::None);
     s.trial.duration_s = 20.0;
     let opts = swarm_orchestrator::ipc::IpcOptions { inject_bad_at_tick: 30, ..ipc_options() };
     let ipc = swarm_orchestrator::run_trial(&s, 8, &swarm_orchestrator::RunOptions::ipc(opts)).unwrap();
@@ -106,12 +109,19 @@ fn malformed_commands_and_beacons_are_refused_and_counted_never_applied() {
     r.unknown_robot += n as u64;
     r.non_finite += n as u64;
     assert_eq!(ipc.results.rejected_messages, expected.rejected_messages);
-    // ... and every agent refused the other agents' three bad beacons (and the one of its
-    // own that claims an unknown sender: a subscriber hears its own node's publisher too)
+    // ... and at ticks 30, 31 and 32 every agent wrote on its board a beacon claiming
+    // another robot, one with a non-finite distance and one claiming a later tick: each
+    // other agent refused each of them
     let c = ipc.communication.as_ref().unwrap();
     let b = c.rejected_peer_messages;
-    let (others, all) = ((n * (n - 1)) as u64, (n * n) as u64);
-    assert_eq!((b.wrong_tick, b.unknown_robot, b.non_finite, b.duplicate), (others, all, others, 0), "{b:?}");
+    let others = (n * (n - 1)) as u64;
+    assert_eq!(
+        (b.wrong_tick, b.unknown_robot, b.non_finite, b.duplicate),
+        (others, others, others, 0),
+        "{b:?}"
+    );
+    let f = swarm_orchestrator::inproc::run(&s, 8).unwrap().figures();
+    assert_eq!(c.delivered.beacons, f.delivered.beacons - 3 * others, "refused beacons are not delivered");
     // nothing of it was applied: the trial is the inproc one
     let mut ipc_plain = ipc.results.clone();
     ipc_plain.rejected_messages = expected.rejected_messages;
@@ -177,16 +187,15 @@ fn ipc_equals_inproc_under_local_exchange_and_delivers_the_same() {
     let global_beacons = 9 * 10 * (r.results.ticks - 1);
     assert!(c.delivered.beacons > 0 && c.delivered.beacons < global_beacons, "{:?}", c.delivered);
     let sent: u64 =
-        c.services.iter().filter(|x| x.service.starts_with("swarm/peer/window/")).map(|x| x.messages).sum();
+        c.services.iter().filter(|x| x.service == "swarm/peer/board/*/window").map(|x| x.messages).sum();
     assert!(c.delivered.windows > 0 && c.delivered.windows < 9 * sent, "{:?} of {sent} windows", c.delivered);
 }
 
 #[test]
-fn cell_routing_of_local_exchange_gives_the_inproc_trial_with_moves_replacements_and_scaled_arenas() {
-    // Under local exchange the agents publish on the service of the arena cell they are
-    // in and subscribe to the cells within reach, re-subscribing as they move: every
-    // message that reached a robot must still arrive. T_R replaces robots (waiting
-    // replacements listen on the base's cells); a scaled arena has many cells.
+fn local_exchange_over_the_boards_gives_the_inproc_trial_with_moves_replacements_and_scaled_arenas() {
+    // Under local exchange an agent reads the boards of the robots its radio heard,
+    // opening each the first time: every message that reached a robot must still arrive
+    // as robots move, T_R replacements appear in the base, and in a scaled arena.
     let mut a = scenario(10, Algorithm::Gpf, ArenaKind::Open, FaultModel::All { p_min: 0.05, p_max: 0.15 });
     a.detector.kind = DetectorKind::Aapd;
     a.resolution.policy = ResolutionPolicy::Reactive;
@@ -203,9 +212,9 @@ fn cell_routing_of_local_exchange_gives_the_inproc_trial_with_moves_replacements
     let f = swarm_orchestrator::inproc::run(&a, 41).unwrap().figures();
     let c = r.communication.as_ref().unwrap();
     assert_eq!(c.delivered, f.delivered);
-    // robots moved between cells: agents opened cells after their start-up ones
-    let start_cells = 2 * 10 * 9; // at most 9 cells around a start, two kinds, ten agents
-    assert!(c.cell_opens > start_cells, "{} cell opens", c.cell_opens);
+    // a 2 m radio hears some of the others, so boards were opened, but not all of them
+    // at the start as under global exchange
+    assert!(c.board_opens > 0 && c.board_opens <= 10 * 9, "{} board opens", c.board_opens);
     let mut b = scenario(40, Algorithm::Lpf, ArenaKind::Open, FaultModel::None);
     b.detector.kind = DetectorKind::Aapd;
     b.trial.duration_s = 120.0;
@@ -214,7 +223,7 @@ fn cell_routing_of_local_exchange_gives_the_inproc_trial_with_moves_replacements
     b.communication.range_m = 3.0;
     let r = assert_same(&b, 42);
     let c = r.communication.unwrap();
-    assert!(c.services.iter().any(|s| s.service == "swarm/peer/beacon/cell/*"), "{:?}", c.services);
+    assert!(c.board_opens < 40 * 39, "{} board opens", c.board_opens);
     let f = swarm_orchestrator::inproc::run(&b, 42).unwrap().figures();
     assert_eq!(c.delivered, f.delivered);
 }

@@ -16,7 +16,7 @@ fn a_hundred_and_then_two_hundred_agent_processes_complete_a_short_run() {
     assert!(leftovers(&c.run_id).is_empty());
     assert_eq!(r.results, trial(&s, 5));
 
-    // Two hundred, with local exchange routed by arena cell, in an arena scaled to keep
+    // Two hundred, with local exchange (each agent reads its neighbours' boards), in an arena scaled to keep
     // the paper's density.
     let mut s = scenario(200, Algorithm::Gpf, ArenaKind::Open, FaultModel::None);
     s.trial.duration_s = 51.0; // windows go out at tick 299
@@ -29,7 +29,7 @@ fn a_hundred_and_then_two_hundred_agent_processes_complete_a_short_run() {
     assert!(c.deaths.is_empty(), "{:?}", c.deaths);
     assert_eq!(c.processes.iter().filter(|p| p.role.starts_with("agent")).count(), 200);
     assert!(c.shared_memory.allocated_bytes > 0);
-    let windows = c.services.iter().find(|x| x.service == "swarm/peer/window/cell/*");
+    let windows = c.services.iter().find(|x| x.service == "swarm/peer/board/*/window");
     assert_eq!(windows.map(|w| w.messages), Some(200), "{:?}", c.services);
     assert!(leftovers(&c.run_id).is_empty());
     assert_eq!(r.results, trial(&s, 6));

@@ -40,7 +40,7 @@ fn the_analytic_model_gives_the_measured_counts_exactly() {
             assert!(c.delivered.beacons < 6 * 5 * 659 && c.delivered.beacons > 0, "{:?}", c.delivered);
         }
         // bytes follow from the sizes
-        let window_bytes = c.services.iter().filter(|x| x.service.starts_with("swarm/peer/window/"));
+        let window_bytes = c.services.iter().filter(|x| x.service == "swarm/peer/board/*/window");
         assert_eq!(window_bytes.map(|x| x.bytes).sum::<u64>(), model.windows.bytes);
         assert_eq!(model.windows.bytes, 12 * std::mem::size_of::<swarm_protocol::BehaviouralWindow>() as u64);
         assert!(c.shared_memory.allocated_bytes > 0 && c.shared_memory.resident_bytes > 0);

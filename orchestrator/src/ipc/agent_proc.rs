@@ -1,15 +1,14 @@
 //! An agent process (`swarm __agent ROBOT`): one robot's [`Controller`], hosted by a
-//! [`RobotHost`], between its observation service, the peer services (beacons and
-//! behavioural windows) and the command service.
+//! [`RobotHost`], between its observation service, the peer boards (beacons and
+//! behavioural windows, [`super::board`]) and the command service.
 //!
-//! Per tick: wake on the observation's event, read observation `t`, take the beacons of
-//! `t - 1` in robot-id order (the host keeps those its radio of `t - 1` reached, see
-//! [`swarm_protocol::radio`]), step, publish beacon `t` (and window `t` when due), then
-//! command `t`, then wake the world.
+//! Per tick: wake on the observation's event, read observation `t`, read the beacons and
+//! windows of `t - 1` of the robots its radio of `t - 1` reached (see
+//! [`swarm_protocol::radio`]) in robot-id order, step, write beacon `t` (and window `t`
+//! when due) on its board, then send command `t`, then wake the world.
 //!
 //! The process runs in phases, each a method of [`AgentProcess`]: the hello (its ports
-//! exist), the ticks (with a re-subscription after a reset under `local` exchange), and
-//! the report.
+//! exist), the ticks, and the report.
 //!
 //! It opens its services within the start-up deadline
 //! ([`super::supervision::start_up_deadlines`]) or exits with an error that says so; a
@@ -21,17 +20,15 @@ use std::time::{Duration, Instant};
 use iceoryx2::prelude::{Config, MessagingPattern, Node};
 use iceoryx2::service::Service;
 
-use swarm_protocol::message::obs_flags;
 use swarm_protocol::scenario::DetectorKind;
-use swarm_protocol::{Beacon, BehaviouralWindow, Command, Observation, RobotId, Scenario};
+use swarm_protocol::{Beacon, Command, Exchange, Observation, Radio, RobotId, Scenario};
 
-use super::cells::CellGrid;
+use super::board::{BoardReader, BoardWriter};
 use super::control::{read_frame, write_frame, Handoff};
 use super::error::IpcError;
 use super::figures::{cpu_seconds, AgentReport, ProcessFigures};
-use super::names::{self, event, HELLO_TICK, RESUBSCRIBED_TICK};
-use super::peer::PeerLink;
-use super::services::{last_peer_service, make_node, run_config, service_name, AgentPorts, Svc};
+use super::names::{self, event, HELLO_TICK};
+use super::services::{last_service, make_node, run_config, service_name, AgentPorts, Svc};
 use super::supervision::{start_up_deadlines, wait_once, watch_stdin, StopFlags};
 use crate::controller::Controller;
 use crate::host::RobotHost;
@@ -71,16 +68,16 @@ pub fn main<C: Controller>(
         .map_err(|e| IpcError::control_plane("writing the report to stdout", e))
 }
 
-/// An agent process between its hand-off and its report: its ports and peer links, and
-/// what it counted. Its fields drop in order, links before ports.
+/// An agent process between its hand-off and its report: its ports and boards, and
+/// what it counted. Its fields drop in order, boards before ports.
 struct AgentProcess<'n> {
-    beacons: PeerLink<'n, Beacon>,
-    /// AAPD runs only.
-    windows: Option<PeerLink<'n, BehaviouralWindow>>,
+    readers: BoardReader<'n>,
+    writer: BoardWriter,
     ports: AgentPorts,
     robot: RobotId,
     n: usize,
-    cells: Option<CellGrid>,
+    /// Its radio of the last tick: whose messages of that tick it reads now.
+    radio_prev: Radio,
     inject_bad_at_tick: u64,
     orphaned: StopFlags,
     /// The world asked this agent to exit.
@@ -91,8 +88,8 @@ struct AgentProcess<'n> {
 }
 
 impl<'n> AgentProcess<'n> {
-    /// Opens the agent's ports and peer links once the world has created them, within
-    /// the start-up deadline; `None` if the orchestrator went away first.
+    /// Opens the agent's ports and boards once the world has created them, within the
+    /// start-up deadline; `None` if the orchestrator went away first.
     fn open(
         node: &'n Node<Svc>,
         cfg: &Config,
@@ -104,38 +101,32 @@ impl<'n> AgentProcess<'n> {
         let n = scenario.trial.robots as usize;
         let (_, timeout) = start_up_deadlines(n);
         let deadline = Instant::now() + timeout;
-        let cells = CellGrid::of(scenario);
-        if !await_world(cfg, n, cells, deadline, timeout, &orphaned)? {
+        if !await_world(cfg, n, deadline, timeout, &orphaned)? {
             return Ok(None);
         }
         // each try once (a zero timeout): this loop checks the stop flags between tries
-        let Some(ports) = retry_until(deadline, &orphaned, || {
-            AgentPorts::open(node, cfg, robot, n, cells, Duration::ZERO)
-        })?
+        let Some(ports) =
+            retry_until(deadline, &orphaned, || AgentPorts::open(node, cfg, robot, n, Duration::ZERO))?
         else {
             return Ok(None);
         };
-        let start = h.initial_positions.get(robot as usize).copied();
-        let open_beacons = || PeerLink::<Beacon>::open(node, robot, n, cells, start);
-        let Some(beacons) = retry_until(deadline, &orphaned, open_beacons)? else {
+        let windows = scenario.detector.kind == DetectorKind::Aapd;
+        let everyone = scenario.communication.exchange == Exchange::Global;
+        let Some(writer) = retry_until(deadline, &orphaned, || BoardWriter::open(node, robot, windows))?
+        else {
             return Ok(None);
         };
-        let windows = if scenario.detector.kind == DetectorKind::Aapd {
-            let open_windows = || PeerLink::<BehaviouralWindow>::open(node, robot, n, cells, start);
-            let Some(w) = retry_until(deadline, &orphaned, open_windows)? else {
-                return Ok(None);
-            };
-            Some(w)
-        } else {
-            None
+        let open_readers = || BoardReader::open(node, robot, n, windows, everyone);
+        let Some(readers) = retry_until(deadline, &orphaned, open_readers)? else {
+            return Ok(None);
         };
         Ok(Some(Self {
-            beacons,
-            windows,
+            readers,
+            writer,
             ports,
             robot,
             n,
-            cells,
+            radio_prev: Radio::default(),
             inject_bad_at_tick: h.inject_bad_at_tick,
             orphaned,
             stop: false,
@@ -164,24 +155,24 @@ impl<'n> AgentProcess<'n> {
         self.notify_world()
     }
 
-    /// Waits once for an event on the observation service; returns true if it was `go`.
-    fn wait(&mut self, what: &str) -> Result<bool, IpcError> {
-        let (mut go, mut stop) = (false, false);
+    /// Waits once for an event on the observation service.
+    fn wait(&mut self, what: &str) -> Result<(), IpcError> {
+        let mut stop = false;
         // an interrupted wait (SIGSTOP and SIGCONT) is no failure: the events it did not
         // collect are still pending, the caller's loop waits again
         wait_once(
             &self.ports.obs_listen,
-            |id| match id.as_value() {
-                event::GO => go = true,
-                event::STOP => stop = true,
-                _ => {}
+            |id| {
+                if id.as_value() == event::STOP {
+                    stop = true;
+                }
             },
             SLICE,
         )
         .map_err(|e| IpcError::messaging(what, e))?;
         self.stop |= stop;
         self.wakeups += 1;
-        Ok(go)
+        Ok(())
     }
 
     /// The ticks, until the world or the orchestrator says stop; then the report.
@@ -211,28 +202,26 @@ impl<'n> AgentProcess<'n> {
     /// One tick: hear, step, send.
     fn tick<C: Controller>(&mut self, host: &mut RobotHost<C>, obs: &Observation) -> Result<(), IpcError> {
         let t = obs.tick;
-        self.beacons.drain(t)?;
-        if let Some(w) = self.windows.as_mut() {
-            w.drain(t)?;
-        }
-        if self.cells.is_some() && obs.has(obs_flags::RESET) {
-            self.resubscribe(obs)?;
-        }
-        let (bs, ws): (&[Beacon], &[BehaviouralWindow]) = match (t, self.windows.as_mut()) {
-            (0, _) => (&[], &[]),
-            (_, None) => (self.beacons.of_tick(t - 1), &[]),
-            (_, Some(w)) => (self.beacons.of_tick(t - 1), w.of_tick(t - 1)),
+        let reply = match t {
+            0 => host.tick(obs, &[], &[]),
+            _ => {
+                let (bs, ws) = self.readers.read(t - 1, &self.radio_prev)?;
+                host.tick(obs, bs, ws)
+            }
         };
-        let reply = host.tick(obs, bs, ws);
-        // local exchange: send from this tick's cell, hear the next tick's neighbours
-        self.follow(obs, t)?;
-        if let (Some(link), Some(w)) = (self.windows.as_mut(), reply.window) {
-            link.publish(w)?;
+        self.radio_prev = obs.radio;
+        self.readers.hold_own(t, reply.beacon, reply.window);
+        if let Some(w) = reply.window {
+            self.writer.window(t, w);
         }
+        let beacon = match self.inject_bad_at_tick {
+            0 => reply.beacon,
+            at => bad_beacon(reply.beacon, t.checked_sub(at), self.n),
+        };
+        self.writer.beacon(t, beacon);
         if self.inject_bad_at_tick != 0 && t == self.inject_bad_at_tick {
-            self.inject_bad_messages(reply.beacon, reply.command)?;
+            self.inject_bad_commands(reply.command)?;
         }
-        self.beacons.publish(reply.beacon)?;
         self.send(reply.command)?;
         // one wake-up per command: the world may take this command by polling and
         // publish the next observation before this notification, so one wake of this
@@ -240,64 +229,34 @@ impl<'n> AgentProcess<'n> {
         self.notify_world()
     }
 
-    fn follow(&mut self, obs: &Observation, t: u64) -> Result<(), IpcError> {
-        let pose = Some([obs.pose[0], obs.pose[1]]);
-        self.beacons.follow(pose, t)?;
-        if let Some(w) = self.windows.as_mut() {
-            w.follow(pose, t)?;
-        }
-        Ok(())
-    }
-
-    /// Possibly somewhere else now (a replacement placed in the base): hear the new
-    /// neighbourhood before anyone sends this tick (the world waits for it), then wait
-    /// for the world's go, so that another re-subscribing agent does not send before
-    /// this one hears it.
-    fn resubscribe(&mut self, obs: &Observation) -> Result<(), IpcError> {
-        self.follow(obs, obs.tick)?;
-        self.send(Command::idle(RESUBSCRIBED_TICK, self.robot))?;
-        self.notify_world()?;
-        let mut go = false;
-        while !go && !self.stop && !self.orphaned.stop() {
-            go = self.wait("waiting to go on")?;
-        }
-        Ok(())
-    }
-
-    /// The test hook: one beacon and one command each with a wrong tick, an unknown
-    /// robot and a non-finite value, sent before the real ones (on one publisher, in
-    /// order, so they all reach the world within the same tick).
-    fn inject_bad_messages(&mut self, beacon: Beacon, command: Command) -> Result<(), IpcError> {
-        let mut b = [beacon; 3];
-        b[0].tick += 5;
-        b[1].robot = self.n as RobotId + 7;
-        b[2].link_count = 1;
-        b[2].links[0].distance = f64::NAN;
+    /// The test hook: one command each with a wrong tick, an unknown robot and a
+    /// non-finite value, sent before the real one (on one publisher, in order, so they
+    /// all reach the world within the same tick).
+    fn inject_bad_commands(&mut self, command: Command) -> Result<(), IpcError> {
         let mut c = [command; 3];
         c[0].tick += 5;
         c[1].robot = self.n as RobotId + 7;
         c[2].v = f64::NAN;
-        for (b, c) in b.into_iter().zip(c) {
-            self.beacons.publish_unheld(b)?;
+        for c in c {
             self.send(c)?;
         }
         Ok(())
     }
 
     fn report<C>(&self, host: &RobotHost<C>, startup_cpu_s: f64) -> AgentReport {
-        let windows = self.windows.as_ref();
+        let r = &self.readers;
         AgentReport {
             robot: self.robot,
             commands_sent: self.commands_sent,
             command_notifies: self.command_notifies,
-            beacons_sent: self.beacons.sent,
-            beacons_received: self.beacons.received,
-            beacons_rejected: self.beacons.rejected,
-            windows_sent: windows.map_or(0, |w| w.sent),
-            windows_received: windows.map_or(0, |w| w.received),
-            windows_rejected: windows.map(|w| w.rejected).unwrap_or_default(),
+            beacons_sent: self.writer.beacons_sent,
+            beacons_received: r.received[0],
+            beacons_rejected: r.rejected[0],
+            windows_sent: self.writer.windows_sent,
+            windows_received: r.received[1],
+            windows_rejected: r.rejected[1],
             delivered: host.delivered(),
-            cell_opens: self.beacons.cell_figures().0 + windows.map_or(0, |w| w.cell_figures().0),
+            board_opens: r.opens,
             process: ProcessFigures {
                 startup_cpu_s,
                 ..ProcessFigures::of_self(&names::agent_node(self.robot), self.wakeups)
@@ -306,25 +265,24 @@ impl<'n> AgentProcess<'n> {
     }
 }
 
-/// Waits until the world has created every service (it creates the last peer service
+/// Waits until the world has created every service (it creates the last robot's board
 /// last), polling cheaply (`does_exist`; a failed open formats the whole config) and ever
 /// less often, so a thousand agents waiting for a slow world do not load the machine.
 /// False if the orchestrator went away first; an error past `deadline`.
 fn await_world(
     cfg: &Config,
     n: usize,
-    cells: Option<CellGrid>,
     deadline: Instant,
     timeout: Duration,
     flags: &StopFlags,
 ) -> Result<bool, IpcError> {
-    let last = service_name(&last_peer_service(names::BEACON_KIND, n, cells))?;
+    let last = service_name(&last_service(n))?;
     let mut pause = Duration::from_millis(1);
     loop {
         if flags.stop() {
             return Ok(false);
         }
-        if Svc::does_exist(&last, cfg, MessagingPattern::PublishSubscribe).unwrap_or(false) {
+        if Svc::does_exist(&last, cfg, MessagingPattern::Blackboard).unwrap_or(false) {
             return Ok(true);
         }
         if Instant::now() >= deadline {
@@ -352,4 +310,21 @@ fn retry_until<T>(
             Err(_) => std::thread::sleep(RETRY),
         }
     }
+}
+
+/// The test hook's beacon of tick `tick`, `since` ticks after the hook's tick: the real
+/// one, except on the hook's tick and the two after, when it claims an unknown robot,
+/// carries a non-finite distance, or claims a later tick, for the others to refuse.
+fn bad_beacon(real: Beacon, since: Option<u64>, n: usize) -> Beacon {
+    let mut b = real;
+    match since {
+        Some(0) => b.robot = n as RobotId + 7,
+        Some(1) => {
+            b.link_count = 1;
+            b.links[0].distance = f64::NAN;
+        }
+        Some(2) => b.tick += 5,
+        _ => {}
+    }
+    b
 }

@@ -3,14 +3,15 @@
 
 use swarm_protocol::radio::Deliveries;
 
+use super::board::PeerRejections;
 use super::figures::{AgentReport, Communication, ProcessFigures, ServiceLoad, Wakeups, WorldReport};
 use super::names;
-use super::peer::PeerRejections;
 use crate::transport::Transport;
 
 /// What each service carried: per robot its observations (and their wake-ups) and its
-/// commands, per peer service its beacons and windows, and the world's wake-ups.
-fn service_loads(n: usize, w: &WorldReport, agents: &[AgentReport], cells: bool) -> Vec<ServiceLoad> {
+/// commands, per kind the beacons and windows written on the peer boards, and the
+/// world's wake-ups.
+fn service_loads(n: usize, w: &WorldReport, agents: &[AgentReport]) -> Vec<ServiceLoad> {
     use std::mem::size_of;
     use swarm_protocol::{Beacon, BehaviouralWindow, Command, Observation};
     let mut services = Vec::with_capacity(2 * n + 3);
@@ -38,35 +39,18 @@ fn service_loads(n: usize, w: &WorldReport, agents: &[AgentReport], cells: bool)
             bytes: a.commands_sent * size_of::<Command>() as u64,
         });
     }
-    // per group service under global exchange; under local, summed over the cell services
-    // (an agent publishes on the cell it is in, which changes)
-    let (groups, per) = if cells { (1, n.max(1)) } else { names::peer_groups(n) };
-    let peer_name = |kind: &str, g: usize| {
-        if cells {
-            names::peer_cell_service(kind, 0).replace("/0", "/*")
-        } else {
-            names::peer_service(kind, g)
-        }
-    };
-    for g in 0..groups {
-        let beacons: u64 =
-            agents.iter().filter(|a| a.robot as usize / per == g).map(|a| a.beacons_sent).sum();
+    // every robot's board carries both kinds: one row per kind, over all boards
+    let kinds = [
+        (names::BEACON_KIND, agents.iter().map(|a| a.beacons_sent).sum::<u64>(), size_of::<Beacon>()),
+        (names::WINDOW_KIND, agents.iter().map(|a| a.windows_sent).sum(), size_of::<BehaviouralWindow>()),
+    ];
+    for (kind, messages, size) in kinds.into_iter().filter(|k| k.1 > 0) {
         services.push(ServiceLoad {
-            service: peer_name(names::BEACON_KIND, g),
-            pattern: "publish-subscribe".into(),
-            messages: beacons,
-            bytes: beacons * size_of::<Beacon>() as u64,
+            service: names::peer_board_load(kind),
+            pattern: "blackboard".into(),
+            messages,
+            bytes: messages * size as u64,
         });
-        let windows: u64 =
-            agents.iter().filter(|a| a.robot as usize / per == g).map(|a| a.windows_sent).sum();
-        if windows > 0 {
-            services.push(ServiceLoad {
-                service: peer_name(names::WINDOW_KIND, g),
-                pattern: "publish-subscribe".into(),
-                messages: windows,
-                bytes: windows * size_of::<BehaviouralWindow>() as u64,
-            });
-        }
     }
     services.push(ServiceLoad {
         service: names::COMMAND_EVENT.into(),
@@ -77,17 +61,16 @@ fn service_loads(n: usize, w: &WorldReport, agents: &[AgentReport], cells: bool)
     services
 }
 
-/// The `communication` section of run `run_id` of `n` robots (`cells`: under `local`
-/// exchange) from the reports of the world and of the agents that reported.
+/// The `communication` section of run `run_id` of `n` robots from the reports of the
+/// world and of the agents that reported.
 pub fn communication(
     run_id: &str,
     n: usize,
     w: &WorldReport,
     agents: &[AgentReport],
     dt: f64,
-    cells: bool,
 ) -> Communication {
-    let services = service_loads(n, w, agents, cells);
+    let services = service_loads(n, w, agents);
     let mut rejected = PeerRejections::default();
     agents.iter().for_each(|a| {
         rejected.add(&a.beacons_rejected);
@@ -120,6 +103,6 @@ pub fn communication(
         }),
         shared_memory: w.shared_memory,
         stop_notifications: w.stop_notifies,
-        cell_opens: agents.iter().map(|a| a.cell_opens).sum(),
+        board_opens: agents.iter().map(|a| a.board_opens).sum(),
     }
 }

@@ -29,10 +29,6 @@ pub struct Handoff {
     pub inject_bad_at_tick: u64,
     /// The world runs at most this many times real time (0 = as fast as it can).
     pub max_speed: f64,
-    /// Under `local` exchange, every robot's position at tick 0 (the world is
-    /// deterministic, so the orchestrator knows them): an agent subscribes to the cells
-    /// around its own before its first observation. Empty under `global`.
-    pub initial_positions: Vec<[f64; 2]>,
     /// The world shows the trial's progress on stderr.
     pub progress: bool,
 }
@@ -47,7 +43,6 @@ impl Handoff {
             agent_timeout_ms,
             inject_bad_at_tick: 0,
             max_speed: 0.0,
-            initial_positions: Vec::new(),
             progress: false,
         }
     }

@@ -8,7 +8,7 @@ use serde::{Deserialize, Serialize};
 
 use swarm_protocol::radio::Deliveries;
 
-use super::peer::PeerRejections;
+use super::board::PeerRejections;
 use super::services::SharedMemory;
 
 /// Messages and bytes sent on one service.
@@ -189,8 +189,9 @@ pub struct Communication {
     pub shared_memory: SharedMemory,
     /// Stop notifications of the world at the end (not in `services`).
     pub stop_notifications: u64,
-    /// Cell services the agents opened (local exchange), start-up included, summed.
-    pub cell_opens: u64,
+    /// Peer boards the agents opened to read, start-up included, summed: `N (N - 1)`
+    /// under `global` exchange, each robot's neighbours met so far under `local`.
+    pub board_opens: u64,
 }
 
 impl Communication {
@@ -305,8 +306,8 @@ pub struct AgentReport {
     pub windows_rejected: PeerRejections,
     /// Beacons and windows of others handed to its agent (after the radio's filter).
     pub delivered: Deliveries,
-    /// Cell services it opened (local exchange), start-up included.
-    pub cell_opens: u64,
+    /// Peer boards it opened to read, start-up included.
+    pub board_opens: u64,
     /// The agent process's own figures.
     pub process: ProcessFigures,
 }

@@ -15,7 +15,6 @@ use std::sync::mpsc;
 use std::time::{Duration, Instant};
 
 use super::assemble::communication;
-use super::cells::CellGrid;
 use super::children::{signal_name, Exit, Proc};
 use super::control::{read_frame, Handoff, STOP_BYTE};
 use super::error::{short_list, Bytes, IpcError};
@@ -100,10 +99,6 @@ pub fn run(scenario: &Scenario, seed: u64, opts: &IpcOptions) -> Result<RunRepor
     handoff.inject_bad_at_tick = opts.inject_bad_at_tick;
     handoff.max_speed = opts.max_speed;
     handoff.progress = opts.progress;
-    if CellGrid::of(scenario).is_some() {
-        let world = swarm_world::World::new(scenario, seed).map_err(|e| IpcError::Scenario(e.to_string()))?;
-        handoff.initial_positions = world.observations().iter().map(|o| [o.pose[0], o.pose[1]]).collect();
-    }
     INTERRUPTS.store(0, Ordering::SeqCst);
     let old_handlers = install_sigint_handler();
     let result = prepare(&run_id).and_then(|()| {
@@ -122,8 +117,7 @@ pub fn run(scenario: &Scenario, seed: u64, opts: &IpcOptions) -> Result<RunRepor
     let results: TrialResults =
         serde_json::from_str(&world_report.results_json).map_err(|e| IpcError::BadResults(e.to_string()))?;
     let n = scenario.trial.robots as usize;
-    let cells = CellGrid::of(scenario).is_some();
-    let mut communication = communication(&run_id, n, &world_report, &agent_reports, scenario.dt(), cells);
+    let mut communication = communication(&run_id, n, &world_report, &agent_reports, scenario.dt());
     communication.deaths = deaths;
     Ok(RunReport { results, communication: Some(communication) })
 }

@@ -5,13 +5,12 @@
 //! - [`options`]: what a user chooses of an ipc run;
 //! - [`error`]: why an ipc run failed;
 //! - [`names`]: what the processes agree on by name (services, nodes, events, ticks);
-//! - [`cells`]: the arena's cells that route `local` exchange;
 //! - [`control`]: the hand-off and report frames on the children's stdin and stdout;
 //! - [`supervision`]: how a child learns that it must stop;
 //! - [`services`]: a run's isolated iceoryx2 configuration, every service with its
 //!   limits, the ports of each process, and the cleanup of what a run leaves;
 //! - [`peer_kind`]: the kinds of agent-to-agents message (beacons, behavioural windows);
-//! - [`peer`]: an agent's link to the others for one kind;
+//! - [`board`]: the peer boards they travel on, each robot writing its own;
 //! - [`world_proc`]: the world process, its tick loop and its supervision of agents;
 //! - [`agent_proc`]: an agent process, hosting one robot's controller;
 //! - [`entry`]: the entry points of both, for `swarm` or a researcher's own binary;
@@ -27,7 +26,7 @@
 pub mod agent_proc;
 pub mod assemble;
 pub mod bench;
-pub mod cells;
+pub mod board;
 pub mod children;
 pub mod control;
 pub mod entry;
@@ -36,7 +35,6 @@ pub mod figures;
 pub mod launcher;
 pub mod names;
 pub mod options;
-pub mod peer;
 pub mod peer_kind;
 pub mod preflight;
 pub mod private;

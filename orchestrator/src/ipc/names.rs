@@ -2,7 +2,7 @@
 //! the special ticks of the start-up handshake and the run's iceoryx2 prefix.
 //!
 //! The hot path (observations, commands, beacons, windows) travels as the fixed-size
-//! [`swarm_protocol::message`] types over these services.
+//! [`swarm_protocol::message`] types over these services and boards.
 
 use swarm_protocol::RobotId;
 
@@ -22,40 +22,18 @@ pub fn command_service(robot: RobotId) -> String {
 /// The world's wake-up: one event service every agent notifies after its command.
 pub const COMMAND_EVENT: &str = "swarm/cmd";
 
-/// Agent-to-agents messages of one kind (`beacon`, or the fault detector's behavioural
-/// `window`) from the senders of `group` (see [`peer_groups`]): every agent of the
-/// group publishes on it, every agent subscribes to every group. No event service: a
-/// peer message of tick `t` is always in shared memory before the world publishes the
-/// observation of `t + 1`, which is the wake-up.
-pub fn peer_service(kind: &str, group: usize) -> String {
-    format!("swarm/peer/{kind}/{group}")
+/// The peer board of `robot` (see [`super::board`]): an iceoryx2 blackboard its agent
+/// alone writes its beacons and behavioural windows on, and every agent its radio reaches
+/// reads. No event service: a peer message of tick `t` is always on the board before the
+/// world publishes the observation of `t + 1`, which is the wake-up.
+pub fn peer_board(robot: RobotId) -> String {
+    format!("swarm/peer/board/{robot}")
 }
 
-/// How `n` senders are split into peer services: `(groups, senders per group)`, about
-/// `sqrt(n)` each; robot `r` publishes on group `r / senders_per_group`.
-///
-/// A subscriber's `receive` scans every connection it has from the first, so draining one
-/// message from each of `k` publishers costs `k^2 / 2` checks: one service for all N
-/// senders cost O(N^2) per agent and tick, one per sender cost N^2 service opens at start
-/// (tens of seconds for N = 100). Groups of `sqrt(N)` cost `N sqrt(N) / 2` checks and
-/// `sqrt(N)` opens per agent.
-///
-/// ```
-/// use swarm_orchestrator::ipc::names::peer_groups;
-/// assert_eq!(peer_groups(100), (10, 10));
-/// assert_eq!(peer_groups(5), (2, 3));
-/// assert_eq!(peer_groups(1), (1, 1));
-/// ```
-pub fn peer_groups(n: usize) -> (usize, usize) {
-    let per = ((n as f64).sqrt().ceil() as usize).max(1);
-    (n.div_ceil(per).max(1), per)
-}
-
-/// Agent-to-agents messages of one kind sent from arena cell `cell`, under `local`
-/// exchange (see [`super::cells::CellGrid`]): every agent in the cell publishes on it, every agent
-/// within reach of the cell subscribes.
-pub fn peer_cell_service(kind: &str, cell: usize) -> String {
-    format!("swarm/peer/{kind}/cell/{cell}")
+/// How the `communication` section names what all boards carried of one peer-message
+/// kind (a board is one service carrying both kinds).
+pub fn peer_board_load(kind: &str) -> String {
+    format!("swarm/peer/board/*/{kind}")
 }
 
 /// The peer-message kind of [`swarm_protocol::Beacon`].
@@ -90,25 +68,14 @@ pub mod event {
     pub const STOP: usize = 2;
     /// Emitted by iceoryx2 to a service's listeners when a dead notifier was cleaned up.
     pub const NOTIFIER_DEAD: usize = 3;
-    /// The world lets an agent that re-subscribed (see
-    /// [`super::RESUBSCRIBED_TICK`]) go on with its tick (on an observation event service).
-    pub const GO: usize = 4;
     /// The largest event id in use (the services' `event_id_max_value`).
-    pub const MAX: usize = 4;
+    pub const MAX: usize = 3;
 }
 
 /// The `tick` of the hello command an agent sends once all its ports exist (with
 /// history 0, anything published before the world's subscriber connects would be lost,
 /// so the world starts tick 0 only after every hello).
 pub const HELLO_TICK: u64 = u64::MAX;
-
-/// The `tick` of the command an agent sends, under `local` exchange, once it has
-/// re-subscribed after an observation with [`swarm_protocol::message::obs_flags::RESET`]: a
-/// repaired robot, or a replacement that appeared elsewhere in one tick. The agent then
-/// waits for [`event::GO`]: the world sends it once every such agent has re-subscribed,
-/// and publishes the other robots' observations of the tick only then, so that no
-/// message of the tick goes out before the new subscriptions exist.
-pub const RESUBSCRIBED_TICK: u64 = u64::MAX - 1;
 
 /// The iceoryx2 prefix of a run: every shared-memory segment, socket and file of the run
 /// starts with it, so two runs never see each other.

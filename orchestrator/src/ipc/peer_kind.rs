@@ -1,4 +1,4 @@
-//! The kinds of agent-to-agents message: what the peer services carry and how a
+//! The kinds of agent-to-agents message: what the peer boards carry and how a
 //! receiver tells a well-formed message from a malformed one.
 
 use iceoryx2::prelude::*;
@@ -8,7 +8,7 @@ use super::names;
 
 /// A fixed-size message every agent sends to every other agent.
 pub trait PeerMessage: Broadcast + std::fmt::Debug + ZeroCopySend + 'static {
-    /// The service's kind (see [`names::peer_service`]).
+    /// The kind's name in the figures (see [`names::peer_board_load`]).
     const KIND: &'static str;
     /// The tick it was sent in.
     fn tick(&self) -> u64;

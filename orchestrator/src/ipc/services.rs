@@ -5,7 +5,7 @@
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
-use super::cells::CellGrid;
+use super::board::{create_board, Board};
 use super::names::{self, event, run_prefix};
 use iceoryx2::node::NodeView;
 use iceoryx2::port::listener::Listener;
@@ -13,10 +13,9 @@ use iceoryx2::port::notifier::Notifier;
 use iceoryx2::port::publisher::Publisher;
 use iceoryx2::port::subscriber::Subscriber;
 use iceoryx2::prelude::*;
-use swarm_protocol::{Beacon, BehaviouralWindow, Command, Observation, RobotId};
+use swarm_protocol::{Command, Observation, RobotId};
 
 use super::error::IpcError;
-use super::peer_kind::PeerMessage;
 use super::private;
 
 /// The iceoryx2 service flavour of every port: inter-process, shared memory.
@@ -95,17 +94,10 @@ pub(crate) fn service_name(s: &str) -> Result<ServiceName, IpcError> {
     ServiceName::new(s).map_err(|e| err("service name", e))
 }
 
-/// Per-connection queue depth of the command and peer services: one message per tick in
+/// Per-connection queue depth of the command services: one message per tick in
 /// lockstep, plus room for a sender that misbehaves (those messages must arrive to be
 /// counted as rejected, not be overwritten).
 pub const QUEUE_DEPTH: usize = 6;
-
-/// Queue depth of the behavioural-window services: a window goes out once per detector
-/// update (every 300 ticks), and at 9.6 KB a sample, depth is what sizes their memory.
-pub const WINDOW_DEPTH: usize = 2;
-
-/// A publish-subscribe service held by its creator so it outlives any of its users.
-pub type Held<M> = iceoryx2::service::port_factory::publish_subscribe::PortFactory<Svc, M, ()>;
 
 /// The ports of the world process. Ports keep their services alive.
 pub struct WorldPorts {
@@ -117,21 +109,14 @@ pub struct WorldPorts {
     pub cmd_sub: Vec<Subscriber<Svc, Command, ()>>,
     /// Wake-ups of the world.
     pub cmd_listen: Listener<Svc>,
-    /// The peer services, held so they outlive any agent.
-    _peer: Vec<Held<Beacon>>,
-    /// The behavioural-window services (AAPD runs only), held likewise.
-    _windows: Vec<Held<BehaviouralWindow>>,
+    /// The peer boards, held so they outlive any agent.
+    _boards: Vec<Board>,
 }
 
 impl WorldPorts {
-    /// Creates every service of a run of `n` robots, with explicit limits; the peer
-    /// services by group, or by arena cell when `cells` is given (`local` exchange).
-    pub fn create(
-        node: &Node<Svc>,
-        n: usize,
-        with_windows: bool,
-        cells: Option<CellGrid>,
-    ) -> Result<Self, IpcError> {
+    /// Creates every service of a run of `n` robots, with explicit limits, and the peer
+    /// boards (with window slots if `with_windows`), the last robot's last.
+    pub fn create(node: &Node<Svc>, n: usize, with_windows: bool) -> Result<Self, IpcError> {
         let mut obs_pub = Vec::with_capacity(n);
         let mut obs_notify = Vec::with_capacity(n);
         let mut cmd_sub = Vec::with_capacity(n);
@@ -154,14 +139,9 @@ impl WorldPorts {
             .map_err(|e| err("command event", e))?;
         let cmd_listen = cev.listener_builder().create().map_err(|e| err("command listener", e))?;
         // last, so that an agent that finds the last one finds them all
-        // Windows first: agents wait for the last beacon service, created last.
-        let windows = if with_windows {
-            create_peer_services::<BehaviouralWindow>(node, n, WINDOW_DEPTH, cells)?
-        } else {
-            Vec::new()
-        };
-        let peer = create_peer_services::<Beacon>(node, n, QUEUE_DEPTH, cells)?;
-        Ok(Self { obs_pub, obs_notify, cmd_sub, cmd_listen, _peer: peer, _windows: windows })
+        let boards =
+            (0..n as RobotId).map(|i| create_board(node, i, n, with_windows)).collect::<Result<_, _>>()?;
+        Ok(Self { obs_pub, obs_notify, cmd_sub, cmd_listen, _boards: boards })
     }
 }
 
@@ -222,48 +202,10 @@ fn robot_services(node: &Node<Svc>, i: RobotId) -> Result<RobotPorts, IpcError> 
     Ok((observations, wake, commands))
 }
 
-/// The name of the peer service of kind `M` an agent waits for: the one created last.
-pub fn last_peer_service(kind: &str, n: usize, cells: Option<CellGrid>) -> String {
-    match cells {
-        None => names::peer_service(kind, names::peer_groups(n).0 - 1),
-        Some(g) => names::peer_cell_service(kind, g.len() - 1),
-    }
-}
-
-/// Creates the peer services of message kind `M`: one per group of senders (see
-/// [`names::peer_groups`]; the group's agents publish, every agent subscribes), or one per
-/// arena cell (any agent may publish on it or subscribe to it). The world holds them
-/// (one more node) so they outlive any agent.
-pub fn create_peer_services<M: PeerMessage>(
-    node: &Node<Svc>,
-    n: usize,
-    depth: usize,
-    cells: Option<CellGrid>,
-) -> Result<Vec<Held<M>>, IpcError> {
-    let (groups, per) = names::peer_groups(n);
-    let (count, publishers) = match cells {
-        None => (groups, per),
-        Some(g) => (g.len(), n),
-    };
-    (0..count)
-        .map(|g| {
-            let name = match cells {
-                None => names::peer_service(M::KIND, g),
-                Some(_) => names::peer_cell_service(M::KIND, g),
-            };
-            node.service_builder(&service_name(&name)?)
-                .publish_subscribe::<M>()
-                .max_publishers(publishers)
-                .max_subscribers(n)
-                .max_nodes(n + 1)
-                .history_size(0)
-                .subscriber_max_buffer_size(depth)
-                .subscriber_max_borrowed_samples(1)
-                .enable_safe_overflow(true)
-                .create()
-                .map_err(|e| err(&format!("the {} service", M::KIND), e))
-        })
-        .collect()
+/// The name of the service an agent waits for: the one the world creates last (the
+/// last robot's peer board).
+pub fn last_service(n: usize) -> String {
+    names::peer_board(n.max(1) as RobotId - 1)
 }
 
 /// The ports of agent `robot`. Agents only open what the world created.
@@ -286,13 +228,12 @@ impl AgentPorts {
         cfg: &Config,
         robot: RobotId,
         n: usize,
-        cells: Option<CellGrid>,
         timeout: Duration,
     ) -> Result<Self, IpcError> {
-        let last = service_name(&last_peer_service(names::BEACON_KIND, n, cells))?;
+        let last = service_name(&last_service(n))?;
         let start = Instant::now();
         // a cheap check; formatting a failed open's error is not (it prints the config)
-        while !Svc::does_exist(&last, cfg, MessagingPattern::PublishSubscribe).unwrap_or(false)
+        while !Svc::does_exist(&last, cfg, MessagingPattern::Blackboard).unwrap_or(false)
             && start.elapsed() < timeout
         {
             std::thread::sleep(Duration::from_millis(2));

@@ -146,34 +146,31 @@ pub(crate) fn start_up_deadlines(n: usize) -> (Duration, Duration) {
 /// is not taken for dead; the configured timeout stays the floor, so on an idle machine
 /// a stopped or hung agent is found as before. Tick 0 is still start-up (first touches
 /// of every segment): it gets at least `tick0_floor` (the hello phase's stall limit).
+/// So do the ticks in which the AAPD detectors read the others' windows (every
+/// `heavy_every` ticks): every agent then matches its repertoire against `N - 1`
+/// windows, the largest work of the run (at N = 200 over two seconds of wall time at
+/// load average 60), and those ticks have a median of their own.
 /// The timeout only ever grows past the configured one, so a run in which no agent
 /// really dies gives the same results whatever the machine's speed.
 pub(crate) struct AgentTimeout {
     floor: Duration,
     tick0_floor: Duration,
-    /// The lower half of the latencies so far (a max-heap) and the upper half (a
-    /// min-heap), sizes equal or the lower one more: the median in O(log ticks).
+    /// Every this many ticks a heavy one (0: none).
+    heavy_every: u64,
+    light: Median,
+    heavy: Median,
+}
+
+/// A running median: the lower half of the values so far (a max-heap) and the upper
+/// half (a min-heap), sizes equal or the lower one more, so O(log n) per value.
+#[derive(Default)]
+struct Median {
     lower: BinaryHeap<u64>,
     upper: BinaryHeap<Reverse<u64>>,
 }
 
-/// The multiple of the median tick latency the agent timeout grows to. Measured on the
-/// project's 2-core machine at load average 50-70 (unpaced runs of 720 ticks): at
-/// N = 20-100 the largest tick was 14-28 times the median, start-up tick included, the
-/// p99 within 3 times. 50 leaves about twice the worst seen, while an agent that is
-/// really stopped or hung is still given up on within 50 typical ticks. (At N = 5 the
-/// largest tick was 80 times a median of 50-100 us: a few ms, far under the floor.)
-pub(crate) const TIMEOUT_TICKS: u32 = 50;
-
-impl AgentTimeout {
-    /// The configured timeout `floor`, and at tick 0 at least `tick0_floor`.
-    pub fn new(floor: Duration, tick0_floor: Duration) -> Self {
-        Self { floor, tick0_floor, lower: BinaryHeap::new(), upper: BinaryHeap::new() }
-    }
-
-    /// Counts the latency of a tick in which nobody was given up on.
-    pub fn record(&mut self, latency: Duration) {
-        let ns = u64::try_from(latency.as_nanos()).unwrap_or(u64::MAX);
+impl Median {
+    fn push(&mut self, ns: u64) {
         if self.lower.peek().is_none_or(|&l| ns <= l) {
             self.lower.push(ns);
         } else {
@@ -188,15 +185,53 @@ impl AgentTimeout {
         }
     }
 
-    /// The median tick latency so far (the lower median), if any tick was counted.
-    pub fn median(&self) -> Option<Duration> {
+    /// The lower median, if any value was pushed.
+    fn get(&self) -> Option<Duration> {
         self.lower.peek().map(|&ns| Duration::from_nanos(ns))
+    }
+}
+
+/// The multiple of the median tick latency the agent timeout grows to. Measured on the
+/// project's 2-core machine at load average 50-70 (unpaced runs of 720 ticks): at
+/// N = 20-100 the largest tick was 14-28 times the median, start-up tick included, the
+/// p99 within 3 times. 50 leaves about twice the worst seen, while an agent that is
+/// really stopped or hung is still given up on within 50 typical ticks. (At N = 5 the
+/// largest tick was 80 times a median of 50-100 us: a few ms, far under the floor.)
+pub(crate) const TIMEOUT_TICKS: u32 = 50;
+
+impl AgentTimeout {
+    /// The configured timeout `floor`; at tick 0 and every `heavy_every` ticks (0: no
+    /// heavy ticks) at least `tick0_floor`.
+    pub fn new(floor: Duration, tick0_floor: Duration, heavy_every: u64) -> Self {
+        Self { floor, tick0_floor, heavy_every, light: Median::default(), heavy: Median::default() }
+    }
+
+    fn is_heavy(&self, tick: u64) -> bool {
+        self.heavy_every > 0 && tick > 0 && tick % self.heavy_every == 0
+    }
+
+    /// Counts the latency of tick `tick`, in which nobody was given up on.
+    pub fn record(&mut self, tick: u64, latency: Duration) {
+        let ns = u64::try_from(latency.as_nanos()).unwrap_or(u64::MAX);
+        match self.is_heavy(tick) {
+            true => self.heavy.push(ns),
+            false => self.light.push(ns),
+        }
+    }
+
+    /// The median latency of the ticks like `tick` (heavy or not) so far.
+    pub fn median(&self, tick: u64) -> Option<Duration> {
+        match self.is_heavy(tick) {
+            true => self.heavy.get(),
+            false => self.light.get(),
+        }
     }
 
     /// The timeout for the commands of `tick`.
     pub fn at(&self, tick: u64) -> Duration {
-        let adaptive = self.median().map_or(Duration::ZERO, |m| m.saturating_mul(TIMEOUT_TICKS));
-        let floor = if tick == 0 { self.floor.max(self.tick0_floor) } else { self.floor };
+        let adaptive = self.median(tick).map_or(Duration::ZERO, |m| m.saturating_mul(TIMEOUT_TICKS));
+        let first = tick == 0 || self.is_heavy(tick);
+        let floor = if first { self.floor.max(self.tick0_floor) } else { self.floor };
         floor.max(adaptive)
     }
 }
@@ -232,24 +267,37 @@ mod tests {
     #[test]
     fn the_agent_timeout_is_the_larger_of_the_floor_and_fifty_median_ticks() {
         let ms = Duration::from_millis;
-        let mut t = AgentTimeout::new(ms(2000), ms(5000));
+        let mut t = AgentTimeout::new(ms(2000), ms(5000), 0);
         assert_eq!(t.at(0), ms(5000));
         assert_eq!(t.at(1), ms(2000));
         for l in [1, 300, 2, 3, 250] {
-            t.record(ms(l));
+            t.record(1, ms(l));
         }
-        assert_eq!(t.median(), Some(ms(3)));
+        assert_eq!(t.median(1), Some(ms(3)));
         assert_eq!(t.at(7), ms(2000), "fast ticks: the floor");
         for _ in 0..10 {
-            t.record(ms(400));
+            t.record(1, ms(400));
         }
-        assert_eq!(t.median(), Some(ms(400)));
+        assert_eq!(t.median(1), Some(ms(400)));
         assert_eq!(t.at(7), ms(20_000), "a loaded machine: fifty median ticks");
         // the median of 1..=101 in any order is 51
-        let mut t = AgentTimeout::new(ms(1), ms(1));
+        let mut t = AgentTimeout::new(ms(1), ms(1), 0);
         for i in (1..=101u64).map(|i| (i * 37) % 101 + 1) {
-            t.record(ms(i));
+            t.record(1, ms(i));
         }
-        assert_eq!(t.median(), Some(ms(51)));
+        assert_eq!(t.median(1), Some(ms(51)));
+    }
+
+    #[test]
+    fn the_ticks_the_detectors_read_windows_in_get_the_start_up_allowance_and_their_own_median() {
+        let ms = Duration::from_millis;
+        let mut t = AgentTimeout::new(ms(2000), ms(9000), 300);
+        assert_eq!((t.at(299), t.at(300), t.at(301), t.at(600)), (ms(2000), ms(9000), ms(2000), ms(9000)));
+        for tick in 1..300 {
+            t.record(tick, ms(10));
+        }
+        t.record(300, ms(1000));
+        assert_eq!((t.median(7), t.median(600)), (Some(ms(10)), Some(ms(1000))));
+        assert_eq!((t.at(601), t.at(600)), (ms(2000), ms(50_000)));
     }
 }

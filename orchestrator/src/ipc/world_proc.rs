@@ -7,8 +7,8 @@
 //! any more, which the world treats as "stand still".
 //!
 //! The process runs in phases, each a method of [`WorldProcess`]: the hello (every
-//! agent's ports exist), the ticks (with the re-subscription of reset robots under
-//! `local` exchange, then the commands), and the shutdown (every agent asked to exit).
+//! agent's ports exist), the ticks (the observations, then the commands), and the
+//! shutdown (every agent asked to exit).
 //!
 //! An agent that never says hello, or dies before its first command, is a failed start
 //! ([`IpcError::StartFailed`]), not a robot's death. Every phase checks the stop
@@ -18,16 +18,14 @@
 use std::time::{Duration, Instant};
 
 use iceoryx2::prelude::*;
-use swarm_protocol::message::obs_flags;
 use swarm_protocol::scenario::DetectorKind;
 use swarm_protocol::{Command, RobotId};
 use swarm_world::World;
 
-use super::cells::CellGrid;
 use super::control::{read_frame, write_frame, Handoff};
 use super::error::IpcError;
 use super::figures::{cpu_seconds, Death, Latency, ProcessFigures, WorldReport};
-use super::names::{self, event, RESUBSCRIBED_TICK};
+use super::names::{self, event};
 use super::services::{make_node, run_config, shared_memory_footprint, sweep_nodes, WorldPorts};
 use super::supervision::{
     clean_up_in_place, sleep_unless_stopped, start_up_deadlines, tick_period, wait_once, watch_stdin,
@@ -54,8 +52,7 @@ pub fn main() -> Result<(), IpcError> {
     let cfg = run_config(&h.run_id)?;
     let node = make_node(&cfg, names::WORLD_NODE)?;
     let n = scenario.trial.robots as usize;
-    let cells = CellGrid::of(&scenario);
-    let ports = WorldPorts::create(&node, n, scenario.detector.kind == DetectorKind::Aapd, cells)?;
+    let ports = WorldPorts::create(&node, n, scenario.detector.kind == DetectorKind::Aapd)?;
     let world = World::new(&scenario, h.seed).map_err(|e| IpcError::Scenario(e.to_string()))?;
     let mut proc = WorldProcess::new(&h, &scenario, &cfg, ports, world, stop.clone());
     // stopped during the hello: the tick loop below ends at once, with partial results
@@ -102,8 +99,6 @@ struct WorldProcess<'c> {
     min_tick_wall: Duration,
     /// Show the ticks' progress on stderr (the hand-off's `progress`).
     progress: bool,
-    /// Under `local` exchange, a reset robot re-subscribes before anyone sends.
-    local: bool,
     /// With the test hook, keep draining a robot's channel after its command: the
     /// malformed messages must all arrive within their tick to be counted as such.
     inject: bool,
@@ -118,9 +113,6 @@ struct WorldProcess<'c> {
     wire: Vec<Command>,
     /// Robots whose command of this tick has arrived.
     have: Vec<bool>,
-    /// Robots that re-subscribe first this tick (local exchange), and those not yet done.
-    first: Vec<bool>,
-    waiting: Vec<bool>,
 }
 
 impl<'c> WorldProcess<'c> {
@@ -143,10 +135,10 @@ impl<'c> WorldProcess<'c> {
             timeout: AgentTimeout::new(
                 Duration::from_millis(h.agent_timeout_ms.max(1)),
                 start_up_deadlines(n).0,
+                window_reading_every(scenario),
             ),
             min_tick_wall,
             progress: h.progress,
-            local: CellGrid::of(scenario).is_some(),
             inject: h.inject_bad_at_tick != 0,
             live: vec![true; n],
             deaths: Vec::new(),
@@ -157,8 +149,6 @@ impl<'c> WorldProcess<'c> {
             observation_notifies: vec![0; n],
             wire: Vec::with_capacity(2 * n),
             have: vec![false; n],
-            first: vec![false; n],
-            waiting: vec![false; n],
         }
     }
 
@@ -182,8 +172,9 @@ impl<'c> WorldProcess<'c> {
             let t0 = Instant::now();
             let deaths = self.deaths.len();
             self.wire.clear();
+            self.publish_observations()?;
             // asked to stop while waiting: the tick is abandoned, not stepped
-            if !self.resubscribe_reset_robots(tick)? || !self.collect_commands(tick, t0)? {
+            if !self.collect_commands(tick, t0)? {
                 interrupted = true;
                 break;
             }
@@ -192,7 +183,7 @@ impl<'c> WorldProcess<'c> {
             }
             self.world.step(&self.wire);
             if self.deaths.len() == deaths {
-                self.timeout.record(t0.elapsed());
+                self.timeout.record(tick, t0.elapsed());
             }
             // in slices: a stop request or the orchestrator's death ends any pacing sleep
             sleep_unless_stopped(self.min_tick_wall.saturating_sub(t0.elapsed()), &self.stop);
@@ -218,41 +209,10 @@ impl<'c> WorldProcess<'c> {
         Ok(())
     }
 
-    /// Local exchange: a robot that was reset (repaired, or replaced and placed
-    /// elsewhere) re-subscribes to the cells around it before anyone sends this tick.
-    /// The reset robots get their observation first and go on once all have re-subscribed;
-    /// then everyone else gets theirs.
-    fn resubscribe_reset_robots(&mut self, tick: u64) -> Result<bool, IpcError> {
-        for (f, o) in self.first.iter_mut().zip(self.world.observations()) {
-            *f = self.local && o.has(obs_flags::RESET);
-        }
-        let resets = self.first.iter().any(|f| *f);
-        for phase in [true, false] {
-            if phase && !resets {
-                continue;
-            }
-            self.publish_observations(phase)?;
-            if !self.await_resubscriptions(tick)? {
-                return Ok(false);
-            }
-            if phase {
-                for (robot, notifier) in self.ports.obs_notify.iter().enumerate() {
-                    if self.first[robot] && self.live[robot] {
-                        notifier
-                            .notify_with_custom_event_id(EventId::new(event::GO))
-                            .map_err(|e| IpcError::messaging("telling re-subscribed agents to go on", e))?;
-                    }
-                }
-            }
-        }
-        Ok(true)
-    }
-
-    /// Publishes the observation of every live robot of `phase` (reset robots first).
-    fn publish_observations(&mut self, phase: bool) -> Result<(), IpcError> {
-        self.waiting.fill(false);
+    /// Publishes the observation of every live robot and wakes its agent.
+    fn publish_observations(&mut self) -> Result<(), IpcError> {
         for (robot, obs) in self.world.observations().iter().enumerate() {
-            if !self.live[robot] || self.first[robot] != phase {
+            if !self.live[robot] {
                 continue;
             }
             let sample = self.ports.obs_pub[robot]
@@ -265,41 +225,8 @@ impl<'c> WorldProcess<'c> {
             self.observations_sent[robot] += 1;
             self.ports.obs_notify[robot].notify().map_err(|e| IpcError::messaging("waking an agent", e))?;
             self.observation_notifies[robot] += 1;
-            self.waiting[robot] = phase;
         }
         Ok(())
-    }
-
-    /// Waits, up to the agent timeout, for every robot it published to first to say it
-    /// has re-subscribed; false if asked to stop first.
-    fn await_resubscriptions(&mut self, tick: u64) -> Result<bool, IpcError> {
-        let (begun, timeout) = (Instant::now(), self.timeout.at(tick));
-        while self.waiting.iter().any(|w| *w) && begun.elapsed() < timeout {
-            if self.stop.stop() {
-                return Ok(false);
-            }
-            wait_once(&self.ports.cmd_listen, |_| {}, SLICE)
-                .map_err(|e| IpcError::messaging("waiting for re-subscriptions", e))?;
-            self.wakeups += 1;
-            for (r, sub) in self.ports.cmd_sub.iter().enumerate() {
-                if !self.waiting[r] {
-                    continue;
-                }
-                // up to the re-subscription only: the agent's command of the tick comes
-                // after it, on the same channel, and belongs to the command phase
-                while let Some(s) =
-                    sub.receive().map_err(|e| IpcError::messaging("receiving re-subscriptions", e))?
-                {
-                    self.commands_received += 1;
-                    if s.tick == RESUBSCRIBED_TICK && s.robot as usize == r {
-                        self.waiting[r] = false;
-                        break;
-                    }
-                    self.wire.push(*s); // malformed: the world refuses and counts it
-                }
-            }
-        }
-        Ok(true)
     }
 
     /// Waits for the command of `tick` of every live robot, giving up on those whose
@@ -431,5 +358,14 @@ impl<'c> WorldProcess<'c> {
             },
             shared_memory,
         }
+    }
+}
+
+/// Every how many ticks the AAPD detectors read the others' windows (0: never, no
+/// detector that sends them).
+fn window_reading_every(s: &swarm_protocol::Scenario) -> u64 {
+    match s.detector.kind {
+        DetectorKind::Aapd => (s.detector.update_every_s / s.dt()).round().max(1.0) as u64,
+        _ => 0,
     }
 }

@@ -98,18 +98,12 @@ fn findings(study: &ScaleStudy, points: &[Point]) -> String {
            density: every robot starts in the base strip, and in a short run most are still in or near \
            it, so the crowd there grows with N (compare the measured neighbours with the uniform-spread \
            prediction in the model table).\n";
-    md += "- **How local travels in the ipc transport.** Agents leave the group services for \
-           per-cell ones: the arena is cut into square cells of side at least R_c + 1 m \
-           (`swarm_orchestrator::ipc::cells::CellGrid`, at most 32 a side); an agent publishes on the service of \
-           its cell and subscribes to the cells within R_c + 1 m of it, re-subscribing as it moves. \
-           A message sent at t is read at t + 1, so subscriptions made at t - 1 must cover every \
-           sender it can hear at t: the metre covers one tick of the receiver's motion (3.7 cm) and the \
-           0.5 m a sender may stay on a cell it has just left, with room for contact pushes; a unit \
-           test checks the cover. A robot that was reset (repaired, or a replacement placed in the \
-           base) re-subscribes before the world releases the tick to the others. The radio filter then \
-           drops what came from a cell but not from within R_c. Agents start on the cells around their \
-           spawn positions (in the hand-off); a replacement waiting outside the arena listens on every \
-           cell within reach of the base.\n";
+    md += "- **How local travels in the ipc transport.** Every robot writes its beacon and window on \
+           a peer board of its own (`swarm_orchestrator::ipc::board`, an iceoryx2 blackboard its agent \
+           alone writes); a reader reads, at t + 1, the boards of the robots its radio of t heard, \
+           opening each the first time it hears that robot. Under global that is every board, opened \
+           at start-up; under local only the neighbours met, so what an agent reads per tick follows \
+           its neighbourhood, not N.\n";
     if let Some(nmax) = biggest {
         md += &local_against_global(study, points, nmax);
     }

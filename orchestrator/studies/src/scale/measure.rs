@@ -258,12 +258,12 @@ pub fn compare_ipc(m: &RunModel, c: &swarm_orchestrator::ipc::Communication) -> 
         )
     };
     use swarm_orchestrator::ipc::names;
-    let peer = |kind: &str| names::peer_service(kind, 0).trim_end_matches('0').to_string();
+
     let checks = [
         ("observations", m.observations, sum("swarm/obs/", "publish-subscribe")),
         ("commands", m.commands, sum("swarm/cmd/", "publish-subscribe")),
-        ("beacons", m.beacons, sum(&peer(names::BEACON_KIND), "publish-subscribe")),
-        ("windows", m.windows, sum(&peer(names::WINDOW_KIND), "publish-subscribe")),
+        ("beacons", m.beacons, sum(&names::peer_board_load(names::BEACON_KIND), "blackboard")),
+        ("windows", m.windows, sum(&names::peer_board_load(names::WINDOW_KIND), "blackboard")),
     ];
     let mut out: Vec<String> = checks
         .iter()

@@ -1,0 +1,285 @@
+//! Agent-to-agents messages on peer boards: every robot writes its beacon (and its
+//! behavioural window `W_j`) on a board of its own, an iceoryx2 blackboard whose one
+//! writer is its agent; every other agent reads the boards of the robots its radio heard.
+//!
+//! Why boards and not publish-subscribe queues: a queue per pair of robots costs a
+//! shared-memory connection per pair (N^2 files, segments and start-up work), every
+//! `receive` scans the connections of a service from the first, and every publisher
+//! reclaims its samples from each subscriber (measured at N = 200, global exchange: two
+//! thirds of an agent's CPU, docs/IPC.md). A board is one segment per robot; reading it is
+//! one copy, with no queue and nothing to give back. The world never reads or relays it:
+//! the suppression term stays decentralised.
+//!
+//! Lockstep makes two slots per kind enough, by tick parity: a message of `t` is written
+//! before its sender's command of `t`, read at `t + 1`, and nobody writes `t + 2` before
+//! every agent has sent its command of `t + 1`, so after reading.
+
+use iceoryx2::port::reader::EntryHandle;
+use iceoryx2::port::writer::EntryHandleMut;
+use iceoryx2::prelude::*;
+use serde::{Deserialize, Serialize};
+use swarm_protocol::{Beacon, BehaviouralWindow, Radio, RobotId};
+
+use super::error::IpcError;
+use super::names;
+use super::peer_kind::PeerMessage;
+use super::services::{service_name, Svc};
+
+/// Peer messages an agent refused (never used), by reason.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct PeerRejections {
+    /// Neither of the tick read nor older: a message claiming a later tick.
+    pub wrong_tick: u64,
+    /// Claiming a robot other than the board's.
+    pub unknown_robot: u64,
+    /// With a non-finite value or a count past its capacity.
+    pub non_finite: u64,
+    /// A second message of one sender for one tick (a board holds one: always 0, kept
+    /// so the figures of earlier results still read).
+    pub duplicate: u64,
+}
+
+impl PeerRejections {
+    /// Adds `o` to `self`.
+    pub fn add(&mut self, o: &Self) {
+        self.wrong_tick += o.wrong_tick;
+        self.unknown_robot += o.unknown_robot;
+        self.non_finite += o.non_finite;
+        self.duplicate += o.duplicate;
+    }
+
+    /// All refusals.
+    pub fn total(&self) -> u64 {
+        self.wrong_tick + self.unknown_robot + self.non_finite + self.duplicate
+    }
+}
+
+/// Keys of a board: the beacon of even and odd ticks, the tick of the window in each
+/// window slot, the window of even and odd ticks.
+const BEACON_KEYS: [u64; 2] = [0, 1];
+const WINDOW_TICK_KEYS: [u64; 2] = [2, 3];
+const WINDOW_KEYS: [u64; 2] = [4, 5];
+/// The tick of a slot never written.
+const NEVER: u64 = u64::MAX;
+
+/// A board as its creator (the world) holds it, so it outlives its users.
+pub type Board = iceoryx2::service::port_factory::blackboard::PortFactory<Svc, u64>;
+
+/// Creates the board of `robot` in a run of `n` robots: every agent may read it.
+pub fn create_board(node: &Node<Svc>, robot: RobotId, n: usize, windows: bool) -> Result<Board, IpcError> {
+    let err = |e| IpcError::shared_memory("a peer board", e);
+    let mut b = node
+        .service_builder(&service_name(&names::peer_board(robot))?)
+        .blackboard_creator::<u64>()
+        .max_readers(n + 1)
+        .max_nodes(n + 2);
+    for p in 0..2 {
+        b = b.add::<Beacon>(BEACON_KEYS[p], Beacon::empty(NEVER, robot));
+        if windows {
+            b = b.add::<u64>(WINDOW_TICK_KEYS[p], NEVER);
+            b = b.add::<BehaviouralWindow>(WINDOW_KEYS[p], BehaviouralWindow::empty(NEVER, robot));
+        }
+    }
+    b.create().map_err(err)
+}
+
+fn open_board(node: &Node<Svc>, robot: RobotId) -> Result<Board, IpcError> {
+    node.service_builder(&service_name(&names::peer_board(robot))?)
+        .blackboard_opener::<u64>()
+        .open()
+        .map_err(|e| IpcError::shared_memory("a peer board", e))
+}
+
+type Slots<T> = [EntryHandleMut<Svc, u64, T>; 2];
+
+/// An agent's own board, which it alone writes.
+pub struct BoardWriter {
+    beacons: Slots<Beacon>,
+    windows: Option<(Slots<u64>, Slots<BehaviouralWindow>)>,
+    /// Beacons written.
+    pub beacons_sent: u64,
+    /// Windows written.
+    pub windows_sent: u64,
+}
+
+impl BoardWriter {
+    /// Takes the writer of `robot`'s board (with window slots if `windows`).
+    pub fn open(node: &Node<Svc>, robot: RobotId, windows: bool) -> Result<Self, IpcError> {
+        let board = open_board(node, robot)?;
+        let w = board.writer_builder().create().map_err(|e| IpcError::shared_memory("a board writer", e))?;
+        let e = |e| IpcError::shared_memory("a board entry", e);
+        let beacons = [w.entry(&BEACON_KEYS[0]).map_err(e)?, w.entry(&BEACON_KEYS[1]).map_err(e)?];
+        let windows = if windows {
+            let ticks =
+                [w.entry(&WINDOW_TICK_KEYS[0]).map_err(e)?, w.entry(&WINDOW_TICK_KEYS[1]).map_err(e)?];
+            let ws = [w.entry(&WINDOW_KEYS[0]).map_err(e)?, w.entry(&WINDOW_KEYS[1]).map_err(e)?];
+            Some((ticks, ws))
+        } else {
+            None
+        };
+        Ok(Self { beacons, windows, beacons_sent: 0, windows_sent: 0 })
+    }
+
+    /// Writes the beacon of its tick `tick`.
+    pub fn beacon(&mut self, tick: u64, b: Beacon) {
+        self.beacons[(tick % 2) as usize].update_with_copy(b);
+        self.beacons_sent += 1;
+    }
+
+    /// Writes the window of its tick `tick` (the window first, then its tick, so a
+    /// reader that sees the tick sees the window).
+    pub fn window(&mut self, tick: u64, w: BehaviouralWindow) {
+        if let Some((ticks, ws)) = self.windows.as_mut() {
+            let p = (tick % 2) as usize;
+            ws[p].update_with_copy(w);
+            ticks[p].update_with_copy(tick);
+            self.windows_sent += 1;
+        }
+    }
+}
+
+/// What an agent holds of another robot's board.
+struct Opened {
+    beacons: [EntryHandle<Svc, u64, Beacon>; 2],
+    windows: Option<([EntryHandle<Svc, u64, u64>; 2], [EntryHandle<Svc, u64, BehaviouralWindow>; 2])>,
+}
+
+impl Opened {
+    fn of(node: &Node<Svc>, robot: RobotId, windows: bool) -> Result<Self, IpcError> {
+        let board = open_board(node, robot)?;
+        let r = board.reader_builder().create().map_err(|e| IpcError::shared_memory("a board reader", e))?;
+        let e = |e| IpcError::shared_memory("a board entry", e);
+        let beacons = [r.entry(&BEACON_KEYS[0]).map_err(e)?, r.entry(&BEACON_KEYS[1]).map_err(e)?];
+        let windows = if windows {
+            let ticks =
+                [r.entry(&WINDOW_TICK_KEYS[0]).map_err(e)?, r.entry(&WINDOW_TICK_KEYS[1]).map_err(e)?];
+            let ws = [r.entry(&WINDOW_KEYS[0]).map_err(e)?, r.entry(&WINDOW_KEYS[1]).map_err(e)?];
+            Some((ticks, ws))
+        } else {
+            None
+        };
+        Ok(Self { beacons, windows })
+    }
+}
+
+/// How a message read from robot `owner`'s board for tick `tick` is taken.
+fn verdict<M: PeerMessage>(m: &M, owner: RobotId, tick: u64, rejected: &mut PeerRejections) -> bool {
+    if m.tick() == NEVER || m.tick() < tick {
+        return false; // never written, or its robot stopped sending: nothing arrived
+    }
+    let r = if m.tick() > tick {
+        &mut rejected.wrong_tick
+    } else if m.sender() != owner {
+        &mut rejected.unknown_robot
+    } else if !m.is_well_formed() {
+        &mut rejected.non_finite
+    } else {
+        return true;
+    };
+    *r += 1;
+    false
+}
+
+/// An agent's reading end of the other robots' boards, opened as its radio first hears
+/// each robot (all of them at start-up under `global` exchange).
+pub struct BoardReader<'n> {
+    node: &'n Node<Svc>,
+    me: RobotId,
+    with_windows: bool,
+    boards: Vec<Option<Opened>>,
+    /// Its own messages of the last two ticks, by parity: a robot hears itself.
+    own_beacons: [Option<Beacon>; 2],
+    own_windows: [Option<BehaviouralWindow>; 2],
+    beacons: Vec<Beacon>,
+    windows: Vec<BehaviouralWindow>,
+    /// Refusals so far, beacons and windows.
+    pub rejected: [PeerRejections; 2],
+    /// Messages read and accepted, beacons and windows.
+    pub received: [u64; 2],
+    /// Boards opened so far.
+    pub opens: u64,
+}
+
+impl<'n> BoardReader<'n> {
+    /// The reader of agent `me` of `n`; opens every other board now if `everyone`
+    /// (`global` exchange), else as the radio first hears each robot.
+    pub fn open(
+        node: &'n Node<Svc>,
+        me: RobotId,
+        n: usize,
+        windows: bool,
+        everyone: bool,
+    ) -> Result<Self, IpcError> {
+        let mut r = Self {
+            node,
+            me,
+            with_windows: windows,
+            boards: (0..n).map(|_| None).collect(),
+            own_beacons: [None; 2],
+            own_windows: [None; 2],
+            beacons: Vec::with_capacity(n),
+            windows: Vec::with_capacity(n),
+            rejected: [PeerRejections::default(); 2],
+            received: [0; 2],
+            opens: 0,
+        };
+        if everyone {
+            for j in (0..n as RobotId).filter(|&j| j != me) {
+                r.board(j)?;
+            }
+        }
+        Ok(r)
+    }
+
+    fn board(&mut self, j: RobotId) -> Result<&Opened, IpcError> {
+        let slot = &mut self.boards[j as usize];
+        if slot.is_none() {
+            *slot = Some(Opened::of(self.node, j, self.with_windows)?);
+            self.opens += 1;
+        }
+        Ok(slot.as_ref().expect("just opened"))
+    }
+
+    /// Keeps its own beacon and window of `tick`, which it hears as the others do.
+    pub fn hold_own(&mut self, tick: u64, beacon: Beacon, window: Option<BehaviouralWindow>) {
+        let p = (tick % 2) as usize;
+        self.own_beacons[p] = Some(beacon);
+        self.own_windows[p] = window;
+    }
+
+    /// The beacons and windows of `tick` from the robots `radio` heard (its radio of
+    /// `tick`), in robot-id order, each checked as it is read.
+    pub fn read(&mut self, tick: u64, radio: &Radio) -> Result<(&[Beacon], &[BehaviouralWindow]), IpcError> {
+        self.beacons.clear();
+        self.windows.clear();
+        let p = (tick % 2) as usize;
+        for j in 0..self.boards.len() as RobotId {
+            if radio.everyone == 0 && !radio.hears(j) {
+                continue;
+            }
+            if j == self.me {
+                self.beacons.extend(self.own_beacons[p].filter(|b| b.tick == tick));
+                self.windows.extend(self.own_windows[p].filter(|w| w.tick == tick));
+                continue;
+            }
+            let (b, w) = {
+                let board = self.board(j)?;
+                let b = *board.beacons[p].get();
+                let w = match &board.windows {
+                    Some((ticks, ws)) if *ticks[p].get() == tick => Some(*ws[p].get()),
+                    _ => None,
+                };
+                (b, w)
+            };
+            if verdict(&b, j, tick, &mut self.rejected[0]) {
+                self.received[0] += 1;
+                self.beacons.push(b);
+            }
+            if let Some(w) = w.filter(|w| verdict(w, j, tick, &mut self.rejected[1])) {
+                self.received[1] += 1;
+                self.windows.push(w);
+            }
+        }
+        Ok((&self.beacons, &self.windows))
+    }
+}
