@@ -66,7 +66,7 @@ const NEVER: u64 = u64::MAX;
 pub type Board = iceoryx2::service::port_factory::blackboard::PortFactory<Svc, u64>;
 
 /// Creates the board of `robot` in a run of `n` robots: every agent may read it.
-pub fn create_board(node: &Node<Svc>, robot: RobotId, n: usize, windows: bool) -> Result<Board, IpcError> {
+fn create_board(node: &Node<Svc>, robot: RobotId, n: usize, windows: bool) -> Result<Board, IpcError> {
     let err = |e| IpcError::shared_memory("a peer board", e);
     let mut b = node
         .service_builder(&service_name(&names::peer_board(robot))?)
@@ -81,6 +81,12 @@ pub fn create_board(node: &Node<Svc>, robot: RobotId, n: usize, windows: bool) -
         }
     }
     b.create().map_err(err)
+}
+
+/// Creates the boards of a run of `n` robots, the last robot's last: an agent that
+/// finds it ([`super::services::last_service`]) finds every service of the run.
+pub fn create_boards(node: &Node<Svc>, n: usize, windows: bool) -> Result<Vec<Board>, IpcError> {
+    (0..n as RobotId).map(|i| create_board(node, i, n, windows)).collect()
 }
 
 fn open_board(node: &Node<Svc>, robot: RobotId) -> Result<Board, IpcError> {

@@ -5,7 +5,6 @@
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
-use super::board::{create_board, Board};
 use super::names::{self, event, run_prefix};
 use iceoryx2::node::NodeView;
 use iceoryx2::port::listener::Listener;
@@ -109,14 +108,12 @@ pub struct WorldPorts {
     pub cmd_sub: Vec<Subscriber<Svc, Command, ()>>,
     /// Wake-ups of the world.
     pub cmd_listen: Listener<Svc>,
-    /// The peer boards, held so they outlive any agent.
-    _boards: Vec<Board>,
 }
 
 impl WorldPorts {
-    /// Creates every service of a run of `n` robots, with explicit limits, and the peer
-    /// boards (with window slots if `with_windows`), the last robot's last.
-    pub fn create(node: &Node<Svc>, n: usize, with_windows: bool) -> Result<Self, IpcError> {
+    /// Creates the observation and command services of a run of `n` robots, with
+    /// explicit limits (the peer boards come after: [`super::board::create_boards`]).
+    pub fn create(node: &Node<Svc>, n: usize) -> Result<Self, IpcError> {
         let mut obs_pub = Vec::with_capacity(n);
         let mut obs_notify = Vec::with_capacity(n);
         let mut cmd_sub = Vec::with_capacity(n);
@@ -138,10 +135,7 @@ impl WorldPorts {
             .create()
             .map_err(|e| err("command event", e))?;
         let cmd_listen = cev.listener_builder().create().map_err(|e| err("command listener", e))?;
-        // last, so that an agent that finds the last one finds them all
-        let boards =
-            (0..n as RobotId).map(|i| create_board(node, i, n, with_windows)).collect::<Result<_, _>>()?;
-        Ok(Self { obs_pub, obs_notify, cmd_sub, cmd_listen, _boards: boards })
+        Ok(Self { obs_pub, obs_notify, cmd_sub, cmd_listen })
     }
 }
 

@@ -22,6 +22,7 @@ use swarm_protocol::scenario::DetectorKind;
 use swarm_protocol::{Command, RobotId};
 use swarm_world::World;
 
+use super::board::create_boards;
 use super::control::{read_frame, write_frame, Handoff};
 use super::error::IpcError;
 use super::figures::{cpu_seconds, Death, Latency, ProcessFigures, WorldReport};
@@ -52,7 +53,9 @@ pub fn main() -> Result<(), IpcError> {
     let cfg = run_config(&h.run_id)?;
     let node = make_node(&cfg, names::WORLD_NODE)?;
     let n = scenario.trial.robots as usize;
-    let ports = WorldPorts::create(&node, n, scenario.detector.kind == DetectorKind::Aapd)?;
+    let ports = WorldPorts::create(&node, n)?;
+    // held to the end, so the boards outlive any agent
+    let _boards = create_boards(&node, n, scenario.detector.kind == DetectorKind::Aapd)?;
     let world = World::new(&scenario, h.seed).map_err(|e| IpcError::Scenario(e.to_string()))?;
     let mut proc = WorldProcess::new(&h, &scenario, &cfg, ports, world, stop.clone());
     // stopped during the hello: the tick loop below ends at once, with partial results
