@@ -18,8 +18,9 @@ use iceoryx2::port::reader::EntryHandle;
 use iceoryx2::port::writer::EntryHandleMut;
 use iceoryx2::prelude::*;
 use serde::{Deserialize, Serialize};
-use swarm_protocol::{Beacon, BehaviouralWindow, Radio, RobotId};
+use swarm_protocol::{Beacon, BehaviouralWindow, Radio, RobotId, SensedLink, MAX_BEACON_LINKS};
 
+use super::board_beacon::{BeaconHead, RestLinks, HEAD_LINKS};
 use super::error::IpcError;
 use super::names;
 use super::peer_kind::PeerMessage;
@@ -54,10 +55,10 @@ impl PeerRejections {
     }
 }
 
-/// Keys of a board: the beacon of even and odd ticks, the tick of the window in each
-/// window slot, the window of even and odd ticks.
-const BEACON_KEYS: [u64; 2] = [0, 1];
-const WINDOW_TICK_KEYS: [u64; 2] = [2, 3];
+/// Keys of a board, each of even and odd ticks: the beacon's head, the rest of its links
+/// ([`super::board_beacon`]), the window.
+const HEAD_KEYS: [u64; 2] = [0, 1];
+const REST_KEYS: [u64; 2] = [2, 3];
 const WINDOW_KEYS: [u64; 2] = [4, 5];
 /// The tick of a slot never written.
 const NEVER: u64 = u64::MAX;
@@ -74,9 +75,9 @@ fn create_board(node: &Node<Svc>, robot: RobotId, n: usize, windows: bool) -> Re
         .max_readers(n + 1)
         .max_nodes(n + 2);
     for p in 0..2 {
-        b = b.add::<Beacon>(BEACON_KEYS[p], Beacon::empty(NEVER, robot));
+        b = b.add::<BeaconHead>(HEAD_KEYS[p], BeaconHead::empty(NEVER, robot));
+        b = b.add::<RestLinks>(REST_KEYS[p], [SensedLink::default(); MAX_BEACON_LINKS - HEAD_LINKS]);
         if windows {
-            b = b.add::<u64>(WINDOW_TICK_KEYS[p], NEVER);
             b = b.add::<BehaviouralWindow>(WINDOW_KEYS[p], BehaviouralWindow::empty(NEVER, robot));
         }
     }
@@ -100,8 +101,11 @@ type Slots<T> = [EntryHandleMut<Svc, u64, T>; 2];
 
 /// An agent's own board, which it alone writes.
 pub struct BoardWriter {
-    beacons: Slots<Beacon>,
-    windows: Option<(Slots<u64>, Slots<BehaviouralWindow>)>,
+    heads: Slots<BeaconHead>,
+    rests: Slots<RestLinks>,
+    windows: Option<Slots<BehaviouralWindow>>,
+    /// The tick of the last window written.
+    last_window: Option<u64>,
     /// Beacons written.
     pub beacons_sent: u64,
     /// Windows written.
@@ -114,40 +118,42 @@ impl BoardWriter {
         let board = open_board(node, robot)?;
         let w = board.writer_builder().create().map_err(|e| IpcError::shared_memory("a board writer", e))?;
         let e = |e| IpcError::shared_memory("a board entry", e);
-        let beacons = [w.entry(&BEACON_KEYS[0]).map_err(e)?, w.entry(&BEACON_KEYS[1]).map_err(e)?];
-        let windows = if windows {
-            let ticks =
-                [w.entry(&WINDOW_TICK_KEYS[0]).map_err(e)?, w.entry(&WINDOW_TICK_KEYS[1]).map_err(e)?];
-            let ws = [w.entry(&WINDOW_KEYS[0]).map_err(e)?, w.entry(&WINDOW_KEYS[1]).map_err(e)?];
-            Some((ticks, ws))
-        } else {
-            None
+        let heads = [w.entry(&HEAD_KEYS[0]).map_err(e)?, w.entry(&HEAD_KEYS[1]).map_err(e)?];
+        let rests = [w.entry(&REST_KEYS[0]).map_err(e)?, w.entry(&REST_KEYS[1]).map_err(e)?];
+        let windows = match windows {
+            true => Some([w.entry(&WINDOW_KEYS[0]).map_err(e)?, w.entry(&WINDOW_KEYS[1]).map_err(e)?]),
+            false => None,
         };
-        Ok(Self { beacons, windows, beacons_sent: 0, windows_sent: 0 })
+        Ok(Self { heads, rests, windows, last_window: None, beacons_sent: 0, windows_sent: 0 })
     }
 
-    /// Writes the beacon of its tick `tick`.
-    pub fn beacon(&mut self, tick: u64, b: Beacon) {
-        self.beacons[(tick % 2) as usize].update_with_copy(b);
-        self.beacons_sent += 1;
-    }
-
-    /// Writes the window of its tick `tick` (the window first, then its tick, so a
-    /// reader that sees the tick sees the window).
+    /// Writes the window of its tick `tick`; before the beacon of that tick, whose head
+    /// tells readers it is there.
     pub fn window(&mut self, tick: u64, w: BehaviouralWindow) {
-        if let Some((ticks, ws)) = self.windows.as_mut() {
-            let p = (tick % 2) as usize;
-            ws[p].update_with_copy(w);
-            ticks[p].update_with_copy(tick);
+        if let Some(ws) = self.windows.as_mut() {
+            ws[(tick % 2) as usize].update_with_copy(w);
+            self.last_window = Some(tick);
             self.windows_sent += 1;
         }
+    }
+
+    /// Writes the beacon of its tick `tick`: the rest of its links first, then its head.
+    pub fn beacon(&mut self, tick: u64, b: Beacon) {
+        let p = (tick % 2) as usize;
+        let (head, rest) = BeaconHead::split(&b, self.last_window == Some(tick));
+        if let Some(r) = rest {
+            self.rests[p].update_with_copy(r);
+        }
+        self.heads[p].update_with_copy(head);
+        self.beacons_sent += 1;
     }
 }
 
 /// What an agent holds of another robot's board.
 struct Opened {
-    beacons: [EntryHandle<Svc, u64, Beacon>; 2],
-    windows: Option<([EntryHandle<Svc, u64, u64>; 2], [EntryHandle<Svc, u64, BehaviouralWindow>; 2])>,
+    heads: [EntryHandle<Svc, u64, BeaconHead>; 2],
+    rests: [EntryHandle<Svc, u64, RestLinks>; 2],
+    windows: Option<[EntryHandle<Svc, u64, BehaviouralWindow>; 2]>,
 }
 
 impl Opened {
@@ -155,16 +161,13 @@ impl Opened {
         let board = open_board(node, robot)?;
         let r = board.reader_builder().create().map_err(|e| IpcError::shared_memory("a board reader", e))?;
         let e = |e| IpcError::shared_memory("a board entry", e);
-        let beacons = [r.entry(&BEACON_KEYS[0]).map_err(e)?, r.entry(&BEACON_KEYS[1]).map_err(e)?];
-        let windows = if windows {
-            let ticks =
-                [r.entry(&WINDOW_TICK_KEYS[0]).map_err(e)?, r.entry(&WINDOW_TICK_KEYS[1]).map_err(e)?];
-            let ws = [r.entry(&WINDOW_KEYS[0]).map_err(e)?, r.entry(&WINDOW_KEYS[1]).map_err(e)?];
-            Some((ticks, ws))
-        } else {
-            None
+        let heads = [r.entry(&HEAD_KEYS[0]).map_err(e)?, r.entry(&HEAD_KEYS[1]).map_err(e)?];
+        let rests = [r.entry(&REST_KEYS[0]).map_err(e)?, r.entry(&REST_KEYS[1]).map_err(e)?];
+        let windows = match windows {
+            true => Some([r.entry(&WINDOW_KEYS[0]).map_err(e)?, r.entry(&WINDOW_KEYS[1]).map_err(e)?]),
+            false => None,
         };
-        Ok(Self { beacons, windows })
+        Ok(Self { heads, rests, windows })
     }
 }
 
@@ -270,12 +273,17 @@ impl<'n> BoardReader<'n> {
             }
             let (b, w) = {
                 let board = self.board(j)?;
-                let b = *board.beacons[p].get();
+                let head = *board.heads[p].get();
+                if head.tick == NEVER || head.tick < tick {
+                    continue; // its robot stopped writing: nothing arrived
+                }
+                let current = head.tick == tick;
+                let rest = (current && head.has_rest()).then(|| *board.rests[p].get());
                 let w = match &board.windows {
-                    Some((ticks, ws)) if *ticks[p].get() == tick => Some(*ws[p].get()),
+                    Some(ws) if current && head.window == 1 => Some(*ws[p].get()),
                     _ => None,
                 };
-                (b, w)
+                (head.join(rest.as_ref()), w)
             };
             if verdict(&b, j, tick, &mut self.rejected[0]) {
                 self.received[0] += 1;

@@ -11,6 +11,7 @@
 //!   limits, the ports of each process, and the cleanup of what a run leaves;
 //! - [`peer_kind`]: the kinds of agent-to-agents message (beacons, behavioural windows);
 //! - [`board`]: the peer boards they travel on, each robot writing its own;
+//! - [`board_beacon`]: how a beacon lies on a board, its head read every tick;
 //! - [`world_proc`]: the world process, its tick loop and its supervision of agents;
 //! - [`agent_proc`]: an agent process, hosting one robot's controller;
 //! - [`entry`]: the entry points of both, for `swarm` or a researcher's own binary;
@@ -27,6 +28,7 @@ pub mod agent_proc;
 pub mod assemble;
 pub mod bench;
 pub mod board;
+pub mod board_beacon;
 pub mod children;
 pub mod control;
 pub mod entry;
