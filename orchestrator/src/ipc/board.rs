@@ -199,6 +199,7 @@ pub struct BoardReader<'n> {
     /// Its own messages of the last two ticks, by parity: a robot hears itself.
     own_beacons: [Option<Beacon>; 2],
     own_windows: [Option<BehaviouralWindow>; 2],
+    /// The beacons read, the first few of them this tick's (overwritten in place).
     beacons: Vec<Beacon>,
     windows: Vec<BehaviouralWindow>,
     /// Refusals so far, beacons and windows.
@@ -226,7 +227,7 @@ impl<'n> BoardReader<'n> {
             boards: (0..n).map(|_| None).collect(),
             own_beacons: [None; 2],
             own_windows: [None; 2],
-            beacons: Vec::with_capacity(n),
+            beacons: vec![Beacon::empty(NEVER, me); n],
             windows: Vec::with_capacity(n),
             rejected: [PeerRejections::default(); 2],
             received: [0; 2],
@@ -259,41 +260,43 @@ impl<'n> BoardReader<'n> {
     /// The beacons and windows of `tick` from the robots `radio` heard (its radio of
     /// `tick`), in robot-id order, each checked as it is read.
     pub fn read(&mut self, tick: u64, radio: &Radio) -> Result<(&[Beacon], &[BehaviouralWindow]), IpcError> {
-        self.beacons.clear();
         self.windows.clear();
+        let mut count = 0;
         let p = (tick % 2) as usize;
         for j in 0..self.boards.len() as RobotId {
             if radio.everyone == 0 && !radio.hears(j) {
                 continue;
             }
             if j == self.me {
-                self.beacons.extend(self.own_beacons[p].filter(|b| b.tick == tick));
+                if let Some(b) = self.own_beacons[p].filter(|b| b.tick == tick) {
+                    self.beacons[count] = b;
+                    count += 1;
+                }
                 self.windows.extend(self.own_windows[p].filter(|w| w.tick == tick));
                 continue;
             }
-            let (b, w) = {
-                let board = self.board(j)?;
-                let head = *board.heads[p].get();
-                if head.tick == NEVER || head.tick < tick {
-                    continue; // its robot stopped writing: nothing arrived
-                }
-                let current = head.tick == tick;
-                let rest = (current && head.has_rest()).then(|| *board.rests[p].get());
-                let w = match &board.windows {
-                    Some(ws) if current && head.window == 1 => Some(*ws[p].get()),
-                    _ => None,
-                };
-                (head.join(rest.as_ref()), w)
+            let board = self.board(j)?;
+            let head = *board.heads[p].get();
+            if head.tick == NEVER || head.tick < tick {
+                continue; // its robot stopped writing: nothing arrived
+            }
+            let current = head.tick == tick;
+            let rest = (current && head.has_rest()).then(|| *board.rests[p].get());
+            let w = match &board.windows {
+                Some(ws) if current && head.window == 1 => Some(*ws[p].get()),
+                _ => None,
             };
-            if verdict(&b, j, tick, &mut self.rejected[0]) {
+            // joined in place: the slot is only kept (counted) if the beacon is taken
+            head.join_into(rest.as_ref(), &mut self.beacons[count]);
+            if verdict(&self.beacons[count], j, tick, &mut self.rejected[0]) {
                 self.received[0] += 1;
-                self.beacons.push(b);
+                count += 1;
             }
             if let Some(w) = w.filter(|w| verdict(w, j, tick, &mut self.rejected[1])) {
                 self.received[1] += 1;
                 self.windows.push(w);
             }
         }
-        Ok((&self.beacons, &self.windows))
+        Ok((&self.beacons[..count], &self.windows))
     }
 }

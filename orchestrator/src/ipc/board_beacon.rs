@@ -16,6 +16,15 @@
 //! let (head, rest) = BeaconHead::split(&b, true);
 //! assert!(rest.is_none() && head.window == 1 && HEAD_LINKS < b.links.len());
 //! assert_eq!(head.join(None), b);
+//! let mut long = Beacon::empty(8, 3);
+//! long.link_count = 12;
+//! long.links[11].distance = 2.0;
+//! let (h, r) = BeaconHead::split(&long, false);
+//! let mut reused = long;
+//! head.join_into(None, &mut reused);
+//! assert_eq!(reused, b, "the links of the beacon there before are gone");
+//! h.join_into(r.as_ref(), &mut reused);
+//! assert_eq!(reused, long);
 //! ```
 
 use iceoryx2::prelude::ZeroCopySend;
@@ -88,13 +97,25 @@ impl BeaconHead {
     /// the capacity is kept, so the receiver refuses it as malformed).
     pub fn join(&self, rest: Option<&RestLinks>) -> Beacon {
         let mut b = Beacon::empty(self.tick, self.robot);
+        self.join_into(rest, &mut b);
+        b
+    }
+
+    /// [`Self::join`] into `b`, a beacon joined before (or empty): what the head carries,
+    /// and the links past it only when either has any, so a reader of N boards copies a
+    /// few hundred bytes per beacon instead of a kilobyte.
+    pub fn join_into(&self, rest: Option<&RestLinks>, b: &mut Beacon) {
+        let stale = b.link_count as usize > HEAD_LINKS;
+        b.tick = self.tick;
+        b.robot = self.robot;
         b.networked = self.networked;
         b.link_count = self.link_count;
         b.free_to_move = self.free_to_move;
         b.links[..HEAD_LINKS].copy_from_slice(&self.links);
-        if let Some(r) = rest {
-            b.links[HEAD_LINKS..].copy_from_slice(r);
+        match rest {
+            Some(r) => b.links[HEAD_LINKS..].copy_from_slice(r),
+            None if stale => b.links[HEAD_LINKS..].fill(SensedLink::default()),
+            None => {}
         }
-        b
     }
 }
