@@ -28,9 +28,7 @@ fn main() -> ExitCode {
             Ok(())
         }
         Command::LearnY(args) => commands::learn::learn_y(args, g),
-        Command::BenchIpc(b) => swarm_orchestrator::ipc::bench::run(&b.robots, b.duration, b.seed)
-            .map(|_| ())
-            .map_err(CliError::from),
+        Command::BenchIpc(b) => commands::bench::bench(b),
         Command::InternalWorld => return swarm_orchestrator::ipc::world_main(),
         Command::InternalAgent { robot } => return swarm_orchestrator::ipc::agent_main(*robot),
         Command::InternalPong { run_id } => {

@@ -7,18 +7,22 @@ use std::time::{Duration, Instant};
 use iceoryx2::port::listener::Listener;
 use iceoryx2::port::notifier::Notifier;
 use iceoryx2::prelude::*;
-use swarm_protocol::Scenario;
+use swarm_protocol::{Exchange, Scenario};
 
 use super::error::IpcError;
-use super::figures::Latency;
+use super::figures::{load_average, Communication, Latency};
 use super::options::IpcOptions;
 use super::services::{clean_up_run, make_node, run_config, service_name, Svc};
 
-/// One row of the table.
+/// One row of the table: one trial.
 #[derive(Clone, Debug)]
 pub struct BenchRow {
     /// Robots.
     pub n: u32,
+    /// The window-exchange policy.
+    pub exchange: Exchange,
+    /// The machine's load average over the minute before the trial, if known.
+    pub load_1min: Option<f64>,
     /// Simulated seconds per wall second.
     pub real_time_factor: f64,
     /// Tick latency, wall.
@@ -27,8 +31,39 @@ pub struct BenchRow {
     pub wakeups_per_tick: f64,
     /// Mean CPU seconds per agent process over the trial.
     pub cpu_per_agent_s: f64,
+    /// Mean CPU microseconds per agent process per tick, its start-up included.
+    pub cpu_per_agent_tick_us: f64,
     /// CPU seconds of the world process.
     pub cpu_world_s: f64,
+    /// Peak resident set sizes of every process of the run summed, kB (the orchestrator's
+    /// is this process's, the largest of all rows so far): pages that processes share
+    /// count once for each.
+    pub peak_rss_sum_kb: u64,
+    /// Files of the run in /dev/shm at the end of the tick loop; `None` where the world
+    /// did not count them (a run stopped early).
+    pub shm_files: Option<u64>,
+}
+
+impl BenchRow {
+    /// The row of a trial of `n` robots under `exchange` from its `communication` section.
+    pub fn of(n: u32, exchange: Exchange, load_1min: Option<f64>, c: &Communication) -> Self {
+        let agents: Vec<f64> =
+            c.processes.iter().filter(|p| p.role.starts_with("agent")).map(|p| p.cpu_s).collect();
+        let cpu_per_agent_s = agents.iter().sum::<f64>() / agents.len().max(1) as f64;
+        Self {
+            n,
+            exchange,
+            load_1min,
+            real_time_factor: c.real_time_factor,
+            latency: c.tick_latency,
+            wakeups_per_tick: c.wakeups.per_tick,
+            cpu_per_agent_s,
+            cpu_per_agent_tick_us: cpu_per_agent_s / c.ticks.max(1) as f64 * 1e6,
+            cpu_world_s: c.processes.iter().find(|p| p.role == "world").map_or(0.0, |p| p.cpu_s),
+            peak_rss_sum_kb: c.processes.iter().map(|p| p.peak_rss_kb).sum(),
+            shm_files: (c.shared_memory.files > 0).then_some(c.shared_memory.files),
+        }
+    }
 }
 
 fn ports(node: &Node<Svc>, out: &str, inp: &str) -> Result<(Notifier<Svc>, Listener<Svc>), IpcError> {
@@ -112,55 +147,65 @@ pub fn ping_pong(round_trips: usize) -> Result<Latency, IpcError> {
     result
 }
 
-/// Runs the benchmark and prints its table.
-pub fn run(ns: &[u32], duration_s: f64, seed: u64) -> Result<Vec<BenchRow>, IpcError> {
+/// The table's columns, with the widths of their cells.
+const COLUMNS: [(&str, usize); 13] = [
+    ("N", 4),
+    ("exchange", 8),
+    ("load 1m", 7),
+    ("x realtime", 10),
+    ("p50 us", 9),
+    ("p99 us", 9),
+    ("wakeups/tick", 12),
+    ("CPU/agent s", 11),
+    ("CPU/agent/tick us", 17),
+    ("CPU world s", 11),
+    ("peak RSS sum MB", 15),
+    ("shm files", 9),
+    ("N*rtt/cores us", 14),
+];
+
+/// One line of the table: `cells` right-aligned under [`COLUMNS`].
+fn line(cells: &[String]) -> String {
+    let cells = cells.iter().zip(COLUMNS).map(|(c, (_, w))| format!("{c:>w$}"));
+    cells.collect::<Vec<_>>().join(" ")
+}
+
+/// The cells of `row`; `floor_us`: N x the event round trip / cores, the wake-ups' floor.
+fn cells(row: &BenchRow, floor_us: f64) -> Vec<String> {
+    vec![
+        row.n.to_string(),
+        row.exchange.name().to_string(),
+        row.load_1min.map_or("-".into(), |l| format!("{l:.1}")),
+        format!("{:.1}", row.real_time_factor),
+        format!("{:.1}", row.latency.p50_us),
+        format!("{:.1}", row.latency.p99_us),
+        format!("{:.2}", row.wakeups_per_tick),
+        format!("{:.3}", row.cpu_per_agent_s),
+        format!("{:.1}", row.cpu_per_agent_tick_us),
+        format!("{:.3}", row.cpu_world_s),
+        format!("{:.0}", row.peak_rss_sum_kb as f64 / 1024.0),
+        row.shm_files.map_or("-".into(), |f| f.to_string()),
+        format!("{floor_us:.1}"),
+    ]
+}
+
+/// Runs one ipc trial of each of `scenarios` with `seed`, after an event ping-pong as the
+/// floor of a wake-up, and prints the table, a row per trial as it ends.
+pub fn run(scenarios: &[Scenario], seed: u64) -> Result<Vec<BenchRow>, IpcError> {
     let cores = std::thread::available_parallelism().map_or(1, |c| c.get());
     let rtt = ping_pong(20_000)?;
     println!(
         "event ping-pong (Listener::timed_wait, two processes): p50 {:.1} us, mean {:.1} us, p99 {:.1} us; {cores} cores",
         rtt.p50_us, rtt.mean_us, rtt.p99_us
     );
-    println!(
-        "{:>4} {:>10} {:>9} {:>9} {:>12} {:>12} {:>18} {:>12} {:>18}",
-        "N",
-        "x realtime",
-        "p50 us",
-        "p99 us",
-        "wakeups/tick",
-        "CPU/agent s",
-        "CPU/agent/tick us",
-        "CPU world s",
-        "N*rtt/cores us"
-    );
+    println!("{}", line(&COLUMNS.map(|(name, _)| name.to_string())));
     let mut rows = Vec::new();
-    for &n in ns {
-        let mut s = Scenario::default();
-        s.trial.robots = n;
-        s.trial.duration_s = duration_s;
-        let r = super::launcher::run(&s, seed, &IpcOptions::default())?;
+    for s in scenarios {
+        let load = load_average().map(|l| l[0]);
+        let r = super::launcher::run(s, seed, &IpcOptions::default())?;
         let c = r.communication.expect("ipc results carry figures");
-        let agents: Vec<f64> =
-            c.processes.iter().filter(|p| p.role.starts_with("agent")).map(|p| p.cpu_s).collect();
-        let row = BenchRow {
-            n,
-            real_time_factor: c.real_time_factor,
-            latency: c.tick_latency,
-            wakeups_per_tick: c.wakeups.per_tick,
-            cpu_per_agent_s: agents.iter().sum::<f64>() / agents.len().max(1) as f64,
-            cpu_world_s: c.processes.iter().find(|p| p.role == "world").map_or(0.0, |p| p.cpu_s),
-        };
-        println!(
-            "{:>4} {:>10.0} {:>9.1} {:>9.1} {:>12.2} {:>12.3} {:>18.1} {:>12.3} {:>18.1}",
-            n,
-            row.real_time_factor,
-            row.latency.p50_us,
-            row.latency.p99_us,
-            row.wakeups_per_tick,
-            row.cpu_per_agent_s,
-            row.cpu_per_agent_s / c.ticks.max(1) as f64 * 1e6,
-            row.cpu_world_s,
-            n as f64 * rtt.mean_us / cores as f64
-        );
+        let row = BenchRow::of(s.trial.robots, s.communication.exchange, load, &c);
+        println!("{}", line(&cells(&row, s.trial.robots as f64 * rtt.mean_us / cores as f64)));
         rows.push(row);
     }
     Ok(rows)

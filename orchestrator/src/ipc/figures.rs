@@ -99,6 +99,14 @@ pub fn peak_rss_kb() -> u64 {
         .unwrap_or(0)
 }
 
+/// The machine's load averages over 1, 5 and 15 minutes (`/proc/loadavg`), if known: the
+/// speed of a run depends on them, so measurements quote them.
+pub fn load_average() -> Option<[f64; 3]> {
+    let text = std::fs::read_to_string("/proc/loadavg").ok()?;
+    let mut v = text.split_whitespace().map(|x| x.parse::<f64>().ok());
+    Some([v.next()??, v.next()??, v.next()??])
+}
+
 /// Wall-clock tick latency, microseconds: from publishing the observations of a tick to
 /// having stepped the world with its commands.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]

@@ -14,6 +14,16 @@ pub enum Exchange {
     Local,
 }
 
+impl Exchange {
+    /// Its name in flags, files and tables: `global`, `local`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Exchange::Global => "global",
+            Exchange::Local => "local",
+        }
+    }
+}
+
 /// `[communication]` (beyond the paper).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]

@@ -74,8 +74,9 @@ pub enum Command {
     Scenario(ScenarioArgs),
     /// Learn the faulty repertoires Y_M and Y_S of the AAPD detector from labelled runs.
     LearnY(LearnArgs),
-    /// Benchmark the ipc transport: N = 5 ... 100 over 60 simulated seconds, and an event
-    /// ping-pong round trip as the floor.
+    /// Benchmark the ipc transport: a trial of 60 simulated seconds for each N (5 ... 100,
+    /// up to 1000) and exchange policy, GPF in the open arena scaled by sqrt(N / 10) with
+    /// AAPD on, and an event ping-pong round trip as the floor.
     BenchIpc(BenchArgs),
     /// Scaling and communication-load study: every N over both transports and both
     /// window-exchange policies, the analytic load model beside the measurement, and the

@@ -3,8 +3,8 @@
 use std::path::PathBuf;
 
 use swarm_orchestrator::Transport;
-use swarm_protocol::scenario::Suppression;
 use swarm_protocol::scenario::MAX_ROBOTS;
+use swarm_protocol::scenario::{DetectorKind, Suppression};
 use swarm_protocol::Exchange;
 
 use super::num::{int_in, seconds, seeds_from_one};
@@ -12,18 +12,36 @@ use super::num::{int_in, seconds, seeds_from_one};
 /// The most seeds per grid point (as `swarm reproduce --replicates`).
 const MAX_SEEDS: u64 = 1000;
 
-/// `swarm bench-ipc` arguments.
+/// The most robots of an ipc run: one process per robot.
+pub const MAX_IPC_ROBOTS: u32 = 1000;
+
+/// `swarm bench-ipc` arguments: by default the scenario of the speed targets (GPF,
+/// open arena scaled by sqrt(N / 10), AAPD on so that windows travel, global exchange).
 #[derive(Debug, clap::Args)]
 pub struct BenchArgs {
     /// Swarm sizes, comma-separated (each in [1, 1000]).
-    #[arg(long, value_delimiter = ',', default_values_t = [5u32, 10, 20, 50, 100], allow_hyphen_values = true, value_parser = int_in(1u32, MAX_ROBOTS, ""))]
+    #[arg(long, value_delimiter = ',', default_values_t = [5u32, 10, 20, 50, 100], allow_hyphen_values = true, value_parser = int_in(1u32, MAX_IPC_ROBOTS, ""))]
     pub robots: Vec<u32>,
+    /// Window-exchange policies, comma-separated: a row for each N under each.
+    #[arg(long, value_enum, value_delimiter = ',', default_values_t = [Exchange::Global])]
+    pub exchange: Vec<Exchange>,
+    /// Fault detector: aapd (its windows travel between the agents), ideal or none.
+    #[arg(long, value_enum, default_value_t = DetectorKind::Aapd)]
+    pub detector: DetectorKind,
+    /// Keep this many robots per paper-sized (10 m x 10 m) arena: the arena of N robots is
+    /// scaled by sqrt(N / D) (arena.scale). 0: the paper's arena at every size. In [0, 1000].
+    #[arg(long, value_name = "D", default_value_t = 10, allow_hyphen_values = true, value_parser = int_in(0u32, MAX_ROBOTS, ""))]
+    pub density_robots: u32,
     /// Simulated seconds per trial, in (0, 86400].
     #[arg(long, default_value_t = 60.0, allow_hyphen_values = true, value_parser = seconds)]
     pub duration: f64,
     /// Seed.
     #[arg(long, default_value_t = 1, allow_hyphen_values = true, value_parser = int_in(0u64, u64::MAX, ""))]
     pub seed: u64,
+    /// Also write the table as CSV to FILE (a file: the table itself goes to standard
+    /// output).
+    #[arg(long, value_name = "FILE")]
+    pub csv: Option<PathBuf>,
 }
 
 /// `swarm scale` arguments.

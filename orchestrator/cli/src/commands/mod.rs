@@ -1,5 +1,6 @@
 //! The commands, one file each; each returns what went wrong as a [`crate::error::CliError`].
 
+pub mod bench;
 pub mod export;
 pub mod help;
 pub mod learn;

@@ -44,9 +44,8 @@ fn machine() -> String {
             })
         })
         .unwrap_or_else(|| "unknown CPU".into());
-    let load = std::fs::read_to_string("/proc/loadavg")
-        .ok()
-        .map(|s| s.split_whitespace().take(3).collect::<Vec<_>>().join(" "));
+    let load = swarm_orchestrator::ipc::figures::load_average()
+        .map(|l| format!("{:.2} {:.2} {:.2}", l[0], l[1], l[2]));
     format!("{cores} cores ({cpu}); load average at the end {}", load.unwrap_or_else(|| "unknown".into()))
 }
 
