@@ -190,11 +190,12 @@ fn in_tiny_shm(size: &str, skip_check: bool) -> Option<(i32, String, String)> {
 fn a_tiny_dev_shm_is_refused_up_front_and_a_run_out_of_it_fails_loudly() {
     for size in ["900k", "128k"] {
         let Some((rc, err, left)) = in_tiny_shm(size, false) else { return };
-        assert_eq!(rc, 1, "{size}: {err}");
+        assert_eq!(rc, 2, "{size}: {err}");
         assert!(
             err.contains("shared memory exhausted") && err.contains("N = 20 needs about"),
             "{size}: {err}"
         );
+        assert!(err.contains("`--transport inproc`"), "{size}: {err}");
         assert!(left.is_empty(), "{size}: left {left}");
         // past the check, the run runs out of shared memory: never an exit 0 with an
         // idle result, the cause named, nothing left
@@ -216,9 +217,10 @@ fn a_descriptor_limit_too_low_for_n_is_refused_up_front_naming_both() {
         .output()
         .unwrap();
     let err = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert_eq!(o.status.code(), Some(2), "{err}");
     assert!(err.contains("open-file limit too low: 64") && err.contains("N = 10"), "{err}");
-    assert!(err.contains("ulimit -n 224"), "{err}");
+    // 16 N + 64 descriptors: not even N = 1 fits in 64
+    assert!(err.contains("ulimit -n 224") && err.contains("not even one robot fits over ipc"), "{err}");
     assert_eq!(err.lines().count(), 1, "{err}");
 }
 
@@ -252,9 +254,11 @@ fn an_agent_killed_by_sigbus_fails_the_run_naming_the_signal() {
 fn ctrl_c_while_many_agents_start_stops_the_run_and_leaves_nothing() {
     let dir = scratch("trust-int");
     let out = dir.join("r.json");
+    // N = 300 would take gigabytes had it run; the check up front is not what this tests
     let mut child = Command::new(swarm_bin())
         .args(["run", "--robots", "300", "--arena-scale", "2", "--duration", "10"])
         .args(["--out", out.to_str().unwrap()])
+        .env(swarm_orchestrator::ipc::launcher::SKIP_PREFLIGHT_ENV, "1")
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
         .spawn()
@@ -291,7 +295,8 @@ fn memory_cgroup(name: &str, bytes: u64) -> Option<PathBuf> {
 
 #[test]
 fn a_run_ended_by_the_out_of_memory_killer_fails_naming_it() {
-    // N = 100 touches about 550 MB (agents, world and /dev/shm); the cgroup allows 300 MB
+    // N = 100 takes about 1 GB (agents, world and /dev/shm); the cgroup allows 300 MB, and
+    // the check up front is skipped so that the run grows into the limit
     let Some(cg) = memory_cgroup(&format!("swarm-test-{}", std::process::id()), 300 << 20) else {
         eprintln!("skipped: cannot make a memory cgroup (v1) here");
         return;
@@ -299,6 +304,7 @@ fn a_run_ended_by_the_out_of_memory_killer_fails_naming_it() {
     let procs = cg.join("cgroup.procs");
     let o = Command::new("sh")
         .args(["-c", "echo $$ > \"$1\" && exec \"$0\" run --quiet --robots 100 --duration 30"])
+        .env(swarm_orchestrator::ipc::launcher::SKIP_PREFLIGHT_ENV, "1")
         .arg(swarm_bin())
         .arg(&procs)
         .output()
@@ -309,5 +315,45 @@ fn a_run_ended_by_the_out_of_memory_killer_fails_naming_it() {
     assert!(err.contains("out-of-memory killer") && err.contains("N = 100 needs more memory"), "{err}");
     let run_id = err.split("of run ").nth(1).and_then(|r| r.split_whitespace().next()).expect("a run id");
     assert!(leftovers(run_id).is_empty(), "{:?}", leftovers(run_id));
+    removed.unwrap();
+}
+
+#[test]
+fn a_run_too_large_for_its_memory_cgroup_is_refused_up_front_and_starts_no_process() {
+    // N = 1000 takes gigabytes; the cgroup allows 256 MB
+    let limit = 256u64 << 20;
+    let Some(cg) = memory_cgroup(&format!("swarm-test-refuse-{}", std::process::id()), limit) else {
+        eprintln!("skipped: cannot make a memory cgroup (v1) here");
+        return;
+    };
+    let mut child = Command::new("sh")
+        .args(["-c", "echo $$ > \"$1\" && exec \"$0\" run --robots 1000 --arena-scale 10 --duration 60"])
+        .arg(swarm_bin())
+        .arg(cg.join("cgroup.procs"))
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // every child the orchestrator (the shell, exec'd) starts while it runs
+    let mut started = Vec::new();
+    let deadline = Instant::now() + Duration::from_secs(20); // a hang guard
+    while child.try_wait().unwrap().is_none() && Instant::now() < deadline {
+        started.extend(children_of(child.id()).into_iter().map(|(_, cmd)| cmd.join(" ")));
+        std::thread::sleep(Duration::from_millis(1));
+    }
+    let orchestrator = child.id();
+    let (code, err) = finish_within(child, Duration::from_secs(1));
+    let peak: u64 =
+        std::fs::read_to_string(cg.join("memory.max_usage_in_bytes")).unwrap().trim().parse().unwrap();
+    let removed = std::fs::remove_dir(&cg);
+    assert_eq!(code, Some(2), "{err}");
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(err.starts_with("error: not enough memory: N = 1000 needs about"), "{err}");
+    assert!(err.contains(&format!("the memory cgroup {} allows 268.4 MB", cg.display())), "{err}");
+    assert!(err.contains("run fewer robots (at most about") && err.contains("`--transport inproc`"), "{err}");
+    assert!(started.is_empty(), "processes were started: {started:?}");
+    assert!(files_of_orchestrator(orchestrator).is_empty(), "{:?}", files_of_orchestrator(orchestrator));
+    // the orchestrator alone: a world and agents would have filled the cgroup
+    assert!(peak < limit / 2, "peak {peak} of {limit}");
     removed.unwrap();
 }

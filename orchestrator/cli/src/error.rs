@@ -1,6 +1,7 @@
 //! A command's failure and the exit status it deserves, in one place: 0 success, 2 bad
-//! input (a flag or config value out of range, a malformed file; nothing was written),
-//! 1 a failure while running, 130 stopped by Ctrl-C after writing partial results.
+//! input (a flag or config value out of range, a malformed file, or a run the machine
+//! cannot hold, refused before anything started; nothing was written), 1 a failure while
+//! running, 130 stopped by Ctrl-C after writing partial results.
 
 use std::process::ExitCode;
 
@@ -9,7 +10,7 @@ use swarm_protocol::ConfigError;
 /// A failure of a command, with the exit status it deserves.
 #[derive(Debug)]
 pub enum CliError {
-    /// Bad input: exit status 2.
+    /// Bad input, or a run the machine cannot hold: exit status 2.
     Input(String),
     /// A failure while running: exit status 1.
     Run(String),
@@ -54,13 +55,16 @@ impl From<swarm_orchestrator::TrialError> for CliError {
 }
 
 impl From<swarm_orchestrator::ipc::IpcError> for CliError {
-    /// Ctrl-C before the first tick ends a run without results (130); any other failure
-    /// of the transport is one while running (1), never bad input: the input was checked.
+    /// Ctrl-C before the first tick ends a run without results (130); a run the machine
+    /// cannot hold, refused before anything started, is as bad input (2): the same run
+    /// fails the same way until N or the machine changes; any other failure of the
+    /// transport is one while running (1).
     fn from(e: swarm_orchestrator::ipc::IpcError) -> Self {
         match e {
             e @ swarm_orchestrator::ipc::IpcError::Interrupted { .. } => {
                 CliError::InterruptedEarly(e.to_string())
             }
+            e if e.is_refusal() => CliError::Input(e.to_string()),
             e => CliError::Run(e.to_string()),
         }
     }

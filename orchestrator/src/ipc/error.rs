@@ -16,15 +16,36 @@ pub enum IpcError {
         /// iceoryx2's account of the failure.
         detail: String,
     },
+    /// Too little memory (RAM) for the run, found before anything was started.
+    #[error(
+        "not enough memory: N = {robots} needs about {need} (its processes and their shared memory \
+         together), but {why}; {fix}, or give the run more memory",
+        need = Bytes(*need),
+        fix = fewer(*fits)
+    )]
+    MemoryShort {
+        /// The robots of the run.
+        robots: usize,
+        /// What the run needs, estimated ([`super::preflight::memory_need`]).
+        need: u64,
+        /// What the machine can give ([`super::preflight::memory_room`]).
+        room: u64,
+        /// What sets `room`, with the numbers: the machine's available memory or a memory
+        /// cgroup's limit.
+        why: String,
+        /// The most robots that fit.
+        fits: usize,
+    },
     /// Too little shared memory for the run, found before anything was started (or, during
     /// the run, the cause of a process's failure).
     #[error(
         "shared memory exhausted: {dir} has {free} free{of}, N = {robots} needs about {need}; free \
-         some (`df -h {dir}`; files `sw_*` of killed runs can be removed once no swarm runs) or run \
-         fewer robots",
+         some (`df -h {dir}`; files `sw_*` of killed runs can be removed once no swarm runs), or \
+         {fix}",
         free = Bytes(*free),
         of = if *total > 0 { format!(" of {}", Bytes(*total)) } else { String::new() },
-        need = Bytes(*need)
+        need = Bytes(*need),
+        fix = fewer(*fits)
     )]
     ShmExhausted {
         /// The shared-memory file system.
@@ -37,11 +58,14 @@ pub enum IpcError {
         robots: usize,
         /// What the run needs, estimated ([`super::preflight::shared_memory_need`]).
         need: u64,
+        /// The most robots that fit.
+        fits: usize,
     },
     /// Too few free files (inodes) in the shared-memory file system for the run.
     #[error(
         "shared memory exhausted: {dir} has room for {free} more files, N = {robots} needs about \
-         {need}; remove leftovers (`sw_*` files of killed runs) or run fewer robots"
+         {need}; remove leftovers (`sw_*` files of killed runs), or {fix}",
+        fix = fewer(*fits)
     )]
     ShmFiles {
         /// The shared-memory file system.
@@ -52,12 +76,14 @@ pub enum IpcError {
         robots: usize,
         /// Files the run needs, estimated ([`super::preflight::files_need`]).
         need: u64,
+        /// The most robots that fit.
+        fits: usize,
     },
     /// The open-file limit is below what the world process needs.
     #[error(
         "open-file limit too low: {limit} descriptors per process (hard limit {hard}), N = {robots} \
-         needs about {need} in the world process; raise it (`ulimit -n {need}`, or more) or run \
-         fewer robots"
+         needs about {need} in the world process; raise it (`ulimit -n {need}`, or more), or {fix}",
+        fix = fewer(*fits)
     )]
     FdLimit {
         /// The soft limit, already raised to the hard one.
@@ -68,6 +94,8 @@ pub enum IpcError {
         robots: usize,
         /// Descriptors the world needs, estimated ([`super::preflight::descriptors_need`]).
         need: u64,
+        /// The most robots that fit.
+        fits: usize,
     },
     /// A file or directory the run would use is not this user's alone.
     #[error(
@@ -302,6 +330,17 @@ impl std::fmt::Display for Bytes {
     }
 }
 
+/// The fewer robots that a refused run could have, or one process for all of them: the
+/// way out that every refusal of the machine's checks offers.
+fn fewer(fits: usize) -> String {
+    match fits {
+        0 => "run them in one process (`--transport inproc`): not even one robot fits over ipc".into(),
+        n => format!(
+            "run fewer robots (at most about {n} fit) or all of them in one process (`--transport inproc`)"
+        ),
+    }
+}
+
 /// The first few of `robots`, and how many more.
 pub(crate) fn short_list(robots: &[u32]) -> String {
     let shown: Vec<String> = robots.iter().take(8).map(u32::to_string).collect();
@@ -332,6 +371,19 @@ impl IpcError {
             e if left.is_empty() => e,
             e => Self::LeftBehind { run_id: run_id.into(), files: left, failure: format!("{e}; ") },
         }
+    }
+
+    /// Whether this is a refusal of the machine's checks before anything was started
+    /// ([`super::preflight::check`]): the run cannot fit, so it deserves the status of bad
+    /// input, not of a failure while running.
+    pub fn is_refusal(&self) -> bool {
+        matches!(
+            self,
+            Self::MemoryShort { .. }
+                | Self::ShmExhausted { .. }
+                | Self::ShmFiles { .. }
+                | Self::FdLimit { .. }
+        )
     }
 
     /// A failure to set up `what` in shared memory.

@@ -18,7 +18,7 @@ use super::assemble::communication;
 use super::cells::CellGrid;
 use super::children::{signal_name, Exit, Proc};
 use super::control::{read_frame, Handoff, STOP_BYTE};
-use super::error::{short_list, Bytes, IpcError};
+use super::error::{short_list, IpcError};
 use super::figures::{AgentReport, Death, WorldReport};
 use super::names::run_prefix;
 use super::options::IpcOptions;
@@ -160,9 +160,10 @@ struct Supervisor<'a> {
     next_mode_check: Instant,
     /// How long the world has to report after the stop request.
     stop_grace: Duration,
-    /// The kernel's count of OOM kills when the run began, and the memory then available.
+    /// The kernel's count of OOM kills when the run began, and the memory then available
+    /// ([`preflight::memory_room`]).
     oom_at_start: Option<u64>,
-    mem_at_start: Option<u64>,
+    mem_at_start: Option<(u64, String)>,
 }
 
 impl<'a> Supervisor<'a> {
@@ -178,7 +179,7 @@ impl<'a> Supervisor<'a> {
             next_mode_check: Instant::now(),
             stop_grace: STOP_GRACE + Duration::from_millis(agent_timeout_ms),
             oom_at_start: preflight::oom_kills(),
-            mem_at_start: preflight::mem_available(),
+            mem_at_start: preflight::memory_room(),
         }
     }
 
@@ -186,11 +187,11 @@ impl<'a> Supervisor<'a> {
     /// the likely cause of a SIGKILL, with its leading "; ".
     fn oom_cause(&self) -> Option<String> {
         let killed = preflight::oom_kills()?.checked_sub(self.oom_at_start?).filter(|&k| k > 0)?;
-        let mem = self.mem_at_start.map_or(" ?".into(), |m| format!(" {} available at the start", Bytes(m)));
+        let room = self.mem_at_start.as_ref().map_or("?", |(_, why)| why);
         Some(format!(
             "; the kernel's out-of-memory killer killed {killed} process{} during the run (`oom_kill` of \
              its memory cgroup, or of /proc/vmstat): N = {} needs more memory than the run was allowed \
-             (the machine had{mem}; a container's or cgroup's memory limit may be lower); run fewer robots",
+             (at the start {room}); run fewer robots",
             if killed == 1 { "" } else { "es" },
             self.n
         ))
