@@ -190,8 +190,12 @@ fn cells(row: &BenchRow, floor_us: f64) -> Vec<String> {
 }
 
 /// Runs one ipc trial of each of `scenarios` with `seed`, after an event ping-pong as the
-/// floor of a wake-up, and prints the table, a row per trial as it ends.
+/// floor of a wake-up, and prints the table, a row per trial as it ends. A trial the
+/// machine cannot hold is refused before any runs.
 pub fn run(scenarios: &[Scenario], seed: u64) -> Result<Vec<BenchRow>, IpcError> {
+    for s in scenarios {
+        super::launcher::refuse_what_cannot_fit(s)?;
+    }
     let cores = std::thread::available_parallelism().map_or(1, |c| c.get());
     let rtt = ping_pong(20_000)?;
     println!(

@@ -77,6 +77,16 @@ pub fn raise_fd_limit() {
 /// a run does when the machine runs out during the run.
 pub const SKIP_PREFLIGHT_ENV: &str = "SWARM_IPC_SKIP_PREFLIGHT";
 
+/// Raises the open-file limit and refuses a run of `scenario` the machine cannot hold
+/// ([`preflight::check`], unless [`SKIP_PREFLIGHT_ENV`] is set), before anything starts.
+pub fn refuse_what_cannot_fit(scenario: &Scenario) -> Result<(), IpcError> {
+    raise_fd_limit();
+    match std::env::var_os(SKIP_PREFLIGHT_ENV) {
+        Some(_) => Ok(()),
+        None => preflight::check(scenario),
+    }
+}
+
 /// A run id unique on this machine: `<pid hex>r<clock hex>`, so every file of an
 /// orchestrator's runs starts with `sw_<pid hex>r`.
 fn new_run_id() -> String {
@@ -91,10 +101,7 @@ pub fn run(scenario: &Scenario, seed: u64, opts: &IpcOptions) -> Result<RunRepor
         Some(p) => p.clone(),
         None => std::env::current_exe().map_err(|e| IpcError::NoExecutable(e.to_string()))?,
     };
-    raise_fd_limit();
-    if std::env::var_os(SKIP_PREFLIGHT_ENV).is_none() {
-        preflight::check(scenario)?;
-    }
+    refuse_what_cannot_fit(scenario)?;
     let run_id = new_run_id();
     let mut handoff = Handoff::new(&run_id, seed, scenario, opts.agent_timeout_ms);
     handoff.inject_bad_at_tick = opts.inject_bad_at_tick;
