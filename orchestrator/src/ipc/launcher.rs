@@ -17,7 +17,7 @@ use std::time::{Duration, Instant};
 use super::assemble::communication;
 use super::children::{signal_name, Exit, Proc};
 use super::control::{read_frame, Handoff, STOP_BYTE};
-use super::error::{short_list, Bytes, IpcError};
+use super::error::{short_list, IpcError};
 use super::figures::{AgentReport, Death, WorldReport};
 use super::names::run_prefix;
 use super::options::IpcOptions;
@@ -76,6 +76,16 @@ pub fn raise_fd_limit() {
 /// a run does when the machine runs out during the run.
 pub const SKIP_PREFLIGHT_ENV: &str = "SWARM_IPC_SKIP_PREFLIGHT";
 
+/// Raises the open-file limit and refuses a run of `scenario` the machine cannot hold
+/// ([`preflight::check`], unless [`SKIP_PREFLIGHT_ENV`] is set), before anything starts.
+pub fn refuse_what_cannot_fit(scenario: &Scenario) -> Result<(), IpcError> {
+    raise_fd_limit();
+    match std::env::var_os(SKIP_PREFLIGHT_ENV) {
+        Some(_) => Ok(()),
+        None => preflight::check(scenario),
+    }
+}
+
 /// A run id unique on this machine: `<pid hex>r<clock hex>`, so every file of an
 /// orchestrator's runs starts with `sw_<pid hex>r`.
 fn new_run_id() -> String {
@@ -90,10 +100,7 @@ pub fn run(scenario: &Scenario, seed: u64, opts: &IpcOptions) -> Result<RunRepor
         Some(p) => p.clone(),
         None => std::env::current_exe().map_err(|e| IpcError::NoExecutable(e.to_string()))?,
     };
-    raise_fd_limit();
-    if std::env::var_os(SKIP_PREFLIGHT_ENV).is_none() {
-        preflight::check(scenario)?;
-    }
+    refuse_what_cannot_fit(scenario)?;
     let run_id = new_run_id();
     let mut handoff = Handoff::new(&run_id, seed, scenario, opts.agent_timeout_ms);
     handoff.inject_bad_at_tick = opts.inject_bad_at_tick;
@@ -154,9 +161,10 @@ struct Supervisor<'a> {
     next_mode_check: Instant,
     /// How long the world has to report after the stop request.
     stop_grace: Duration,
-    /// The kernel's count of OOM kills when the run began, and the memory then available.
+    /// The kernel's count of OOM kills when the run began, and the memory then available
+    /// ([`preflight::memory_room`]).
     oom_at_start: Option<u64>,
-    mem_at_start: Option<u64>,
+    mem_at_start: Option<(u64, String)>,
 }
 
 impl<'a> Supervisor<'a> {
@@ -172,7 +180,7 @@ impl<'a> Supervisor<'a> {
             next_mode_check: Instant::now(),
             stop_grace: STOP_GRACE + Duration::from_millis(agent_timeout_ms),
             oom_at_start: preflight::oom_kills(),
-            mem_at_start: preflight::mem_available(),
+            mem_at_start: preflight::memory_room(),
         }
     }
 
@@ -180,11 +188,11 @@ impl<'a> Supervisor<'a> {
     /// the likely cause of a SIGKILL, with its leading "; ".
     fn oom_cause(&self) -> Option<String> {
         let killed = preflight::oom_kills()?.checked_sub(self.oom_at_start?).filter(|&k| k > 0)?;
-        let mem = self.mem_at_start.map_or(" ?".into(), |m| format!(" {} available at the start", Bytes(m)));
+        let room = self.mem_at_start.as_ref().map_or("?", |(_, why)| why);
         Some(format!(
             "; the kernel's out-of-memory killer killed {killed} process{} during the run (`oom_kill` of \
              its memory cgroup, or of /proc/vmstat): N = {} needs more memory than the run was allowed \
-             (the machine had{mem}; a container's or cgroup's memory limit may be lower); run fewer robots",
+             (at the start {room}); run fewer robots",
             if killed == 1 { "" } else { "es" },
             self.n
         ))
