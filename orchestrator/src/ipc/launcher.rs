@@ -152,7 +152,7 @@ const STOP_GRACE: Duration = Duration::from_secs(2);
 struct Supervisor<'a> {
     run_id: &'a str,
     n: usize,
-    windows: bool,
+    plane: preflight::Plane,
     agents: Vec<Proc>,
     /// The least free space of /dev/shm seen during the run.
     min_free: Option<u64>,
@@ -173,7 +173,7 @@ impl<'a> Supervisor<'a> {
         Self {
             run_id,
             n,
-            windows: preflight::has_windows(scenario),
+            plane: preflight::Plane::of(scenario),
             agents: Vec::with_capacity(n),
             min_free: None,
             loose: Vec::new(),
@@ -312,7 +312,7 @@ impl<'a> Supervisor<'a> {
     }
 
     fn shm_cause(&self) -> String {
-        preflight::shm_cause(self.n, self.windows, self.min_free)
+        preflight::shm_cause(self.n, self.plane, self.min_free)
     }
 
     fn sample_free(&mut self) {

@@ -3,15 +3,13 @@
 //! descriptors. Each estimate is one formula fitted to measured runs, lying above every
 //! measurement, so that it can be refit when the data plane changes.
 //!
-//! The estimates of /dev/shm and descriptors are fitted to runs of the default scenario
-//! under `global` exchange: the pages touched in /dev/shm (tmpfs allocates on first
-//! write) were 1.1, 3.0, 13.9 and 48.2 MB at N = 10, 20, 50 and 100, and 5.1 and 25.0 MB
-//! at N = 20 and 50 with the AAPD detector's windows (347 MB at N = 200,
-//! docs/COMMUNICATION.md); they did not grow with the run's length. Every agent
-//! subscribes to every other's beacons, so the memory grows as N^2. Those formulas lie
-//! 10-70 % above every measurement. What iceoryx2 reserves (the segments' sizes) is
-//! several times more, but untouched pages cost nothing. The memory of the processes and
-//! /dev/shm together is fitted in [`memory_need`].
+//! Fitted to runs of GPF in the open arena scaled by sqrt(N / 10), with beacons and
+//! windows on the peer boards ([`super::board`]). Under `global` exchange every agent
+//! opens every other robot's board at start-up, so what grows as N^2 is what iceoryx2
+//! keeps per (agent, board): two small tag files and a few kilobytes of mappings. Under
+//! `local` an agent opens only the boards of the robots it has heard, which grows with
+//! the run's length, not with N. What iceoryx2 reserves (the segments' sizes) is more
+//! than what is touched, but untouched tmpfs pages cost nothing.
 
 use std::path::{Path, PathBuf};
 
@@ -21,34 +19,51 @@ use swarm_protocol::Scenario;
 use super::error::{Bytes, IpcError};
 use super::private::SHM_DIR;
 
-/// Bytes of /dev/shm a run of `robots` touches, with or without behavioural windows
-/// (the AAPD detector): per pair of robots 5 KiB (9 KiB with windows; measured 4.2 and
-/// 8.2), per robot 100 KiB (measured 70-93), and 1 MiB for the world.
-pub fn shared_memory_need(robots: usize, windows: bool) -> u64 {
-    let n = robots as u64;
-    let per_pair: u64 = if windows { 9 << 10 } else { 5 << 10 };
-    n * (n * per_pair + (100 << 10)) + (1 << 20)
+/// What of the data plane a run uses: behavioural windows (the AAPD detector), and
+/// whether every agent reads every board (`global` exchange).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Plane {
+    /// The boards carry windows.
+    pub windows: bool,
+    /// Every agent reads every other robot's board.
+    pub everyone: bool,
 }
 
-/// Files (inodes) of /dev/shm a run of `robots` holds: measured 489, 1,202, 4,781 and
-/// 15,140 at N = 10, 20, 50 and 100, and 1,814 and 8,102 at N = 20 and 50 with windows.
-pub fn files_need(robots: usize, windows: bool) -> u64 {
+impl Plane {
+    /// The plane of `scenario`'s run.
+    pub fn of(scenario: &Scenario) -> Self {
+        Self {
+            windows: scenario.detector.kind == DetectorKind::Aapd,
+            everyone: scenario.communication.exchange == swarm_protocol::Exchange::Global,
+        }
+    }
+}
+
+/// Bytes of /dev/shm a run of `robots` touches: 200 KiB per robot and 2 MiB. Measured
+/// (AAPD, either exchange): 2.2, 23.8 and 147.6 MB at N = 20, 200 and 1000 (local, 60 s).
+pub fn shared_memory_need(robots: usize, _plane: Plane) -> u64 {
+    robots as u64 * (200 << 10) + (2 << 20)
+}
+
+/// Files (inodes) of /dev/shm a run of `robots` holds, iceoryx2's tag files of every
+/// board an agent opened included: under `global` 2.25 N^2 + 25 N + 300 (measured 1,470
+/// and 86,610 at N = 20 and 200); under `local` 2 per board a robot may have opened, taken
+/// as at most 300 of them, and 30 per robot (measured 24,738 at N = 200 after 60 s and
+/// 151,794 at N = 1000).
+pub fn files_need(robots: usize, plane: Plane) -> u64 {
     let n = robots as u64;
-    let per_pair_x4: u64 = if windows { 10 } else { 5 };
-    n * n * per_pair_x4 / 4 + 50 * n + 100
+    match plane.everyone {
+        true => n * n * 9 / 4 + 25 * n + 300,
+        false => n * (2 * n.saturating_sub(1).min(300) + 30) + 300,
+    }
 }
 
 /// Open descriptors the world process holds in a run of `robots`, the most of any
-/// process of the run: measured 15.2 per agent plus about 20 (170, 322, 778 and 1,537 at
-/// N = 10, 20, 50 and 100). An agent holds about 3 per robot of the swarm (7 with
-/// windows), the orchestrator 2 per agent.
+/// process of the run: 19.5 per robot and 150 (measured 3,814 at N = 200: the robots'
+/// services and boards). An agent under `global` exchange holds about 5 per robot (1,028
+/// at N = 200), the orchestrator 2 per agent.
 pub fn descriptors_need(robots: usize) -> u64 {
-    16 * robots as u64 + 64
-}
-
-/// Whether the run of `scenario` sends behavioural windows.
-pub fn has_windows(scenario: &Scenario) -> bool {
-    scenario.detector.kind == DetectorKind::Aapd
+    robots as u64 * 39 / 2 + 150
 }
 
 /// Free bytes and size of the shared-memory file system, and the files it can still
@@ -75,24 +90,27 @@ pub fn fd_limit() -> (u64, u64) {
 }
 
 /// Bytes of memory (RAM) a run of `robots` takes at its peak, all its processes and the
-/// pages they touch in /dev/shm together, with or without behavioural windows (the AAPD
-/// detector): per pair of robots 60 KiB (144 KiB with windows), per robot 8 MiB (14 MiB),
-/// and 32 MiB for the orchestrator and the world.
+/// pages they touch in /dev/shm together: `N (N p + r) + 32 MiB`, `p` per board an agent
+/// reads and `r` per robot. Under `global` exchange `p` = 20 KiB (32 KiB with windows),
+/// `r` = 3 MiB; under `local`, where an agent reads only the boards of the robots it
+/// heard, `p` = 6 KiB (8 KiB with windows), `r` = 3 MiB (3.5 MiB).
 ///
 /// Fitted to the peak usage of a fresh memory cgroup holding the run (cgroup v1's
 /// `memory.max_usage_in_bytes`, `scripts/memory-fit.sh`), GPF in the open arena scaled by
-/// sqrt(N / 10), 900 s under `local` exchange, which takes the most: 141, 485, 1,313 and
-/// 3,662 MB at N = 20, 50, 100 and 200, and 251, 909, 2,610 and 7,594 MB with windows.
-/// Local grows with the run's length (a robot opens the services of the cells it enters:
-/// at N = 100, 981 MB after 60 s, 1,313 after 900 s) and global does not (60 s: 89, 316,
-/// 859, 2,500 MB, 146, 585, 1,723, 5,341 with windows; N = 300: 4,778 global, 5,531
-/// local); the paper's arena takes less (N = 100, 300 s: at most 858 MB, 1,724 with
-/// windows). The sum of the processes' PSS was up to 15 % below the cgroup's peak. The
-/// formula lies 13-60 % above every measurement.
-pub fn memory_need(robots: usize, windows: bool) -> u64 {
+/// sqrt(N / 10), 120 s: at N = 20, 100 and 200, global 53, 393 and 1,119 MB (61, 508 and
+/// 1,544 with windows), local 52, 300 and 666 MB (58, 345, 769 with windows); N = 1000,
+/// local with windows, 240 s: 5,844 MB. Under local a robot opens more boards the longer
+/// the run, so its `p` is twice what 240 s at N = 1000 gave (2.8 KiB). The formula lies
+/// 20-100 % above every measurement.
+pub fn memory_need(robots: usize, plane: Plane) -> u64 {
     let n = robots as u64;
-    let (per_pair, per_robot): (u64, u64) = if windows { (144 << 10, 14 << 20) } else { (60 << 10, 8 << 20) };
-    n * (n * per_pair + per_robot) + (32 << 20)
+    let (per_board, per_robot): (u64, u64) = match (plane.everyone, plane.windows) {
+        (true, true) => (32 << 10, 3 << 20),
+        (true, false) => (20 << 10, 3 << 20),
+        (false, true) => (8 << 10, 7 << 19),
+        (false, false) => (6 << 10, 3 << 20),
+    };
+    n * (n * per_board + per_robot) + (32 << 20)
 }
 
 /// The most robots (up to the scenario's limit) whose `need` fits in `room`.
@@ -106,8 +124,8 @@ fn most_robots(room: u64, need: impl Fn(usize) -> u64) -> usize {
 /// anything is started.
 pub fn check(scenario: &Scenario) -> Result<(), IpcError> {
     let robots = scenario.trial.robots as usize;
-    let windows = has_windows(scenario);
-    let memory = |n| memory_need(n, windows);
+    let plane = Plane::of(scenario);
+    let memory = |n| memory_need(n, plane);
     if let Some((room, why)) = memory_room().filter(|(room, _)| *room < memory(robots)) {
         let (need, fits) = (memory(robots), most_robots(room, memory));
         return Err(IpcError::MemoryShort { robots, need, room, why, fits });
@@ -119,15 +137,15 @@ pub fn check(scenario: &Scenario) -> Result<(), IpcError> {
         return Err(IpcError::FdLimit { limit, hard, robots, need, fits });
     }
     if let Some((free, total, files)) = shm_free() {
-        let need = shared_memory_need(robots, windows);
+        let need = shared_memory_need(robots, plane);
         if free < need {
-            let fits = most_robots(free, |n| shared_memory_need(n, windows));
+            let fits = most_robots(free, |n| shared_memory_need(n, plane));
             return Err(IpcError::ShmExhausted { dir: SHM_DIR.into(), free, total, robots, need, fits });
         }
-        let need = files_need(robots, windows);
+        let need = files_need(robots, plane);
         // a file system without an inode limit reports 0 of them
         if files > 0 && files < need {
-            let fits = most_robots(files, |n| files_need(n, windows));
+            let fits = most_robots(files, |n| files_need(n, plane));
             return Err(IpcError::ShmFiles { dir: SHM_DIR.into(), free: files, robots, need, fits });
         }
     }
@@ -235,16 +253,16 @@ pub fn memory_room() -> Option<(u64, String)> {
 /// Why a process of a run of `robots` probably failed, if /dev/shm is (nearly) full now,
 /// with its leading "; ": a SIGBUS on a tmpfs page, or a segment that could not be
 /// created.
-pub fn shm_cause(robots: usize, windows: bool, min_free: Option<u64>) -> String {
+pub fn shm_cause(robots: usize, plane: Plane, min_free: Option<u64>) -> String {
     let Some((free, total, _)) = shm_free() else { return String::new() };
     let free = min_free.map_or(free, |m| m.min(free));
     // nearly full: less than a robot's share, or than 2 % of it
-    let full = free < (shared_memory_need(1, windows)).max(total / 50);
+    let full = free < (shared_memory_need(1, plane)).max(total / 50);
     if !full {
         return String::new();
     }
-    let need = shared_memory_need(robots, windows);
-    let fits = most_robots(free, |n| shared_memory_need(n, windows));
+    let need = shared_memory_need(robots, plane);
+    let fits = most_robots(free, |n| shared_memory_need(n, plane));
     format!("; {}", IpcError::ShmExhausted { dir: SHM_DIR.into(), free, total, robots, need, fits })
 }
 
@@ -254,12 +272,18 @@ mod tests {
 
     #[test]
     fn the_memory_estimate_lies_above_every_measured_peak() {
-        // (N, MB without windows, MB with windows): local exchange, 900 s, the arena scaled
-        for (n, plain, windows) in [(20, 141, 251), (50, 485, 909), (100, 1313, 2610), (200, 3662, 7594)] {
-            assert!(memory_need(n, false) > plain * 1_000_000, "N = {n}");
-            assert!(memory_need(n, true) > windows * 1_000_000, "N = {n} with windows");
-            assert!(memory_need(n, false) < plain * 1_700_000, "N = {n}: not too far above");
+        // (N, global, local, MB without windows, MB with windows): 120 s, the arena scaled
+        let measured = [(20, 53, 52, 61, 58), (100, 393, 300, 508, 345), (200, 1119, 666, 1544, 769)];
+        for (n, global, local, global_w, local_w) in measured {
+            for (mb, windows, everyone) in
+                [(global, false, true), (local, false, false), (global_w, true, true), (local_w, true, false)]
+            {
+                let need = memory_need(n, Plane { windows, everyone });
+                assert!(need > mb * 1_000_000 && need < mb * 2_100_000, "N = {n}, {windows} {everyone}");
+            }
         }
+        let n1000 = memory_need(1000, Plane { windows: true, everyone: false });
+        assert!(n1000 > 5_844_000_000 && n1000 < 12_000_000_000, "N = 1000, local, windows: {n1000}");
     }
 
     #[test]
@@ -269,8 +293,9 @@ mod tests {
         assert_eq!(most_robots(64, descriptors_need), 0);
         assert_eq!(most_robots(u64::MAX, descriptors_need), MAX_ROBOTS as usize);
         let room = 21 << 30;
-        let n = most_robots(room, |n| memory_need(n, true));
-        assert!(memory_need(n, true) <= room && memory_need(n + 1, true) > room, "{n}");
+        let plane = Plane { windows: true, everyone: true };
+        let n = most_robots(room, |n| memory_need(n, plane));
+        assert!(memory_need(n, plane) <= room && memory_need(n + 1, plane) > room, "{n}");
     }
 
     #[test]
