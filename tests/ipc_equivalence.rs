@@ -212,9 +212,9 @@ fn local_exchange_over_the_boards_gives_the_inproc_trial_with_moves_replacements
     let f = swarm_orchestrator::inproc::run(&a, 41).unwrap().figures();
     let c = r.communication.as_ref().unwrap();
     assert_eq!(c.delivered, f.delivered);
-    // a 2 m radio hears some of the others, so boards were opened, but not all of them
-    // at the start as under global exchange
-    assert!(c.board_opens > 0 && c.board_opens <= 10 * 9, "{} board opens", c.board_opens);
+    // a 2 m radio hears some of the others: their boards were opened as they were heard
+    // (and closed again once unheard for a while, so opened again later)
+    assert!(c.board_opens > 0, "{} board opens", c.board_opens);
     let mut b = scenario(40, Algorithm::Lpf, ArenaKind::Open, FaultModel::None);
     b.detector.kind = DetectorKind::Aapd;
     b.trial.duration_s = 120.0;
@@ -223,7 +223,6 @@ fn local_exchange_over_the_boards_gives_the_inproc_trial_with_moves_replacements
     b.communication.range_m = 3.0;
     let r = assert_same(&b, 42);
     let c = r.communication.unwrap();
-    assert!(c.board_opens < 40 * 39, "{} board opens", c.board_opens);
     let f = swarm_orchestrator::inproc::run(&b, 42).unwrap().figures();
     assert_eq!(c.delivered, f.delivered);
 }

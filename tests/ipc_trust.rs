@@ -219,8 +219,12 @@ fn a_descriptor_limit_too_low_for_n_is_refused_up_front_naming_both() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(2), "{err}");
     assert!(err.contains("open-file limit too low: 64") && err.contains("N = 10"), "{err}");
-    // 16 N + 64 descriptors: not even N = 1 fits in 64
-    assert!(err.contains("ulimit -n 224") && err.contains("not even one robot fits over ipc"), "{err}");
+    // 19.5 N + 150 descriptors: not even N = 1 fits in 64
+    let need = swarm_orchestrator::ipc::preflight::descriptors_need(10);
+    assert!(
+        err.contains(&format!("ulimit -n {need}")) && err.contains("not even one robot fits over ipc"),
+        "{err}"
+    );
     assert_eq!(err.lines().count(), 1, "{err}");
 }
 

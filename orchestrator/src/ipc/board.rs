@@ -60,6 +60,10 @@ impl PeerRejections {
 const HEAD_KEYS: [u64; 2] = [0, 1];
 const REST_KEYS: [u64; 2] = [2, 3];
 const WINDOW_KEYS: [u64; 2] = [4, 5];
+/// A board whose robot was not heard for this many ticks (10 s at 6 Hz) is closed, and
+/// opened again (100 us) when it is: robots a radio met once are not read again soon.
+const UNHEARD_TICKS: u64 = 60;
+
 /// The tick of a slot never written.
 const NEVER: u64 = u64::MAX;
 
@@ -195,7 +199,10 @@ pub struct BoardReader<'n> {
     node: &'n Node<Svc>,
     me: RobotId,
     with_windows: bool,
-    boards: Vec<Option<Opened>>,
+    /// The boards open, each with the last tick its robot was heard.
+    boards: Vec<Option<(Opened, u64)>>,
+    /// Close the boards of robots unheard for [`UNHEARD_TICKS`] (`local` exchange).
+    closes: bool,
     /// Its own messages of the last two ticks, by parity: a robot hears itself.
     own_beacons: [Option<Beacon>; 2],
     own_windows: [Option<BehaviouralWindow>; 2],
@@ -225,6 +232,7 @@ impl<'n> BoardReader<'n> {
             me,
             with_windows: windows,
             boards: (0..n).map(|_| None).collect(),
+            closes: !everyone,
             own_beacons: [None; 2],
             own_windows: [None; 2],
             beacons: vec![Beacon::empty(NEVER, me); n],
@@ -235,19 +243,35 @@ impl<'n> BoardReader<'n> {
         };
         if everyone {
             for j in (0..n as RobotId).filter(|&j| j != me) {
-                r.board(j)?;
+                r.board(j, 0)?;
             }
         }
         Ok(r)
     }
 
-    fn board(&mut self, j: RobotId) -> Result<&Opened, IpcError> {
+    fn board(&mut self, j: RobotId, tick: u64) -> Result<&Opened, IpcError> {
         let slot = &mut self.boards[j as usize];
-        if slot.is_none() {
-            *slot = Some(Opened::of(self.node, j, self.with_windows)?);
-            self.opens += 1;
+        match slot {
+            Some((_, heard)) => *heard = tick,
+            None => {
+                *slot = Some((Opened::of(self.node, j, self.with_windows)?, tick));
+                self.opens += 1;
+            }
         }
-        Ok(slot.as_ref().expect("just opened"))
+        Ok(&slot.as_ref().expect("just opened").0)
+    }
+
+    /// Under `local` exchange, closes the boards of the robots not heard for
+    /// [`UNHEARD_TICKS`]: each open board costs the run two files and a few mappings,
+    /// and at N = 1000 a robot meets hundreds of others in a long run.
+    fn close_unheard(&mut self, tick: u64) {
+        if self.closes && tick % UNHEARD_TICKS == 0 {
+            for b in
+                self.boards.iter_mut().filter(|b| b.as_ref().is_some_and(|(_, h)| h + UNHEARD_TICKS < tick))
+            {
+                *b = None;
+            }
+        }
     }
 
     /// Keeps its own beacon and window of `tick`, which it hears as the others do.
@@ -275,7 +299,7 @@ impl<'n> BoardReader<'n> {
                 self.windows.extend(self.own_windows[p].filter(|w| w.tick == tick));
                 continue;
             }
-            let board = self.board(j)?;
+            let board = self.board(j, tick)?;
             let head = *board.heads[p].get();
             if head.tick == NEVER || head.tick < tick {
                 continue; // its robot stopped writing: nothing arrived
@@ -297,6 +321,7 @@ impl<'n> BoardReader<'n> {
                 self.windows.push(w);
             }
         }
+        self.close_unheard(tick);
         Ok((&self.beacons[..count], &self.windows))
     }
 }

@@ -54,8 +54,8 @@ pub fn main() -> Result<(), IpcError> {
     let node = make_node(&cfg, names::WORLD_NODE)?;
     let n = scenario.trial.robots as usize;
     let ports = WorldPorts::create(&node, n)?;
-    // held to the end, so the boards outlive any agent
-    let _boards = create_boards(&node, n, scenario.detector.kind == DetectorKind::Aapd)?;
+    // held until every agent was asked to stop, so the boards outlive any agent
+    let boards = create_boards(&node, n, scenario.detector.kind == DetectorKind::Aapd)?;
     let world = World::new(&scenario, h.seed).map_err(|e| IpcError::Scenario(e.to_string()))?;
     let mut proc = WorldProcess::new(&h, &scenario, &cfg, ports, world, stop.clone());
     // stopped during the hello: the tick loop below ends at once, with partial results
@@ -72,6 +72,7 @@ pub fn main() -> Result<(), IpcError> {
     let stop_notifies = proc.stop_agents()?;
     let report = proc.report(results, ticks, stop_notifies, shared_memory);
     drop(proc);
+    drop(boards);
     drop(node);
     if stop.orphaned() {
         clean_up_in_place(&cfg, &h.run_id);
