@@ -1,11 +1,11 @@
-//! A hundred and two hundred agent processes (one after the other: together they would
-//! need more memory than a CI machine has).
+//! A hundred, two hundred and a thousand agent processes (one after the other, in one
+//! test: together they would need more memory than a CI machine has).
 
 use crate::support::*;
 use swarm_protocol::scenario::{Algorithm, ArenaKind, FaultModel};
 
 #[test]
-fn a_hundred_and_then_two_hundred_agent_processes_complete_a_short_run() {
+fn a_hundred_then_two_hundred_then_a_thousand_agent_processes_complete_a_short_run() {
     let mut s = scenario(100, Algorithm::Gpf, ArenaKind::Open, FaultModel::None);
     s.trial.duration_s = 10.0;
     let r = ipc_trial(&s, 5);
@@ -33,4 +33,19 @@ fn a_hundred_and_then_two_hundred_agent_processes_complete_a_short_run() {
     assert_eq!(windows.map(|w| w.messages), Some(200), "{:?}", c.services);
     assert!(leftovers(&c.run_id).is_empty());
     assert_eq!(r.results, trial(&s, 6));
+
+    // A thousand under local exchange: every agent starts, takes part and reads the boards
+    // of its neighbours only (under global exchange it would open 999 each)
+    let mut s = scenario(1000, Algorithm::Gpf, ArenaKind::Open, FaultModel::None);
+    s.trial.duration_s = 5.0;
+    s.arena.scale = 10.0;
+    s.communication.exchange = swarm_protocol::Exchange::Local;
+    s.communication.range_m = 5.0;
+    let r = ipc_trial(&s, 7);
+    let c = r.communication.as_ref().unwrap();
+    assert!(c.deaths.is_empty(), "{:?}", c.deaths);
+    assert_eq!(c.processes.iter().filter(|p| p.role.starts_with("agent")).count(), 1000);
+    assert!(c.board_opens > 0 && c.board_opens < 1000 * 999 / 4, "{} board opens", c.board_opens);
+    assert!(leftovers(&c.run_id).is_empty());
+    assert_eq!(r.results, trial(&s, 7));
 }
