@@ -265,7 +265,7 @@ impl<'n> BoardReader<'n> {
     /// [`UNHEARD_TICKS`]: each open board costs the run two files and a few mappings,
     /// and at N = 1000 a robot meets hundreds of others in a long run.
     fn close_unheard(&mut self, tick: u64) {
-        if self.closes && tick % UNHEARD_TICKS == 0 {
+        if self.closes && tick.is_multiple_of(UNHEARD_TICKS) {
             for b in
                 self.boards.iter_mut().filter(|b| b.as_ref().is_some_and(|(_, h)| h + UNHEARD_TICKS < tick))
             {

@@ -207,7 +207,7 @@ impl AgentTimeout {
     }
 
     fn is_heavy(&self, tick: u64) -> bool {
-        self.heavy_every > 0 && tick > 0 && tick % self.heavy_every == 0
+        self.heavy_every > 0 && tick > 0 && tick.is_multiple_of(self.heavy_every)
     }
 
     /// Counts the latency of tick `tick`, in which nobody was given up on.
