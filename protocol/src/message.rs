@@ -31,8 +31,8 @@ pub const MAX_BEACON_LINKS: usize = 64;
 pub const NEST_COUNT: usize = 3;
 /// Capacity of a [`BehaviouralWindow`], samples (the paper's `|W|` = 300).
 pub const WINDOW_CAPACITY: usize = 300;
-/// Words of a [`Radio`]: one bit per robot slot, for up to 1,024 robots
-/// (`trial.robots` is at most 1,000).
+/// Words of a [`Radio`]: one bit per robot slot, for up to 1,024 robots ([`Radio::CAPACITY`];
+/// local exchange is refused past it, global exchange covers the rest with `everyone`).
 pub const RADIO_WORDS: usize = 16;
 
 /// Flag bits of [`Observation::flags`].
@@ -163,7 +163,8 @@ pub struct Observation {
 pub struct Radio {
     /// Bit `j % 64` of word `j / 64` is set for robot `j`.
     pub words: [u64; RADIO_WORDS],
-    /// Number of bits set.
+    /// Number of robots in the set: the bits set, or under `everyone` the swarm's size
+    /// (past [`Radio::CAPACITY`] too).
     pub count: u32,
     /// 1 if it reaches every robot of the swarm (`global` exchange): a shortcut for
     /// [`crate::radio::heard`]; the bits are set as well.
@@ -171,6 +172,9 @@ pub struct Radio {
 }
 
 impl Radio {
+    /// The robot slots its bits can name: `0..CAPACITY`.
+    pub const CAPACITY: u32 = 64 * RADIO_WORDS as u32;
+
     /// True if robot `j` is in the set.
     pub fn hears(&self, j: RobotId) -> bool {
         let j = j as usize;

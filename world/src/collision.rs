@@ -10,6 +10,7 @@
 use nalgebra::Point2;
 
 use crate::arena::Arena;
+use crate::grid::Grid;
 
 /// Rounds of push-out before giving up on a move.
 const PUSH_ROUNDS: usize = 4;
@@ -19,18 +20,41 @@ const SKIN: f64 = 1e-6;
 /// Overlap tolerated by the final check, m (far below anything physical).
 pub const TOLERANCE: f64 = 1e-9;
 
+/// The other discs a moving disc may meet: their centres now, and a grid of where they
+/// were when it was built. None has moved more than `drift` along either axis since, so
+/// a query widened by `drift` finds every disc a scan of the centres would.
+#[derive(Clone, Copy, Debug)]
+pub struct Discs<'a> {
+    /// Every disc's centre (index = body).
+    pub centres: &'a [Point2<f64>],
+    /// The centres when the grid was built.
+    pub grid: &'a Grid,
+    /// How far any centre has moved since, along either axis, at most, m.
+    pub drift: f64,
+}
+
+impl Discs<'_> {
+    /// Sets `out` to the discs whose centres may lie within `reach` of `p` along both
+    /// axes, ascending.
+    pub fn near(&self, p: Point2<f64>, reach: f64, out: &mut Vec<usize>) {
+        self.grid.near(p, reach + self.drift, out);
+    }
+}
+
 /// Where a disc of `radius` ends up when it tries to move from `from` to `to`, given the
-/// centres of every other disc of the same radius (`others`, skipping index `me`).
+/// other discs of the same radius (`discs`, skipping index `me`); `near` is scratch.
 pub fn resolve_move(
     arena: &Arena,
-    others: &[Point2<f64>],
+    discs: &Discs<'_>,
     me: usize,
     radius: f64,
-    from: Point2<f64>,
-    to: Point2<f64>,
+    (from, to): (Point2<f64>, Point2<f64>),
+    near: &mut Vec<usize>,
 ) -> Point2<f64> {
+    let others = discs.centres;
     let mut q = to;
     let reach = (to - from).norm() + 2.0 * radius;
+    discs.near(from, reach, near);
     for _ in 0..PUSH_ROUNDS {
         let mut pushed = false;
         for i in 0..arena.walls.len() {
@@ -43,7 +67,8 @@ pub fn resolve_move(
                 pushed = true;
             }
         }
-        for (j, p) in others.iter().enumerate() {
+        for &j in near.iter() {
+            let p = &others[j];
             if j == me || (p.x - from.x).abs() > reach || (p.y - from.y).abs() > reach {
                 continue;
             }
@@ -62,32 +87,51 @@ pub fn resolve_move(
             return q;
         }
     }
-    if is_clear(arena, others, me, radius, &q) {
+    discs.near(q, 2.0 * radius, near);
+    if is_clear(arena, others, near.iter().copied(), me, radius, &q) {
         q
     } else {
         from
     }
 }
 
-/// True if a disc at `q` overlaps neither a wall nor another disc.
-pub fn is_clear(arena: &Arena, others: &[Point2<f64>], me: usize, radius: f64, q: &Point2<f64>) -> bool {
+/// True if a disc at `q` overlaps neither a wall nor another disc of `others` (those of
+/// `near` are checked, skipping `me`: every index, or a grid's candidates around `q`).
+pub fn is_clear(
+    arena: &Arena,
+    others: &[Point2<f64>],
+    near: impl IntoIterator<Item = usize>,
+    me: usize,
+    radius: f64,
+    q: &Point2<f64>,
+) -> bool {
     arena.disc_is_clear(q, radius)
-        && others.iter().enumerate().all(|(j, p)| j == me || (q - p).norm() >= 2.0 * radius - TOLERANCE)
+        && near.into_iter().all(|j| j == me || (q - others[j]).norm() >= 2.0 * radius - TOLERANCE)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
     use swarm_protocol::Scenario;
 
     const R: f64 = 0.105;
+
+    /// Disc `me` of `centres` tries to move to `to`, against a grid of cells `cell` wide.
+    fn moved(arena: &Arena, centres: &[Point2<f64>], me: usize, to: Point2<f64>, cell: f64) -> Point2<f64> {
+        let mut grid = Grid::default();
+        grid.rebuild([0.0, 0.0, arena.width, arena.height], cell, centres.iter().copied().enumerate());
+        let discs = Discs { centres, grid: &grid, drift: 0.0 };
+        resolve_move(arena, &discs, me, R, (centres[me], to), &mut Vec::new())
+    }
 
     #[test]
     fn slides_along_a_wall() {
         let arena = Arena::new(&Scenario::default());
         let from = Point2::new(R + 0.01, 5.0);
         // Moving diagonally into the left wall keeps the y part of the motion.
-        let q = resolve_move(&arena, &[from], 0, R, from, Point2::new(R - 0.03, 5.03));
+        let q = moved(&arena, &[from], 0, Point2::new(R - 0.03, 5.03), 1.0);
         assert!((q.x - (R + SKIN)).abs() < 1e-9);
         assert!((q.y - 5.03).abs() < 1e-12);
     }
@@ -96,7 +140,7 @@ mod tests {
     fn never_overlaps_another_robot() {
         let arena = Arena::new(&Scenario::default());
         let others = [Point2::new(5.0, 5.0), Point2::new(5.0 + 2.0 * R + 0.02, 5.0)];
-        let q = resolve_move(&arena, &others, 1, R, others[1], Point2::new(5.0 + 2.0 * R - 0.03, 5.01));
+        let q = moved(&arena, &others, 1, Point2::new(5.0 + 2.0 * R - 0.03, 5.01), 1.0);
         assert!((q - others[0]).norm() >= 2.0 * R);
         assert!(q.y > 5.0, "slid around the contact");
     }
@@ -107,7 +151,49 @@ mod tests {
         // Pinned between the wall and a robot: any move into the gap is refused.
         let me = Point2::new(R + 0.001, 5.0);
         let other = Point2::new(3.0 * R + 0.002, 5.0);
-        let q = resolve_move(&arena, &[me, other], 0, R, me, Point2::new(R + 0.03, 5.0));
-        assert!(is_clear(&arena, &[me, other], 0, R, &q));
+        let q = moved(&arena, &[me, other], 0, Point2::new(R + 0.03, 5.0), 1.0);
+        assert!(is_clear(&arena, &[me, other], 0..2, 0, R, &q));
+    }
+
+    /// A crowd moves one disc at a time, as the world's tick does, tick after tick,
+    /// against a grid built before each tick's first move (widened by the drift so far)
+    /// and against one cell holding every disc: the same moves, bit for bit.
+    #[test]
+    fn moves_against_a_stale_grid_are_those_against_every_disc() {
+        let arena = Arena::new(&Scenario::default());
+        let mut rng = ChaCha8Rng::seed_from_u64(11);
+        let mut start: Vec<Point2<f64>> = Vec::new();
+        while start.len() < 80 {
+            let p = Point2::new(rng.random_range(R..3.0 - R), rng.random_range(R..3.0 - R));
+            if is_clear(&arena, &start, 0..start.len(), usize::MAX, R, &p) {
+                start.push(p);
+            }
+        }
+        let steps: Vec<Point2<f64>> = (0..20 * start.len())
+            .map(|_| Point2::new(rng.random_range(-0.3..0.3), rng.random_range(-0.3..0.3)))
+            .collect();
+        let run = |cell: f64| {
+            let (mut centres, mut grid, mut near) = (start.clone(), Grid::default(), Vec::new());
+            for step in steps.chunks(start.len()) {
+                grid.rebuild(
+                    [0.0, 0.0, arena.width, arena.height],
+                    cell,
+                    centres.iter().copied().enumerate(),
+                );
+                let mut drift = 0.0f64;
+                for me in 0..centres.len() {
+                    let from = centres[me];
+                    let discs = Discs { centres: &centres, grid: &grid, drift };
+                    let to = resolve_move(&arena, &discs, me, R, (from, from + step[me].coords), &mut near);
+                    drift = drift.max((to.x - from.x).abs()).max((to.y - from.y).abs());
+                    centres[me] = to;
+                }
+            }
+            centres
+        };
+        let every = run(1e9);
+        assert_eq!(run(0.25), every);
+        assert_eq!(run(0.05), every);
+        assert_ne!(every, start, "the crowd moved");
     }
 }

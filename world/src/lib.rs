@@ -11,6 +11,7 @@
 //! - [`drive`]: differential-drive kinematics and the paper's wheel-speed limit;
 //! - [`power`]: the paper's power equations;
 //! - [`degradation`]: coefficients `d_l`, `d_r`, `d_S` and their random decline;
+//! - [`grid`]: a uniform grid of cells, the bodies near a place (sensing, collisions, radio);
 //! - [`collision`]: discs against walls and each other, with sliding contact;
 //! - [`sensing`]: what a 360 degree range sensor with line of sight reports;
 //! - [`noise`]: sensing and odometry noise on the readings an agent sees;
@@ -43,6 +44,7 @@ pub mod collision;
 pub mod degradation;
 pub mod drive;
 pub mod error;
+pub mod grid;
 pub mod intake;
 pub mod invariants;
 pub mod noise;

@@ -4,21 +4,36 @@
 use nalgebra::Point2;
 use swarm_protocol::{Exchange, Observation, Radio, RobotId};
 
+use crate::grid::Grid;
+
+/// What [`mark_heard`] keeps from tick to tick: a grid of the slots in the arena and the
+/// candidates of one query.
+#[derive(Clone, Debug, Default)]
+pub struct Medium {
+    grid: Grid,
+    near: Vec<usize>,
+}
+
 /// Marks in `observations[i]` the robots slot `i` hears. `position(i)` is slot `i`'s
 /// position, `None` while its body is not in the arena (a waiting replacement).
 ///
-/// `Global`: everyone hears everyone. `Local`: slots `i` and `j` hear each other when both
-/// are in the arena within `range` of each other (a slot in the arena hears itself).
+/// `Global`: everyone hears everyone (`everyone` set, `count` the swarm's size, a bit for
+/// each of the first [`Radio::CAPACITY`] slots). `Local`: slots `i` and `j` hear each other
+/// when both are in the arena within `range` of each other (a slot in the arena hears
+/// itself); only the slots within `range` on both axes are tested, through a grid. Local
+/// exchange needs a bit per slot: at most [`Radio::CAPACITY`] slots (validation refuses
+/// more).
 ///
 /// ```
 /// use nalgebra::Point2;
 /// use swarm_protocol::{Exchange, Observation};
-/// use swarm_world::radio::mark_heard;
+/// use swarm_world::radio::{mark_heard, Medium};
 /// let at = [Some(Point2::new(0.0, 0.0)), Some(Point2::new(3.0, 0.0)), Some(Point2::new(9.0, 0.0))];
 /// let mut obs: Vec<Observation> = (0..3).map(|i| Observation::empty(0, i)).collect();
-/// mark_heard(Exchange::Local, 5.0, |i| at[i], &mut obs);
+/// let mut medium = Medium::default();
+/// mark_heard(Exchange::Local, 5.0, |i| at[i], &mut obs, &mut medium);
 /// assert!(obs[0].radio.hears(1) && !obs[0].radio.hears(2) && obs[2].radio.count == 1);
-/// mark_heard(Exchange::Global, 5.0, |i| at[i], &mut obs);
+/// mark_heard(Exchange::Global, 5.0, |i| at[i], &mut obs, &mut medium);
 /// assert!(obs[0].radio.hears(2) && obs[2].radio.count == 3);
 /// ```
 pub fn mark_heard(
@@ -26,6 +41,7 @@ pub fn mark_heard(
     range: f64,
     position: impl Fn(usize) -> Option<Point2<f64>>,
     observations: &mut [Observation],
+    medium: &mut Medium,
 ) {
     let n = observations.len();
     for obs in observations.iter_mut() {
@@ -34,19 +50,28 @@ pub fn mark_heard(
     match exchange {
         Exchange::Global => {
             let mut all = Radio { everyone: 1, ..Radio::default() };
-            for j in 0..n {
-                all.insert(j as RobotId);
+            for j in 0..(n as u32).min(Radio::CAPACITY) {
+                all.insert(j);
             }
+            all.count = n as u32;
             for obs in &mut observations[..n] {
                 obs.radio = all;
             }
         }
         Exchange::Local => {
+            let most = Radio::CAPACITY;
+            assert!(n as u32 <= most, "local exchange over {n} robots: a radio names {most}");
+            let in_arena = (0..n).filter_map(|i| position(i).map(|p| (i, p)));
+            let bounds = in_arena.clone().fold([f64::MAX, f64::MAX, f64::MIN, f64::MIN], |b, (_, p)| {
+                [b[0].min(p.x), b[1].min(p.y), b[2].max(p.x), b[3].max(p.y)]
+            });
+            medium.grid.rebuild(bounds, range, in_arena);
             let r2 = range * range;
             for i in 0..n {
                 let Some(pi) = position(i) else { continue };
                 observations[i].radio.insert(i as RobotId);
-                for j in i + 1..n {
+                medium.grid.near(pi, range, &mut medium.near);
+                for &j in medium.near.iter().filter(|&&j| j > i) {
                     let Some(pj) = position(j) else { continue };
                     if (pi - pj).norm_squared() <= r2 {
                         observations[i].radio.insert(j as RobotId);
@@ -55,5 +80,52 @@ pub fn mark_heard(
                 }
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    #[test]
+    fn local_hearing_is_that_of_every_pair_tested() {
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        let mut medium = Medium::default();
+        for _ in 0..30 {
+            let n = rng.random_range(1..200);
+            let side = rng.random_range(1.0..80.0);
+            let range = rng.random_range(0.1..20.0);
+            let at: Vec<Option<Point2<f64>>> = (0..n)
+                .map(|_| {
+                    rng.random_bool(0.9)
+                        .then(|| Point2::new(rng.random_range(0.0..side), rng.random_range(0.0..side)))
+                })
+                .collect();
+            let mut obs: Vec<Observation> = (0..n).map(|i| Observation::empty(0, i)).collect();
+            mark_heard(Exchange::Local, range, |i| at[i], &mut obs, &mut medium);
+            for i in 0..n as usize {
+                let mut every = Radio::default();
+                for j in 0..n as usize {
+                    if let (Some(a), Some(b)) = (at[i], at[j]) {
+                        if (a - b).norm_squared() <= range * range {
+                            every.insert(j as RobotId);
+                        }
+                    }
+                }
+                assert_eq!(obs[i].radio, every, "slot {i} of {n}");
+            }
+        }
+    }
+
+    #[test]
+    fn global_hearing_past_the_bits_counts_the_whole_swarm() {
+        let n = Radio::CAPACITY as usize + 500;
+        let mut obs: Vec<Observation> = (0..n as u32).map(|i| Observation::empty(0, i)).collect();
+        mark_heard(Exchange::Global, 5.0, |_| None, &mut obs, &mut Medium::default());
+        let r = &obs[n - 1].radio;
+        assert!(r.everyone == 1 && r.count == n as u32 && r.hears(Radio::CAPACITY - 1));
+        assert!(r.words.iter().all(|w| *w == u64::MAX));
     }
 }

@@ -51,6 +51,19 @@ fn insert_nearest<T: Copy>(items: &mut [T], count: &mut u32, item: T, key: impl 
     *count = (n + 1).min(cap) as u32;
 }
 
+/// The bodies around the sensing one.
+#[derive(Clone, Copy, Debug)]
+pub struct Around<'a> {
+    /// Every body.
+    pub bodies: &'a [Seen],
+    /// The indices of the bodies that may lie within the sensing reach (range + radius)
+    /// of `me` on either axis, ascending (every index will do; the world takes them from
+    /// a [`crate::grid::Grid`]). They are visited in this order, as a scan of all would.
+    pub near: &'a [usize],
+    /// The sensing body's index.
+    pub me: usize,
+}
+
 /// How far a body senses, m.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Ranges {
@@ -67,22 +80,21 @@ impl Ranges {
     }
 }
 
-/// Fills the sensed part of `obs` (obstacles, robots, nests) for body `me`.
+/// Fills the sensed part of `obs` (obstacles, robots, nests) for body `around.me`.
 pub fn sense(
     arena: &Arena,
-    bodies: &[Seen],
-    me: usize,
+    around: &Around<'_>,
     heading: f64,
     radius: f64,
     ranges: Ranges,
     obs: &mut Observation,
 ) {
     let (sin_h, cos_h) = heading.sin_cos();
-    let frame = Frame { p: bodies[me].pos, sin_h, cos_h };
+    let frame = Frame { p: around.bodies[around.me].pos, sin_h, cos_h };
     obs.obstacle_count = 0;
     obs.robot_count = 0;
     sense_walls(arena, &frame, radius, ranges.bodies, obs);
-    sense_robots(arena, bodies, me, &frame, radius, ranges.bodies, obs);
+    sense_robots(arena, around, &frame, radius, ranges.bodies, obs);
     sense_nests(arena, &frame, ranges.nests, obs);
 }
 
@@ -123,8 +135,7 @@ fn sense_walls(arena: &Arena, frame: &Frame, radius: f64, range: f64, obs: &mut 
 /// every live robot whose centre is within `range`, as a robot.
 fn sense_robots(
     arena: &Arena,
-    bodies: &[Seen],
-    me: usize,
+    around: &Around<'_>,
     frame: &Frame,
     radius: f64,
     range: f64,
@@ -135,10 +146,11 @@ fn sense_robots(
     let robots: &mut [RobotReading; MAX_SENSED_ROBOTS] = &mut obs.robots;
     let reach = range + radius;
     let reach2 = reach * reach;
-    for (j, other) in bodies.iter().enumerate() {
-        if j == me {
+    for &j in around.near {
+        if j == around.me {
             continue;
         }
+        let other = &around.bodies[j];
         let dx = other.pos.x - p.x;
         let dy = other.pos.y - p.y;
         let d2 = dx * dx + dy * dy;
@@ -218,6 +230,12 @@ mod tests {
 
     const R: f64 = 0.105;
 
+    /// Body 0 among every body, all of them candidates.
+    fn all(bodies: &[Seen]) -> Around<'_> {
+        let near: &'static [usize] = &[0, 1, 2, 3];
+        Around { bodies, near: &near[..bodies.len()], me: 0 }
+    }
+
     #[test]
     fn range_equation_closed_form() {
         assert_eq!(sensing_range(4.0, 1.0), 4.0);
@@ -248,7 +266,7 @@ mod tests {
             Seen { pos: Point2::new(9.5, 1.0), slot: Some(3) },
         ];
         let mut obs = Observation::empty(0, 0);
-        sense(&arena, &bodies, 0, 0.0, R, Ranges::all(4.0), &mut obs);
+        sense(&arena, &all(&bodies), 0.0, R, Ranges::all(4.0), &mut obs);
         let robots = obs.robots();
         assert_eq!(robots.len(), 1, "the hulk is no robot, robot 3 is out of range");
         assert_eq!(robots[0].id, 1);
@@ -264,16 +282,16 @@ mod tests {
         assert!((obs.nests[1].distance - 1.5).abs() < 1e-12);
         assert!((obs.nests[1].bearing() - std::f64::consts::FRAC_PI_2).abs() < 1e-12);
         // With a degraded sensor (r = 1.2 m) the hulk and the nest vanish.
-        sense(&arena, &bodies, 0, 0.0, R, Ranges::all(1.2), &mut obs);
+        sense(&arena, &all(&bodies), 0.0, R, Ranges::all(1.2), &mut obs);
         assert_eq!(obs.nests[1].visible, 0);
         assert!(obs.obstacles().iter().all(|o| o.distance <= 1.2));
         assert_eq!(obs.obstacle_count, 1);
         // A nest range of its own (sensing.nest_min_range) shows the nest, nothing else.
-        sense(&arena, &bodies, 0, 0.0, R, Ranges { bodies: 1.2, nests: 1.5 }, &mut obs);
+        sense(&arena, &all(&bodies), 0.0, R, Ranges { bodies: 1.2, nests: 1.5 }, &mut obs);
         assert_eq!(obs.nests[1].visible, 1);
         assert_eq!(obs.obstacle_count, 1);
         // A failed sensor (r = 0) with nest_min_range 0.5 finds a nest 0.5 m off its edge.
-        sense(&arena, &bodies, 0, 0.0, R, Ranges { bodies: 0.0, nests: 0.5 }, &mut obs);
+        sense(&arena, &all(&bodies), 0.0, R, Ranges { bodies: 0.0, nests: 0.5 }, &mut obs);
         assert_eq!(obs.nests[1].visible, 0, "1.5 m off");
         assert_eq!(obs.robot_count, 0);
     }
@@ -285,7 +303,7 @@ mod tests {
         let arena = Arena::new(&s);
         let bodies = [Seen { pos: Point2::new(7.0, 5.0), slot: Some(0) }];
         let mut obs = Observation::empty(0, 0);
-        sense(&arena, &bodies, 0, 0.0, R, Ranges::all(4.5), &mut obs);
+        sense(&arena, &all(&bodies), 0.0, R, Ranges::all(4.5), &mut obs);
         // Edges: nest 4 at 0.12, nest 2 at 2.35, nest 1 at 2.61, nest 3 at 4.02 (visible,
         // the fourth nearest), nest 0 out of range: 1, 2, 4 in the scenario's order.
         let d: Vec<f64> = obs.nests.iter().map(|n| n.distance).collect();
@@ -294,7 +312,7 @@ mod tests {
         assert!((d[1] - (1.5f64.hypot(3.0) - 1.0)).abs() < 1e-12, "{d:?}");
         assert!((d[2] - (1.0f64.hypot(0.5) - 1.0)).abs() < 1e-12, "{d:?}");
         // Out of sight of all but one: that one first, the rest empty.
-        sense(&arena, &bodies, 0, 0.0, R, Ranges::all(0.5), &mut obs);
+        sense(&arena, &all(&bodies), 0.0, R, Ranges::all(0.5), &mut obs);
         assert_eq!(obs.nests.iter().map(|n| n.visible).collect::<Vec<_>>(), [1, 0, 0]);
     }
 
@@ -308,9 +326,56 @@ mod tests {
             Seen { pos: Point2::new(5.0, 4.0), slot: Some(1) },
         ];
         let mut obs = Observation::empty(0, 0);
-        sense(&arena, &bodies, 0, 0.0, R, Ranges::all(4.0), &mut obs);
+        sense(&arena, &all(&bodies), 0.0, R, Ranges::all(4.0), &mut obs);
         assert_eq!(obs.robot_count, 0);
         // The corridor walls are 1 m to either side.
         assert!((obs.obstacles()[0].distance - (1.0 - R)).abs() < 1e-12);
+    }
+
+    /// Sensing from a grid's candidates reads what sensing every body reads, bit for bit,
+    /// in a crowd of random ranges, hulks and bodies out of the arena, with blocks.
+    #[test]
+    fn a_grid_s_candidates_sense_what_every_body_does() {
+        use crate::grid::Grid;
+        use rand::{Rng, SeedableRng};
+        use rand_chacha::ChaCha8Rng;
+        let mut s = Scenario::default();
+        s.trial.arena = ArenaKind::Constrained;
+        let arena = Arena::new(&s);
+        let mut rng = ChaCha8Rng::seed_from_u64(9);
+        let nowhere = crate::body::NOWHERE;
+        let bodies: Vec<Seen> = (0..300u32)
+            .map(|i| {
+                let pos = match i % 50 {
+                    0 | 1 => nowhere,
+                    // Exactly 1 m apart: ties among the distances.
+                    2..=9 => Point2::new(1.0 + f64::from(i % 50), 9.0),
+                    _ => Point2::new(rng.random_range(0.0..10.0), rng.random_range(0.0..10.0)),
+                };
+                Seen { pos, slot: (i % 7 != 0).then_some(i) }
+            })
+            .collect();
+        let mut grid = Grid::default();
+        grid.rebuild([0.0, 0.0, 10.0, 10.0], 4.0 + R, bodies.iter().map(|b| b.pos).enumerate());
+        let every: Vec<usize> = (0..bodies.len()).collect();
+        let mut near = Vec::new();
+        for me in 0..bodies.len() {
+            let range = rng.random_range(0.0..4.0);
+            let heading = rng.random_range(-3.0..3.0);
+            let mut by_scan = Observation::empty(0, 0);
+            let all = Around { bodies: &bodies, near: &every, me };
+            sense(&arena, &all, heading, R, Ranges::all(range), &mut by_scan);
+            grid.near(bodies[me].pos, range + R, &mut near);
+            let mut by_grid = Observation::empty(0, 0);
+            sense(
+                &arena,
+                &Around { bodies: &bodies, near: &near, me },
+                heading,
+                R,
+                Ranges::all(range),
+                &mut by_grid,
+            );
+            assert_eq!(format!("{by_grid:?}"), format!("{by_scan:?}"), "body {me}");
+        }
     }
 }

@@ -104,7 +104,7 @@ impl Spawner {
                 base.x0 + (r + cell * ((i % cols) as f64 + 0.5)),
                 base.y0 + (r + cell * ((i / cols) as f64 + 0.5)),
             );
-            collision::is_clear(arena, &solid, b, r + SPAWN_MARGIN, &p).then_some(p)
+            collision::is_clear(arena, &solid, 0..solid.len(), b, r + SPAWN_MARGIN, &p).then_some(p)
         });
         if let Some(p) = spot {
             let theta = self.rng.random_range(-std::f64::consts::PI..std::f64::consts::PI);

@@ -11,6 +11,7 @@ use crate::collision;
 use crate::degradation::{degrade_once, Coefficients, LEFT, RIGHT, SENSOR};
 use crate::drive::{integrate, wheel_speed_limit, wrap_angle, DiffDrive};
 use crate::error::WorldError;
+use crate::grid::Grid;
 use crate::intake::{self, Rejections};
 use crate::noise::SensorNoise;
 use crate::power::PowerModel;
@@ -58,6 +59,12 @@ pub struct World {
     commands: Vec<Option<Command>>,
     positions: Vec<Point2<f64>>,
     seen: Vec<Seen>,
+    /// Every body's centre binned, rebuilt before the moves and before sensing.
+    grid: Grid,
+    /// The candidates of one grid query.
+    near: Vec<usize>,
+    /// The radio's own grid (slots, under local exchange).
+    medium: radio::Medium,
     /// `[noise]`, or `None` when every sigma is 0.
     noise: Option<SensorNoise>,
 }
@@ -104,6 +111,9 @@ impl World {
             commands: vec![None; n as usize],
             positions: Vec::with_capacity(n as usize),
             seen: Vec::with_capacity(n as usize),
+            grid: Grid::default(),
+            near: Vec::new(),
+            medium: radio::Medium::default(),
             noise: SensorNoise::new(scenario.noise, seed, n),
         };
         world.observe();
@@ -214,6 +224,9 @@ impl World {
     fn drive_all(&mut self) {
         self.positions.clear();
         self.positions.extend(self.bodies.iter().map(Body::solid_pos));
+        bin(&mut self.grid, &self.arena, self.r_max + self.radius, self.positions.iter().copied());
+        // How far the bodies moved so far this tick: the grid is that stale.
+        let mut drift = 0.0f64;
         for slot in 0..self.slot_body.len() {
             let b = self.slot_body[slot];
             let cmd = self.commands[slot];
@@ -245,14 +258,16 @@ impl World {
             let from = body.pos;
             let theta0 = body.theta;
             let (x, y, theta1) = integrate(from.x, from.y, theta0, wheels.v, wheels.omega, self.dt);
+            let discs = collision::Discs { centres: &self.positions, grid: &self.grid, drift };
             let to = collision::resolve_move(
                 &self.arena,
-                &self.positions,
+                &discs,
                 b,
                 self.radius,
-                from,
-                Point2::new(x, y),
+                (from, Point2::new(x, y)),
+                &mut self.near,
             );
+            drift = drift.max((to.x - from.x).abs()).max((to.y - from.y).abs());
             let body = &mut self.bodies[b];
             body.pos = to;
             body.theta = wrap_angle(theta1);
@@ -319,6 +334,7 @@ impl World {
     fn observe(&mut self) {
         self.seen.clear();
         self.seen.extend(self.bodies.iter().map(|b| Seen { pos: b.solid_pos(), slot: b.slot }));
+        bin(&mut self.grid, &self.arena, self.r_max + self.radius, self.seen.iter().map(|s| s.pos));
         for slot in 0..self.slot_body.len() {
             let b = self.slot_body[slot];
             let body = &mut self.bodies[b];
@@ -354,7 +370,9 @@ impl World {
             } else {
                 sensing::Ranges::all(0.0)
             };
-            sensing::sense(&self.arena, &self.seen, b, body.theta, self.radius, ranges, obs);
+            self.grid.near(self.seen[b].pos, ranges.bodies + self.radius, &mut self.near);
+            let around = sensing::Around { bodies: &self.seen, near: &self.near, me: b };
+            sensing::sense(&self.arena, &around, body.theta, self.radius, ranges, obs);
             // Only the copy the agent reads is noisy; the body keeps the ground truth.
             if let Some(noise) = &mut self.noise {
                 noise.apply(slot, obs);
@@ -364,11 +382,18 @@ impl World {
         let position =
             |slot: usize| Some(bodies[slot_body[slot]].pos).filter(|_| bodies[slot_body[slot]].solid());
         let c = &self.scenario.communication;
-        radio::mark_heard(c.exchange, c.range_m, position, &mut self.observations);
+        radio::mark_heard(c.exchange, c.range_m, position, &mut self.observations, &mut self.medium);
     }
 
     /// Number of coefficient levels (`1 / step`).
     pub fn degradation_levels(&self) -> u32 {
         self.levels
     }
+}
+
+/// Bins every body's centre into `grid` in cells of at least `cell` (the longest sensing
+/// reach), those out of the arena too: they meet each other in the corner cell, as a scan
+/// of every body would.
+fn bin(grid: &mut Grid, arena: &Arena, cell: f64, centres: impl Iterator<Item = Point2<f64>>) {
+    grid.rebuild([0.0, 0.0, arena.width, arena.height], cell, centres.enumerate());
 }
