@@ -141,7 +141,9 @@ impl<C: Controller> Simulation<C> {
             }
             self.commands.push(reply.command);
             self.beacons_next.push(reply.beacon);
-            self.windows_next.extend(reply.window);
+            if let Some(w) = &reply.window {
+                self.windows_next.push(*w);
+            }
         }
         std::mem::swap(&mut self.beacons_prev, &mut self.beacons_next);
         std::mem::swap(&mut self.windows_prev, &mut self.windows_next);

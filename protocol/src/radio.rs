@@ -57,7 +57,9 @@ pub fn heard<'a, M: Broadcast>(radio: &Radio, sent: &'a [M], scratch: &'a mut Ve
 /// that came from other robots: what the medium delivered to it (its own is not a
 /// delivery).
 pub fn delivered<M: Broadcast>(me: RobotId, heard: &[M]) -> u64 {
-    let own = heard.binary_search_by_key(&me, |m| m.sender()).is_ok();
+    // Where everyone was heard, its own sits at its index: no search through the swarm.
+    let at_index = heard.get(me as usize).is_some_and(|m| m.sender() == me);
+    let own = at_index || heard.binary_search_by_key(&me, |m| m.sender()).is_ok();
     (heard.len() - own as usize) as u64
 }
 

@@ -35,8 +35,8 @@ pub struct Discs<'a> {
 
 impl Discs<'_> {
     /// Sets `out` to the discs whose centres may lie within `reach` of `p` along both
-    /// axes, ascending.
-    pub fn near(&self, p: Point2<f64>, reach: f64, out: &mut Vec<usize>) {
+    /// axes, in no particular order.
+    pub fn near(&self, p: Point2<f64>, reach: f64, out: &mut Vec<u32>) {
         self.grid.near(p, reach + self.drift, out);
     }
 }
@@ -49,12 +49,18 @@ pub fn resolve_move(
     me: usize,
     radius: f64,
     (from, to): (Point2<f64>, Point2<f64>),
-    near: &mut Vec<usize>,
+    near: &mut Vec<u32>,
 ) -> Point2<f64> {
     let others = discs.centres;
     let mut q = to;
     let reach = (to - from).norm() + 2.0 * radius;
+    // The discs a scan of every disc would push against, in its (index) order.
     discs.near(from, reach, near);
+    near.retain(|&j| {
+        let p = &others[j as usize];
+        !(j as usize == me || (p.x - from.x).abs() > reach || (p.y - from.y).abs() > reach)
+    });
+    near.sort_unstable();
     for _ in 0..PUSH_ROUNDS {
         let mut pushed = false;
         for i in 0..arena.walls.len() {
@@ -68,10 +74,7 @@ pub fn resolve_move(
             }
         }
         for &j in near.iter() {
-            let p = &others[j];
-            if j == me || (p.x - from.x).abs() > reach || (p.y - from.y).abs() > reach {
-                continue;
-            }
+            let p = &others[j as usize];
             let delta = q - p;
             let d = delta.norm();
             let min = 2.0 * radius;
@@ -88,7 +91,7 @@ pub fn resolve_move(
         }
     }
     discs.near(q, 2.0 * radius, near);
-    if is_clear(arena, others, near.iter().copied(), me, radius, &q) {
+    if is_clear(arena, others, near.iter().map(|&j| j as usize), me, radius, &q) {
         q
     } else {
         from

@@ -3,9 +3,9 @@
 //! whole swarm (at constant density, a bounded number of candidates per query).
 //!
 //! A query returns every point whose coordinates are each within the reach of the place
-//! (and a few others nearby), in ascending index order. Callers keep their own exact test
-//! and visit the candidates in the order a scan of every point would, so the grid changes
-//! what is visited, never what is found.
+//! (and a few others nearby), cell by cell. Callers keep their own exact test, and where
+//! the order of what they find matters they put it in index order (the order a scan of
+//! every point meets it), so the grid changes what is visited, never what is found.
 //!
 //! ```
 //! use nalgebra::Point2;
@@ -15,6 +15,7 @@
 //! grid.rebuild([0.0, 0.0, 10.0, 10.0], 2.0, points.iter().copied().enumerate());
 //! let mut near = Vec::new();
 //! grid.near(Point2::new(1.2, 1.0), 0.5, &mut near);
+//! near.sort_unstable();
 //! assert_eq!(near, [0, 2]);
 //! ```
 
@@ -93,8 +94,9 @@ impl Grid {
     }
 
     /// Sets `out` to the indices of every point with `|x - p.x| <= reach` and
-    /// `|y - p.y| <= reach` (and possibly others nearby), ascending.
-    pub fn near(&self, p: Point2<f64>, reach: f64, out: &mut Vec<usize>) {
+    /// `|y - p.y| <= reach` (and possibly others nearby), cell by cell: ascending within
+    /// a cell, in no order across cells.
+    pub fn near(&self, p: Point2<f64>, reach: f64, out: &mut Vec<u32>) {
         out.clear();
         if self.items.is_empty() {
             return;
@@ -102,17 +104,10 @@ impl Grid {
         let r = reach + PAD;
         let (c0, c1) = (self.col(p.x - r), self.col(p.x + r));
         let (r0, r1) = (self.row(p.y - r), self.row(p.y + r));
-        let mut cells = 0;
         for row in r0..=r1 {
             let (a, b) = (self.starts[row * self.cols + c0], self.starts[row * self.cols + c1 + 1]);
             // A row's cells are adjacent in `items`, so the span is one slice.
-            if a < b {
-                out.extend(self.items[a as usize..b as usize].iter().map(|&i| i as usize));
-                cells += 1;
-            }
-        }
-        if cells > 1 || c1 > c0 {
-            out.sort_unstable();
+            out.extend_from_slice(&self.items[a as usize..b as usize]);
         }
     }
 
@@ -144,14 +139,15 @@ mod tests {
     use rand_chacha::ChaCha8Rng;
 
     /// What a scan of every point finds: those within `reach` on both axes.
-    fn brute(points: &[Point2<f64>], p: Point2<f64>, reach: f64) -> Vec<usize> {
+    fn brute(points: &[Point2<f64>], p: Point2<f64>, reach: f64) -> Vec<u32> {
         (0..points.len())
             .filter(|&i| (points[i].x - p.x).abs() <= reach && (points[i].y - p.y).abs() <= reach)
+            .map(|i| i as u32)
             .collect()
     }
 
     #[test]
-    fn finds_what_a_scan_finds_in_ascending_order() {
+    fn finds_what_a_scan_finds() {
         let mut rng = ChaCha8Rng::seed_from_u64(3);
         let mut grid = Grid::default();
         let mut near = Vec::new();
@@ -166,8 +162,9 @@ mod tests {
                 let p = Point2::new(rng.random_range(-1.0..w + 1.0), rng.random_range(-1.0..h + 1.0));
                 let reach = rng.random_range(0.0..10.0);
                 grid.near(p, reach, &mut near);
-                assert!(near.windows(2).all(|w| w[0] < w[1]), "round {round}: not ascending");
-                let found: Vec<usize> =
+                near.sort_unstable();
+                assert!(near.windows(2).all(|w| w[0] < w[1]), "round {round}: a point twice");
+                let found: Vec<u32> =
                     near.iter().copied().filter(|&i| brute(&points, p, reach).contains(&i)).collect();
                 assert_eq!(found, brute(&points, p, reach), "round {round}");
             }

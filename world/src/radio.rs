@@ -11,7 +11,7 @@ use crate::grid::Grid;
 #[derive(Clone, Debug, Default)]
 pub struct Medium {
     grid: Grid,
-    near: Vec<usize>,
+    near: Vec<u32>,
 }
 
 /// Marks in `observations[i]` the robots slot `i` hears. `position(i)` is slot `i`'s
@@ -71,7 +71,7 @@ pub fn mark_heard(
                 let Some(pi) = position(i) else { continue };
                 observations[i].radio.insert(i as RobotId);
                 medium.grid.near(pi, range, &mut medium.near);
-                for &j in medium.near.iter().filter(|&&j| j > i) {
+                for j in medium.near.iter().map(|&j| j as usize).filter(|&j| j > i) {
                     let Some(pj) = position(j) else { continue };
                     if (pi - pj).norm_squared() <= r2 {
                         observations[i].radio.insert(j as RobotId);

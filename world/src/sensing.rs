@@ -9,7 +9,7 @@
 
 use nalgebra::Point2;
 use swarm_protocol::message::{NestReading, ObstacleReading, RobotReading};
-use swarm_protocol::{Observation, RobotId, MAX_OBSTACLES, MAX_SENSED_ROBOTS, NEST_COUNT};
+use swarm_protocol::{Observation, RobotId, NEST_COUNT};
 
 use crate::arena::Arena;
 
@@ -33,22 +33,41 @@ pub struct Seen {
     pub slot: Option<RobotId>,
 }
 
-/// Keeps `items[..*count]` sorted by `key` and at most `items.len()` long.
-fn insert_nearest<T: Copy>(items: &mut [T], count: &mut u32, item: T, key: impl Fn(&T) -> f64) {
-    let cap = items.len();
-    let n = *count as usize;
-    let k = key(&item);
-    let mut at = n;
-    while at > 0 && key(&items[at - 1]) > k {
-        at -= 1;
+/// A body within reach and in line of sight.
+#[derive(Clone, Copy, Debug)]
+struct Hit {
+    /// The body's index.
+    j: usize,
+    /// Centre to centre, m.
+    d: f64,
+    direction: [f64; 2],
+    slot: Option<RobotId>,
+}
+
+/// Sorts `keys` by insertion: linear on keys nearly in order.
+fn insertion_sort(keys: &mut [u128]) {
+    for i in 1..keys.len() {
+        let k = keys[i];
+        let mut at = i;
+        while at > 0 && keys[at - 1] > k {
+            keys[at] = keys[at - 1];
+            at -= 1;
+        }
+        keys[at] = k;
     }
-    if at >= cap {
-        return;
-    }
-    let end = n.min(cap - 1);
-    items.copy_within(at..end, at + 1);
-    items[at] = item;
-    *count = (n + 1).min(cap) as u32;
+}
+
+/// A sort key of a distance, a rank and a position: the distance first (never NaN nor
+/// negative, nor -0: a square root, or clamped with `max(0.0)`, so its bits order as its
+/// value does), ties by rank (the order a scan meets the readings: walls by index, then
+/// bodies by index), the position to find the reading again.
+fn key(distance: f64, rank: usize, at: usize) -> u128 {
+    (u128::from(distance.to_bits()) << 64) | ((rank as u128) << 32) | at as u128
+}
+
+/// The position a [`key`] carries.
+fn position(key: u128) -> usize {
+    (key & u128::from(u32::MAX)) as usize
 }
 
 /// The bodies around the sensing one.
@@ -57,11 +76,33 @@ pub struct Around<'a> {
     /// Every body.
     pub bodies: &'a [Seen],
     /// The indices of the bodies that may lie within the sensing reach (range + radius)
-    /// of `me` on either axis, ascending (every index will do; the world takes them from
-    /// a [`crate::grid::Grid`]). They are visited in this order, as a scan of all would.
-    pub near: &'a [usize],
+    /// of `me` on either axis, in any order (every index will do; the world takes them
+    /// from a [`crate::grid::Grid`]).
+    pub near: &'a [u32],
     /// The sensing body's index.
     pub me: usize,
+}
+
+/// What [`sense`] finds before it keeps the nearest, kept between calls to avoid
+/// allocating.
+///
+/// The readings it keeps are what a scan of the walls, then of every body by index, would
+/// leave by inserting each one after the equally near ones into arrays of capacity
+/// [`swarm_protocol::MAX_OBSTACLES`] and [`swarm_protocol::MAX_SENSED_ROBOTS`]: the
+/// nearest, ties in scan order. So the candidates' order does not matter.
+#[derive(Clone, Debug, Default)]
+pub struct Found {
+    /// The walls within range, by (distance, index).
+    walls: Vec<(ObstacleReading, u128)>,
+    /// The candidates within reach: index and offset.
+    within: Vec<(usize, [f64; 3])>,
+    hits: Vec<Hit>,
+    /// The hits by (centre distance, index).
+    by_distance: Vec<u128>,
+    /// Scratch of the first sort of the hits.
+    coarse: Vec<u64>,
+    /// The hits as obstacles, by (surface distance, index).
+    obstacles: Vec<u128>,
 }
 
 /// How far a body senses, m.
@@ -88,14 +129,61 @@ pub fn sense(
     radius: f64,
     ranges: Ranges,
     obs: &mut Observation,
+    found: &mut Found,
 ) {
     let (sin_h, cos_h) = heading.sin_cos();
     let frame = Frame { p: around.bodies[around.me].pos, sin_h, cos_h };
-    obs.obstacle_count = 0;
-    obs.robot_count = 0;
-    sense_walls(arena, &frame, radius, ranges.bodies, obs);
-    sense_robots(arena, around, &frame, radius, ranges.bodies, obs);
+    sense_walls(arena, &frame, radius, ranges.bodies, found);
+    sense_robots(arena, around, &frame, radius, ranges.bodies, found);
+    keep_robots(found, ranges.bodies, obs);
+    keep_obstacles(found, radius, obs);
     sense_nests(arena, &frame, ranges.nests, obs);
+}
+
+/// The nearest robots of the hits (live, centre within `range`), nearest first, ties by
+/// index.
+fn keep_robots(found: &Found, range: f64, obs: &mut Observation) {
+    let mut n = 0;
+    let hits = found.by_distance.iter().map(|&k| found.hits[position(k)]);
+    for (hit, id) in hits.filter_map(|h| h.slot.filter(|_| h.d <= range).map(|id| (h, id))) {
+        if n == obs.robots.len() {
+            break;
+        }
+        obs.robots[n] = RobotReading { id, _pad: 0, distance: hit.d, direction: hit.direction };
+        n += 1;
+    }
+    obs.robot_count = n as u32;
+}
+
+/// The nearest obstacles of the walls and the hits (surface distance), ties walls first
+/// by index, then bodies by index.
+fn keep_obstacles(found: &mut Found, radius: f64, obs: &mut Observation) {
+    // The surface distance never decreases along the centre distance; equal ones (a
+    // rounding, or contacts clamped to 0) are put in index order by the insertion sort.
+    let walls = found.walls.len();
+    found.obstacles.clear();
+    found.obstacles.extend(found.by_distance.iter().map(|&k| {
+        let at = position(k);
+        key((found.hits[at].d - 2.0 * radius).max(0.0), (k >> 32) as u32 as usize + walls, at)
+    }));
+    insertion_sort(&mut found.obstacles);
+    let body = |k: u128| {
+        let hit = &found.hits[position(k)];
+        ObstacleReading { distance: f64::from_bits((k >> 64) as u64), direction: hit.direction }
+    };
+    let (mut w, mut b, mut n) = (found.walls.iter().peekable(), found.obstacles.iter().peekable(), 0);
+    while n < obs.obstacles.len() {
+        let reading = match (w.peek(), b.peek()) {
+            (Some(wall), Some(&&k)) if wall.1 <= k => w.next().map(|x| x.0),
+            (_, Some(&&k)) => b.next().map(|_| body(k)),
+            (Some(_), None) => w.next().map(|x| x.0),
+            (None, None) => None,
+        };
+        let Some(reading) = reading else { break };
+        obs.obstacles[n] = reading;
+        n += 1;
+    }
+    obs.obstacle_count = n as u32;
 }
 
 /// The sensing robot's centre and heading.
@@ -116,69 +204,93 @@ impl Frame {
     }
 }
 
-/// The closest point of every wall box within `range`, as an obstacle.
-fn sense_walls(arena: &Arena, frame: &Frame, radius: f64, range: f64, obs: &mut Observation) {
+/// The closest point of every wall box within `range`, as an obstacle, by (distance,
+/// index).
+fn sense_walls(arena: &Arena, frame: &Frame, radius: f64, range: f64, found: &mut Found) {
     let p = frame.p;
+    found.walls.clear();
     for i in 0..arena.walls.len() {
         let (closest, d) = arena.closest_wall_point(i, &p);
         if d <= range {
-            let reading = ObstacleReading {
-                distance: (d - radius).max(0.0),
-                direction: frame.direction(closest.x - p.x, closest.y - p.y, d),
-            };
-            insert_nearest(&mut obs.obstacles, &mut obs.obstacle_count, reading, |o| o.distance);
+            let distance = (d - radius).max(0.0);
+            let direction = frame.direction(closest.x - p.x, closest.y - p.y, d);
+            found.walls.push((ObstacleReading { distance, direction }, key(distance, i, 0)));
         }
     }
+    found.walls.sort_unstable_by_key(|w| w.1);
 }
 
-/// Every other body in line of sight whose surface is within `range`, as an obstacle, and
-/// every live robot whose centre is within `range`, as a robot.
+/// Every other body in line of sight whose centre is within `range + radius` (its surface
+/// within `range`), as a hit, and the hits by (centre distance, index).
 fn sense_robots(
     arena: &Arena,
     around: &Around<'_>,
     frame: &Frame,
     radius: f64,
     range: f64,
-    obs: &mut Observation,
+    found: &mut Found,
 ) {
     let p = frame.p;
-    let obstacles: &mut [ObstacleReading; MAX_OBSTACLES] = &mut obs.obstacles;
-    let robots: &mut [RobotReading; MAX_SENSED_ROBOTS] = &mut obs.robots;
     let reach = range + radius;
     let reach2 = reach * reach;
-    for &j in around.near {
-        if j == around.me {
-            continue;
-        }
+    // Without a branch on the distance test (most candidates fail it, unpredictably).
+    let near = around.near;
+    if found.within.len() < near.len() {
+        found.within.resize(near.len(), (0, [0.0; 3]));
+    }
+    let mut n = 0;
+    for &j in near {
+        let j = j as usize;
         let other = &around.bodies[j];
         let dx = other.pos.x - p.x;
         let dy = other.pos.y - p.y;
         let d2 = dx * dx + dy * dy;
-        if d2 > reach2 {
-            continue;
-        }
+        found.within[n] = (j, [dx, dy, d2]);
+        n += usize::from((d2 <= reach2) & (j != around.me));
+    }
+    found.hits.clear();
+    found.by_distance.clear();
+    for &(j, [dx, dy, d2]) in &found.within[..n] {
+        let other = &around.bodies[j];
         if !arena.line_of_sight(&p, &other.pos) {
             continue;
         }
         let d = d2.sqrt();
-        let dir = frame.direction(dx, dy, d);
-        insert_nearest(
-            obstacles,
-            &mut obs.obstacle_count,
-            ObstacleReading { distance: (d - 2.0 * radius).max(0.0), direction: dir },
-            |o| o.distance,
-        );
-        if let Some(id) = other.slot {
-            if d <= range {
-                insert_nearest(
-                    robots,
-                    &mut obs.robot_count,
-                    RobotReading { id, _pad: 0, distance: d, direction: dir },
-                    |r| r.distance,
-                );
-            }
+        found.hits.push(Hit { j, d, direction: frame.direction(dx, dy, d), slot: other.slot });
+    }
+    sort_hits(found);
+}
+
+/// Bits of a [`Hit`]'s distance a first sort gives up to carry its position.
+const POSITION_BITS: u32 = 12;
+
+/// Fills `found.by_distance` with the hits' keys, by (centre distance, index): a sort of
+/// one word per hit (the distance's bits but the last [`POSITION_BITS`], which carry the
+/// position), then the rare runs of distances equal in the bits kept sorted exactly.
+fn sort_hits(found: &mut Found) {
+    let hits = &found.hits;
+    let keys = &mut found.by_distance;
+    keys.clear();
+    if hits.len() >= 1 << POSITION_BITS {
+        keys.extend(hits.iter().enumerate().map(|(at, h)| key(h.d, h.j, at)));
+        keys.sort_unstable();
+        return;
+    }
+    let low = (1u64 << POSITION_BITS) - 1;
+    let coarse = &mut found.coarse;
+    coarse.clear();
+    coarse.extend(hits.iter().enumerate().map(|(at, h)| (h.d.to_bits() & !low) | at as u64));
+    coarse.sort_unstable();
+    let mut run = 0;
+    for (i, &c) in coarse.iter().enumerate() {
+        let at = (c & low) as usize;
+        keys.push(key(hits[at].d, hits[at].j, at));
+        if i > 0 && c & !low != coarse[i - 1] & !low {
+            insertion_sort(&mut keys[run..i]);
+            run = i;
         }
     }
+    insertion_sort(&mut keys[run..]);
 }
 
 /// Each nest whose edge is within `range` with line of sight to its nearest point. An
@@ -232,7 +344,7 @@ mod tests {
 
     /// Body 0 among every body, all of them candidates.
     fn all(bodies: &[Seen]) -> Around<'_> {
-        let near: &'static [usize] = &[0, 1, 2, 3];
+        let near: &'static [u32] = &[0, 1, 2, 3];
         Around { bodies, near: &near[..bodies.len()], me: 0 }
     }
 
@@ -246,14 +358,10 @@ mod tests {
     }
 
     #[test]
-    fn insert_nearest_keeps_the_nearest_sorted() {
-        let mut items = [0.0f64; 3];
-        let mut n = 0;
-        for v in [5.0, 1.0, 4.0, 2.0, 3.0, 0.5] {
-            insert_nearest(&mut items, &mut n, v, |x| *x);
-        }
-        assert_eq!(n, 3);
-        assert_eq!(items, [0.5, 1.0, 2.0]);
+    fn keys_order_by_distance_then_rank() {
+        let mut keys = vec![key(1.0, 3, 0), key(0.5, 9, 1), key(1.0, 2, 2), key(0.0, 7, 3), key(4.0, 0, 4)];
+        insertion_sort(&mut keys);
+        assert_eq!(keys.iter().map(|&k| position(k)).collect::<Vec<_>>(), [3, 1, 2, 0, 4]);
     }
 
     #[test]
@@ -266,7 +374,7 @@ mod tests {
             Seen { pos: Point2::new(9.5, 1.0), slot: Some(3) },
         ];
         let mut obs = Observation::empty(0, 0);
-        sense(&arena, &all(&bodies), 0.0, R, Ranges::all(4.0), &mut obs);
+        sense(&arena, &all(&bodies), 0.0, R, Ranges::all(4.0), &mut obs, &mut Found::default());
         let robots = obs.robots();
         assert_eq!(robots.len(), 1, "the hulk is no robot, robot 3 is out of range");
         assert_eq!(robots[0].id, 1);
@@ -282,16 +390,32 @@ mod tests {
         assert!((obs.nests[1].distance - 1.5).abs() < 1e-12);
         assert!((obs.nests[1].bearing() - std::f64::consts::FRAC_PI_2).abs() < 1e-12);
         // With a degraded sensor (r = 1.2 m) the hulk and the nest vanish.
-        sense(&arena, &all(&bodies), 0.0, R, Ranges::all(1.2), &mut obs);
+        sense(&arena, &all(&bodies), 0.0, R, Ranges::all(1.2), &mut obs, &mut Found::default());
         assert_eq!(obs.nests[1].visible, 0);
         assert!(obs.obstacles().iter().all(|o| o.distance <= 1.2));
         assert_eq!(obs.obstacle_count, 1);
         // A nest range of its own (sensing.nest_min_range) shows the nest, nothing else.
-        sense(&arena, &all(&bodies), 0.0, R, Ranges { bodies: 1.2, nests: 1.5 }, &mut obs);
+        sense(
+            &arena,
+            &all(&bodies),
+            0.0,
+            R,
+            Ranges { bodies: 1.2, nests: 1.5 },
+            &mut obs,
+            &mut Found::default(),
+        );
         assert_eq!(obs.nests[1].visible, 1);
         assert_eq!(obs.obstacle_count, 1);
         // A failed sensor (r = 0) with nest_min_range 0.5 finds a nest 0.5 m off its edge.
-        sense(&arena, &all(&bodies), 0.0, R, Ranges { bodies: 0.0, nests: 0.5 }, &mut obs);
+        sense(
+            &arena,
+            &all(&bodies),
+            0.0,
+            R,
+            Ranges { bodies: 0.0, nests: 0.5 },
+            &mut obs,
+            &mut Found::default(),
+        );
         assert_eq!(obs.nests[1].visible, 0, "1.5 m off");
         assert_eq!(obs.robot_count, 0);
     }
@@ -303,7 +427,7 @@ mod tests {
         let arena = Arena::new(&s);
         let bodies = [Seen { pos: Point2::new(7.0, 5.0), slot: Some(0) }];
         let mut obs = Observation::empty(0, 0);
-        sense(&arena, &all(&bodies), 0.0, R, Ranges::all(4.5), &mut obs);
+        sense(&arena, &all(&bodies), 0.0, R, Ranges::all(4.5), &mut obs, &mut Found::default());
         // Edges: nest 4 at 0.12, nest 2 at 2.35, nest 1 at 2.61, nest 3 at 4.02 (visible,
         // the fourth nearest), nest 0 out of range: 1, 2, 4 in the scenario's order.
         let d: Vec<f64> = obs.nests.iter().map(|n| n.distance).collect();
@@ -312,7 +436,7 @@ mod tests {
         assert!((d[1] - (1.5f64.hypot(3.0) - 1.0)).abs() < 1e-12, "{d:?}");
         assert!((d[2] - (1.0f64.hypot(0.5) - 1.0)).abs() < 1e-12, "{d:?}");
         // Out of sight of all but one: that one first, the rest empty.
-        sense(&arena, &all(&bodies), 0.0, R, Ranges::all(0.5), &mut obs);
+        sense(&arena, &all(&bodies), 0.0, R, Ranges::all(0.5), &mut obs, &mut Found::default());
         assert_eq!(obs.nests.iter().map(|n| n.visible).collect::<Vec<_>>(), [1, 0, 0]);
     }
 
@@ -326,16 +450,63 @@ mod tests {
             Seen { pos: Point2::new(5.0, 4.0), slot: Some(1) },
         ];
         let mut obs = Observation::empty(0, 0);
-        sense(&arena, &all(&bodies), 0.0, R, Ranges::all(4.0), &mut obs);
+        sense(&arena, &all(&bodies), 0.0, R, Ranges::all(4.0), &mut obs, &mut Found::default());
         assert_eq!(obs.robot_count, 0);
         // The corridor walls are 1 m to either side.
         assert!((obs.obstacles()[0].distance - (1.0 - R)).abs() < 1e-12);
     }
 
-    /// Sensing from a grid's candidates reads what sensing every body reads, bit for bit,
-    /// in a crowd of random ranges, hulks and bodies out of the arena, with blocks.
+    /// The sensor as a scan of the walls, then of every body in index order, computes it,
+    /// inserting each reading after the equally near ones: the reference [`Found`] must
+    /// match.
+    fn scan(arena: &Arena, bodies: &[Seen], me: usize, heading: f64, range: f64) -> Observation {
+        fn insert<T: Copy>(items: &mut [T], count: &mut u32, item: T, key: impl Fn(&T) -> f64) {
+            let (cap, n) = (items.len(), *count as usize);
+            let mut at = n;
+            while at > 0 && key(&items[at - 1]) > key(&item) {
+                at -= 1;
+            }
+            if at < cap {
+                items.copy_within(at..n.min(cap - 1), at + 1);
+                items[at] = item;
+                *count = (n + 1).min(cap) as u32;
+            }
+        }
+        let (sin_h, cos_h) = heading.sin_cos();
+        let frame = Frame { p: bodies[me].pos, sin_h, cos_h };
+        let p = frame.p;
+        let mut obs = Observation::empty(0, 0);
+        for i in 0..arena.walls.len() {
+            let (closest, d) = arena.closest_wall_point(i, &p);
+            if d <= range {
+                let direction = frame.direction(closest.x - p.x, closest.y - p.y, d);
+                let o = ObstacleReading { distance: (d - R).max(0.0), direction };
+                insert(&mut obs.obstacles, &mut obs.obstacle_count, o, |o| o.distance);
+            }
+        }
+        for (j, other) in bodies.iter().enumerate() {
+            let (dx, dy) = (other.pos.x - p.x, other.pos.y - p.y);
+            let d2 = dx * dx + dy * dy;
+            if j == me || d2 > (range + R) * (range + R) || !arena.line_of_sight(&p, &other.pos) {
+                continue;
+            }
+            let d = d2.sqrt();
+            let direction = frame.direction(dx, dy, d);
+            let o = ObstacleReading { distance: (d - 2.0 * R).max(0.0), direction };
+            insert(&mut obs.obstacles, &mut obs.obstacle_count, o, |o| o.distance);
+            if let (Some(id), true) = (other.slot, d <= range) {
+                let r = RobotReading { id, _pad: 0, distance: d, direction };
+                insert(&mut obs.robots, &mut obs.robot_count, r, |r| r.distance);
+            }
+        }
+        obs
+    }
+
+    /// Sensing from a grid's candidates (in the grid's order) reads what a scan of every
+    /// body reads, bit for bit, in crowds of random ranges, hulks, bodies out of the
+    /// arena and equal distances, among blocks.
     #[test]
-    fn a_grid_s_candidates_sense_what_every_body_does() {
+    fn a_grid_s_candidates_sense_what_a_scan_of_every_body_does() {
         use crate::grid::Grid;
         use rand::{Rng, SeedableRng};
         use rand_chacha::ChaCha8Rng;
@@ -343,39 +514,30 @@ mod tests {
         s.trial.arena = ArenaKind::Constrained;
         let arena = Arena::new(&s);
         let mut rng = ChaCha8Rng::seed_from_u64(9);
-        let nowhere = crate::body::NOWHERE;
-        let bodies: Vec<Seen> = (0..300u32)
-            .map(|i| {
-                let pos = match i % 50 {
-                    0 | 1 => nowhere,
-                    // Exactly 1 m apart: ties among the distances.
-                    2..=9 => Point2::new(1.0 + f64::from(i % 50), 9.0),
-                    _ => Point2::new(rng.random_range(0.0..10.0), rng.random_range(0.0..10.0)),
-                };
-                Seen { pos, slot: (i % 7 != 0).then_some(i) }
-            })
-            .collect();
-        let mut grid = Grid::default();
-        grid.rebuild([0.0, 0.0, 10.0, 10.0], 4.0 + R, bodies.iter().map(|b| b.pos).enumerate());
-        let every: Vec<usize> = (0..bodies.len()).collect();
-        let mut near = Vec::new();
-        for me in 0..bodies.len() {
-            let range = rng.random_range(0.0..4.0);
-            let heading = rng.random_range(-3.0..3.0);
-            let mut by_scan = Observation::empty(0, 0);
-            let all = Around { bodies: &bodies, near: &every, me };
-            sense(&arena, &all, heading, R, Ranges::all(range), &mut by_scan);
-            grid.near(bodies[me].pos, range + R, &mut near);
-            let mut by_grid = Observation::empty(0, 0);
-            sense(
-                &arena,
-                &Around { bodies: &bodies, near: &near, me },
-                heading,
-                R,
-                Ranges::all(range),
-                &mut by_grid,
-            );
-            assert_eq!(format!("{by_grid:?}"), format!("{by_scan:?}"), "body {me}");
+        let (mut grid, mut near, mut found) = (Grid::default(), Vec::new(), Found::default());
+        for crowd in [20u32, 300, 1500] {
+            let bodies: Vec<Seen> = (0..crowd)
+                .map(|i| {
+                    let pos = match i % 50 {
+                        0 | 1 => crate::body::NOWHERE,
+                        // 0.5 m apart in a row: ties among the distances.
+                        2..=19 => Point2::new(0.5 * f64::from(i % 50), 9.0),
+                        _ => Point2::new(rng.random_range(0.0..10.0), rng.random_range(0.0..10.0)),
+                    };
+                    Seen { pos, slot: (i % 7 != 0).then_some(i) }
+                })
+                .collect();
+            grid.rebuild([0.0, 0.0, 10.0, 10.0], 4.0 + R, bodies.iter().map(|b| b.pos).enumerate());
+            for me in 0..bodies.len() {
+                let (range, heading) = (rng.random_range(0.0..4.0), rng.random_range(-3.0..3.0));
+                grid.near(bodies[me].pos, range + R, &mut near);
+                let mut obs = Observation::empty(0, 0);
+                let around = Around { bodies: &bodies, near: &near, me };
+                sense(&arena, &around, heading, R, Ranges::all(range), &mut obs, &mut found);
+                let reference = scan(&arena, &bodies, me, heading, range);
+                assert_eq!(format!("{:?}", obs.obstacles()), format!("{:?}", reference.obstacles()), "{me}");
+                assert_eq!(format!("{:?}", obs.robots()), format!("{:?}", reference.robots()), "{me}");
+            }
         }
     }
 }

@@ -62,7 +62,9 @@ pub struct World {
     /// Every body's centre binned, rebuilt before the moves and before sensing.
     grid: Grid,
     /// The candidates of one grid query.
-    near: Vec<usize>,
+    near: Vec<u32>,
+    /// What one body's sensor found, before the nearest are kept.
+    found: sensing::Found,
     /// The radio's own grid (slots, under local exchange).
     medium: radio::Medium,
     /// `[noise]`, or `None` when every sigma is 0.
@@ -113,6 +115,7 @@ impl World {
             seen: Vec::with_capacity(n as usize),
             grid: Grid::default(),
             near: Vec::new(),
+            found: sensing::Found::default(),
             medium: radio::Medium::default(),
             noise: SensorNoise::new(scenario.noise, seed, n),
         };
@@ -372,7 +375,7 @@ impl World {
             };
             self.grid.near(self.seen[b].pos, ranges.bodies + self.radius, &mut self.near);
             let around = sensing::Around { bodies: &self.seen, near: &self.near, me: b };
-            sensing::sense(&self.arena, &around, body.theta, self.radius, ranges, obs);
+            sensing::sense(&self.arena, &around, body.theta, self.radius, ranges, obs, &mut self.found);
             // Only the copy the agent reads is noisy; the body keeps the ground truth.
             if let Some(noise) = &mut self.noise {
                 noise.apply(slot, obs);
