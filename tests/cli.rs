@@ -14,7 +14,7 @@ fn assert_input_error(args: &[&str], must_mention: &[&str]) {
 
 #[test]
 fn bad_flags_exit_2_naming_the_field_and_the_accepted_values() {
-    assert_input_error(&["run", "--robots", "0"], &["trial.robots", "--robots", "[1, 1000]"]);
+    assert_input_error(&["run", "--robots", "0"], &["trial.robots", "--robots", "[1, 10000]"]);
     assert_input_error(&["run", "--duration", "-5"], &["trial.duration_s", "--duration", "(0, 86400]"]);
     assert_input_error(&["run", "--faults", "motor:1.5"], &["--faults", "SHARE 1.5 is outside [0, 1]"]);
     assert_input_error(&["run", "--faults", "motor:0.2:-0.1"], &["--faults", "outside [0, 1]"]);
@@ -45,7 +45,7 @@ fn bad_config_files_exit_2_naming_the_field() {
     let malformed = write("malformed.toml", "[trial\nrobots = 3\n");
     assert_input_error(&["run", "--config", &malformed], &["malformed.toml", "TOML"]);
     let zero = write("zero.toml", "[trial]\nrobots = 0\n");
-    assert_input_error(&["run", "--config", &zero], &["trial.robots", "[1, 1000]"]);
+    assert_input_error(&["run", "--config", &zero], &["trial.robots", "[1, 10000]"]);
     let p = write("p.toml", "[degradation]\nfaults = { kind = \"sensor\", share = 0.5, p = 2.0 }\n");
     assert_input_error(&["run", "--config", &p], &["degradation.faults.p", "[0, 1]"]);
     let unknown = write("unknown.toml", "[foraging]\navoid_distanse = 0.4\n");

@@ -14,6 +14,7 @@ mod ipc_scale;
 mod ipc_signals;
 mod ipc_supervision;
 mod ipc_trust;
+mod large_swarm;
 mod merge_check;
 mod noise;
 mod physics;

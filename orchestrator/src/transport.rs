@@ -1,6 +1,7 @@
 //! How the world and the controllers talk: in one thread, or one process per robot.
 
 use serde::{Deserialize, Serialize};
+use swarm_protocol::scenario::MAX_ROBOTS;
 
 /// How the world and the agents talk.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
@@ -14,7 +15,19 @@ pub enum Transport {
     Ipc,
 }
 
+/// The largest swarm the multi-process transport runs: one process per robot.
+pub const MAX_IPC_ROBOTS: u32 = 1000;
+
 impl Transport {
+    /// The largest swarm it runs (`trial.robots`): in process, the scenario's limit
+    /// [`MAX_ROBOTS`]; over ipc, [`MAX_IPC_ROBOTS`].
+    pub const fn max_robots(self) -> u32 {
+        match self {
+            Transport::Inproc => MAX_ROBOTS,
+            Transport::Ipc => MAX_IPC_ROBOTS,
+        }
+    }
+
     /// The name on the command line and in files.
     pub fn name(self) -> &'static str {
         match self {

@@ -165,7 +165,7 @@ impl Scenario {
     pub fn validate(&self) -> Result<(), ConfigError> {
         validate::trial(&self.trial, self.ticks())?;
         validate::arena_size(&self.arena)?;
-        validate::communication(&self.communication)?;
+        validate::communication(&self.communication, self.trial.robots)?;
         validate::arena_layout(&self.arena)?;
         geometry::nests(&self.arena, self.trial.arena)?;
         geometry::blocks(&self.arena, self.trial.arena)?;

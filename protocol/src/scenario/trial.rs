@@ -2,8 +2,10 @@
 
 use serde::{Deserialize, Serialize};
 
-/// The largest swarm a scenario may ask for (`trial.robots`).
-pub const MAX_ROBOTS: u32 = 1000;
+/// The largest swarm a scenario may ask for (`trial.robots`): in one process, at
+/// constant density, a world steps in time linear in it. The multi-process transport
+/// runs fewer (one process per robot), and local exchange at most [`crate::Radio::CAPACITY`].
+pub const MAX_ROBOTS: u32 = 10_000;
 
 /// Foraging algorithm (the paper's Algorithms 1 and 2).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]

@@ -3,12 +3,12 @@
 
 use super::arena::MAX_NESTS;
 use super::behaviour::{ForagingConfig, MetricsConfig, NoiseConfig, SensingConfig};
-use super::communication::CommunicationConfig;
+use super::communication::{CommunicationConfig, Exchange};
 use super::degradation::{DegradationConfig, FaultModel, PowerConfig};
 use super::detector::DetectorConfig;
 use super::trial::{ArenaConfig, RobotConfig, Starts, TrialConfig, MAX_ROBOTS};
 use crate::error::ConfigError;
-use crate::message::WINDOW_CAPACITY;
+use crate::message::{Radio, WINDOW_CAPACITY};
 
 /// `[trial]`; `ticks` is the trial's length in ticks, which must be at least one.
 pub fn trial(t: &TrialConfig, ticks: u64) -> Result<(), ConfigError> {
@@ -38,8 +38,20 @@ pub fn arena_size(a: &ArenaConfig) -> Result<(), ConfigError> {
     range("arena.scale", a.scale, 0.1, 100.0, true)
 }
 
-/// `[communication]`.
-pub fn communication(c: &CommunicationConfig) -> Result<(), ConfigError> {
+/// `[communication]`, for a swarm of `robots`: local exchange names each robot heard in
+/// an observation's [`Radio`], which holds [`Radio::CAPACITY`] of them.
+pub fn communication(c: &CommunicationConfig, robots: u32) -> Result<(), ConfigError> {
+    if c.exchange == Exchange::Local && robots > Radio::CAPACITY {
+        return Err(ConfigError::new(
+            "trial.robots",
+            format!(
+                "an integer in [1, {}] under communication.exchange = \"local\" (a radio names at most {} robots; global exchange goes to {MAX_ROBOTS})",
+                Radio::CAPACITY,
+                Radio::CAPACITY
+            ),
+            robots,
+        ));
+    }
     range("communication.range_m", c.range_m, 0.0, 100_000.0, false)
 }
 

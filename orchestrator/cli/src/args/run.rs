@@ -29,7 +29,8 @@ pub struct RunArgs {
     /// trial.duration_s, --robots its trial.robots, and so on.
     #[arg(long, value_name = "FILE.toml")]
     pub config: Option<PathBuf>,
-    /// Number of robots N [default: 10].
+    /// Number of robots N, in [1, 10000]: at most 1000 over --transport ipc (a process per
+    /// robot), at most 1024 under --exchange local [default: 10].
     #[arg(long, value_name = "N", allow_hyphen_values = true, value_parser = int_in(1u32, MAX_ROBOTS, "trial.robots"))]
     pub robots: Option<u32>,
     /// Foraging algorithm [default: gpf].

@@ -2,9 +2,9 @@
 
 use std::path::PathBuf;
 
+use swarm_orchestrator::transport::MAX_IPC_ROBOTS;
 use swarm_orchestrator::Transport;
 use swarm_protocol::scenario::Suppression;
-use swarm_protocol::scenario::MAX_ROBOTS;
 use swarm_protocol::Exchange;
 
 use super::num::{int_in, seconds, seeds_from_one};
@@ -16,7 +16,7 @@ const MAX_SEEDS: u64 = 1000;
 #[derive(Debug, clap::Args)]
 pub struct BenchArgs {
     /// Swarm sizes, comma-separated (each in [1, 1000]).
-    #[arg(long, value_delimiter = ',', default_values_t = [5u32, 10, 20, 50, 100], allow_hyphen_values = true, value_parser = int_in(1u32, MAX_ROBOTS, ""))]
+    #[arg(long, value_delimiter = ',', default_values_t = [5u32, 10, 20, 50, 100], allow_hyphen_values = true, value_parser = int_in(1u32, MAX_IPC_ROBOTS, ""))]
     pub robots: Vec<u32>,
     /// Simulated seconds per trial, in (0, 86400].
     #[arg(long, default_value_t = 60.0, allow_hyphen_values = true, value_parser = seconds)]
@@ -30,7 +30,7 @@ pub struct BenchArgs {
 #[derive(Debug, clap::Args)]
 pub struct ScaleArgs {
     /// Swarm sizes of the grid, comma-separated (each in [1, 1000]).
-    #[arg(long, value_delimiter = ',', default_values_t = [5u32, 10, 20, 50, 100, 200], allow_hyphen_values = true, value_parser = int_in(1u32, MAX_ROBOTS, ""))]
+    #[arg(long, value_delimiter = ',', default_values_t = [5u32, 10, 20, 50, 100, 200], allow_hyphen_values = true, value_parser = int_in(1u32, MAX_IPC_ROBOTS, ""))]
     pub robots: Vec<u32>,
     /// Transports of the grid, comma-separated (the study compares them) [default:
     /// ipc,inproc].
@@ -50,10 +50,10 @@ pub struct ScaleArgs {
     pub duration: f64,
     /// Keep this many robots per paper-sized (10 m x 10 m) arena: the arena of N robots is
     /// scaled by sqrt(N / D) (arena.scale). 0: the paper's arena at every size. In [0, 1000].
-    #[arg(long, value_name = "D", default_value_t = 10, allow_hyphen_values = true, value_parser = int_in(0u32, MAX_ROBOTS, ""))]
+    #[arg(long, value_name = "D", default_value_t = 10, allow_hyphen_values = true, value_parser = int_in(0u32, MAX_IPC_ROBOTS, ""))]
     pub density_robots: u32,
     /// Swarm sizes of the trade-off study (degrading swarms, AAPD, T_P), comma-separated.
-    #[arg(long, value_delimiter = ',', default_values_t = [10u32, 20, 50], allow_hyphen_values = true, value_parser = int_in(1u32, MAX_ROBOTS, ""))]
+    #[arg(long, value_delimiter = ',', default_values_t = [10u32, 20, 50], allow_hyphen_values = true, value_parser = int_in(1u32, MAX_IPC_ROBOTS, ""))]
     pub trade_off_robots: Vec<u32>,
     /// Seeds of the trade-off study, 1..=S, S in [1, 1000] [default: 1..=6].
     #[arg(long, value_name = "1..=S", default_value_t = 6, hide_default_value = true, allow_hyphen_values = true, value_parser = seeds_from_one(MAX_SEEDS))]

@@ -86,6 +86,14 @@ pub fn run(args: &RunArgs, g: Globals) -> Result<(), CliError> {
         }
     };
     let transport = transport_of(args, g)?;
+    if scenario.trial.robots > transport.max_robots() {
+        return Err(CliError::Input(format!(
+            "invalid value for `trial.robots` (--robots): got {}; accepted: an integer in [1, {}] over --transport {transport} (up to {} with --transport inproc)",
+            scenario.trial.robots,
+            transport.max_robots(),
+            Transport::Inproc.max_robots()
+        )));
+    }
     let options = RunOptions {
         transport,
         ipc: swarm_orchestrator::ipc::IpcOptions {
