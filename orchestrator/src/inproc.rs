@@ -131,8 +131,9 @@ impl<C: Controller> Simulation<C> {
         // the ticks the detector updates at: a whole period and a full window behind
         let timed = self.updates.is_some_and(|(every, len)| t > 0 && t.is_multiple_of(every) && t >= len);
         let observations = self.world.observations();
-        self.others_heard.push(observations.iter().map(|o| o.radio.count.saturating_sub(1) as u64).sum());
+        let mut others_heard = 0;
         for (host, obs) in self.hosts.iter_mut().zip(observations) {
+            others_heard += obs.radio.count.saturating_sub(1) as u64;
             let clock = timed.then(Instant::now);
             let reply = host.tick(obs, &self.beacons_prev, &self.windows_prev);
             if let Some(c) = clock {
@@ -145,6 +146,7 @@ impl<C: Controller> Simulation<C> {
                 self.windows_next.push(*w);
             }
         }
+        self.others_heard.push(others_heard);
         std::mem::swap(&mut self.beacons_prev, &mut self.beacons_next);
         std::mem::swap(&mut self.windows_prev, &mut self.windows_next);
         self.world.step(&self.commands);

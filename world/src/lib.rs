@@ -14,6 +14,7 @@
 //! - [`grid`]: a uniform grid of cells, the bodies near a place (sensing, collisions, radio);
 //! - [`collision`]: discs against walls and each other, with sliding contact;
 //! - [`sensing`]: what a 360 degree range sensor with line of sight reports;
+//! - [`nearest`]: which of its readings an observation keeps (the nearest, ties in scan order);
 //! - [`noise`]: sensing and odometry noise on the readings an agent sees;
 //! - [`radio`]: who hears whom (the window-exchange policy);
 //! - [`resolution`]: detections, the ideal detector, `T_P` and `T_R`;
@@ -47,6 +48,7 @@ pub mod error;
 pub mod grid;
 pub mod intake;
 pub mod invariants;
+pub mod nearest;
 pub mod noise;
 pub mod power;
 pub mod radio;

@@ -44,9 +44,6 @@ pub fn mark_heard(
     medium: &mut Medium,
 ) {
     let n = observations.len();
-    for obs in observations.iter_mut() {
-        obs.radio = Radio::default();
-    }
     match exchange {
         Exchange::Global => {
             let mut all = Radio { everyone: 1, ..Radio::default() };
@@ -59,6 +56,9 @@ pub fn mark_heard(
             }
         }
         Exchange::Local => {
+            for obs in observations.iter_mut() {
+                obs.radio = Radio::default();
+            }
             let most = Radio::CAPACITY;
             assert!(n as u32 <= most, "local exchange over {n} robots: a radio names {most}");
             let in_arena = (0..n).filter_map(|i| position(i).map(|p| (i, p)));

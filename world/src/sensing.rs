@@ -3,15 +3,16 @@
 //! Instead of casting rays, the sensor is computed exactly from closest points: for every
 //! wall box and every other robot within the degraded range `r = r_max sqrt(d_S)`, the
 //! closest point of its surface, as the shortest return of a dense laser scan would give
-//! it. That costs one point projection per box and one distance per robot pair, where a
-//! 36-ray scan costs 36 ray casts against everything (see docs/spec/READING.md: the benchmark
-//! rules that out).
+//! it. That costs one point projection per box and one distance per nearby robot (the
+//! world's [`crate::grid::Grid`] hands over the candidates), where a 36-ray scan costs 36
+//! ray casts against everything (see docs/spec/READING.md: the benchmark rules that out).
 
 use nalgebra::Point2;
-use swarm_protocol::message::{NestReading, ObstacleReading, RobotReading};
+use swarm_protocol::message::{NestReading, ObstacleReading};
 use swarm_protocol::{Observation, RobotId, NEST_COUNT};
 
 use crate::arena::Arena;
+use crate::nearest::{keep_obstacles, keep_robots, key, sort_hits, Found, Hit};
 
 /// The paper's sensing-range equation, `r = r_max sqrt(d_S)`.
 ///
@@ -33,43 +34,6 @@ pub struct Seen {
     pub slot: Option<RobotId>,
 }
 
-/// A body within reach and in line of sight.
-#[derive(Clone, Copy, Debug)]
-struct Hit {
-    /// The body's index.
-    j: usize,
-    /// Centre to centre, m.
-    d: f64,
-    direction: [f64; 2],
-    slot: Option<RobotId>,
-}
-
-/// Sorts `keys` by insertion: linear on keys nearly in order.
-fn insertion_sort(keys: &mut [u128]) {
-    for i in 1..keys.len() {
-        let k = keys[i];
-        let mut at = i;
-        while at > 0 && keys[at - 1] > k {
-            keys[at] = keys[at - 1];
-            at -= 1;
-        }
-        keys[at] = k;
-    }
-}
-
-/// A sort key of a distance, a rank and a position: the distance first (never NaN nor
-/// negative, nor -0: a square root, or clamped with `max(0.0)`, so its bits order as its
-/// value does), ties by rank (the order a scan meets the readings: walls by index, then
-/// bodies by index), the position to find the reading again.
-fn key(distance: f64, rank: usize, at: usize) -> u128 {
-    (u128::from(distance.to_bits()) << 64) | ((rank as u128) << 32) | at as u128
-}
-
-/// The position a [`key`] carries.
-fn position(key: u128) -> usize {
-    (key & u128::from(u32::MAX)) as usize
-}
-
 /// The bodies around the sensing one.
 #[derive(Clone, Copy, Debug)]
 pub struct Around<'a> {
@@ -81,28 +45,6 @@ pub struct Around<'a> {
     pub near: &'a [u32],
     /// The sensing body's index.
     pub me: usize,
-}
-
-/// What [`sense`] finds before it keeps the nearest, kept between calls to avoid
-/// allocating.
-///
-/// The readings it keeps are what a scan of the walls, then of every body by index, would
-/// leave by inserting each one after the equally near ones into arrays of capacity
-/// [`swarm_protocol::MAX_OBSTACLES`] and [`swarm_protocol::MAX_SENSED_ROBOTS`]: the
-/// nearest, ties in scan order. So the candidates' order does not matter.
-#[derive(Clone, Debug, Default)]
-pub struct Found {
-    /// The walls within range, by (distance, index).
-    walls: Vec<(ObstacleReading, u128)>,
-    /// The candidates within reach: index and offset.
-    within: Vec<(usize, [f64; 3])>,
-    hits: Vec<Hit>,
-    /// The hits by (centre distance, index).
-    by_distance: Vec<u128>,
-    /// Scratch of the first sort of the hits.
-    coarse: Vec<u64>,
-    /// The hits as obstacles, by (surface distance, index).
-    obstacles: Vec<u128>,
 }
 
 /// How far a body senses, m.
@@ -138,52 +80,6 @@ pub fn sense(
     keep_robots(found, ranges.bodies, obs);
     keep_obstacles(found, radius, obs);
     sense_nests(arena, &frame, ranges.nests, obs);
-}
-
-/// The nearest robots of the hits (live, centre within `range`), nearest first, ties by
-/// index.
-fn keep_robots(found: &Found, range: f64, obs: &mut Observation) {
-    let mut n = 0;
-    let hits = found.by_distance.iter().map(|&k| found.hits[position(k)]);
-    for (hit, id) in hits.filter_map(|h| h.slot.filter(|_| h.d <= range).map(|id| (h, id))) {
-        if n == obs.robots.len() {
-            break;
-        }
-        obs.robots[n] = RobotReading { id, _pad: 0, distance: hit.d, direction: hit.direction };
-        n += 1;
-    }
-    obs.robot_count = n as u32;
-}
-
-/// The nearest obstacles of the walls and the hits (surface distance), ties walls first
-/// by index, then bodies by index.
-fn keep_obstacles(found: &mut Found, radius: f64, obs: &mut Observation) {
-    // The surface distance never decreases along the centre distance; equal ones (a
-    // rounding, or contacts clamped to 0) are put in index order by the insertion sort.
-    let walls = found.walls.len();
-    found.obstacles.clear();
-    found.obstacles.extend(found.by_distance.iter().map(|&k| {
-        let at = position(k);
-        key((found.hits[at].d - 2.0 * radius).max(0.0), (k >> 32) as u32 as usize + walls, at)
-    }));
-    insertion_sort(&mut found.obstacles);
-    let body = |k: u128| {
-        let hit = &found.hits[position(k)];
-        ObstacleReading { distance: f64::from_bits((k >> 64) as u64), direction: hit.direction }
-    };
-    let (mut w, mut b, mut n) = (found.walls.iter().peekable(), found.obstacles.iter().peekable(), 0);
-    while n < obs.obstacles.len() {
-        let reading = match (w.peek(), b.peek()) {
-            (Some(wall), Some(&&k)) if wall.1 <= k => w.next().map(|x| x.0),
-            (_, Some(&&k)) => b.next().map(|_| body(k)),
-            (Some(_), None) => w.next().map(|x| x.0),
-            (None, None) => None,
-        };
-        let Some(reading) = reading else { break };
-        obs.obstacles[n] = reading;
-        n += 1;
-    }
-    obs.obstacle_count = n as u32;
 }
 
 /// The sensing robot's centre and heading.
@@ -258,39 +154,7 @@ fn sense_robots(
         let d = d2.sqrt();
         found.hits.push(Hit { j, d, direction: frame.direction(dx, dy, d), slot: other.slot });
     }
-    sort_hits(found);
-}
-
-/// Bits of a [`Hit`]'s distance a first sort gives up to carry its position.
-const POSITION_BITS: u32 = 12;
-
-/// Fills `found.by_distance` with the hits' keys, by (centre distance, index): a sort of
-/// one word per hit (the distance's bits but the last [`POSITION_BITS`], which carry the
-/// position), then the rare runs of distances equal in the bits kept sorted exactly.
-fn sort_hits(found: &mut Found) {
-    let hits = &found.hits;
-    let keys = &mut found.by_distance;
-    keys.clear();
-    if hits.len() >= 1 << POSITION_BITS {
-        keys.extend(hits.iter().enumerate().map(|(at, h)| key(h.d, h.j, at)));
-        keys.sort_unstable();
-        return;
-    }
-    let low = (1u64 << POSITION_BITS) - 1;
-    let coarse = &mut found.coarse;
-    coarse.clear();
-    coarse.extend(hits.iter().enumerate().map(|(at, h)| (h.d.to_bits() & !low) | at as u64));
-    coarse.sort_unstable();
-    let mut run = 0;
-    for (i, &c) in coarse.iter().enumerate() {
-        let at = (c & low) as usize;
-        keys.push(key(hits[at].d, hits[at].j, at));
-        if i > 0 && c & !low != coarse[i - 1] & !low {
-            insertion_sort(&mut keys[run..i]);
-            run = i;
-        }
-    }
-    insertion_sort(&mut keys[run..]);
+    sort_hits(found, reach);
 }
 
 /// Each nest whose edge is within `range` with line of sight to its nearest point. An
@@ -337,6 +201,7 @@ fn sense_nests(arena: &Arena, frame: &Frame, range: f64, obs: &mut Observation) 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use swarm_protocol::message::RobotReading;
     use swarm_protocol::scenario::ArenaKind;
     use swarm_protocol::Scenario;
 
@@ -355,13 +220,6 @@ mod tests {
         assert!((sensing_range(4.0, 0.63) - 3.174_901).abs() < 1e-6);
         assert!((sensing_range(4.0, 0.5) - 2.828_427).abs() < 1e-6);
         assert_eq!(sensing_range(4.0, 0.0), 0.0);
-    }
-
-    #[test]
-    fn keys_order_by_distance_then_rank() {
-        let mut keys = vec![key(1.0, 3, 0), key(0.5, 9, 1), key(1.0, 2, 2), key(0.0, 7, 3), key(4.0, 0, 4)];
-        insertion_sort(&mut keys);
-        assert_eq!(keys.iter().map(|&k| position(k)).collect::<Vec<_>>(), [3, 1, 2, 0, 4]);
     }
 
     #[test]

@@ -64,7 +64,7 @@ pub struct World {
     /// The candidates of one grid query.
     near: Vec<u32>,
     /// What one body's sensor found, before the nearest are kept.
-    found: sensing::Found,
+    found: crate::nearest::Found,
     /// The radio's own grid (slots, under local exchange).
     medium: radio::Medium,
     /// `[noise]`, or `None` when every sigma is 0.
@@ -115,7 +115,7 @@ impl World {
             seen: Vec::with_capacity(n as usize),
             grid: Grid::default(),
             near: Vec::new(),
-            found: sensing::Found::default(),
+            found: crate::nearest::Found::default(),
             medium: radio::Medium::default(),
             noise: SensorNoise::new(scenario.noise, seed, n),
         };

@@ -85,15 +85,7 @@ pub fn run(args: &RunArgs, g: Globals) -> Result<(), CliError> {
             print!("{text}");
         }
     };
-    let transport = transport_of(args, g)?;
-    if scenario.trial.robots > transport.max_robots() {
-        return Err(CliError::Input(format!(
-            "invalid value for `trial.robots` (--robots): got {}; accepted: an integer in [1, {}] over --transport {transport} (up to {} with --transport inproc)",
-            scenario.trial.robots,
-            transport.max_robots(),
-            Transport::Inproc.max_robots()
-        )));
-    }
+    let transport = transport_of(args, g, scenario.trial.robots)?;
     let options = RunOptions {
         transport,
         ipc: swarm_orchestrator::ipc::IpcOptions {
@@ -148,11 +140,12 @@ pub fn run(args: &RunArgs, g: Globals) -> Result<(), CliError> {
     Ok(())
 }
 
-/// The transport of a run: `--transport`, else ipc; a recording reads the world every
-/// tick, which lives in this process only in-process, so `--record` runs inproc (saying so)
-/// and refuses an explicit ipc.
-fn transport_of(args: &RunArgs, g: Globals) -> Result<Transport, CliError> {
-    Ok(match (args.transport, &args.record) {
+/// The transport of a run of `robots`: `--transport`, else ipc; a recording reads the
+/// world every tick, which lives in this process only in-process, so `--record` runs
+/// inproc (saying so) and refuses an explicit ipc. A transport refuses more robots than
+/// it runs ([`Transport::max_robots`]).
+fn transport_of(args: &RunArgs, g: Globals, robots: u32) -> Result<Transport, CliError> {
+    let transport = match (args.transport, &args.record) {
         (Some(Transport::Ipc), Some(_)) => return Err(CliError::Input(
             "--record needs --transport inproc: the recorder reads the world every tick, in this process \
                  (the results are the same as over ipc)"
@@ -166,7 +159,15 @@ fn transport_of(args: &RunArgs, g: Globals) -> Result<Transport, CliError> {
             Transport::Inproc
         }
         (None, None) => Transport::Ipc,
-    })
+    };
+    if robots > transport.max_robots() {
+        return Err(CliError::Input(format!(
+            "invalid value for `trial.robots` (--robots): got {robots}; accepted: an integer in [1, {}] over --transport {transport} (up to {} with --transport inproc)",
+            transport.max_robots(),
+            Transport::Inproc.max_robots()
+        )));
+    }
+    Ok(transport)
 }
 
 /// An in-process run, stepped here so that a recording reads the world after every tick

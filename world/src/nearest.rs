@@ -1,0 +1,149 @@
+//! Which of a sensor's readings an observation keeps: the nearest, as many as it holds
+//! ([`swarm_protocol::MAX_OBSTACLES`], [`swarm_protocol::MAX_SENSED_ROBOTS`]), ties in the
+//! order a scan of the walls by index, then of every body by index, meets them. That is
+//! what inserting each reading in scan order after the equally near ones leaves, so the
+//! order in which a grid hands the candidates over does not matter.
+
+use swarm_protocol::message::{ObstacleReading, RobotReading};
+use swarm_protocol::{Observation, RobotId};
+
+/// A body within reach and in line of sight.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Hit {
+    /// The body's index.
+    pub(crate) j: usize,
+    /// Centre to centre, m.
+    pub(crate) d: f64,
+    /// Toward it, in the sensing robot's frame.
+    pub(crate) direction: [f64; 2],
+    /// Its slot, if it is a live robot.
+    pub(crate) slot: Option<RobotId>,
+}
+
+/// Sorts `keys` by insertion: linear on keys nearly in order.
+fn insertion_sort(keys: &mut [u128]) {
+    for i in 1..keys.len() {
+        let k = keys[i];
+        let mut at = i;
+        while at > 0 && keys[at - 1] > k {
+            keys[at] = keys[at - 1];
+            at -= 1;
+        }
+        keys[at] = k;
+    }
+}
+
+/// A sort key of a distance, a rank and a position: the distance first (never NaN nor
+/// negative, nor -0: a square root, or clamped with `max(0.0)`, so its bits order as its
+/// value does), ties by rank (the order a scan meets the readings: walls by index, then
+/// bodies by index), the position to find the reading again (both below 2^32).
+pub(crate) fn key(distance: f64, rank: usize, at: usize) -> u128 {
+    (u128::from(distance.to_bits()) << 64) | ((rank as u128) << 32) | at as u128
+}
+
+/// The position a [`key`] carries.
+fn position(key: u128) -> usize {
+    (key & u128::from(u32::MAX)) as usize
+}
+
+/// What [`crate::sensing::sense`] found around one body, before the nearest are kept;
+/// kept from call to call to avoid allocating.
+#[derive(Clone, Debug, Default)]
+pub struct Found {
+    /// The walls within range, by (distance, index).
+    pub(crate) walls: Vec<(ObstacleReading, u128)>,
+    /// The candidates within reach: index and offset.
+    pub(crate) within: Vec<(usize, [f64; 3])>,
+    /// The bodies within reach and in line of sight.
+    pub(crate) hits: Vec<Hit>,
+    /// The hits by (centre distance, index).
+    pub(crate) by_distance: Vec<u128>,
+    /// The hits as obstacles, by (surface distance, index).
+    obstacles: Vec<u128>,
+}
+
+/// The nearest robots of the hits (live, centre within `range`), nearest first, ties by
+/// index.
+pub(crate) fn keep_robots(found: &Found, range: f64, obs: &mut Observation) {
+    let mut n = 0;
+    let hits = found.by_distance.iter().map(|&k| found.hits[position(k)]);
+    for (hit, id) in hits.filter_map(|h| h.slot.filter(|_| h.d <= range).map(|id| (h, id))) {
+        if n == obs.robots.len() {
+            break;
+        }
+        obs.robots[n] = RobotReading { id, _pad: 0, distance: hit.d, direction: hit.direction };
+        n += 1;
+    }
+    obs.robot_count = n as u32;
+}
+
+/// The nearest obstacles of the walls and the hits (surface distance), ties walls first
+/// by index, then bodies by index.
+pub(crate) fn keep_obstacles(found: &mut Found, radius: f64, obs: &mut Observation) {
+    // The surface distance never decreases along the centre distance; equal ones (a
+    // rounding, or contacts clamped to 0) are put in index order by the insertion sort.
+    let walls = found.walls.len();
+    found.obstacles.clear();
+    found.obstacles.extend(found.by_distance.iter().map(|&k| {
+        let at = position(k);
+        key((found.hits[at].d - 2.0 * radius).max(0.0), (k >> 32) as u32 as usize + walls, at)
+    }));
+    insertion_sort(&mut found.obstacles);
+    let body = |k: u128| {
+        let hit = &found.hits[position(k)];
+        ObstacleReading { distance: f64::from_bits((k >> 64) as u64), direction: hit.direction }
+    };
+    let (mut w, mut b, mut n) = (found.walls.iter().peekable(), found.obstacles.iter().peekable(), 0);
+    while n < obs.obstacles.len() {
+        let reading = match (w.peek(), b.peek()) {
+            (Some(wall), Some(&&k)) if wall.1 <= k => w.next().map(|x| x.0),
+            (_, Some(&&k)) => b.next().map(|_| body(k)),
+            (Some(_), None) => w.next().map(|x| x.0),
+            (None, None) => None,
+        };
+        let Some(reading) = reading else { break };
+        obs.obstacles[n] = reading;
+        n += 1;
+    }
+    obs.obstacle_count = n as u32;
+}
+
+/// Distance classes of the first pass of [`sort_hits`].
+const CLASSES: usize = 64;
+
+/// Fills `found.by_distance` with the hits' keys, by (centre distance, index): placed by
+/// distance class (a monotone function of the distance, so classes never disagree with
+/// the order), then sorted by insertion, which only has the few keys within each class
+/// to move.
+pub(crate) fn sort_hits(found: &mut Found, reach: f64) {
+    let scale = CLASSES as f64 / reach;
+    let class = |d: f64| ((d * scale) as usize).min(CLASSES - 1);
+    let mut starts = [0u32; CLASSES + 1];
+    for h in &found.hits {
+        starts[class(h.d) + 1] += 1;
+    }
+    for c in 0..CLASSES {
+        starts[c + 1] += starts[c];
+    }
+    let keys = &mut found.by_distance;
+    keys.clear();
+    keys.resize(found.hits.len(), 0);
+    for (at, h) in found.hits.iter().enumerate() {
+        let c = class(h.d);
+        keys[starts[c] as usize] = key(h.d, h.j, at);
+        starts[c] += 1;
+    }
+    insertion_sort(keys);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn keys_order_by_distance_then_rank() {
+        let mut keys = vec![key(1.0, 3, 0), key(0.5, 9, 1), key(1.0, 2, 2), key(0.0, 7, 3), key(4.0, 0, 4)];
+        insertion_sort(&mut keys);
+        assert_eq!(keys.iter().map(|&k| position(k)).collect::<Vec<_>>(), [3, 1, 2, 0, 4]);
+    }
+}
