@@ -82,12 +82,17 @@ pub(crate) fn keep_robots(found: &Found, range: f64, obs: &mut Observation) {
 pub(crate) fn keep_obstacles(found: &mut Found, radius: f64, obs: &mut Observation) {
     // The surface distance never decreases along the centre distance; equal ones (a
     // rounding, or contacts clamped to 0) are put in index order by the insertion sort.
-    let walls = found.walls.len();
+    // Only the first that fit can be kept, with those as near as the last of them.
+    let (walls, fit) = (found.walls.len(), obs.obstacles.len());
     found.obstacles.clear();
-    found.obstacles.extend(found.by_distance.iter().map(|&k| {
+    for &k in &found.by_distance {
         let at = position(k);
-        key((found.hits[at].d - 2.0 * radius).max(0.0), (k >> 32) as u32 as usize + walls, at)
-    }));
+        let distance = (found.hits[at].d - 2.0 * radius).max(0.0);
+        if found.obstacles.len() >= fit && distance.to_bits() != (found.obstacles[fit - 1] >> 64) as u64 {
+            break;
+        }
+        found.obstacles.push(key(distance, (k >> 32) as u32 as usize + walls, at));
+    }
     insertion_sort(&mut found.obstacles);
     let body = |k: u128| {
         let hit = &found.hits[position(k)];
@@ -109,15 +114,17 @@ pub(crate) fn keep_obstacles(found: &mut Found, radius: f64, obs: &mut Observati
 }
 
 /// Distance classes of the first pass of [`sort_hits`].
-const CLASSES: usize = 64;
+const CLASSES: usize = 32;
 
 /// Fills `found.by_distance` with the hits' keys, by (centre distance, index): placed by
 /// distance class (a monotone function of the distance, so classes never disagree with
 /// the order), then sorted by insertion, which only has the few keys within each class
 /// to move.
 pub(crate) fn sort_hits(found: &mut Found, reach: f64) {
-    let scale = CLASSES as f64 / reach;
-    let class = |d: f64| ((d * scale) as usize).min(CLASSES - 1);
+    let (scale, top) = (CLASSES as f64 / reach, (CLASSES - 1) as f64);
+    // Clamped as a float, converted to u32 (which saturates in a few instructions; to
+    // usize it takes dozens).
+    let class = |d: f64| (d * scale).min(top) as u32 as usize;
     let mut starts = [0u32; CLASSES + 1];
     for h in &found.hits {
         starts[class(h.d) + 1] += 1;

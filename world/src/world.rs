@@ -227,7 +227,8 @@ impl World {
     fn drive_all(&mut self) {
         self.positions.clear();
         self.positions.extend(self.bodies.iter().map(Body::solid_pos));
-        bin(&mut self.grid, &self.arena, self.r_max + self.radius, self.positions.iter().copied());
+        // A move meets the discs within 2 r plus its step: cells of a few robots.
+        bin(&mut self.grid, &self.arena, 4.0 * self.radius, self.positions.iter().copied());
         // How far the bodies moved so far this tick: the grid is that stale.
         let mut drift = 0.0f64;
         for slot in 0..self.slot_body.len() {
@@ -337,6 +338,7 @@ impl World {
     fn observe(&mut self) {
         self.seen.clear();
         self.seen.extend(self.bodies.iter().map(|b| Seen { pos: b.solid_pos(), slot: b.slot }));
+        // Cells as wide as the longest sensing reach: a query spans 3 x 3 of them.
         bin(&mut self.grid, &self.arena, self.r_max + self.radius, self.seen.iter().map(|s| s.pos));
         for slot in 0..self.slot_body.len() {
             let b = self.slot_body[slot];
@@ -394,9 +396,8 @@ impl World {
     }
 }
 
-/// Bins every body's centre into `grid` in cells of at least `cell` (the longest sensing
-/// reach), those out of the arena too: they meet each other in the corner cell, as a scan
-/// of every body would.
+/// Bins every body's centre into `grid` in cells of at least `cell`, those out of the
+/// arena too: they meet each other in the corner cell, as a scan of every body would.
 fn bin(grid: &mut Grid, arena: &Arena, cell: f64, centres: impl Iterator<Item = Point2<f64>>) {
     grid.rebuild([0.0, 0.0, arena.width, arena.height], cell, centres.enumerate());
 }
