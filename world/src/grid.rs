@@ -29,7 +29,7 @@ const PAD: f64 = 1e-6;
 /// few robots gets coarser cells instead of a huge table.
 const CELLS_PER_POINT: usize = 4;
 /// Cells a grid of few points may still have.
-const MIN_CELLS: usize = 1024;
+const MIN_CELLS: usize = 64;
 
 /// Points binned into square cells: each cell's points in ascending index order.
 #[derive(Clone, Debug, Default)]

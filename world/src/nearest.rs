@@ -20,7 +20,7 @@ pub(crate) struct Hit {
     pub(crate) slot: Option<RobotId>,
 }
 
-/// Sorts `keys` by insertion: linear on keys nearly in order.
+/// Sorts `keys` by insertion: linear on keys nearly in order (a few ties to reorder).
 fn insertion_sort(keys: &mut [u128]) {
     for i in 1..keys.len() {
         let k = keys[i];
@@ -113,34 +113,12 @@ pub(crate) fn keep_obstacles(found: &mut Found, radius: f64, obs: &mut Observati
     obs.obstacle_count = n as u32;
 }
 
-/// Distance classes of the first pass of [`sort_hits`].
-const CLASSES: usize = 32;
-
-/// Fills `found.by_distance` with the hits' keys, by (centre distance, index): placed by
-/// distance class (a monotone function of the distance, so classes never disagree with
-/// the order), then sorted by insertion, which only has the few keys within each class
-/// to move.
-pub(crate) fn sort_hits(found: &mut Found, reach: f64) {
-    let (scale, top) = (CLASSES as f64 / reach, (CLASSES - 1) as f64);
-    // Clamped as a float, converted to u32 (which saturates in a few instructions; to
-    // usize it takes dozens).
-    let class = |d: f64| (d * scale).min(top) as u32 as usize;
-    let mut starts = [0u32; CLASSES + 1];
-    for h in &found.hits {
-        starts[class(h.d) + 1] += 1;
-    }
-    for c in 0..CLASSES {
-        starts[c + 1] += starts[c];
-    }
+/// Fills `found.by_distance` with the hits' keys, by (centre distance, index).
+pub(crate) fn sort_hits(found: &mut Found) {
     let keys = &mut found.by_distance;
     keys.clear();
-    keys.resize(found.hits.len(), 0);
-    for (at, h) in found.hits.iter().enumerate() {
-        let c = class(h.d);
-        keys[starts[c] as usize] = key(h.d, h.j, at);
-        starts[c] += 1;
-    }
-    insertion_sort(keys);
+    keys.extend(found.hits.iter().enumerate().map(|(at, h)| key(h.d, h.j, at)));
+    keys.sort_unstable();
 }
 
 #[cfg(test)]

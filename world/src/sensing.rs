@@ -154,7 +154,7 @@ fn sense_robots(
         let d = d2.sqrt();
         found.hits.push(Hit { j, d, direction: frame.direction(dx, dy, d), slot: other.slot });
     }
-    sort_hits(found, reach);
+    sort_hits(found);
 }
 
 /// Each nest whose edge is within `range` with line of sight to its nearest point. An
