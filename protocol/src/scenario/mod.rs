@@ -276,7 +276,12 @@ mod tests {
     fn errors_name_the_field_and_range() {
         let e = Scenario::from_toml_str("[trial]\nrobots = 0").unwrap_err();
         assert_eq!(e.field, "trial.robots");
-        assert!(e.accepted.contains("[1, 1000]"));
+        assert!(e.accepted.contains("[1, 10000]"));
+        let local = "[trial]\nrobots = 1025\n[arena]\nscale = 4.0\n[communication]\nexchange = \"local\"";
+        let e = Scenario::from_toml_str(local).unwrap_err();
+        assert_eq!(e.field, "trial.robots");
+        assert!(e.accepted.contains("[1, 1024] under communication.exchange = \"local\""), "{e}");
+        assert!(Scenario::from_toml_str(&local.replace("1025", "1024")).is_ok());
         let e = Scenario::from_toml_str("[trial]\nduration_s = -5.0").unwrap_err();
         assert_eq!(e.field, "trial.duration_s");
         let e = Scenario::from_toml_str("[degradation]\nfaults = { kind = \"motor\", share = 0.2, p = 1.5 }")
