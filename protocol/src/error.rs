@@ -40,7 +40,7 @@ impl fmt::Display for Location {
 pub struct ConfigError {
     /// Dotted path of the field, e.g. `degradation.faults.p`.
     pub field: String,
-    /// What the field accepts, e.g. `an integer in [1, 1000]`.
+    /// What the field accepts, e.g. `an integer in [1, 10000]`.
     pub accepted: String,
     /// What was given, as the user wrote it (or a parser's description).
     pub got: String,
