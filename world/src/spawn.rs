@@ -13,6 +13,7 @@ use crate::arena::Arena;
 use crate::body::{Body, BodyState, Fresh, NOWHERE};
 use crate::collision;
 use crate::error::WorldError;
+use crate::grid::Grid;
 
 /// Smallest gap left between robots placed in the base at the start, m.
 const SPAWN_GAP: f64 = 0.05;
@@ -98,13 +99,21 @@ impl Spawner {
         let cols = ((base.x1 - base.x0 - 2.0 * r) / cell).floor().max(1.0) as usize;
         let rows = ((base.y1 - base.y0 - 2.0 * r) / cell).floor().max(1.0) as usize;
         let solid: Vec<Point2<f64>> = bodies.iter().map(Body::solid_pos).collect();
+        // A spot is clear of the bodies within twice the padded radius: those of a grid's
+        // cells around it.
+        let reach = 2.0 * (r + SPAWN_MARGIN);
+        let mut grid = Grid::default();
+        grid.rebuild([base.x0, base.y0, base.x1, base.y1], reach, solid.iter().copied().enumerate());
+        let mut near = Vec::new();
         let start = self.rng.random_range(0..cols * rows);
         let spot = (0..cols * rows).map(|i| (start + i) % (cols * rows)).find_map(|i| {
             let p = Point2::new(
                 base.x0 + (r + cell * ((i % cols) as f64 + 0.5)),
                 base.y0 + (r + cell * ((i / cols) as f64 + 0.5)),
             );
-            collision::is_clear(arena, &solid, 0..solid.len(), b, r + SPAWN_MARGIN, &p).then_some(p)
+            grid.near(p, reach, &mut near);
+            let near = near.iter().map(|&j| j as usize);
+            collision::is_clear(arena, &solid, near, b, r + SPAWN_MARGIN, &p).then_some(p)
         });
         if let Some(p) = spot {
             let theta = self.rng.random_range(-std::f64::consts::PI..std::f64::consts::PI);
