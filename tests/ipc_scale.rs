@@ -6,6 +6,7 @@ use swarm_protocol::scenario::{Algorithm, ArenaKind, FaultModel};
 
 #[test]
 fn a_hundred_then_two_hundred_then_a_thousand_agent_processes_complete_a_short_run() {
+    let _alone = exclusive();
     let mut s = scenario(100, Algorithm::Gpf, ArenaKind::Open, FaultModel::None);
     s.trial.duration_s = 10.0;
     let r = ipc_trial(&s, 5);

@@ -218,6 +218,7 @@ fn brief_stops_of_agents_and_of_the_world_leave_the_trial_equal_to_inproc() {
 /// before they can say hello; `kill` is killed once the agent after it exists (the
 /// orchestrator spawns them in order, so it has handed it its scenario by then).
 fn start_with_stopped_agents(n: usize, stop: &[u32], kill: Option<u32>, extra: &[&str]) -> Leash {
+    let _alone = exclusive();
     let robots = n.to_string();
     let mut leash = Leash::of(start(&[&["--robots", &robots, "--duration", "20"], extra].concat()));
     let orchestrator = leash.children[0].id();

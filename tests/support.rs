@@ -95,3 +95,11 @@ pub fn children_of(pid: u32) -> Vec<(u32, Vec<String>)> {
 pub fn exists(pid: u32) -> bool {
     std::path::Path::new(&format!("/proc/{pid}")).exists()
 }
+
+/// Held by a test that starts hundreds of processes and by the tests that race a run's
+/// start-up (stopping an agent before its hello): with a thousand agent processes on the
+/// machine, reading /proc once takes longer than a small run's whole start.
+pub fn exclusive() -> std::sync::MutexGuard<'static, ()> {
+    static LOCK: std::sync::Mutex<()> = std::sync::Mutex::new(());
+    LOCK.lock().unwrap_or_else(|e| e.into_inner())
+}
