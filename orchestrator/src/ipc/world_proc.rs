@@ -369,7 +369,7 @@ impl<'c> WorldProcess<'c> {
 /// detector that sends them).
 fn window_reading_every(s: &swarm_protocol::Scenario) -> u64 {
     match s.detector.kind {
-        DetectorKind::Aapd => (s.detector.update_every_s / s.dt()).round().max(1.0) as u64,
+        DetectorKind::Aapd => s.ticks_in(s.detector.update_every_s).max(1),
         _ => 0,
     }
 }
