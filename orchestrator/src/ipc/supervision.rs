@@ -144,8 +144,11 @@ pub(crate) fn start_up_deadlines(n: usize) -> (Duration, Duration) {
 /// pacing sleep excluded), over the ticks that gave up on nobody. On a loaded machine
 /// every tick is slow, the median with it, and a live agent late by one long time slice
 /// is not taken for dead; the configured timeout stays the floor, so on an idle machine
-/// a stopped or hung agent is found as before. Tick 0 is still start-up (first touches
-/// of every segment): it gets at least `tick0_floor` (the hello phase's stall limit).
+/// a stopped or hung agent is found as before. Ticks 0 and 1 are still start-up (first
+/// touches of every segment at 0; at 1 the agents first read the others' boards and,
+/// under local exchange, open the board of every robot their radio heard, which at
+/// N = 512 and load average 60 outlasted a 2 s timeout for half the agents): they get at
+/// least `tick0_floor` (the hello phase's stall limit).
 /// So do the ticks in which the AAPD detectors read the others' windows (every
 /// `heavy_every` ticks): every agent then matches its repertoire against `N - 1`
 /// windows, the largest work of the run (at N = 200 over two seconds of wall time at
@@ -200,8 +203,8 @@ impl Median {
 pub(crate) const TIMEOUT_TICKS: u32 = 50;
 
 impl AgentTimeout {
-    /// The configured timeout `floor`; at tick 0 and every `heavy_every` ticks (0: no
-    /// heavy ticks) at least `tick0_floor`.
+    /// The configured timeout `floor`; at ticks 0 and 1 and every `heavy_every` ticks (0:
+    /// no heavy ticks) at least `tick0_floor`.
     pub fn new(floor: Duration, tick0_floor: Duration, heavy_every: u64) -> Self {
         Self { floor, tick0_floor, heavy_every, light: Median::default(), heavy: Median::default() }
     }
@@ -230,7 +233,7 @@ impl AgentTimeout {
     /// The timeout for the commands of `tick`.
     pub fn at(&self, tick: u64) -> Duration {
         let adaptive = self.median(tick).map_or(Duration::ZERO, |m| m.saturating_mul(TIMEOUT_TICKS));
-        let first = tick == 0 || self.is_heavy(tick);
+        let first = tick <= 1 || self.is_heavy(tick);
         let floor = if first { self.floor.max(self.tick0_floor) } else { self.floor };
         floor.max(adaptive)
     }
@@ -268,8 +271,7 @@ mod tests {
     fn the_agent_timeout_is_the_larger_of_the_floor_and_fifty_median_ticks() {
         let ms = Duration::from_millis;
         let mut t = AgentTimeout::new(ms(2000), ms(5000), 0);
-        assert_eq!(t.at(0), ms(5000));
-        assert_eq!(t.at(1), ms(2000));
+        assert_eq!((t.at(0), t.at(1), t.at(2)), (ms(5000), ms(5000), ms(2000)), "ticks 0 and 1 start up");
         for l in [1, 300, 2, 3, 250] {
             t.record(1, ms(l));
         }
