@@ -132,6 +132,50 @@ fn under_local_exchange_an_agent_hears_only_robots_within_range() {
     assert_eq!(checked, 360 * 20 * 20);
 }
 
+/// A swarm large enough to be sensed and stepped in pieces over threads
+/// (`swarm_world::parallel`) gives the same results on one, two or three threads (three
+/// cut it at other robots): LPF among corridors with noise, AAPD and local exchange
+/// (windows travel); GPF with the ideal detector and `T_R` (detections, replacements).
+#[test]
+fn a_large_swarm_gives_the_same_results_on_any_number_of_threads() {
+    use swarm_orchestrator::inproc::Simulation;
+    use swarm_protocol::scenario::{DetectorKind, NoiseConfig, ResolutionPolicy};
+    let n = 2 * swarm_world::parallel::PARALLEL_FROM as u32;
+    let faults = FaultModel::All { p_min: 0.05, p_max: 0.3 };
+    let mut windows = scenario(n, Algorithm::Lpf, ArenaKind::Constrained, faults);
+    windows.detector.kind = DetectorKind::Aapd;
+    windows.noise = NoiseConfig::TURTLEBOT3;
+    windows.communication.exchange = swarm_protocol::Exchange::Local;
+    windows.communication.range_m = 5.0;
+    let mut replaced = scenario(n, Algorithm::Gpf, ArenaKind::Open, faults);
+    replaced.detector.kind = DetectorKind::Ideal;
+    for s in [&mut windows, &mut replaced] {
+        s.arena.scale = (f64::from(n) / 10.0).sqrt();
+        s.trial.duration_s = 120.0;
+        s.resolution.policy = ResolutionPolicy::Reactive;
+    }
+    let on = |s: &swarm_protocol::Scenario, threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        pool.install(|| {
+            assert_eq!(swarm_world::parallel::chunk_len(n as usize).is_some(), threads > 1);
+            let mut sim = Simulation::new(s, 4).unwrap();
+            sim.run_to_end();
+            let figures = sim.figures();
+            (sim.finish(), figures.delivered, figures.others_heard)
+        })
+    };
+    let ones = [&windows, &replaced].map(|s| {
+        let one = on(s, 1);
+        for threads in [2, 3] {
+            assert!(one == on(s, threads), "{threads} threads: results differ from one thread's");
+        }
+        one
+    });
+    assert!(ones[0].1.windows > 0, "windows travelled");
+    let r = &ones[1].0.resolution;
+    assert!(r.detections > 0 && r.replacements > 0, "{r:?}");
+}
+
 /// The three scenarios whose results JSON the pinned fingerprint covers: each touches a
 /// different part of the model (AAPD with `T_P`; the ideal detector with `T_R`, LPF in
 /// corridors and sensor noise; local exchange with the `heard` suppression).

@@ -8,16 +8,17 @@
 use swarm_agent::Agent;
 use swarm_protocol::{Beacon, BehaviouralWindow, Command, Observation};
 
-/// What a controller sends after one tick.
+/// What a controller sends after one tick. The window, when there is one, is lent by the
+/// controller (it keeps its window anyway): a reply without one copies no window.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Reply {
+pub struct Reply<'a> {
     /// To the world: how to move and what to do this tick.
     pub command: Command,
     /// To every robot within radio range: this robot's beacon of the tick.
     pub beacon: Beacon,
     /// To every robot within radio range, on the ticks the fault detector publishes one:
     /// this robot's behavioural window.
-    pub window: Option<BehaviouralWindow>,
+    pub window: Option<&'a BehaviouralWindow>,
 }
 
 /// One robot's controller, stepped once per tick by the runtime.
@@ -26,16 +27,17 @@ pub struct Reply {
 /// `t - 1` that reached it (already filtered by its radio of `t - 1`, in robot-id order,
 /// its own included), and answers for tick `t`. A controller must be a pure function of
 /// what it was handed and its own state (seeded from the trial's seed) for the results
-/// to be the same in-process and over ipc.
-pub trait Controller {
+/// to be the same in-process and over ipc. In-process, the controllers of a large swarm
+/// are stepped in parallel (each on its own robot), hence `Send`.
+pub trait Controller: Send {
     /// Answers one tick.
-    fn step(&mut self, obs: &Observation, beacons: &[Beacon], windows: &[BehaviouralWindow]) -> Reply;
+    fn step(&mut self, obs: &Observation, beacons: &[Beacon], windows: &[BehaviouralWindow]) -> Reply<'_>;
 }
 
 impl Controller for Agent {
-    fn step(&mut self, obs: &Observation, beacons: &[Beacon], windows: &[BehaviouralWindow]) -> Reply {
+    fn step(&mut self, obs: &Observation, beacons: &[Beacon], windows: &[BehaviouralWindow]) -> Reply<'_> {
         let out = Agent::step(self, obs, beacons, windows);
-        let window = if out.publishes_window { self.window().copied() } else { None };
+        let window = if out.publishes_window { self.window() } else { None };
         Reply { command: out.command, beacon: out.beacon, window }
     }
 }

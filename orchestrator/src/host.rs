@@ -35,7 +35,12 @@ impl<C: Controller> RobotHost<C> {
     /// One tick: of `beacons` and `windows`, everything sent at `t - 1` in robot-id order
     /// (empty at tick 0), hands the controller what its radio of `t - 1` reached, with
     /// its observation `obs` of `t`, and returns its reply for `t`.
-    pub fn tick(&mut self, obs: &Observation, beacons: &[Beacon], windows: &[BehaviouralWindow]) -> Reply {
+    pub fn tick(
+        &mut self,
+        obs: &Observation,
+        beacons: &[Beacon],
+        windows: &[BehaviouralWindow],
+    ) -> Reply<'_> {
         let bs = heard(&self.radio_prev, beacons, &mut self.beacons_heard);
         let ws = heard(&self.radio_prev, windows, &mut self.windows_heard);
         self.delivered.count(self.robot, bs, ws);

@@ -1,6 +1,8 @@
 //! The in-process transport: the same world and controller state machines as the
-//! multi-process runtime, called in one thread in the tick protocol's order, one tick at
-//! a time.
+//! multi-process runtime, called in one process in the tick protocol's order, one tick at
+//! a time. A large swarm's sensing and controller steps run in pieces over the cores
+//! ([`swarm_world::parallel`]); each robot's step reads only what it was handed, so the
+//! results are those of one thread.
 //!
 //! [`Simulation`] is the run-one-iteration interface: [`Simulation::step`] runs one tick,
 //! and between ticks the caller may read the world and the controllers (a recorder, a
@@ -9,10 +11,12 @@
 
 use std::time::Instant;
 
+use rayon::prelude::*;
+
 use swarm_agent::Agent;
 use swarm_protocol::radio::Deliveries;
 use swarm_protocol::scenario::DetectorKind;
-use swarm_protocol::{Beacon, BehaviouralWindow, Command, RobotId, Scenario};
+use swarm_protocol::{Beacon, BehaviouralWindow, Command, Observation, RobotId, Scenario};
 use swarm_world::{World, WorldError};
 
 use crate::controller::Controller;
@@ -36,9 +40,10 @@ pub struct InprocFigures {
     pub wall_s: f64,
 }
 
-/// One trial in this thread, a tick at a time.
+/// One trial in this process, a tick at a time.
 ///
-/// One tick: every controller, in robot-id order, reads its observation of `t` and the
+/// One tick: every controller (in robot-id order, or in pieces of consecutive robots over
+/// the rayon pool's threads for a large swarm) reads its observation of `t` and the
 /// beacons (and behavioural windows) of `t - 1` that reached it, through its
 /// [`RobotHost`], and answers with its command, beacon and, when due, window of `t`; the
 /// world then applies all commands and steps.
@@ -67,6 +72,8 @@ pub struct Simulation<C> {
     windows_prev: Vec<BehaviouralWindow>,
     windows_next: Vec<BehaviouralWindow>,
     commands: Vec<Command>,
+    /// The windows each piece of the robots published, when they are stepped in pieces.
+    pieces: Vec<Vec<BehaviouralWindow>>,
     /// The ticks the AAPD detector updates at, for the step timing: (every, window length).
     updates: Option<(u64, u64)>,
     others_heard: Vec<u64>,
@@ -110,6 +117,7 @@ impl<C: Controller> Simulation<C> {
             windows_prev: Vec::new(),
             windows_next: Vec::new(),
             commands: Vec::with_capacity(n as usize),
+            pieces: Vec::new(),
             updates,
             others_heard: Vec::with_capacity(scenario.ticks() as usize),
             update_steps: 0,
@@ -125,28 +133,40 @@ impl<C: Controller> Simulation<C> {
         }
         let start = Instant::now();
         let t = self.tick;
-        self.commands.clear();
-        self.beacons_next.clear();
+        let n = self.hosts.len();
+        self.commands.resize(n, Command::idle(0, 0));
+        self.beacons_next.resize(n, Beacon::empty(0, 0));
         self.windows_next.clear();
         // the ticks the detector updates at: a whole period and a full window behind
         let timed = self.updates.is_some_and(|(every, len)| t > 0 && t.is_multiple_of(every) && t >= len);
+        let heard = Heard { beacons: &self.beacons_prev, windows: &self.windows_prev, timed };
+        let out = Outputs { commands: &mut self.commands, beacons: &mut self.beacons_next };
         let observations = self.world.observations();
-        let mut others_heard = 0;
-        for (host, obs) in self.hosts.iter_mut().zip(observations) {
-            others_heard += obs.radio.count.saturating_sub(1) as u64;
-            let clock = timed.then(Instant::now);
-            let reply = host.tick(obs, &self.beacons_prev, &self.windows_prev);
-            if let Some(c) = clock {
-                self.update_step_ns += c.elapsed().as_nanos() as u64;
-                self.update_steps += 1;
+        let counts = match swarm_world::parallel::chunk_len(n) {
+            None => step_hosts(&mut self.hosts, observations, &heard, out, &mut self.windows_next),
+            Some(len) => {
+                self.pieces.resize_with(n.div_ceil(len), Vec::new);
+                let counts = self
+                    .hosts
+                    .par_chunks_mut(len)
+                    .zip(observations.par_chunks(len))
+                    .zip(out.commands.par_chunks_mut(len).zip(out.beacons.par_chunks_mut(len)))
+                    .zip(self.pieces.par_iter_mut())
+                    .map(|(((hosts, obs), (commands, beacons)), windows)| {
+                        windows.clear();
+                        step_hosts(hosts, obs, &heard, Outputs { commands, beacons }, windows)
+                    })
+                    .reduce(Counts::default, Counts::add);
+                // in robot-id order: the pieces are in it, and so is each piece
+                for piece in &self.pieces {
+                    self.windows_next.extend_from_slice(piece);
+                }
+                counts
             }
-            self.commands.push(reply.command);
-            self.beacons_next.push(reply.beacon);
-            if let Some(w) = &reply.window {
-                self.windows_next.push(*w);
-            }
-        }
-        self.others_heard.push(others_heard);
+        };
+        self.others_heard.push(counts.others_heard);
+        self.update_steps += counts.update_steps;
+        self.update_step_ns += counts.update_step_ns;
         std::mem::swap(&mut self.beacons_prev, &mut self.beacons_next);
         std::mem::swap(&mut self.windows_prev, &mut self.windows_next);
         self.world.step(&self.commands);
@@ -215,4 +235,65 @@ pub fn run(scenario: &Scenario, seed: u64) -> Result<Simulation<Agent>, WorldErr
     let mut sim = Simulation::new(scenario, seed)?;
     sim.run_to_end();
     Ok(sim)
+}
+
+/// What the robots hear at `t`: everything sent at `t - 1`, in robot-id order.
+struct Heard<'a> {
+    beacons: &'a [Beacon],
+    windows: &'a [BehaviouralWindow],
+    /// Whether this is a tick the AAPD detector updates at (its steps are timed).
+    timed: bool,
+}
+
+/// Where a run of consecutive robots' replies go: their slots of the tick's commands and
+/// beacons.
+struct Outputs<'a> {
+    commands: &'a mut [Command],
+    beacons: &'a mut [Beacon],
+}
+
+/// What stepping some robots counted.
+#[derive(Clone, Copy, Debug, Default)]
+struct Counts {
+    others_heard: u64,
+    update_steps: u64,
+    update_step_ns: u64,
+}
+
+impl Counts {
+    fn add(self, o: Self) -> Self {
+        Self {
+            others_heard: self.others_heard + o.others_heard,
+            update_steps: self.update_steps + o.update_steps,
+            update_step_ns: self.update_step_ns + o.update_step_ns,
+        }
+    }
+}
+
+/// Steps consecutive robots' hosts with their observations, writing their commands and
+/// beacons in `out` and appending the windows they publish, in robot-id order.
+fn step_hosts<C: Controller>(
+    hosts: &mut [RobotHost<C>],
+    observations: &[Observation],
+    heard: &Heard<'_>,
+    out: Outputs<'_>,
+    windows: &mut Vec<BehaviouralWindow>,
+) -> Counts {
+    let mut counts = Counts::default();
+    let replies = out.commands.iter_mut().zip(out.beacons.iter_mut());
+    for ((host, obs), (command, beacon)) in hosts.iter_mut().zip(observations).zip(replies) {
+        counts.others_heard += obs.radio.count.saturating_sub(1) as u64;
+        let clock = heard.timed.then(Instant::now);
+        let reply = host.tick(obs, heard.beacons, heard.windows);
+        if let Some(c) = clock {
+            counts.update_step_ns += c.elapsed().as_nanos() as u64;
+            counts.update_steps += 1;
+        }
+        *command = reply.command;
+        *beacon = reply.beacon;
+        if let Some(w) = reply.window {
+            windows.push(*w);
+        }
+    }
+    counts
 }

@@ -28,7 +28,7 @@
 //! struct Straight;
 //!
 //! impl Controller for Straight {
-//!     fn step(&mut self, obs: &Observation, _: &[Beacon], _: &[BehaviouralWindow]) -> Reply {
+//!     fn step(&mut self, obs: &Observation, _: &[Beacon], _: &[BehaviouralWindow]) -> Reply<'_> {
 //!         let command = Command { v: 0.1, ..Command::idle(obs.tick, obs.robot) };
 //!         Reply { command, beacon: Beacon::empty(obs.tick, obs.robot), window: None }
 //!     }

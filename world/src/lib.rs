@@ -50,6 +50,8 @@ pub mod intake;
 pub mod invariants;
 pub mod nearest;
 pub mod noise;
+mod observe;
+pub mod parallel;
 pub mod power;
 pub mod radio;
 pub mod report;

@@ -93,29 +93,37 @@ impl SensorNoise {
 
     /// Makes the readings of `obs`, the observation of `slot`, noisy.
     pub fn apply(&mut self, slot: usize, obs: &mut Observation) {
-        let c = self.config;
-        let rng = &mut self.streams[slot];
-        if c.odometry_v > 0.0 {
-            obs.odometry[0] += c.odometry_v * standard_normal(rng);
+        apply(self.config, &mut self.streams[slot], obs);
+    }
+
+    /// The sigmas and every slot's stream, in slot order: to split over threads.
+    pub(crate) fn streams_mut(&mut self) -> (NoiseConfig, &mut [ChaCha8Rng]) {
+        (self.config, &mut self.streams)
+    }
+}
+
+/// Makes the readings of `obs` noisy with `c`'s sigmas, drawing from its slot's `rng`.
+pub(crate) fn apply(c: NoiseConfig, rng: &mut ChaCha8Rng, obs: &mut Observation) {
+    if c.odometry_v > 0.0 {
+        obs.odometry[0] += c.odometry_v * standard_normal(rng);
+    }
+    if c.odometry_omega > 0.0 {
+        obs.odometry[1] += c.odometry_omega * standard_normal(rng);
+    }
+    if c.power > 0.0 {
+        obs.power = (obs.power * (1.0 + c.power * standard_normal(rng))).max(0.0);
+    }
+    if c.range > 0.0 {
+        let obstacles = &mut obs.obstacles[..obs.obstacle_count as usize];
+        for o in obstacles.iter_mut() {
+            o.distance = (o.distance + c.range * standard_normal(rng)).max(0.0);
         }
-        if c.odometry_omega > 0.0 {
-            obs.odometry[1] += c.odometry_omega * standard_normal(rng);
+        sort_by_distance(obstacles, |o| o.distance);
+        let robots = &mut obs.robots[..obs.robot_count as usize];
+        for r in robots.iter_mut() {
+            r.distance = (r.distance + c.range * standard_normal(rng)).max(0.0);
         }
-        if c.power > 0.0 {
-            obs.power = (obs.power * (1.0 + c.power * standard_normal(rng))).max(0.0);
-        }
-        if c.range > 0.0 {
-            let obstacles = &mut obs.obstacles[..obs.obstacle_count as usize];
-            for o in obstacles.iter_mut() {
-                o.distance = (o.distance + c.range * standard_normal(rng)).max(0.0);
-            }
-            sort_by_distance(obstacles, |o| o.distance);
-            let robots = &mut obs.robots[..obs.robot_count as usize];
-            for r in robots.iter_mut() {
-                r.distance = (r.distance + c.range * standard_normal(rng)).max(0.0);
-            }
-            sort_by_distance(robots, |r| r.distance);
-        }
+        sort_by_distance(robots, |r| r.distance);
     }
 }
 

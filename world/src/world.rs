@@ -14,11 +14,12 @@ use crate::error::WorldError;
 use crate::grid::Grid;
 use crate::intake::{self, Rejections};
 use crate::noise::SensorNoise;
+use crate::observe::{self, Scene, Scratch};
 use crate::power::PowerModel;
 use crate::radio;
 use crate::report::{BodyView, SlotReport};
 use crate::resolution::{Resolution, Resolver, Slots};
-use crate::sensing::{self, sensing_range, Seen};
+use crate::sensing::{sensing_range, Seen};
 use crate::spawn::Spawner;
 
 /// The world of one trial.
@@ -61,10 +62,10 @@ pub struct World {
     seen: Vec<Seen>,
     /// Every body's centre binned, rebuilt before the moves and before sensing.
     grid: Grid,
-    /// The candidates of one grid query.
+    /// The candidates of one grid query (moves).
     near: Vec<u32>,
-    /// What one body's sensor found, before the nearest are kept.
-    found: crate::nearest::Found,
+    /// The sensors' scratch, one per piece of the slots sensed at once.
+    scratch: Vec<Scratch>,
     /// The radio's own grid (slots, under local exchange).
     medium: radio::Medium,
     /// `[noise]`, or `None` when every sigma is 0.
@@ -115,7 +116,7 @@ impl World {
             seen: Vec::with_capacity(n as usize),
             grid: Grid::default(),
             near: Vec::new(),
-            found: crate::nearest::Found::default(),
+            scratch: Vec::new(),
             medium: radio::Medium::default(),
             noise: SensorNoise::new(scenario.noise, seed, n),
         };
@@ -340,49 +341,24 @@ impl World {
         self.seen.extend(self.bodies.iter().map(|b| Seen { pos: b.solid_pos(), slot: b.slot }));
         // Cells as wide as the longest sensing reach: a query spans 3 x 3 of them.
         bin(&mut self.grid, &self.arena, self.r_max + self.radius, self.seen.iter().map(|s| s.pos));
-        for slot in 0..self.slot_body.len() {
-            let b = self.slot_body[slot];
-            let body = &mut self.bodies[b];
-            let obs = &mut self.observations[slot];
-            obs.tick = self.tick;
-            obs.robot = slot as RobotId;
-            let mut flags = 0;
-            if std::mem::take(&mut body.reset) {
-                flags |= obs_flags::RESET;
-            }
-            if body.maintenance {
-                flags |= obs_flags::MAINTENANCE;
-            }
-            if self.arena.in_base(&body.pos) {
-                flags |= obs_flags::IN_BASE;
-            }
-            if body.carrying {
-                flags |= obs_flags::CARRYING;
-            }
-            if self.gps {
-                flags |= obs_flags::GPS;
-            }
-            if body.state != BodyState::Active || (self.finite_battery && body.battery <= 0.0) {
-                flags |= obs_flags::IMMOBILE;
-            }
-            obs.flags = flags;
-            obs.pose = [body.pos.x, body.pos.y, body.theta];
-            obs.odometry = body.odometry;
-            obs.power = body.power;
-            let ranges = if body.solid() {
-                let r = sensing_range(self.r_max, body.coefficients.get(SENSOR));
-                sensing::Ranges { bodies: r, nests: r.max(self.nest_min_range) }
-            } else {
-                sensing::Ranges::all(0.0)
-            };
-            self.grid.near(self.seen[b].pos, ranges.bodies + self.radius, &mut self.near);
-            let around = sensing::Around { bodies: &self.seen, near: &self.near, me: b };
-            sensing::sense(&self.arena, &around, body.theta, self.radius, ranges, obs, &mut self.found);
-            // Only the copy the agent reads is noisy; the body keeps the ground truth.
-            if let Some(noise) = &mut self.noise {
-                noise.apply(slot, obs);
-            }
+        for (slot, obs) in self.observations.iter_mut().enumerate() {
+            let reset = std::mem::take(&mut self.bodies[self.slot_body[slot]].reset);
+            obs.flags = if reset { obs_flags::RESET } else { 0 };
         }
+        let scene = Scene {
+            arena: &self.arena,
+            bodies: &self.bodies,
+            slot_body: &self.slot_body,
+            seen: &self.seen,
+            grid: &self.grid,
+            tick: self.tick,
+            radius: self.radius,
+            r_max: self.r_max,
+            nest_min_range: self.nest_min_range,
+            gps: self.gps,
+            finite_battery: self.finite_battery,
+        };
+        observe::observe_all(&scene, &mut self.observations, self.noise.as_mut(), &mut self.scratch);
         let (bodies, slot_body) = (&self.bodies, &self.slot_body);
         let position =
             |slot: usize| Some(bodies[slot_body[slot]].pos).filter(|_| bodies[slot_body[slot]].solid());

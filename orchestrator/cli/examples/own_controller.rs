@@ -14,7 +14,7 @@ use swarm_protocol::{Beacon, BehaviouralWindow, Command, Observation, RobotId, S
 struct Circler;
 
 impl Controller for Circler {
-    fn step(&mut self, obs: &Observation, _: &[Beacon], _: &[BehaviouralWindow]) -> Reply {
+    fn step(&mut self, obs: &Observation, _: &[Beacon], _: &[BehaviouralWindow]) -> Reply<'_> {
         let command = Command { v: 0.1, omega: 0.1, ..Command::idle(obs.tick, obs.robot) };
         Reply { command, beacon: Beacon::empty(obs.tick, obs.robot), window: None }
     }

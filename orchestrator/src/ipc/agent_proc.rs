@@ -210,9 +210,9 @@ impl<'n> AgentProcess<'n> {
             }
         };
         self.radio_prev = obs.radio;
-        self.readers.hold_own(t, reply.beacon, reply.window);
+        self.readers.hold_own(t, reply.beacon, reply.window.copied());
         if let Some(w) = reply.window {
-            self.writer.window(t, w);
+            self.writer.window(t, *w);
         }
         let beacon = match self.inject_bad_at_tick {
             0 => reply.beacon,
