@@ -135,7 +135,7 @@ fn the_study_command_produces_every_output_and_resumes() {
     let o = swarm(&["scale", "--robots", "0,5", "--out", out.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(2));
     let err = String::from_utf8_lossy(&o.stderr);
-    assert!(err.contains("--robots") && err.contains("[1, 1000]"), "{err}");
+    assert!(err.contains("--robots") && err.contains("[1, 10000]"), "{err}");
     let o = swarm(&["scale", "--range", "-1", "--out", out.to_str().unwrap()]);
     assert!(String::from_utf8_lossy(&o.stderr).contains("--range"));
     std::fs::remove_dir_all(dir).unwrap();
@@ -197,5 +197,51 @@ fn an_interrupted_study_keeps_every_finished_point_and_a_rerun_finishes_it() {
         .collect();
     seeds.sort_unstable();
     assert_eq!(seeds, (1..=24).collect::<Vec<u64>>());
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+#[test]
+fn an_in_process_grid_runs_past_what_ipc_runs() {
+    let dir = scratch("scale-inproc-large");
+    let out = dir.join("study");
+    let o = swarm(&[
+        "scale",
+        "--transport",
+        "inproc",
+        "--robots",
+        "1500",
+        "--exchange",
+        "global",
+        "--seeds",
+        "1",
+        "--duration",
+        "1",
+        "--no-trade-off",
+        "--no-progress",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = std::fs::read_to_string(out.join("points.jsonl")).unwrap();
+    let points: Vec<serde_json::Value> = text.lines().map(|l| serde_json::from_str(l).unwrap()).collect();
+    assert_eq!(points.len(), 1, "{text}");
+    let p = &points[0];
+    assert_eq!(
+        (p["n"].as_u64(), p["transport"].as_str(), p["ticks"].as_u64()),
+        (Some(1500), Some("inproc"), Some(6))
+    );
+    let rtf = p["real_time_factor"].as_f64().unwrap();
+    assert!(rtf.is_finite() && rtf > 0.0, "{rtf}");
+    // everyone hears everyone, and the deliveries are the model's
+    assert_eq!(p["neighbours"].as_f64(), Some(1499.0));
+    assert_eq!(p["model_exact"].as_bool(), Some(true), "{p}");
+    let csv = std::fs::read_to_string(out.join("scale.csv")).unwrap();
+    assert!(csv.lines().nth(1).is_some_and(|l| l.starts_with("inproc,global,,1500,1,")), "{csv}");
+    let md = std::fs::read_to_string(out.join("COMMUNICATION.md")).unwrap();
+    assert!(md.contains("Largest swarm in process: N = 1500."), "{md}");
+    assert!(
+        !md.contains("ipc runs") && !md.contains("agent processes"),
+        "no ipc finding without ipc points: {md}"
+    );
     std::fs::remove_dir_all(dir).unwrap();
 }

@@ -74,14 +74,16 @@ pub enum Command {
     Scenario(ScenarioArgs),
     /// Learn the faulty repertoires Y_M and Y_S of the AAPD detector from labelled runs.
     LearnY(LearnArgs),
-    /// Benchmark the ipc transport: a trial of 60 simulated seconds for each N (5 ... 100,
-    /// up to 1000) and exchange policy, GPF in the open arena scaled by sqrt(N / 10) with
-    /// AAPD on, and an event ping-pong round trip as the floor.
+    /// Benchmark the ipc transport (ipc only: N up to 1000, a process per robot): a trial
+    /// of 60 simulated seconds for each N (5 ... 100) and exchange policy, GPF in the open
+    /// arena scaled by sqrt(N / 10) with AAPD on, and an event ping-pong round trip as the
+    /// floor.
     BenchIpc(BenchArgs),
     /// Scaling and communication-load study: every N over both transports and both
-    /// window-exchange policies, the analytic load model beside the measurement, and the
-    /// global-versus-local trade-off in detection quality. Writes CSV, Markdown, PNG/SVG
-    /// plots and COMMUNICATION.md. Resumable: a rerun with the same --out skips finished runs.
+    /// window-exchange policies (N up to 1000 over ipc, up to 10000 in process), the
+    /// analytic load model beside the measurement, and the global-versus-local trade-off in
+    /// detection quality. Writes CSV, Markdown, PNG/SVG plots and COMMUNICATION.md.
+    /// Resumable: a rerun with the same --out skips finished runs.
     Scale(ScaleArgs),
     /// (internal) The world process of an ipc run.
     #[command(name = "__world", hide = true)]

@@ -4,7 +4,7 @@ use std::path::PathBuf;
 
 use swarm_orchestrator::transport::MAX_IPC_ROBOTS;
 use swarm_orchestrator::Transport;
-use swarm_protocol::scenario::{DetectorKind, Suppression};
+use swarm_protocol::scenario::{DetectorKind, Suppression, MAX_ROBOTS};
 use swarm_protocol::Exchange;
 
 use super::num::{int_in, seconds, seeds_from_one};
@@ -16,7 +16,8 @@ const MAX_SEEDS: u64 = 1000;
 /// open arena scaled by sqrt(N / 10), AAPD on so that windows travel, global exchange).
 #[derive(Debug, clap::Args)]
 pub struct BenchArgs {
-    /// Swarm sizes, comma-separated (each in [1, 1000]).
+    /// Swarm sizes, comma-separated, each in [1, 1000]: the bench runs over ipc only, one
+    /// process per robot (larger swarms in process: `swarm scale --transport inproc`).
     #[arg(long, value_delimiter = ',', default_values_t = [5u32, 10, 20, 50, 100], allow_hyphen_values = true, value_parser = int_in(1u32, MAX_IPC_ROBOTS, ""))]
     pub robots: Vec<u32>,
     /// Window-exchange policies, comma-separated: a row for each N under each.
@@ -44,8 +45,10 @@ pub struct BenchArgs {
 /// `swarm scale` arguments.
 #[derive(Debug, clap::Args)]
 pub struct ScaleArgs {
-    /// Swarm sizes of the grid, comma-separated (each in [1, 1000]).
-    #[arg(long, value_delimiter = ',', default_values_t = [5u32, 10, 20, 50, 100, 200], allow_hyphen_values = true, value_parser = int_in(1u32, MAX_IPC_ROBOTS, ""))]
+    /// Swarm sizes of the grid, comma-separated, each in [1, 10000]: every size runs over
+    /// every transport and policy, so at most 1000 with ipc among the transports (a process
+    /// per robot) and at most 1024 with local among the policies (a radio names 1024 robots).
+    #[arg(long, value_delimiter = ',', default_values_t = [5u32, 10, 20, 50, 100, 200], allow_hyphen_values = true, value_parser = int_in(1u32, MAX_ROBOTS, ""))]
     pub robots: Vec<u32>,
     /// Transports of the grid, comma-separated (the study compares them) [default:
     /// ipc,inproc].
@@ -67,8 +70,10 @@ pub struct ScaleArgs {
     /// scaled by sqrt(N / D) (arena.scale). 0: the paper's arena at every size. In [0, 1000].
     #[arg(long, value_name = "D", default_value_t = 10, allow_hyphen_values = true, value_parser = int_in(0u32, MAX_IPC_ROBOTS, ""))]
     pub density_robots: u32,
-    /// Swarm sizes of the trade-off study (degrading swarms, AAPD, T_P), comma-separated.
-    #[arg(long, value_delimiter = ',', default_values_t = [10u32, 20, 50], allow_hyphen_values = true, value_parser = int_in(1u32, MAX_IPC_ROBOTS, ""))]
+    /// Swarm sizes of the trade-off study (degrading swarms, AAPD, T_P), comma-separated,
+    /// each in [1, 10000] (its trials run in process), at most 1024 with local among the
+    /// policies.
+    #[arg(long, value_delimiter = ',', default_values_t = [10u32, 20, 50], allow_hyphen_values = true, value_parser = int_in(1u32, MAX_ROBOTS, ""))]
     pub trade_off_robots: Vec<u32>,
     /// Seeds of the trade-off study, 1..=S, S in [1, 1000] [default: 1..=6].
     #[arg(long, value_name = "1..=S", default_value_t = 6, hide_default_value = true, allow_hyphen_values = true, value_parser = seeds_from_one(MAX_SEEDS))]

@@ -13,6 +13,7 @@ use std::io::Write;
 use std::path::Path;
 
 use swarm_orchestrator::files::OutputError;
+use swarm_orchestrator::Transport;
 
 use crate::args::is_stdout;
 use crate::error::CliError;
@@ -25,6 +26,17 @@ pub fn output(flag: &'static str) -> impl Fn(OutputError) -> CliError {
         CliError::Run(m) => CliError::Run(format!("{flag}: {m}")),
         other => other,
     }
+}
+
+/// `robots` past what `transport` runs ([`Transport::max_robots`]), refused naming `field`
+/// (as the message spells it, e.g. ``"`trial.robots` (--robots)"``) and the transport that
+/// runs more.
+pub fn too_many_robots(field: &str, robots: u32, transport: Transport) -> String {
+    format!(
+        "invalid value for {field}: got {robots}; accepted: an integer in [1, {}] over --transport {transport} (up to {} with --transport inproc)",
+        transport.max_robots(),
+        Transport::Inproc.max_robots()
+    )
 }
 
 /// The pre-flight check of every output file a command will write, `(flag, path)`, before

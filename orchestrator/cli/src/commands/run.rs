@@ -161,11 +161,7 @@ fn transport_of(args: &RunArgs, g: Globals, robots: u32) -> Result<Transport, Cl
         (None, None) => Transport::Ipc,
     };
     if robots > transport.max_robots() {
-        return Err(CliError::Input(format!(
-            "invalid value for `trial.robots` (--robots): got {robots}; accepted: an integer in [1, {}] over --transport {transport} (up to {} with --transport inproc)",
-            transport.max_robots(),
-            Transport::Inproc.max_robots()
-        )));
+        return Err(CliError::Input(super::too_many_robots("`trial.robots` (--robots)", robots, transport)));
     }
     Ok(transport)
 }

@@ -1,16 +1,14 @@
 //! `swarm scale`.
 
-use swarm_protocol::Exchange;
+use swarm_protocol::scenario::MAX_ROBOTS;
+use swarm_protocol::{ConfigError, Exchange, Scenario};
 
 use crate::args::{Globals, ScaleArgs};
 use crate::error::CliError;
 
-fn scale_study(args: &ScaleArgs, g: Globals) -> Result<swarm_studies::scale::ScaleStudy, CliError> {
-    super::refuse_stdout("--out", &args.out, "a folder (the study is many files)")?;
-    if let Some(doc) = &args.doc {
-        super::refuse_stdout("--doc", doc, "a file path (written with the study's other files)")?;
-    }
-    use swarm_studies::scale::policy::{Policy, PolicyStudy};
+/// The flags' values, each against its range (clap parses most; this holds for values
+/// it lets through, such as an empty list), and every size against the transports.
+fn check_flags(args: &ScaleArgs) -> Result<(), CliError> {
     let bad = |flag: &str, accepted: &str, got: String| {
         CliError::Input(format!("invalid value for `{flag}`: got {got}; accepted: {accepted}"))
     };
@@ -18,8 +16,8 @@ fn scale_study(args: &ScaleArgs, g: Globals) -> Result<swarm_studies::scale::Sca
         if list.is_empty() && flag == "--robots" {
             return Err(bad(flag, "at least one swarm size", "none".into()));
         }
-        if let Some(n) = list.iter().find(|n| !(1..=1000).contains(*n)) {
-            return Err(bad(flag, "swarm sizes in [1, 1000]", n.to_string()));
+        if let Some(n) = list.iter().find(|n| !(1..=MAX_ROBOTS).contains(*n)) {
+            return Err(bad(flag, &format!("swarm sizes in [1, {MAX_ROBOTS}]"), n.to_string()));
         }
     }
     if let Some(r) = args.ranges.iter().find(|r| !(r.is_finite() && **r > 0.0 && **r <= 100_000.0)) {
@@ -38,6 +36,27 @@ fn scale_study(args: &ScaleArgs, g: Globals) -> Result<swarm_studies::scale::Sca
     if args.transport.is_empty() || args.exchange.is_empty() {
         return Err(bad("--transport / --exchange", "at least one value each", "none".into()));
     }
+    // every size runs over every transport: a grid with ipc points missing past 1000 would
+    // compare the transports on sizes that differ
+    for &t in &args.transport {
+        if let Some(&n) = args.robots.iter().find(|&&n| n > t.max_robots()) {
+            return Err(CliError::Input(format!(
+                "{}; every size of the grid runs over every transport of --transport (default ipc,inproc): run the sizes past {} with --transport inproc",
+                super::too_many_robots("`--robots`", n, t),
+                t.max_robots()
+            )));
+        }
+    }
+    Ok(())
+}
+
+fn scale_study(args: &ScaleArgs, g: Globals) -> Result<swarm_studies::scale::ScaleStudy, CliError> {
+    super::refuse_stdout("--out", &args.out, "a folder (the study is many files)")?;
+    if let Some(doc) = &args.doc {
+        super::refuse_stdout("--doc", doc, "a file path (written with the study's other files)")?;
+    }
+    check_flags(args)?;
+    use swarm_studies::scale::policy::{Policy, PolicyStudy};
     let mut policies = Vec::new();
     for e in &args.exchange {
         match e {
@@ -86,17 +105,56 @@ fn scale_study(args: &ScaleArgs, g: Globals) -> Result<swarm_studies::scale::Sca
     })
 }
 
+/// Every scenario of the grid and of the trade-off study must be valid, and its robots
+/// fit in its arena, before the first trial runs. A size past what a policy exchanges
+/// (local: [`swarm_protocol::Radio::CAPACITY`]) is refused as `swarm run` refuses it, naming
+/// the flag that set it.
+fn check_scenarios(study: &swarm_studies::scale::ScaleStudy) -> Result<(), CliError> {
+    let check = |flag: &str, s: &Scenario| -> Result<(), CliError> {
+        let n = s.trial.robots;
+        s.validate().map_err(|e| scenario_error(flag, s, e))?;
+        swarm_world::World::new(s, 1).map_err(|e| CliError::Input(format!("N = {n}: {e}")))?;
+        Ok(())
+    };
+    for &n in &study.robots {
+        for p in &study.policies {
+            check("--robots", &swarm_studies::scale::grid_scenario(study, n, p))?;
+        }
+    }
+    if let Some(po) = &study.trade_off {
+        let mut seen = std::collections::HashSet::new();
+        for job in swarm_studies::scale::policy::jobs(po).iter().filter(|j| seen.insert(j.key.clone())) {
+            check("--trade-off-robots", &job.scenario)?;
+        }
+    }
+    Ok(())
+}
+
+/// A scenario of the study refused: its size as `swarm run` words it, naming `flag` (and
+/// where the size is refused under a policy of `--exchange`, that it runs under each),
+/// anything else with its `N`.
+fn scenario_error(flag: &str, s: &Scenario, e: ConfigError) -> CliError {
+    let n = s.trial.robots;
+    if e.field != "trial.robots" {
+        return CliError::Input(format!("N = {n}: {e}"));
+    }
+    let local = s.communication.exchange == Exchange::Local && n > swarm_protocol::Radio::CAPACITY;
+    CliError::Input(format!(
+        "invalid value for `trial.robots` ({flag}): got {}; accepted: {}{}",
+        e.got,
+        e.accepted,
+        if local {
+            "; every size runs under every policy of --exchange (default global,local): run the larger sizes with --exchange global"
+        } else {
+            ""
+        }
+    ))
+}
+
 /// `swarm scale`: the scaling study.
 pub fn scale(args: &ScaleArgs, g: Globals) -> Result<(), CliError> {
     let study = scale_study(args, g)?;
-    // every scenario of the grid must be valid before the first trial runs
-    for &n in &study.robots {
-        for p in &study.policies {
-            let s = swarm_studies::scale::grid_scenario(&study, n, p);
-            s.validate().map_err(|e| CliError::Input(format!("N = {n}: {e}")))?;
-            swarm_world::World::new(&s, 1).map_err(|e| CliError::Input(format!("N = {n}: {e}")))?;
-        }
-    }
+    check_scenarios(&study)?;
     swarm_studies::scale::report::check_outputs(&study).map_err(super::output("--out / --doc"))?;
     let o = swarm_studies::scale::run(&study).map_err(|e| CliError::Run(e.to_string()))?;
     let exact = o.points.iter().filter(|p| p.model_exact).count();

@@ -7,7 +7,7 @@ use super::fit::{growth_exponent, median_f64};
 use super::measure::Point;
 use super::policy::PolicyRow;
 use super::study::{policy_of, ScaleStudy};
-use super::tables::{median_at, trade_off_table};
+use super::tables::{median_at, number, trade_off_table};
 use swarm_orchestrator::Transport;
 
 fn series_exponent(
@@ -83,13 +83,18 @@ fn header(study: &ScaleStudy, machine: &str) -> String {
 }
 
 /// What the grid found: the model's exactness, the largest swarm, the growth of each
-/// series, and what a local exchange saves.
+/// series, and what a local exchange saves. What only the ipc transport shows (its peer
+/// boards, its processes) is said only when the grid has ipc points.
 fn findings(study: &ScaleStudy, points: &[Point]) -> String {
     let mut md = String::from("## Findings\n\n");
     md += &model_finding(points);
-    let biggest = points.iter().filter(|p| p.transport == Transport::Ipc).map(|p| p.n).max();
+    let largest = |t: Transport| points.iter().filter(|p| p.transport == t).map(|p| p.n).max();
+    let biggest = largest(Transport::Ipc);
     if let Some(nmax) = biggest {
         md += &largest_swarm_finding(points, nmax);
+    }
+    if let Some(nmax) = largest(Transport::Inproc) {
+        md += &largest_inproc_finding(points, nmax);
     }
     md += &growth_findings(study, points);
     md += "- What a robot *sends* per tick does not grow with N under either policy (one command, one \
@@ -98,33 +103,73 @@ fn findings(study: &ScaleStudy, points: &[Point]) -> String {
            density: every robot starts in the base strip, and in a short run most are still in or near \
            it, so the crowd there grows with N (compare the measured neighbours with the uniform-spread \
            prediction in the model table).\n";
-    md += "- **How local travels in the ipc transport.** Every robot writes its beacon and window on \
-           a peer board of its own (`swarm_orchestrator::ipc::board`, an iceoryx2 blackboard its agent \
-           alone writes); a reader reads, at t + 1, the boards of the robots its radio of t heard, \
-           opening each the first time it hears that robot. Under global that is every board, opened \
-           at start-up; under local only the neighbours met, so what an agent reads per tick follows \
-           its neighbourhood, not N.\n";
+    let ipc = study.transports.contains(&Transport::Ipc);
+    if ipc {
+        md += "- **How local travels in the ipc transport.** Every robot writes its beacon and window on \
+               a peer board of its own (`swarm_orchestrator::ipc::board`, an iceoryx2 blackboard its agent \
+               alone writes); a reader reads, at t + 1, the boards of the robots its radio of t heard, \
+               opening each the first time it hears that robot. Under global that is every board, opened \
+               at start-up; under local only the neighbours met, so what an agent reads per tick follows \
+               its neighbourhood, not N.\n";
+    }
     if let Some(nmax) = biggest {
         md += &local_against_global(study, points, nmax);
     }
-    md += "- What still grows with N under either policy: every tick wakes N agent processes, which \
-           share the machine's cores, caches and scheduler; per-agent CPU rises with N even where the \
-           messages an agent handles do not.\n\n";
+    if ipc {
+        md += "- What still grows with N under either policy: every tick wakes N agent processes, which \
+               share the machine's cores, caches and scheduler; per-agent CPU rises with N even where the \
+               messages an agent handles do not.\n";
+    }
+    md.push('\n');
     md
 }
 
-/// Whether the analytic model's whole-run counts equal the measured ones.
+/// Whether the analytic model's counts equal the measured ones: every count over ipc, the
+/// beacons and windows handed over in process (all that a run in one thread counts).
 fn model_finding(points: &[Point]) -> String {
-    let ipc: Vec<&Point> = points.iter().filter(|p| p.transport == Transport::Ipc).collect();
-    let exact = ipc.iter().filter(|p| p.model_exact).count();
-    let equal = ipc.iter().filter(|p| p.equals_inproc == Some(true)).count();
+    let of = |t: Transport| points.iter().filter(|p| p.transport == t).collect::<Vec<&Point>>();
+    let (ipc, inproc) = (of(Transport::Ipc), of(Transport::Inproc));
+    let mut md = String::new();
+    if !ipc.is_empty() {
+        let exact = ipc.iter().filter(|p| p.model_exact).count();
+        let equal = ipc.iter().filter(|p| p.equals_inproc == Some(true)).count();
+        md += &format!(
+            "- **Model.** The analytic model's whole-run counts (observations, commands with hellos, beacons, \
+             windows, event notifications, and the beacons and windows handed to each agent) equal the \
+             measured ones in {exact} of {} ipc runs{}. The results of {equal} of them equal their in-process \
+             trial's byte for byte.\n",
+            ipc.len(),
+            if exact == ipc.len() { "" } else { " (see the mismatch column of scale.csv)" }
+        );
+    }
+    if !inproc.is_empty() {
+        let exact = inproc.iter().filter(|p| p.model_exact).count();
+        md += &format!(
+            "- **Model, in process.** A run in one thread counts what it hands over: the beacons and windows \
+             handed to each robot equal the model's in {exact} of {} in-process runs{}.\n",
+            inproc.len(),
+            if exact == inproc.len() { "" } else { " (see the mismatch column of scale.csv)" }
+        );
+    }
+    md
+}
+
+/// Speed and load of the largest swarm run in process.
+fn largest_inproc_finding(points: &[Point], nmax: u32) -> String {
+    let at: Vec<&Point> = points.iter().filter(|p| p.transport == Transport::Inproc && p.n == nmax).collect();
+    let med = |f: fn(&Point) -> f64| median_f64(&at.iter().map(|p| f(p)).collect::<Vec<_>>()).unwrap_or(0.0);
     format!(
-        "- **Model.** The analytic model's whole-run counts (observations, commands with hellos, beacons, \
-         windows, event notifications, and the beacons and windows handed to each agent) equal the \
-         measured ones in {exact} of {} ipc runs{}. The results of {equal} of them equal their in-process \
-         trial's byte for byte.\n",
-        ipc.len(),
-        if exact == ipc.len() { "" } else { " (see the mismatch column of scale.csv)" }
+        "- **Largest swarm in process: N = {nmax}.** {} ({} ticks each); medians over every policy: \
+         {}x real time ({} wall seconds), tick p50 {:.0} us and p99 {:.0} us; a robot hears {} others and is \
+         handed {:.0} kB per tick. Per policy: the grid table.\n",
+        if at.len() == 1 { "1 run".to_string() } else { format!("{} runs", at.len()) },
+        at.first().map_or(0, |p| p.ticks),
+        number(med(|p| p.real_time_factor)),
+        number(med(|p| p.wall_s)),
+        med(|p| p.tick_p50_us),
+        med(|p| p.tick_p99_us),
+        number(med(|p| p.neighbours)),
+        med(|p| p.delivered_bytes_per_tick_per_robot) / 1e3,
     )
 }
 
@@ -135,12 +180,12 @@ fn largest_swarm_finding(points: &[Point], nmax: u32) -> String {
     let med = |f: fn(&Point) -> Option<f64>| median_f64(&at.iter().filter_map(|p| f(p)).collect::<Vec<_>>());
     format!(
             "- **Largest swarm across processes: N = {nmax}.** {ok} of {} ipc runs completed with every agent \
-             alive ({} ticks each); medians over every policy: {:.1}x real time, tick p50 {:.0} us and p99 \
+             alive ({} ticks each); medians over every policy: {}x real time, tick p50 {:.0} us and p99 \
              {:.0} us; the run's shared memory {:.0} MB reserved by iceoryx2, {:.0} MB of it touched; each agent \
              process peaked at {:.1} MB RSS. Per policy: the grid table.\n",
             at.len(),
             at.first().map_or(0, |p| p.ticks),
-            med(|p| Some(p.real_time_factor)).unwrap_or(0.0),
+            number(med(|p| Some(p.real_time_factor)).unwrap_or(0.0)),
             med(|p| Some(p.tick_p50_us)).unwrap_or(0.0),
             med(|p| Some(p.tick_p99_us)).unwrap_or(0.0),
             med(|p| p.shm_reserved_mb).unwrap_or(0.0),

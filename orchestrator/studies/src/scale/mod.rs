@@ -117,9 +117,9 @@ fn measure_grid(
             Ok(p) => {
                 if study.progress {
                     eprintln!(
-                        "[{}/{total}] {what}: {:.0}x real time, tick p50 {:.0} us, {:.1} kB handed per robot per tick{}",
+                        "[{}/{total}] {what}: {}x real time, tick p50 {:.0} us, {:.1} kB handed per robot per tick{}",
                         i + 1,
-                        p.real_time_factor,
+                        tables::number(p.real_time_factor),
                         p.tick_p50_us,
                         p.delivered_bytes_per_tick_per_robot / 1e3,
                         if p.model_exact { String::new() } else { format!(", MODEL DIFFERS: {}", p.model_mismatch) }

@@ -80,13 +80,18 @@ pub fn medians(points: &[Point]) -> BTreeMap<SeriesKey, BTreeMap<u32, Vec<Option
         .collect()
 }
 
-fn cell(v: Option<f64>) -> String {
-    match v {
-        None => "-".into(),
-        Some(x) if x.abs() >= 100.0 => format!("{x:.0}"),
-        Some(x) if x.abs() >= 1.0 => format!("{x:.1}"),
-        Some(x) => format!("{x:.3}"),
+/// `x` with the digits its size warrants: none from 100, one from 1, three below (a
+/// real-time factor of a large swarm is below 1).
+pub fn number(x: f64) -> String {
+    match x.abs() {
+        a if a >= 100.0 => format!("{x:.0}"),
+        a if a >= 1.0 => format!("{x:.1}"),
+        _ => format!("{x:.3}"),
     }
+}
+
+fn cell(v: Option<f64>) -> String {
+    v.map_or("-".into(), number)
 }
 
 /// The median over seeds of `get` for one transport, policy and `n` (`None` if no point
