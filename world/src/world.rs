@@ -339,8 +339,9 @@ impl World {
     fn observe(&mut self) {
         self.seen.clear();
         self.seen.extend(self.bodies.iter().map(|b| Seen { pos: b.solid_pos(), slot: b.slot }));
-        // Cells as wide as the longest sensing reach: a query spans 3 x 3 of them.
-        bin(&mut self.grid, &self.arena, self.r_max + self.radius, self.seen.iter().map(|s| s.pos));
+        // Cells half the longest sensing reach: a query's 5 x 5 cells or fewer hold about
+        // two thirds of the candidates of 3 x 3 cells as wide as the reach.
+        bin(&mut self.grid, &self.arena, (self.r_max + self.radius) / 2.0, self.seen.iter().map(|s| s.pos));
         for (slot, obs) in self.observations.iter_mut().enumerate() {
             let reset = std::mem::take(&mut self.bodies[self.slot_body[slot]].reset);
             obs.flags = if reset { obs_flags::RESET } else { 0 };

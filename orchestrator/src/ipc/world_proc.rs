@@ -45,6 +45,10 @@ const HELLO_STALL: Duration = Duration::from_millis(500);
 
 /// Runs the world process: hand-off from stdin, report to stdout.
 pub fn main() -> Result<(), IpcError> {
+    // Sensing in this thread alone: the agents' processes have the cores (split over two
+    // threads, N = 500 under local exchange ran at 2.8x real time against 3.4x, medians
+    // of 3, docs/IPC.md). Only fails if a pool exists already, which then decides.
+    let _ = rayon::ThreadPoolBuilder::new().num_threads(1).build_global();
     let mut stdin = std::io::stdin();
     let h: Handoff =
         read_frame(&mut stdin).map_err(|e| IpcError::control_plane("reading the hand-off from stdin", e))?;
