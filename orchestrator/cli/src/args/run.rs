@@ -97,6 +97,10 @@ pub struct RunArgs {
     /// possible).
     #[arg(long, value_name = "X", default_value_t = 0.0, allow_hyphen_values = true, value_parser = max_speed)]
     pub max_speed: f64,
+    /// inproc: threads a swarm of 256 robots or more is sensed and stepped on, in [1, 256]
+    /// [default: every core]; the results are the same on any number.
+    #[arg(long, value_name = "K", allow_hyphen_values = true, value_parser = int_in(1usize, 256, ""))]
+    pub threads: Option<usize>,
     /// ipc test hook: at this tick every agent also sends malformed messages.
     #[arg(long, hide = true, default_value_t = 0, allow_hyphen_values = true, value_parser = int_in(0u64, u64::MAX, ""))]
     pub inject_bad_at_tick: u64,

@@ -104,7 +104,14 @@ pub fn run(args: &RunArgs, g: Globals) -> Result<(), CliError> {
     let started = Instant::now();
     let report = match transport {
         Transport::Ipc => run_trial(&scenario, seed, &options).map_err(CliError::from)?,
-        Transport::Inproc => run_inproc(&scenario, seed, args.record.as_deref(), g)?,
+        Transport::Inproc => match args.threads {
+            None => run_inproc(&scenario, seed, args.record.as_deref(), g)?,
+            Some(k) => rayon::ThreadPoolBuilder::new()
+                .num_threads(k)
+                .build()
+                .map_err(|e| CliError::Run(format!("starting {k} threads: {e}")))?
+                .install(|| run_inproc(&scenario, seed, args.record.as_deref(), g))?,
+        },
     };
     let wall = started.elapsed().as_secs_f64();
     say(&summary(&report.results, wall, g.quiet));
