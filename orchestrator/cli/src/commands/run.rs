@@ -104,14 +104,9 @@ pub fn run(args: &RunArgs, g: Globals) -> Result<(), CliError> {
     let started = Instant::now();
     let report = match transport {
         Transport::Ipc => run_trial(&scenario, seed, &options).map_err(CliError::from)?,
-        Transport::Inproc => match args.threads {
-            None => run_inproc(&scenario, seed, args.record.as_deref(), g)?,
-            Some(k) => rayon::ThreadPoolBuilder::new()
-                .num_threads(k)
-                .build()
-                .map_err(|e| CliError::Run(format!("starting {k} threads: {e}")))?
-                .install(|| run_inproc(&scenario, seed, args.record.as_deref(), g))?,
-        },
+        Transport::Inproc => {
+            in_threads(args.threads, || run_inproc(&scenario, seed, args.record.as_deref(), g))?
+        }
     };
     let wall = started.elapsed().as_secs_f64();
     say(&summary(&report.results, wall, g.quiet));
@@ -175,6 +170,23 @@ fn transport_of(args: &RunArgs, g: Globals, robots: u32) -> Result<Transport, Cl
 
 /// An in-process run, stepped here so that a recording reads the world after every tick
 /// and progress (ticks, with an ETA) shows on stderr.
+/// Runs `f` in a pool of `threads` (`--threads`), or in the default pool (every core).
+/// `f` then runs on a worker of the pool, given a main thread's stack.
+fn in_threads<T: Send>(
+    threads: Option<usize>,
+    f: impl FnOnce() -> Result<T, CliError> + Send,
+) -> Result<T, CliError> {
+    match threads {
+        None => f(),
+        Some(k) => rayon::ThreadPoolBuilder::new()
+            .num_threads(k)
+            .stack_size(8 << 20)
+            .build()
+            .map_err(|e| CliError::Run(format!("starting {k} threads: {e}")))?
+            .install(f),
+    }
+}
+
 fn run_inproc(
     scenario: &swarm_protocol::Scenario,
     seed: u64,
