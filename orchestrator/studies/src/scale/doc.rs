@@ -145,7 +145,7 @@ fn model_finding(points: &[Point]) -> String {
     if !inproc.is_empty() {
         let exact = inproc.iter().filter(|p| p.model_exact).count();
         md += &format!(
-            "- **Model, in process.** A run in one thread counts what it hands over: the beacons and windows \
+            "- **Model, in process.** A run in one process counts what it hands over: the beacons and windows \
              handed to each robot equal the model's in {exact} of {} in-process runs{}.\n",
             inproc.len(),
             if exact == inproc.len() { "" } else { " (see the mismatch column of scale.csv)" }
