@@ -223,10 +223,14 @@ fn growth_findings(study: &ScaleStudy, points: &[Point]) -> String {
     md
 }
 
-/// Each local policy against global at the largest ipc swarm.
+/// Each local policy against global at the largest ipc swarm (nothing if the grid ran no
+/// global point there).
 fn local_against_global(study: &ScaleStudy, points: &[Point], nmax: u32) -> String {
     let mut md = String::new();
     let at = |t: Transport, pol: &str, n: u32, f: fn(&Point) -> Option<f64>| median_at(points, t, pol, n, f);
+    if at(Transport::Ipc, "global", nmax, |p| Some(p.real_time_factor)).is_none() {
+        return md;
+    }
     for l in study.policies.iter().filter(|p| p.exchange == swarm_protocol::Exchange::Local) {
         let (g, l) = ("global", l.label());
         let f = |v: Option<f64>| match v {
