@@ -215,6 +215,8 @@ pub struct BoardReader<'n> {
     pub received: [u64; 2],
     /// Boards opened so far.
     pub opens: u64,
+    /// The robots whose boards one read visits, in robot-id order.
+    heard: Vec<RobotId>,
 }
 
 impl<'n> BoardReader<'n> {
@@ -240,6 +242,7 @@ impl<'n> BoardReader<'n> {
             rejected: [PeerRejections::default(); 2],
             received: [0; 2],
             opens: 0,
+            heard: Vec::with_capacity(n),
         };
         if everyone {
             for j in (0..n as RobotId).filter(|&j| j != me) {
@@ -287,10 +290,14 @@ impl<'n> BoardReader<'n> {
         self.windows.clear();
         let mut count = 0;
         let p = (tick % 2) as usize;
-        for j in 0..self.boards.len() as RobotId {
-            if radio.everyone == 0 && !radio.hears(j) {
-                continue;
-            }
+        // under local exchange only the robots heard, not every slot of the swarm
+        self.heard.clear();
+        match radio.everyone {
+            0 => self.heard.extend(radio.members().filter(|&j| (j as usize) < self.boards.len())),
+            _ => self.heard.extend(0..self.boards.len() as RobotId),
+        }
+        for at in 0..self.heard.len() {
+            let j = self.heard[at];
             if j == self.me {
                 if let Some(b) = self.own_beacons[p].filter(|b| b.tick == tick) {
                     self.beacons[count] = b;
