@@ -181,29 +181,6 @@ impl Radio {
         j < 64 * RADIO_WORDS && self.words[j / 64] & (1 << (j % 64)) != 0
     }
 
-    /// The robots in the set by its bits, in ascending order.
-    ///
-    /// ```
-    /// use swarm_protocol::Radio;
-    /// let mut radio = Radio::default();
-    /// for j in [700, 3, 64] {
-    ///     radio.insert(j);
-    /// }
-    /// assert_eq!(radio.members().collect::<Vec<_>>(), [3, 64, 700]);
-    /// ```
-    pub fn members(&self) -> impl Iterator<Item = RobotId> + '_ {
-        self.words.iter().enumerate().flat_map(|(w, &word)| {
-            let mut rest = word;
-            std::iter::from_fn(move || {
-                (rest != 0).then(|| {
-                    let b = rest.trailing_zeros();
-                    rest &= rest - 1;
-                    (64 * w) as RobotId + b
-                })
-            })
-        })
-    }
-
     /// Adds robot `j` (below `64 * RADIO_WORDS`).
     pub fn insert(&mut self, j: RobotId) {
         let (w, b) = (j as usize / 64, j as usize % 64);

@@ -53,6 +53,31 @@ pub fn heard<'a, M: Broadcast>(radio: &Radio, sent: &'a [M], scratch: &'a mut Ve
     scratch
 }
 
+impl Radio {
+    /// The robots in the set by its bits, in ascending order.
+    ///
+    /// ```
+    /// use swarm_protocol::Radio;
+    /// let mut radio = Radio::default();
+    /// for j in [700, 3, 64] {
+    ///     radio.insert(j);
+    /// }
+    /// assert_eq!(radio.members().collect::<Vec<_>>(), [3, 64, 700]);
+    /// ```
+    pub fn members(&self) -> impl Iterator<Item = RobotId> + '_ {
+        self.words.iter().enumerate().flat_map(|(w, &word)| {
+            let mut rest = word;
+            std::iter::from_fn(move || {
+                (rest != 0).then(|| {
+                    let b = rest.trailing_zeros();
+                    rest &= rest - 1;
+                    (64 * w) as RobotId + b
+                })
+            })
+        })
+    }
+}
+
 /// Number of the messages of `heard` (what [`heard`] handed `me`, in robot-id order)
 /// that came from other robots: what the medium delivered to it (its own is not a
 /// delivery).
