@@ -53,24 +53,18 @@ pub(crate) fn observe_all(
     scratch: &mut Vec<Scratch>,
 ) {
     let n = observations.len();
-    let (config, streams) = match noise {
-        Some(noise) => {
-            let (c, s) = noise.streams_mut();
-            (Some(c), Some(s))
-        }
-        None => (None, None),
-    };
+    let noise = noise.map(SensorNoise::streams_mut);
     let Some(len) = crate::parallel::chunk_len(n) else {
         scratch.resize_with(scratch.len().max(1), Scratch::default);
-        return observe_piece(scene, 0, observations, config.zip(streams), &mut scratch[0]);
+        return observe_piece(scene, 0, observations, noise, &mut scratch[0]);
     };
     scratch.resize_with(scratch.len().max(n.div_ceil(len)), Scratch::default);
     let pieces = observations.par_chunks_mut(len).zip(scratch.par_iter_mut()).enumerate();
-    match (config, streams) {
-        (Some(c), Some(streams)) => pieces
+    match noise {
+        Some((c, streams)) => pieces
             .zip(streams.par_chunks_mut(len))
             .for_each(|((k, (obs, s)), rngs)| observe_piece(scene, k * len, obs, Some((c, rngs)), s)),
-        _ => pieces.for_each(|(k, (obs, s))| observe_piece(scene, k * len, obs, None, s)),
+        None => pieces.for_each(|(k, (obs, s))| observe_piece(scene, k * len, obs, None, s)),
     }
 }
 

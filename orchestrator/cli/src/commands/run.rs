@@ -168,8 +168,6 @@ fn transport_of(args: &RunArgs, g: Globals, robots: u32) -> Result<Transport, Cl
     Ok(transport)
 }
 
-/// An in-process run, stepped here so that a recording reads the world after every tick
-/// and progress (ticks, with an ETA) shows on stderr.
 /// Runs `f` in a pool of `threads` (`--threads`), or in the default pool (every core).
 /// `f` then runs on a worker of the pool, given a main thread's stack.
 fn in_threads<T: Send>(
@@ -187,6 +185,8 @@ fn in_threads<T: Send>(
     }
 }
 
+/// An in-process run, stepped here so that a recording reads the world after every tick
+/// and progress (ticks, with an ETA) shows on stderr.
 fn run_inproc(
     scenario: &swarm_protocol::Scenario,
     seed: u64,
