@@ -11,7 +11,9 @@
 //! commands of `t` and steps to `t + 1`.
 //!
 //! With the `zero-copy` feature (the runtime enables it) every message also derives
-//! iceoryx2's `ZeroCopySend`, with a versioned type name the processes compare.
+//! iceoryx2's `ZeroCopySend`, with a versioned type name the processes compare; with
+//! `wire` (the gateway between domains) bincode's `Encode` and `Decode`, a checked,
+//! portable encoding for the network.
 
 #[cfg(feature = "zero-copy")]
 use iceoryx2::prelude::ZeroCopySend;
@@ -57,6 +59,7 @@ pub mod obs_flags {
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 #[cfg_attr(feature = "zero-copy", derive(ZeroCopySend), type_name("swarm.ObstacleReading.v1"))]
+#[cfg_attr(feature = "wire", derive(bincode::Encode, bincode::Decode))]
 pub struct ObstacleReading {
     /// Free distance from the robot's body surface to the obstacle's surface, metres.
     pub distance: f64,
@@ -77,6 +80,7 @@ impl ObstacleReading {
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 #[cfg_attr(feature = "zero-copy", derive(ZeroCopySend), type_name("swarm.RobotReading.v1"))]
+#[cfg_attr(feature = "wire", derive(bincode::Encode, bincode::Decode))]
 pub struct RobotReading {
     /// The sensed robot's slot.
     pub id: RobotId,
@@ -92,6 +96,7 @@ pub struct RobotReading {
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 #[cfg_attr(feature = "zero-copy", derive(ZeroCopySend), type_name("swarm.NestReading.v1"))]
+#[cfg_attr(feature = "wire", derive(bincode::Encode, bincode::Decode))]
 pub struct NestReading {
     /// 1 if the nest is within range `r` with line of sight, else 0.
     pub visible: u32,
@@ -117,6 +122,7 @@ impl NestReading {
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "zero-copy", derive(ZeroCopySend), type_name("swarm.Observation.v2"))]
+#[cfg_attr(feature = "wire", derive(bincode::Encode, bincode::Decode))]
 pub struct Observation {
     /// The tick this observation belongs to.
     pub tick: u64,
@@ -160,6 +166,7 @@ pub struct Observation {
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 #[cfg_attr(feature = "zero-copy", derive(ZeroCopySend))]
+#[cfg_attr(feature = "wire", derive(bincode::Encode, bincode::Decode))]
 pub struct Radio {
     /// Bit `j % 64` of word `j / 64` is set for robot `j`.
     pub words: [u64; RADIO_WORDS],
@@ -229,6 +236,7 @@ impl Observation {
 /// What an agent asks of the world's resources this tick.
 #[repr(u32)]
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "wire", derive(bincode::Encode, bincode::Decode))]
 pub enum Action {
     /// Nothing.
     #[default]
@@ -256,6 +264,7 @@ impl Action {
 /// wait from being stuck.
 #[repr(u32)]
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "wire", derive(bincode::Encode, bincode::Decode))]
 pub enum ControllerMode {
     /// Random exploration.
     #[default]
@@ -301,6 +310,7 @@ pub mod detection {
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "zero-copy", derive(ZeroCopySend), type_name("swarm.Command.v1"))]
+#[cfg_attr(feature = "wire", derive(bincode::Encode, bincode::Decode))]
 pub struct Command {
     /// The tick this command answers.
     pub tick: u64,
@@ -343,6 +353,7 @@ impl Command {
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 #[cfg_attr(feature = "zero-copy", derive(ZeroCopySend), type_name("swarm.SensedLink.v1"))]
+#[cfg_attr(feature = "wire", derive(bincode::Encode, bincode::Decode))]
 pub struct SensedLink {
     /// The sensed robot.
     pub id: RobotId,
@@ -359,6 +370,7 @@ pub struct SensedLink {
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "zero-copy", derive(ZeroCopySend), type_name("swarm.Beacon.v1"))]
+#[cfg_attr(feature = "wire", derive(bincode::Encode, bincode::Decode))]
 pub struct Beacon {
     /// The tick it was sent in.
     pub tick: u64,
@@ -407,6 +419,7 @@ impl Beacon {
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "zero-copy", derive(ZeroCopySend), type_name("swarm.BehaviouralWindow.v1"))]
+#[cfg_attr(feature = "wire", derive(bincode::Encode, bincode::Decode))]
 pub struct BehaviouralWindow {
     /// The tick it was sent in.
     pub tick: u64,
