@@ -3,4 +3,5 @@
 //! and the results are those of one domain (see `docs/DISTRIBUTED.md`).
 #![warn(missing_docs)]
 
+pub mod error;
 pub mod link;
