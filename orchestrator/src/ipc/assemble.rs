@@ -104,5 +104,6 @@ pub fn communication(
         shared_memory: w.shared_memory,
         stop_notifications: w.stop_notifies,
         board_opens: agents.iter().map(|a| a.board_opens).sum(),
+        gateways: Vec::new(),
     }
 }

@@ -153,6 +153,45 @@ impl BoardWriter {
     }
 }
 
+impl BoardWriter {
+    /// Writes a message carried from another domain as its robot wrote it there: the
+    /// window of `tick` first, then the beacon (a gateway's mirror of a remote board).
+    pub fn copy(&mut self, tick: u64, beacon: Beacon, window: Option<BehaviouralWindow>) {
+        if let Some(w) = window {
+            self.window(tick, w);
+        }
+        self.beacon(tick, beacon);
+    }
+}
+
+/// A gateway's reading end of one board of its domain, whose messages it carries to the
+/// other domains.
+pub struct BoardTap(Opened);
+
+impl BoardTap {
+    /// Opens `robot`'s board to read (with its window slots if `windows`).
+    pub fn open(node: &Node<Svc>, robot: RobotId, windows: bool) -> Result<Self, IpcError> {
+        Ok(Self(Opened::of(node, robot, windows)?))
+    }
+
+    /// What the board holds for `tick`, as every reader of that tick finds it: the
+    /// beacon and, if its head says so, the window; `None` if nothing of `tick` or later
+    /// was written (its robot stopped). Unchecked: the readers judge it, as they would.
+    pub fn read(&self, tick: u64) -> Option<(Beacon, Option<BehaviouralWindow>)> {
+        let p = (tick % 2) as usize;
+        let head = *self.0.heads[p].get();
+        if head.tick == NEVER || head.tick < tick {
+            return None;
+        }
+        let rest = head.has_rest().then(|| *self.0.rests[p].get());
+        let window = match &self.0.windows {
+            Some(ws) if head.window == 1 => Some(*ws[p].get()),
+            _ => None,
+        };
+        Some((head.join(rest.as_ref()), window))
+    }
+}
+
 /// What an agent holds of another robot's board.
 struct Opened {
     heads: [EntryHandle<Svc, u64, BeaconHead>; 2],

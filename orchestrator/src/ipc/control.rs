@@ -31,6 +31,8 @@ pub struct Handoff {
     pub max_speed: f64,
     /// The world shows the trial's progress on stderr.
     pub progress: bool,
+    /// The run's split over domains (`None`: one domain, no gateway).
+    pub split: Option<super::domain::Split>,
 }
 
 impl Handoff {
@@ -44,6 +46,7 @@ impl Handoff {
             inject_bad_at_tick: 0,
             max_speed: 0.0,
             progress: false,
+            split: None,
         }
     }
 

@@ -124,6 +124,19 @@ pub enum IpcError {
         /// What became of the run's files.
         cleanup: Cleanup,
     },
+    /// A gateway between domains failed (an error exit or a crash; one killed from
+    /// outside is its domain's loss, which the world records and the run survives).
+    #[error("gateway of domain {domain} of run {run_id} {how}; stopped the run and {cleanup}")]
+    GatewayFailed {
+        /// The run.
+        run_id: String,
+        /// Its domain.
+        domain: u32,
+        /// How it ended.
+        how: Box<str>,
+        /// What became of the run's files.
+        cleanup: Cleanup,
+    },
     /// Agents never took part in the trial: they died, or never said hello, before tick 0.
     #[error(
         "{count} of {robots} agents of run {run_id} never took part in the trial (robots {list}: \
@@ -361,6 +374,9 @@ impl IpcError {
             }
             Self::AgentFailed { run_id, robot, how, cause, .. } => {
                 Self::AgentFailed { run_id, robot, how, cause, cleanup: Cleanup(left.into()) }
+            }
+            Self::GatewayFailed { run_id, domain, how, .. } => {
+                Self::GatewayFailed { run_id, domain, how, cleanup: Cleanup(left.into()) }
             }
             Self::AgentsDidNotStart { run_id, robots, dead, causes, .. } => {
                 Self::AgentsDidNotStart { run_id, robots, dead, causes, cleanup: Cleanup(left.into()) }

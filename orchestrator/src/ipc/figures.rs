@@ -200,6 +200,10 @@ pub struct Communication {
     /// Peer boards the agents opened to read, start-up included, summed: `N (N - 1)`
     /// under `global` exchange, each robot's neighbours met so far under `local`.
     pub board_opens: u64,
+    /// In a run split over domains, what each domain's gateway carried (left out of
+    /// runs in one domain).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub gateways: Vec<super::domain::GatewayReport>,
 }
 
 impl Communication {

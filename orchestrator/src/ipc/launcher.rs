@@ -14,6 +14,10 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::mpsc;
 use std::time::{Duration, Instant};
 
+mod gateways;
+
+pub use gateways::GATEWAY_ARG;
+
 use super::assemble::communication;
 use super::children::{signal_name, Exit, Proc};
 use super::control::{read_frame, Handoff, STOP_BYTE};
@@ -106,26 +110,29 @@ pub fn run(scenario: &Scenario, seed: u64, opts: &IpcOptions) -> Result<RunRepor
     handoff.inject_bad_at_tick = opts.inject_bad_at_tick;
     handoff.max_speed = opts.max_speed;
     handoff.progress = opts.progress;
+    handoff.split = gateways::split_of(&run_id, opts.domains.as_ref())?;
+    let handoffs = gateways::domain_handoffs(&handoff);
     INTERRUPTS.store(0, Ordering::SeqCst);
     let old_handlers = install_sigint_handler();
-    let result = prepare(&run_id).and_then(|()| {
-        let outcome = Supervisor::new(&run_id, scenario, opts.agent_timeout_ms).supervise(&exe, &handoff);
-        // Whatever happened, nothing of the run may stay behind; every process of it
-        // has been reaped.
-        let left = clean_up_reaped_run(&run_id);
-        let (world, agents, deaths) = outcome.map_err(|e| e.with_cleanup(&run_id, left.clone()))?;
+    let result = handoffs.iter().try_for_each(|h| prepare(&h.run_id)).and_then(|()| {
+        let outcome = Supervisor::new(&run_id, scenario, opts.agent_timeout_ms, &handoffs).supervise(&exe);
+        // Whatever happened, nothing of the run may stay behind, in any domain; every
+        // process of it has been reaped.
+        let left: Vec<_> = handoffs.iter().flat_map(|h| clean_up_reaped_run(&h.run_id)).collect();
+        let reports = outcome.map_err(|e| e.with_cleanup(&run_id, left.clone()))?;
         if !left.is_empty() {
             return Err(IpcError::LeftBehind { run_id: run_id.clone(), files: left, failure: String::new() });
         }
-        Ok((world, agents, deaths))
+        Ok(reports)
     });
     restore_handlers(old_handlers);
-    let (world_report, agent_reports, deaths) = result?;
+    let (world_report, agent_reports, deaths, gateway_reports) = result?;
     let results: TrialResults =
         serde_json::from_str(&world_report.results_json).map_err(|e| IpcError::BadResults(e.to_string()))?;
     let n = scenario.trial.robots as usize;
     let mut communication = communication(&run_id, n, &world_report, &agent_reports, scenario.dt());
     communication.deaths = deaths;
+    communication.gateways = gateway_reports;
     Ok(RunReport { results, communication: Some(communication) })
 }
 
@@ -140,8 +147,9 @@ pub(crate) fn prepare(run_id: &str) -> Result<(), IpcError> {
     })
 }
 
-/// The reports of a run: the world's, the agents' that reported, and every death.
-type Reports = (WorldReport, Vec<AgentReport>, Vec<Death>);
+/// The reports of a run: the world's, the agents' that reported, every death, and the
+/// gateways' that reported.
+type Reports = (WorldReport, Vec<AgentReport>, Vec<Death>, Vec<super::domain::GatewayReport>);
 
 /// How long the world has to report after the stop request, beyond the agent timeout (a
 /// tick can wait that long for a silent agent): it finishes its tick and asks the agents
@@ -154,6 +162,10 @@ struct Supervisor<'a> {
     n: usize,
     plane: preflight::Plane,
     agents: Vec<Proc>,
+    /// The hand-off of each domain (one: the run is not split).
+    handoffs: &'a [Handoff],
+    /// The gateway of each domain, in a split run.
+    gateways: Vec<Proc>,
     /// The least free space of /dev/shm seen during the run.
     min_free: Option<u64>,
     /// Files of the run found open to others (and tightened).
@@ -168,13 +180,15 @@ struct Supervisor<'a> {
 }
 
 impl<'a> Supervisor<'a> {
-    fn new(run_id: &'a str, scenario: &Scenario, agent_timeout_ms: u64) -> Self {
+    fn new(run_id: &'a str, scenario: &Scenario, agent_timeout_ms: u64, handoffs: &'a [Handoff]) -> Self {
         let n = scenario.trial.robots as usize;
         Self {
             run_id,
             n,
             plane: preflight::Plane::of(scenario),
             agents: Vec::with_capacity(n),
+            handoffs,
+            gateways: Vec::new(),
             min_free: None,
             loose: Vec::new(),
             next_mode_check: Instant::now(),
@@ -198,29 +212,29 @@ impl<'a> Supervisor<'a> {
         ))
     }
 
-    fn supervise(mut self, exe: &std::path::Path, handoff: &Handoff) -> Result<Reports, IpcError> {
-        let mut world = Proc::spawn(exe, &["__world".into()], handoff)?;
+    fn supervise(mut self, exe: &std::path::Path) -> Result<Reports, IpcError> {
+        let mut world = Proc::spawn(exe, &["__world".into()], &self.handoffs[0])?;
         let world_out = world.child.stdout.take().expect("piped");
         let (tx, rx) = mpsc::channel();
         std::thread::spawn(move || {
             let mut out = world_out;
             let _ = tx.send(read_frame::<WorldReport>(&mut out));
         });
-        let outcome = self.start_agents(exe, handoff, &mut world).and_then(|()| self.watch(&mut world, &rx));
+        let outcome = self
+            .start_gateways(exe)
+            .and_then(|()| self.start_agents(exe, &mut world))
+            .and_then(|()| self.watch(&mut world, &rx));
         if outcome.is_err() {
-            Proc::kill_all(std::iter::once(&mut world).chain(self.agents.iter_mut()));
+            Proc::kill_all(
+                std::iter::once(&mut world).chain(self.agents.iter_mut()).chain(self.gateways.iter_mut()),
+            );
         }
         let report = outcome?;
         self.finish(report, world)
     }
 
     /// Spawns every agent, stopping at once on a Ctrl-C or a failure.
-    fn start_agents(
-        &mut self,
-        exe: &std::path::Path,
-        handoff: &Handoff,
-        world: &mut Proc,
-    ) -> Result<(), IpcError> {
+    fn start_agents(&mut self, exe: &std::path::Path, world: &mut Proc) -> Result<(), IpcError> {
         for robot in 0..self.n {
             if interrupts() > 0 {
                 let phase = format!("while starting the agents ({robot} of {} started)", self.n);
@@ -238,6 +252,10 @@ impl<'a> Supervisor<'a> {
                 }
                 self.check_failures(world)?;
             }
+            let handoff = match &self.handoffs[0].split {
+                Some(s) => &self.handoffs[s.domains.of(robot as u32) as usize],
+                None => &self.handoffs[0],
+            };
             let agent = Proc::spawn(exe, &["__agent".into(), robot.to_string()], handoff)?;
             self.agents.push(agent);
         }
@@ -274,6 +292,7 @@ impl<'a> Supervisor<'a> {
             if last_poll.elapsed() >= Duration::from_millis(50) {
                 last_poll = Instant::now();
                 self.check_failures(world)?;
+                self.check_gateways()?;
                 self.check_modes();
             }
             std::thread::sleep(Duration::from_millis(5));
@@ -402,9 +421,10 @@ impl<'a> Supervisor<'a> {
                 }
             }
         }
+        let gateway_reports = self.finish_gateways();
         world.stdin = None;
         let deaths = self.judge(&report)?;
-        Ok((report, agent_reports, deaths))
+        Ok((report, agent_reports, deaths, gateway_reports))
     }
 
     /// Fails a run whose results are not a trial's: an agent failed, agents never took

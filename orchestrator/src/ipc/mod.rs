@@ -5,6 +5,7 @@
 //! - [`options`]: what a user chooses of an ipc run;
 //! - [`error`]: why an ipc run failed;
 //! - [`names`]: what the processes agree on by name (services, nodes, events, ticks);
+//! - [`domain`]: a run split over several shared-memory domains, bridged by gateways;
 //! - [`control`]: the hand-off and report frames on the children's stdin and stdout;
 //! - [`supervision`]: how a child learns that it must stop;
 //! - [`services`]: a run's isolated iceoryx2 configuration, every service with its
@@ -31,6 +32,7 @@ pub mod board;
 pub mod board_beacon;
 pub mod children;
 pub mod control;
+pub mod domain;
 pub mod entry;
 pub mod error;
 pub mod figures;

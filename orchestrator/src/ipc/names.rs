@@ -22,6 +22,11 @@ pub fn command_service(robot: RobotId) -> String {
 /// The world's wake-up: one event service every agent notifies after its command.
 pub const COMMAND_EVENT: &str = "swarm/cmd";
 
+/// The gateway's wake-up in a split run (domain 0 only): the world notifies it once the
+/// observations of a tick are all published, and after each round of stop requests, so
+/// the world's gateway wakes once per tick, not once per robot.
+pub const GATEWAY_TICK: &str = "swarm/gateway/tick";
+
 /// The peer board of `robot` (see [`super::board`]): an iceoryx2 blackboard its agent
 /// alone writes its beacons and behavioural windows on, and every agent its radio reaches
 /// reads. No event service: a peer message of tick `t` is always on the board before the

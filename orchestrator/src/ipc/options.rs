@@ -16,10 +16,20 @@ pub struct IpcOptions {
     /// Show the trial's progress on stderr (ticks, with an ETA; see [`crate::progress`]),
     /// written by the world process, which runs the ticks.
     pub progress: bool,
+    /// The run's split over shared-memory domains joined by gateways (`None`, or one
+    /// domain: no gateway, no Zenoh session).
+    pub domains: Option<super::domain::Domains>,
 }
 
 impl Default for IpcOptions {
     fn default() -> Self {
-        Self { agent_timeout_ms: 2000, max_speed: 0.0, inject_bad_at_tick: 0, exe: None, progress: false }
+        Self {
+            agent_timeout_ms: 2000,
+            max_speed: 0.0,
+            inject_bad_at_tick: 0,
+            exe: None,
+            progress: false,
+            domains: None,
+        }
     }
 }

@@ -89,7 +89,8 @@ pub fn run_dirs(cfg: &Config) -> [PathBuf; 3] {
     [root, nodes, services]
 }
 
-pub(crate) fn service_name(s: &str) -> Result<ServiceName, IpcError> {
+/// The iceoryx2 service name of `s`.
+pub fn service_name(s: &str) -> Result<ServiceName, IpcError> {
     ServiceName::new(s).map_err(|e| err("service name", e))
 }
 
@@ -108,6 +109,8 @@ pub struct WorldPorts {
     pub cmd_sub: Vec<Subscriber<Svc, Command, ()>>,
     /// Wake-ups of the world.
     pub cmd_listen: Listener<Svc>,
+    /// The gateway's wake-up, in a split run.
+    pub gateway_tick: Option<Notifier<Svc>>,
 }
 
 impl WorldPorts {
@@ -118,35 +121,66 @@ impl WorldPorts {
         let mut obs_notify = Vec::with_capacity(n);
         let mut cmd_sub = Vec::with_capacity(n);
         for i in 0..n as RobotId {
-            let (p, e, c) = robot_services(node, i)?;
+            let (p, e) = observation_services(node, i)?;
             obs_pub.push(p);
             obs_notify.push(e);
-            cmd_sub.push(c);
+            cmd_sub.push(command_service(node, i)?);
         }
-        // every agent -> world: the wake-up, N notifiers, one listener.
-        let cev = node
-            .service_builder(&service_name(names::COMMAND_EVENT)?)
-            .event()
-            .max_notifiers(n)
-            .max_listeners(1)
-            .max_nodes(n + 1)
-            .event_id_max_value(event::MAX)
-            .notifier_dead_event(EventId::new(event::NOTIFIER_DEAD))
-            .create()
-            .map_err(|e| err("command event", e))?;
-        let cmd_listen = cev.listener_builder().create().map_err(|e| err("command listener", e))?;
-        Ok(Self { obs_pub, obs_notify, cmd_sub, cmd_listen })
+        let cmd_listen = command_event(node, n)?;
+        Ok(Self { obs_pub, obs_notify, cmd_sub, cmd_listen, gateway_tick: None })
     }
 }
 
-/// The ports of one robot's services as the world holds them: world -> agent `i`
-/// (observations and their wake-ups) and agent `i` -> world (commands).
-type RobotPorts = (Publisher<Svc, Observation, ()>, Notifier<Svc>, Subscriber<Svc, Command, ()>);
+/// Creates the command event of a domain whose `agents` agents notify it (and, in a
+/// split run's domain 0, the gateway): one listener, the world or a domain's gateway.
+pub fn command_event(node: &Node<Svc>, agents: usize) -> Result<Listener<Svc>, IpcError> {
+    let cev = node
+        .service_builder(&service_name(names::COMMAND_EVENT)?)
+        .event()
+        .max_notifiers(agents + 1)
+        .max_listeners(1)
+        .max_nodes(agents + 2)
+        .event_id_max_value(event::MAX)
+        .notifier_dead_event(EventId::new(event::NOTIFIER_DEAD))
+        .create()
+        .map_err(|e| err("command event", e))?;
+    cev.listener_builder().create().map_err(|e| err("command listener", e))
+}
 
-/// Creates robot `i`'s observation and command services, with their world-side ports.
-fn robot_services(node: &Node<Svc>, i: RobotId) -> Result<RobotPorts, IpcError> {
+/// Creates the world's notifier of [`names::GATEWAY_TICK`] (split runs only).
+pub fn gateway_tick_notifier(node: &Node<Svc>) -> Result<Notifier<Svc>, IpcError> {
+    let ev = node
+        .service_builder(&service_name(names::GATEWAY_TICK)?)
+        .event()
+        .max_notifiers(1)
+        .max_listeners(1)
+        .max_nodes(2)
+        .event_id_max_value(event::MAX)
+        .create()
+        .map_err(|e| err("gateway tick event", e))?;
+    ev.notifier_builder()
+        .default_event_id(EventId::new(event::DATA))
+        .create()
+        .map_err(|e| err("gateway tick notifier", e))
+}
+
+/// Opens the listener of [`names::GATEWAY_TICK`] (the world's gateway).
+pub fn gateway_tick_listener(node: &Node<Svc>) -> Result<Listener<Svc>, IpcError> {
+    let ev = node
+        .service_builder(&service_name(names::GATEWAY_TICK)?)
+        .event()
+        .open()
+        .map_err(|e| err("open gateway tick event", e))?;
+    ev.listener_builder().create().map_err(|e| err("gateway tick listener", e))
+}
+
+/// Creates robot `i`'s observation services (world -> agent `i`: one publisher, one
+/// subscriber, two nodes), with the publishing side's ports.
+pub fn observation_services(
+    node: &Node<Svc>,
+    i: RobotId,
+) -> Result<(Publisher<Svc, Observation, ()>, Notifier<Svc>), IpcError> {
     let name = service_name(&names::observation_service(i))?;
-    // world -> agent i: one publisher, one subscriber, two nodes.
     let ps = node
         .service_builder(&name)
         .publish_subscribe::<Observation>()
@@ -175,7 +209,12 @@ fn robot_services(node: &Node<Svc>, i: RobotId) -> Result<RobotPorts, IpcError> 
         .default_event_id(EventId::new(event::DATA))
         .create()
         .map_err(|e| err("observation notifier", e))?;
-    // agent i -> world: one publisher, one subscriber, two nodes.
+    Ok((observations, wake))
+}
+
+/// Creates robot `i`'s command service (agent `i` -> world: one publisher, one
+/// subscriber, two nodes), with its subscriber.
+pub fn command_service(node: &Node<Svc>, i: RobotId) -> Result<Subscriber<Svc, Command, ()>, IpcError> {
     let cps = node
         .service_builder(&service_name(&names::command_service(i))?)
         .publish_subscribe::<Command>()
@@ -188,12 +227,7 @@ fn robot_services(node: &Node<Svc>, i: RobotId) -> Result<RobotPorts, IpcError> 
         .enable_safe_overflow(true)
         .create()
         .map_err(|e| err("command service", e))?;
-    let commands = cps
-        .subscriber_builder()
-        .buffer_size(QUEUE_DEPTH)
-        .create()
-        .map_err(|e| err("command subscriber", e))?;
-    Ok((observations, wake, commands))
+    cps.subscriber_builder().buffer_size(QUEUE_DEPTH).create().map_err(|e| err("command subscriber", e))
 }
 
 /// The name of the service an agent waits for: the one the world creates last (the
@@ -233,39 +267,55 @@ impl AgentPorts {
             std::thread::sleep(Duration::from_millis(2));
         }
         retry(timeout, || {
-            let name = service_name(&names::observation_service(robot))?;
-            let ps = node
-                .service_builder(&name)
-                .publish_subscribe::<Observation>()
-                .open()
-                .map_err(|e| err("open observations", e))?;
-            let obs_sub = ps.subscriber_builder().create().map_err(|e| err("observation subscriber", e))?;
-            let ev =
-                node.service_builder(&name).event().open().map_err(|e| err("open observation event", e))?;
-            let obs_listen = ev.listener_builder().create().map_err(|e| err("observation listener", e))?;
-            let cps = node
-                .service_builder(&service_name(&names::command_service(robot))?)
-                .publish_subscribe::<Command>()
-                .open()
-                .map_err(|e| err("open commands", e))?;
-            let cmd_pub = cps
-                .publisher_builder()
-                .max_loaned_samples(1)
-                .create()
-                .map_err(|e| err("command publisher", e))?;
-            let cev = node
-                .service_builder(&service_name(names::COMMAND_EVENT)?)
-                .event()
-                .open()
-                .map_err(|e| err("open command event", e))?;
-            let cmd_notify = cev
-                .notifier_builder()
-                .default_event_id(EventId::new(event::DATA))
-                .create()
-                .map_err(|e| err("command notifier", e))?;
+            let (obs_sub, obs_listen) = open_observations(node, robot)?;
+            let (cmd_pub, cmd_notify) = open_commands(node, robot)?;
             Ok(Self { obs_sub, obs_listen, cmd_pub, cmd_notify })
         })
     }
+}
+
+/// Opens robot `robot`'s observation services on the receiving side: its subscriber
+/// and listener (an agent, or the world's gateway for a robot of another domain).
+pub fn open_observations(
+    node: &Node<Svc>,
+    robot: RobotId,
+) -> Result<(Subscriber<Svc, Observation, ()>, Listener<Svc>), IpcError> {
+    let name = service_name(&names::observation_service(robot))?;
+    let ps = node
+        .service_builder(&name)
+        .publish_subscribe::<Observation>()
+        .open()
+        .map_err(|e| err("open observations", e))?;
+    let obs_sub = ps.subscriber_builder().create().map_err(|e| err("observation subscriber", e))?;
+    let ev = node.service_builder(&name).event().open().map_err(|e| err("open observation event", e))?;
+    let obs_listen = ev.listener_builder().create().map_err(|e| err("observation listener", e))?;
+    Ok((obs_sub, obs_listen))
+}
+
+/// Opens robot `robot`'s command service and the world's wake-up on the sending side
+/// (an agent, or the world's gateway for a robot of another domain).
+pub fn open_commands(
+    node: &Node<Svc>,
+    robot: RobotId,
+) -> Result<(Publisher<Svc, Command, ()>, Notifier<Svc>), IpcError> {
+    let cps = node
+        .service_builder(&service_name(&names::command_service(robot))?)
+        .publish_subscribe::<Command>()
+        .open()
+        .map_err(|e| err("open commands", e))?;
+    let cmd_pub =
+        cps.publisher_builder().max_loaned_samples(1).create().map_err(|e| err("command publisher", e))?;
+    let cev = node
+        .service_builder(&service_name(names::COMMAND_EVENT)?)
+        .event()
+        .open()
+        .map_err(|e| err("open command event", e))?;
+    let cmd_notify = cev
+        .notifier_builder()
+        .default_event_id(EventId::new(event::DATA))
+        .create()
+        .map_err(|e| err("command notifier", e))?;
+    Ok((cmd_pub, cmd_notify))
 }
 
 /// Calls `f` until it succeeds or `timeout` has passed.

@@ -18,7 +18,7 @@ use super::services::{clean_up_run, sweep_nodes, Svc};
 
 /// Raised by [`watch_stdin`].
 #[derive(Clone, Default)]
-pub(crate) struct StopFlags {
+pub struct StopFlags {
     /// Stop: the orchestrator asked, or is gone.
     stop: Arc<AtomicBool>,
     /// The orchestrator is gone (end of file on stdin): nobody else will clean up.
@@ -39,7 +39,7 @@ impl StopFlags {
 
 /// Watches stdin on a thread: the stop byte or end-of-file (the orchestrator is gone)
 /// raise the returned flags.
-pub(crate) fn watch_stdin(mut stdin: impl Read + Send + 'static) -> StopFlags {
+pub fn watch_stdin(mut stdin: impl Read + Send + 'static) -> StopFlags {
     let flags = StopFlags::default();
     let f = flags.clone();
     std::thread::spawn(move || {
@@ -63,7 +63,7 @@ pub(crate) fn watch_stdin(mut stdin: impl Read + Send + 'static) -> StopFlags {
 
 /// The orchestrator died: the agents exit on their own end of file; once they have, the
 /// world cleans up the run in its place.
-pub(crate) fn clean_up_in_place(cfg: &iceoryx2::config::Config, run_id: &str) {
+pub fn clean_up_in_place(cfg: &iceoryx2::config::Config, run_id: &str) {
     let deadline = Instant::now() + Duration::from_secs(2);
     while sweep_nodes(cfg).is_ok_and(|(alive, _)| !alive.is_empty()) && Instant::now() < deadline {
         std::thread::sleep(Duration::from_millis(20));
@@ -75,7 +75,7 @@ pub(crate) fn clean_up_in_place(cfg: &iceoryx2::config::Config, run_id: &str) {
 /// cut short by a signal (`InterruptSignal`: EINTR, which Linux returns after SIGSTOP and
 /// SIGCONT even without a handler) is no failure: the events stay pending in the
 /// listener, and the caller's loop goes round again under its own deadline and stop flags.
-pub(crate) fn wait_once(
+pub fn wait_once(
     listener: &Listener<Svc>,
     mut on_event: impl FnMut(EventId),
     slice: Duration,
@@ -127,7 +127,7 @@ pub(crate) fn tick_period(dt: f64, max_speed: f64) -> Duration {
 /// agent gives up waiting for the world's services after `total`. Scaled with N: the
 /// orchestrator spawns the agents one after the other, and each opens about sqrt(N)
 /// services, all of them sharing the machine's cores.
-pub(crate) fn start_up_deadlines(n: usize) -> (Duration, Duration) {
+pub fn start_up_deadlines(n: usize) -> (Duration, Duration) {
     let n = n as u32;
     (
         Duration::from_secs(5) + Duration::from_millis(20).saturating_mul(n),

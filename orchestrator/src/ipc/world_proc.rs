@@ -24,10 +24,13 @@ use swarm_world::World;
 
 use super::board::create_boards;
 use super::control::{read_frame, write_frame, Handoff};
+use super::domain::{domain_node, Domains};
 use super::error::IpcError;
 use super::figures::{cpu_seconds, Death, Latency, ProcessFigures, WorldReport};
 use super::names::{self, event};
-use super::services::{make_node, run_config, shared_memory_footprint, sweep_nodes, WorldPorts};
+use super::services::{
+    gateway_tick_notifier, make_node, run_config, shared_memory_footprint, sweep_nodes, WorldPorts,
+};
 use super::supervision::{
     clean_up_in_place, sleep_unless_stopped, start_up_deadlines, tick_period, wait_once, watch_stdin,
     AgentTimeout, StopFlags,
@@ -57,7 +60,10 @@ pub fn main() -> Result<(), IpcError> {
     let cfg = run_config(&h.run_id)?;
     let node = make_node(&cfg, names::WORLD_NODE)?;
     let n = scenario.trial.robots as usize;
-    let ports = WorldPorts::create(&node, n)?;
+    let mut ports = WorldPorts::create(&node, n)?;
+    if h.split.is_some() {
+        ports.gateway_tick = Some(gateway_tick_notifier(&node)?);
+    }
     // held until every agent was asked to stop, so the boards outlive any agent
     let boards = create_boards(&node, n, scenario.detector.kind == DetectorKind::Aapd)?;
     let world = World::new(&scenario, h.seed).map_err(|e| IpcError::Scenario(e.to_string()))?;
@@ -111,6 +117,8 @@ struct WorldProcess<'c> {
     /// malformed messages must all arrive within their tick to be counted as such.
     inject: bool,
     live: Vec<bool>,
+    /// The run's domains, in a split run.
+    domains: Option<Domains>,
     deaths: Vec<Death>,
     wakeups: u64,
     commands_received: u64,
@@ -149,6 +157,7 @@ impl<'c> WorldProcess<'c> {
             progress: h.progress,
             inject: h.inject_bad_at_tick != 0,
             live: vec![true; n],
+            domains: h.split.as_ref().map(|s| s.domains.clone()),
             deaths: Vec::new(),
             wakeups: 0,
             commands_received: 0,
@@ -160,8 +169,28 @@ impl<'c> WorldProcess<'c> {
         }
     }
 
-    fn is_agent_node(nodes: &[String], robot: usize) -> bool {
-        nodes.iter().any(|a| *a == names::agent_node(robot as u32))
+    /// Whether `nodes` hold robot `robot`'s agent: its own node, or in a split run, for a
+    /// robot of another domain, the node the world's gateway holds for that domain.
+    fn is_agent_node(&self, nodes: &[String], robot: usize) -> bool {
+        let name = match self.remote_domain(robot) {
+            Some(d) => domain_node(d),
+            None => names::agent_node(robot as u32),
+        };
+        nodes.iter().any(|a| *a == name)
+    }
+
+    /// The domain of `robot` if it is not the world's (split runs only).
+    fn remote_domain(&self, robot: usize) -> Option<u32> {
+        self.domains.as_ref().map(|d| d.of(robot as u32)).filter(|&d| d != 0)
+    }
+
+    /// Why `robot` is given up on once its node is gone: its agent exited, or, in
+    /// another domain, the gateway that carried it is gone.
+    fn gone(&self, robot: usize) -> &'static str {
+        match self.remote_domain(robot) {
+            Some(_) => "domain lost",
+            None => "exited",
+        }
     }
 
     /// Runs the trial's `ticks`, or until the orchestrator asks to stop (then the partial
@@ -210,8 +239,8 @@ impl<'c> WorldProcess<'c> {
         let (alive, _) = sweep_nodes(self.cfg)?;
         let tick = self.world.tick();
         for robot in 0..self.n {
-            if self.live[robot] && !Self::is_agent_node(&alive, robot) {
-                self.give_up(robot, tick, "exited");
+            if self.live[robot] && !self.is_agent_node(&alive, robot) {
+                self.give_up(robot, tick, self.gone(robot));
             }
         }
         Ok(())
@@ -234,7 +263,16 @@ impl<'c> WorldProcess<'c> {
             self.ports.obs_notify[robot].notify().map_err(|e| IpcError::messaging("waking an agent", e))?;
             self.observation_notifies[robot] += 1;
         }
-        Ok(())
+        self.wake_gateway()
+    }
+
+    /// In a split run, wakes the world's gateway: the observations (or stop requests)
+    /// of this round are all out.
+    fn wake_gateway(&self) -> Result<(), IpcError> {
+        match &self.ports.gateway_tick {
+            Some(n) => n.notify().map(|_| ()).map_err(|e| IpcError::messaging("waking the gateway", e)),
+            None => Ok(()),
+        }
     }
 
     /// Waits for the command of `tick` of every live robot, giving up on those whose
@@ -267,8 +305,8 @@ impl<'c> WorldProcess<'c> {
                 last_sweep = now;
                 let (alive, _) = sweep_nodes(self.cfg)?;
                 for robot in 0..self.n {
-                    if self.live[robot] && !self.have[robot] && !Self::is_agent_node(&alive, robot) {
-                        self.give_up(robot, tick, "exited");
+                    if self.live[robot] && !self.have[robot] && !self.is_agent_node(&alive, robot) {
+                        self.give_up(robot, tick, self.gone(robot));
                         need -= 1;
                     }
                 }
@@ -332,9 +370,13 @@ impl<'c> WorldProcess<'c> {
                     stop_notifies += 1;
                 }
             }
+            self.wake_gateway()?;
             std::thread::sleep(Duration::from_millis(20));
             let (alive, _) = sweep_nodes(self.cfg)?;
-            let waiting = (0..self.n).filter(|&r| self.live[r] && Self::is_agent_node(&alive, r));
+            // the agents of other domains are their gateways' to see out
+            let waiting = (0..self.n).filter(|&r| {
+                self.live[r] && self.remote_domain(r).is_none() && self.is_agent_node(&alive, r)
+            });
             if waiting.count() == 0 || Instant::now() > deadline {
                 return Ok(stop_notifies);
             }

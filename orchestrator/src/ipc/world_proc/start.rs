@@ -50,7 +50,7 @@ impl WorldProcess<'_> {
                 last_sweep = Instant::now();
                 let (_, dead) = sweep_nodes(self.cfg)?;
                 let died: Vec<u32> =
-                    (0..n).filter(|&r| !said[r] && Self::is_agent_node(&dead, r)).map(|r| r as u32).collect();
+                    (0..n).filter(|&r| !said[r] && self.is_agent_node(&dead, r)).map(|r| r as u32).collect();
                 if !died.is_empty() {
                     return Err(self.did_not_start("died before saying hello".into(), died));
                 }
@@ -86,7 +86,7 @@ impl WorldProcess<'_> {
     fn note_unstarted(&mut self, said: &[bool]) -> Result<(), IpcError> {
         let (_, dead) = sweep_nodes(self.cfg)?;
         for robot in (0..self.n).filter(|&r| !said[r]) {
-            let cause = if Self::is_agent_node(&dead, robot) { "exited" } else { "never started" };
+            let cause = if self.is_agent_node(&dead, robot) { "exited" } else { "never started" };
             self.give_up(robot, 0, cause);
         }
         Ok(())
