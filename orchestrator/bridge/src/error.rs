@@ -1,6 +1,6 @@
-//! The errors of the gateway's Zenoh link. Zenoh's own errors are boxed trait objects
-//! whose text is all they offer; each variant keeps that text beside what was being done
-//! and on which endpoint or key, so a failed run says where it failed.
+//! Why a gateway failed: its Zenoh link ([`LinkError`]: Zenoh's own errors are boxed trait
+//! objects whose text is all they offer, so each variant keeps that text beside what was
+//! being done and on which endpoint or key), or anything else ([`GatewayError`]).
 
 use std::time::Duration;
 
@@ -73,4 +73,42 @@ pub enum LinkError {
         /// How long it was waited for.
         timeout: Duration,
     },
+}
+
+use swarm_orchestrator::ipc::IpcError;
+
+/// Why a gateway failed.
+#[derive(Debug, thiserror::Error)]
+pub enum GatewayError {
+    /// Its shared-memory side (iceoryx2) failed.
+    #[error(transparent)]
+    Ipc(#[from] IpcError),
+    /// Its Zenoh side failed.
+    #[error("Zenoh: {0}")]
+    Link(#[from] LinkError),
+    /// A payload from another gateway did not decode: a gateway of another build, or a
+    /// corrupted stream.
+    #[error("a payload from another domain's gateway did not decode ({0}); are both hosts running the same build of swarm?")]
+    Wire(String),
+    /// A frame could not be encoded.
+    #[error("encoding a frame: {0}")]
+    Encode(String),
+    /// The gateway was started wrongly.
+    #[error("{0}")]
+    Usage(String),
+    /// The other side did not appear in time.
+    #[error("{0}")]
+    Unreachable(String),
+}
+
+impl From<bincode::error::DecodeError> for GatewayError {
+    fn from(e: bincode::error::DecodeError) -> Self {
+        Self::Wire(e.to_string())
+    }
+}
+
+impl From<bincode::error::EncodeError> for GatewayError {
+    fn from(e: bincode::error::EncodeError) -> Self {
+        Self::Encode(e.to_string())
+    }
 }

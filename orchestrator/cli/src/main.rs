@@ -31,6 +31,7 @@ fn main() -> ExitCode {
         Command::BenchIpc(b) => commands::bench::bench(b),
         Command::InternalWorld => return swarm_orchestrator::ipc::world_main(),
         Command::InternalAgent { robot } => return swarm_orchestrator::ipc::agent_main(*robot),
+        Command::InternalGateway { domain } => return swarm_bridge::run::gateway_main(*domain),
         Command::InternalPong { run_id } => {
             swarm_orchestrator::ipc::bench::pong_main(run_id).map_err(CliError::from)
         }

@@ -94,6 +94,12 @@ pub enum Command {
         /// Its robot.
         robot: u32,
     },
+    /// (internal) The gateway of one domain of a split ipc run.
+    #[command(name = "__gateway", hide = true)]
+    InternalGateway {
+        /// Its domain (0: the world's).
+        domain: u32,
+    },
     /// (internal) The other end of the bench's ping-pong.
     #[command(name = "__pong", hide = true)]
     InternalPong {

@@ -101,6 +101,16 @@ pub struct RunArgs {
     /// [default: every core]; the results are the same on any number.
     #[arg(long, value_name = "K", allow_hyphen_values = true, value_parser = int_in(1usize, 256, ""))]
     pub threads: Option<usize>,
+    /// ipc: split the run over K shared-memory domains, in [1, 16], each bridged to the
+    /// world's by a gateway over Zenoh (loopback TCP on one machine, docs/DISTRIBUTED.md);
+    /// robot i goes to domain i mod K unless --domain-of says otherwise. 1: one domain, no
+    /// gateway, no Zenoh.
+    #[arg(long, value_name = "K", default_value_t = 1, allow_hyphen_values = true, value_parser = int_in(1u32, 16, ""))]
+    pub domains: u32,
+    /// ipc: the robots of each domain, as ranges in robot order from 0, e.g. `0-11,12-19`
+    /// (domain 0, the world's, first); sets the number of domains.
+    #[arg(long, value_name = "RANGES", value_parser = parse_ranges, allow_hyphen_values = true)]
+    pub domain_of: Option<Vec<(u32, u32)>>,
     /// ipc test hook: at this tick every agent also sends malformed messages.
     #[arg(long, hide = true, default_value_t = 0, allow_hyphen_values = true, value_parser = int_in(0u64, u64::MAX, ""))]
     pub inject_bad_at_tick: u64,
@@ -162,6 +172,20 @@ pub fn parse_degrade_all(s: &str) -> Result<FaultModel, String> {
         return Err(format!("PMIN {p_min} > PMAX {p_max}; {usage}"));
     }
     Ok(FaultModel::All { p_min, p_max })
+}
+
+/// Parses `--domain-of`: comma-separated ranges `A-B` (or a single robot `A`).
+pub fn parse_ranges(s: &str) -> Result<Vec<(u32, u32)>, String> {
+    let usage = "expected ranges of robots like 0-11,12-19, each starting where the last ended";
+    s.split(',')
+        .map(|part| {
+            let (a, b) = part.split_once('-').unwrap_or((part, part));
+            match (a.trim().parse::<u32>(), b.trim().parse::<u32>()) {
+                (Ok(a), Ok(b)) if a <= b => Ok((a, b)),
+                _ => Err(format!("`{part}` in `{s}`: {usage}")),
+            }
+        })
+        .collect()
 }
 
 #[cfg(test)]

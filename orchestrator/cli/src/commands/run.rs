@@ -2,6 +2,7 @@
 
 use std::time::Instant;
 
+use swarm_orchestrator::ipc::domain::Domains;
 use swarm_orchestrator::progress::Progress;
 use swarm_orchestrator::results::TrialResults;
 use swarm_orchestrator::{run_trial, RunOptions, RunReport, Simulation, Transport};
@@ -86,6 +87,7 @@ pub fn run(args: &RunArgs, g: Globals) -> Result<(), CliError> {
         }
     };
     let transport = transport_of(args, g, scenario.trial.robots)?;
+    let domains = domains_of(args, transport, scenario.trial.robots)?;
     let options = RunOptions {
         transport,
         ipc: swarm_orchestrator::ipc::IpcOptions {
@@ -94,6 +96,7 @@ pub fn run(args: &RunArgs, g: Globals) -> Result<(), CliError> {
             inject_bad_at_tick: args.inject_bad_at_tick,
             exe: None,
             progress: g.progress,
+            domains,
         },
     };
     super::check_outputs(&[
@@ -166,6 +169,36 @@ fn transport_of(args: &RunArgs, g: Globals, robots: u32) -> Result<Transport, Cl
         return Err(CliError::Input(super::too_many_robots("`trial.robots` (--robots)", robots, transport)));
     }
     Ok(transport)
+}
+
+/// The run's split over domains (`--domains`, `--domain-of`), `None` for one domain.
+fn domains_of(args: &RunArgs, transport: Transport, robots: u32) -> Result<Option<Domains>, CliError> {
+    let count = args.domain_of.as_ref().map_or(args.domains, |r| r.len() as u32);
+    if args.domain_of.is_some() && args.domains != 1 && args.domains != count {
+        return Err(CliError::Input(format!(
+            "--domains {} and --domain-of with {count} ranges disagree; give one of them",
+            args.domains
+        )));
+    }
+    if count <= 1 {
+        return Ok(None);
+    }
+    if transport != Transport::Ipc {
+        return Err(CliError::Input(format!(
+            "--domains {count} needs --transport ipc: domains split the processes of an ipc run"
+        )));
+    }
+    if count > robots {
+        return Err(CliError::Input(format!(
+            "--domains {count}: at most one domain per robot, and the trial has {robots} (`trial.robots`)"
+        )));
+    }
+    match &args.domain_of {
+        None => Ok(Some(Domains::round_robin(robots as usize, count))),
+        Some(r) => Domains::from_ranges(robots as usize, r)
+            .map(Some)
+            .map_err(|e| CliError::Input(format!("invalid value for --domain-of: {e}"))),
+    }
 }
 
 /// Runs `f` in a pool of `threads` (`--threads`), or in the default pool (every core).

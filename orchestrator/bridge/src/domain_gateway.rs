@@ -1,0 +1,167 @@
+//! The gateway of a domain other than the world's: it stands in for the world there.
+//! It creates the services the world would (its agents' observations and commands, and
+//! every robot's peer board), publishes the observations the world's gateway sends,
+//! writes the other domains' beacons and windows on mirror boards, and sends its agents'
+//! commands up, each after the board its agent wrote before it.
+//!
+//! Two threads, each with its own iceoryx2 node:
+//! - down (this thread): applies the world gateway's payloads in order: mirror boards of
+//!   `t - 1`, then the observations of `t` that make the agents read them, stop requests.
+//! - up: wakes on the domain's command event (every agent notifies it), reads each
+//!   agent's board of the tick it was sent, and sends board and command in one payload.
+//!
+//! If the world's gateway is lost, the agents are asked to stop (they report as usual)
+//! and the gateway ends: the world has recorded them as lost.
+
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::{mpsc, Arc};
+
+use iceoryx2::prelude::*;
+use swarm_orchestrator::ipc::board::{create_boards, BoardTap, BoardWriter};
+use swarm_orchestrator::ipc::names::{event, HELLO_TICK};
+use swarm_orchestrator::ipc::services::{
+    command_event, command_service, make_node, observation_services, Svc,
+};
+use swarm_orchestrator::ipc::supervision::{wait_once, StopFlags};
+use swarm_orchestrator::ipc::IpcError;
+use swarm_protocol::{Command, Observation, RobotId};
+
+use crate::error::GatewayError;
+use crate::link::{Liveness, Receiver, Sender, Watch};
+use crate::run::{sum, Ends, Gateway, SLICE};
+use crate::wire::{token_key, Frame, Packet, Tally};
+
+/// No observation forwarded yet.
+const NONE: u64 = u64::MAX;
+
+/// Runs domain `g.domain`'s gateway until the orchestrator asks it to stop or the
+/// world's gateway is lost; returns what it sent, received, and whether it was lost.
+pub fn run(g: &Gateway, ends: Ends, stop: &StopFlags) -> Result<(Tally, Tally, bool), GatewayError> {
+    let Ends { senders, receiver, watch } = ends;
+    let sender =
+        senders.into_iter().next().flatten().ok_or_else(|| GatewayError::Usage("no link up".into()))?;
+    let robots = g.split.domains.robots_in(g.domain);
+    // the tick of the observation last forwarded to each robot of the domain (by index)
+    let ticks: Arc<Vec<AtomicU64>> = Arc::new(robots.iter().map(|_| AtomicU64::new(NONE)).collect());
+    let quit = Arc::new(AtomicBool::new(false));
+    let (ready_tx, ready_rx) = mpsc::channel();
+    let up = {
+        let (g, robots, ticks, quit) = (g.clone(), robots.clone(), ticks.clone(), quit.clone());
+        std::thread::spawn(move || up_thread(&g, &robots, &ticks, sender, ready_tx, &quit))
+    };
+    let down = down_thread(g, &robots, &ticks, receiver, &watch, ready_rx, stop);
+    quit.store(true, Ordering::SeqCst);
+    let up_sent = up.join().map_err(|_| GatewayError::Usage("the up thread panicked".into()))??;
+    let (received, lost) = down?;
+    Ok((sum(up_sent, Tally::default()), received, lost))
+}
+
+type ObsPorts =
+    (iceoryx2::port::publisher::Publisher<Svc, Observation, ()>, iceoryx2::port::notifier::Notifier<Svc>);
+
+fn down_thread(
+    g: &Gateway,
+    robots: &[RobotId],
+    ticks: &[AtomicU64],
+    receiver: Receiver,
+    watch: &Watch,
+    ready: mpsc::Receiver<()>,
+    stop: &StopFlags,
+) -> Result<(Tally, bool), GatewayError> {
+    let node = make_node(&g.cfg()?, "gateway-down")?;
+    // the command services first: an agent that finds the last board opens them next
+    let _ = ready.recv();
+    let obs: Vec<ObsPorts> =
+        robots.iter().map(|&r| observation_services(&node, r)).collect::<Result<_, _>>()?;
+    let _boards = create_boards(&node, g.n, g.windows)?;
+    let mut index = vec![None; g.n];
+    robots.iter().enumerate().for_each(|(at, &r)| index[r as usize] = Some(at));
+    let mut mirrors: Vec<Option<BoardWriter>> = (0..g.n as RobotId)
+        .map(|r| index[r as usize].is_none().then(|| BoardWriter::open(&node, r, g.windows)).transpose())
+        .collect::<Result<_, _>>()?;
+    let world = token_key(&g.split.run_id, 0);
+    let mut received = Tally::default();
+    while !stop.stop() {
+        if let Some(Liveness::Gone(k)) = watch.try_next() {
+            if k == world {
+                for (_, n) in &obs {
+                    let _ = n.notify_with_custom_event_id(EventId::new(event::STOP));
+                }
+                return Ok((received, true));
+            }
+        }
+        let Some(payload) = receiver.recv_timeout(SLICE)? else { continue };
+        for f in Packet::decode(&payload, &mut received)? {
+            match f {
+                Frame::Board { robot, tick, beacon, window } => {
+                    if let Some(Some(m)) = mirrors.get_mut(robot as usize) {
+                        m.copy(tick, beacon, window);
+                    }
+                }
+                Frame::Observation(o) => {
+                    let Some(&Some(at)) = index.get(o.robot as usize) else { continue };
+                    ticks[at].store(o.tick, Ordering::SeqCst);
+                    let s = obs[at]
+                        .0
+                        .loan_uninit()
+                        .map_err(|e| IpcError::messaging("loaning an observation", e))?;
+                    s.write_payload(o)
+                        .send()
+                        .map_err(|e| IpcError::messaging("sending an observation", e))?;
+                    obs[at].1.notify().map_err(|e| IpcError::messaging("waking an agent", e))?;
+                }
+                Frame::Stop { robot } => {
+                    if let Some(&Some(at)) = index.get(robot as usize) {
+                        let _ = obs[at].1.notify_with_custom_event_id(EventId::new(event::STOP));
+                    }
+                }
+                Frame::Command { .. } => {}
+            }
+        }
+    }
+    Ok((received, false))
+}
+
+fn up_thread(
+    g: &Gateway,
+    robots: &[RobotId],
+    ticks: &[AtomicU64],
+    sender: Sender,
+    ready: mpsc::Sender<()>,
+    quit: &AtomicBool,
+) -> Result<Tally, GatewayError> {
+    let node = make_node(&g.cfg()?, "gateway-up")?;
+    let subs = robots.iter().map(|&r| command_service(&node, r)).collect::<Result<Vec<_>, _>>()?;
+    let listen = command_event(&node, robots.len())?;
+    let _ = ready.send(());
+    let mut taps: Vec<Option<BoardTap>> = robots.iter().map(|_| None).collect();
+    let mut board_sent = vec![NONE; robots.len()];
+    let mut packet = Packet::default();
+    let mut sent = Tally::default();
+    while !quit.load(Ordering::SeqCst) {
+        wait_once(&listen, |_| {}, SLICE).map_err(|e| IpcError::messaging("waiting for commands", e))?;
+        for (at, sub) in subs.iter().enumerate() {
+            while let Some(s) = sub.receive().map_err(|e| IpcError::messaging("receiving commands", e))? {
+                let command: Command = *s;
+                drop(s);
+                // its board exists once it has said hello (it opens its writer first)
+                if command.tick == HELLO_TICK && taps[at].is_none() {
+                    taps[at] = Some(BoardTap::open(&node, robots[at], g.windows)?);
+                }
+                let tick = ticks[at].load(Ordering::SeqCst);
+                if tick != NONE && board_sent[at] != tick {
+                    board_sent[at] = tick;
+                    if let Some((beacon, window)) = taps[at].as_ref().and_then(|t| t.read(tick)) {
+                        packet.push(&Frame::Board { robot: robots[at], tick, beacon, window })?;
+                    }
+                }
+                packet.push(&Frame::Command { channel: robots[at], command })?;
+            }
+        }
+        if !packet.is_empty() {
+            sender.send(packet.bytes())?;
+            packet.take(&mut sent);
+        }
+    }
+    Ok(sent)
+}
