@@ -14,17 +14,17 @@
 //! and the gateway ends: the world has recorded them as lost.
 
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
-use std::sync::{mpsc, Arc};
+use std::sync::{mpsc, Arc, Mutex};
 
 use iceoryx2::prelude::*;
 use swarm_orchestrator::ipc::board::{create_boards, BoardTap, BoardWriter};
 use swarm_orchestrator::ipc::names::{event, HELLO_TICK};
 use swarm_orchestrator::ipc::services::{
-    command_event, command_service, make_node, observation_services, Svc,
+    command_event, command_service, make_node, observation_services, ObservationOut,
 };
 use swarm_orchestrator::ipc::supervision::{wait_once, StopFlags};
 use swarm_orchestrator::ipc::IpcError;
-use swarm_protocol::{Command, Observation, RobotId};
+use swarm_protocol::{Command, Radio, RobotId};
 
 use crate::error::GatewayError;
 use crate::link::{Liveness, Receiver, Sender, Watch};
@@ -42,37 +42,65 @@ pub fn run(g: &Gateway, ends: Ends, stop: &StopFlags) -> Result<(Tally, Tally, b
         senders.into_iter().next().flatten().ok_or_else(|| GatewayError::Usage("no link up".into()))?;
     let robots = g.split.domains.robots_in(g.domain);
     // the tick of the observation last forwarded to each robot of the domain (by index)
-    let ticks: Arc<Vec<AtomicU64>> = Arc::new(robots.iter().map(|_| AtomicU64::new(NONE)).collect());
-    let quit = Arc::new(AtomicBool::new(false));
+    let shared = Arc::new(Shared {
+        ticks: robots.iter().map(|_| AtomicU64::new(NONE)).collect(),
+        robots,
+        exports: Exports::default(),
+        quit: AtomicBool::new(false),
+    });
     let (ready_tx, ready_rx) = mpsc::channel();
     let up = {
-        let (g, robots, ticks, quit) = (g.clone(), robots.clone(), ticks.clone(), quit.clone());
-        std::thread::spawn(move || up_thread(&g, &robots, &ticks, sender, ready_tx, &quit))
+        let (g, shared) = (g.clone(), shared.clone());
+        std::thread::spawn(move || up_thread(&g, &shared, sender, ready_tx))
     };
-    let down = down_thread(g, &robots, &ticks, receiver, &watch, ready_rx, stop);
-    quit.store(true, Ordering::SeqCst);
+    let down = down_thread(g, &shared, receiver, &watch, ready_rx, stop);
+    shared.quit.store(true, Ordering::SeqCst);
     let up_sent = up.join().map_err(|_| GatewayError::Usage("the up thread panicked".into()))??;
     let (received, lost) = down?;
     Ok((sum(up_sent, Tally::default()), received, lost))
 }
 
-type ObsPorts =
-    (iceoryx2::port::publisher::Publisher<Svc, Observation, ()>, iceoryx2::port::notifier::Notifier<Svc>);
+/// What both threads share.
+struct Shared {
+    /// The robots of the domain.
+    robots: Vec<RobotId>,
+    /// By robot of the domain, the tick of the observation last forwarded to it.
+    ticks: Vec<AtomicU64>,
+    exports: Exports,
+    /// The up thread ends.
+    quit: AtomicBool,
+}
+
+/// The robots whose boards of a tick cross (the world gateway's [`Frame::Exports`]),
+/// from the down thread to the up thread.
+#[derive(Default)]
+struct Exports(Mutex<Option<(u64, Radio)>>);
+
+impl Exports {
+    fn set(&self, tick: u64, robots: Radio) {
+        *self.0.lock().unwrap_or_else(|p| p.into_inner()) = Some((tick, robots));
+    }
+
+    fn has(&self, tick: u64, robot: RobotId) -> bool {
+        let g = self.0.lock().unwrap_or_else(|p| p.into_inner());
+        g.as_ref().is_some_and(|(t, r)| *t == tick && r.hears(robot))
+    }
+}
 
 fn down_thread(
     g: &Gateway,
-    robots: &[RobotId],
-    ticks: &[AtomicU64],
+    sh: &Shared,
     receiver: Receiver,
     watch: &Watch,
     ready: mpsc::Receiver<()>,
     stop: &StopFlags,
 ) -> Result<(Tally, bool), GatewayError> {
+    let (robots, ticks, exports) = (&sh.robots, &sh.ticks, &sh.exports);
     let node = make_node(&g.cfg()?, "gateway-down")?;
     // the command services first: an agent that finds the last board opens them next
     let _ = ready.recv();
-    let obs: Vec<ObsPorts> =
-        robots.iter().map(|&r| observation_services(&node, r)).collect::<Result<_, _>>()?;
+    let obs: Vec<ObservationOut> =
+        robots.iter().map(|&r| observation_services(&node, r, 1)).collect::<Result<_, _>>()?;
     let _boards = create_boards(&node, g.n, g.windows)?;
     let mut index = vec![None; g.n];
     robots.iter().enumerate().for_each(|(at, &r)| index[r as usize] = Some(at));
@@ -91,11 +119,18 @@ fn down_thread(
             }
         }
         let Some(payload) = receiver.recv_timeout(SLICE)? else { continue };
-        for f in Packet::decode(&payload, &mut received)? {
+        let frames = Packet::decode(&payload, &mut received)?;
+        // before the observations they come with: an agent's command may follow at once
+        for f in &frames {
+            if let Frame::Exports { tick, robots } = f {
+                exports.set(*tick, *robots);
+            }
+        }
+        for f in frames {
             match f {
                 Frame::Board { robot, tick, beacon, window } => {
                     if let Some(Some(m)) = mirrors.get_mut(robot as usize) {
-                        m.copy(tick, beacon, window);
+                        m.copy(tick, beacon, window.map(|w| *w));
                     }
                 }
                 Frame::Observation(o) => {
@@ -115,7 +150,7 @@ fn down_thread(
                         let _ = obs[at].1.notify_with_custom_event_id(EventId::new(event::STOP));
                     }
                 }
-                Frame::Command { .. } => {}
+                Frame::Command { .. } | Frame::Exports { .. } => {}
             }
         }
     }
@@ -124,12 +159,11 @@ fn down_thread(
 
 fn up_thread(
     g: &Gateway,
-    robots: &[RobotId],
-    ticks: &[AtomicU64],
+    sh: &Shared,
     sender: Sender,
     ready: mpsc::Sender<()>,
-    quit: &AtomicBool,
 ) -> Result<Tally, GatewayError> {
+    let (robots, ticks, exports) = (&sh.robots, &sh.ticks, &sh.exports);
     let node = make_node(&g.cfg()?, "gateway-up")?;
     let subs = robots.iter().map(|&r| command_service(&node, r)).collect::<Result<Vec<_>, _>>()?;
     let listen = command_event(&node, robots.len())?;
@@ -138,7 +172,7 @@ fn up_thread(
     let mut board_sent = vec![NONE; robots.len()];
     let mut packet = Packet::default();
     let mut sent = Tally::default();
-    while !quit.load(Ordering::SeqCst) {
+    while !sh.quit.load(Ordering::SeqCst) {
         wait_once(&listen, |_| {}, SLICE).map_err(|e| IpcError::messaging("waiting for commands", e))?;
         for (at, sub) in subs.iter().enumerate() {
             while let Some(s) = sub.receive().map_err(|e| IpcError::messaging("receiving commands", e))? {
@@ -149,10 +183,15 @@ fn up_thread(
                     taps[at] = Some(BoardTap::open(&node, robots[at], g.windows)?);
                 }
                 let tick = ticks[at].load(Ordering::SeqCst);
-                if tick != NONE && board_sent[at] != tick {
+                if tick != NONE && board_sent[at] != tick && exports.has(tick, robots[at]) {
                     board_sent[at] = tick;
                     if let Some((beacon, window)) = taps[at].as_ref().and_then(|t| t.read(tick)) {
-                        packet.push(&Frame::Board { robot: robots[at], tick, beacon, window })?;
+                        packet.push(&Frame::Board {
+                            robot: robots[at],
+                            tick,
+                            beacon,
+                            window: window.map(Box::new),
+                        })?;
                     }
                 }
                 packet.push(&Frame::Command { channel: robots[at], command })?;

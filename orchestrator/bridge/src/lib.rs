@@ -4,6 +4,8 @@
 //!
 //! - [`link`]: one gateway's Zenoh session (endpoints, lease, liveliness);
 //! - [`wire`]: the frames between gateways, their encoding and their tally;
+//! - [`route`]: which boards cross which boundary, from the radios;
+//! - [`model`]: what the gateways carry, predicted;
 //! - [`world_gateway`]: the gateway of the world's domain;
 //! - [`domain_gateway`]: the gateway of any other domain;
 //! - [`run`]: the gateway process (hand-off, report);
@@ -13,6 +15,8 @@
 pub mod domain_gateway;
 pub mod error;
 pub mod link;
+pub mod model;
+pub mod route;
 pub mod run;
 pub mod wire;
 pub mod world_gateway;

@@ -36,6 +36,8 @@ pub struct Gateway {
     pub n: usize,
     /// Boards carry windows (AAPD runs).
     pub windows: bool,
+    /// The trial's ticks, T.
+    pub ticks: u64,
 }
 
 impl Gateway {
@@ -90,6 +92,7 @@ pub fn main(domain: u32) -> Result<(), GatewayError> {
         domain,
         n: scenario.trial.robots as usize,
         windows: scenario.detector.kind == DetectorKind::Aapd,
+        ticks: scenario.ticks(),
     };
     let (link, ends) = open_ends(&g)?;
     let _token = link.token(&token_key(&g.split.run_id, domain))?;

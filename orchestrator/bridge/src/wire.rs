@@ -15,9 +15,12 @@
 //! ```
 
 use swarm_orchestrator::ipc::domain::BridgeLoad;
-use swarm_protocol::{Beacon, BehaviouralWindow, Command, Observation, RobotId};
+use swarm_protocol::{Beacon, BehaviouralWindow, Command, Observation, Radio, RobotId};
 
 /// One message between domains.
+// A frame lives between its decoding and its use: boxing every observation would cost an
+// allocation each; only the rare 9.6 kB window is boxed.
+#[allow(clippy::large_enum_variant)]
 #[derive(Clone, Debug, PartialEq, bincode::Encode, bincode::Decode)]
 pub enum Frame {
     /// The world's observation of one robot of the receiving domain.
@@ -40,17 +43,26 @@ pub enum Frame {
         /// The beacon, as written.
         beacon: Beacon,
         /// The window, if one of `tick` is on the board.
-        window: Option<BehaviouralWindow>,
+        window: Option<Box<BehaviouralWindow>>,
     },
     /// The world asks robot `robot`'s agent to exit.
     Stop {
         /// The robot.
         robot: RobotId,
     },
+    /// The robots of the receiving domain whose boards of `tick` some robot of another
+    /// domain heard (its radio of `tick`): only those cross. Sent with the observations
+    /// of `tick`, and applied before them.
+    Exports {
+        /// The tick.
+        tick: u64,
+        /// The robots, as a radio's set.
+        robots: Radio,
+    },
 }
 
 /// The kinds of frame, as [`BridgeLoad::kind`] names them.
-pub const KINDS: [&str; 5] = ["observation", "command", "beacon", "window", "stop"];
+pub const KINDS: [&str; 6] = ["observation", "command", "beacon", "window", "stop", "exports"];
 
 impl Frame {
     fn kind(&self) -> usize {
@@ -60,6 +72,7 @@ impl Frame {
             Frame::Board { window: None, .. } => 2,
             Frame::Board { window: Some(_), .. } => 3,
             Frame::Stop { .. } => 4,
+            Frame::Exports { .. } => 5,
         }
     }
 }
@@ -118,8 +131,8 @@ impl Packet {
 /// Messages and bytes by kind of frame.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct Tally {
-    messages: [u64; 5],
-    bytes: [u64; 5],
+    messages: [u64; 6],
+    bytes: [u64; 6],
 }
 
 impl Tally {
@@ -146,7 +159,7 @@ impl Tally {
 
 /// The encoded size of every frame of a kind, in [`KINDS`] order: what the load model
 /// multiplies its message counts by.
-pub fn frame_sizes() -> [u64; 5] {
+pub fn frame_sizes() -> [u64; 6] {
     let size = |f: &Frame| bincode::encode_to_vec(f, config()).map_or(0, |v| v.len() as u64);
     let beacon = Beacon::empty(0, 0);
     let window = BehaviouralWindow::empty(0, 0);
@@ -154,8 +167,9 @@ pub fn frame_sizes() -> [u64; 5] {
         size(&Frame::Observation(Observation::empty(0, 0))),
         size(&Frame::Command { channel: 0, command: Command::idle(0, 0) }),
         size(&Frame::Board { robot: 0, tick: 0, beacon, window: None }),
-        size(&Frame::Board { robot: 0, tick: 0, beacon, window: Some(window) }),
+        size(&Frame::Board { robot: 0, tick: 0, beacon, window: Some(Box::new(window)) }),
         size(&Frame::Stop { robot: 0 }),
+        size(&Frame::Exports { tick: 0, robots: Radio::default() }),
     ]
 }
 
@@ -197,7 +211,7 @@ mod tests {
         w.len = 4;
         w.sensor[3] = f64::NAN;
         let frames = [
-            Frame::Board { robot: 2, tick: 7, beacon: b, window: Some(w) },
+            Frame::Board { robot: 2, tick: 7, beacon: b, window: Some(Box::new(w)) },
             Frame::Board { robot: 2, tick: 7, beacon: b, window: None },
             Frame::Command { channel: 5, command: Command::idle(u64::MAX, 5) },
         ];

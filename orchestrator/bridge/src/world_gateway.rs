@@ -21,21 +21,25 @@
 //! [`GATEWAY_TICK`]: swarm_orchestrator::ipc::names::GATEWAY_TICK
 
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::{mpsc, Arc};
+use std::sync::{mpsc, Arc, Mutex};
 
+use iceoryx2::port::listener::Listener;
+use iceoryx2::port::subscriber::Subscriber;
 use iceoryx2::prelude::*;
 use swarm_orchestrator::ipc::board::{BoardTap, BoardWriter};
 use swarm_orchestrator::ipc::domain::domain_node;
 use swarm_orchestrator::ipc::names::event;
 use swarm_orchestrator::ipc::services::{
-    gateway_tick_listener, make_node, open_commands, open_observations, retry, Svc,
+    gateway_tick_listener, make_node, open_commands, open_observation_subscriber, open_observations, retry,
+    CommandOut, ObservationIn, Svc,
 };
 use swarm_orchestrator::ipc::supervision::{start_up_deadlines, wait_once, StopFlags};
 use swarm_orchestrator::ipc::IpcError;
-use swarm_protocol::RobotId;
+use swarm_protocol::{Observation, Radio, RobotId};
 
 use crate::error::GatewayError;
 use crate::link::{Liveness, Receiver, Sender, Watch};
+use crate::route::Routes;
 use crate::run::{Ends, Gateway, SLICE};
 use crate::wire::{domain_of_token, Frame, Packet, Tally};
 
@@ -44,13 +48,14 @@ use crate::wire::{domain_of_token, Frame, Packet, Tally};
 pub fn run(g: &Gateway, ends: Ends, stop: &StopFlags) -> Result<(Tally, Tally, bool), GatewayError> {
     let Ends { senders, receiver, watch } = ends;
     let senders = Arc::new(senders);
+    let routes = Arc::new(Shared::default());
     let (ready_tx, ready_rx) = mpsc::channel();
     let quit = Arc::new(AtomicBool::new(false));
     let up = {
-        let (g, senders, quit) = (g.clone(), senders.clone(), quit.clone());
-        std::thread::spawn(move || up_thread(&g, &senders, receiver, watch, ready_rx, &quit))
+        let (g, senders, routes, quit) = (g.clone(), senders.clone(), routes.clone(), quit.clone());
+        std::thread::spawn(move || up_thread(&g, &senders, &routes, receiver, watch, ready_rx, &quit))
     };
-    let down = down_thread(g, &senders, ready_tx, stop);
+    let down = down_thread(g, &senders, &routes, ready_tx, stop);
     quit.store(true, Ordering::SeqCst);
     let (up_sent, up_received, lost) =
         up.join().map_err(|_| GatewayError::Usage("the up thread panicked".into()))??;
@@ -59,86 +64,181 @@ pub fn run(g: &Gateway, ends: Ends, stop: &StopFlags) -> Result<(Tally, Tally, b
     Ok((sent, up_received, lost))
 }
 
-/// What the down thread holds: the observation ports of the other domains' robots, the
-/// taps on this domain's boards, and the world's wake-up.
+/// What the down thread holds: the observation ports of every robot (the other
+/// domains' to forward, listener included; this domain's for their radios), the taps on
+/// this domain's boards, and the world's wake-up.
 struct Down {
-    remote: Vec<RobotId>,
-    obs: Vec<(
-        iceoryx2::port::subscriber::Subscriber<Svc, swarm_protocol::Observation, ()>,
-        iceoryx2::port::listener::Listener<Svc>,
-    )>,
-    local: Vec<(RobotId, BoardTap)>,
-    tick: iceoryx2::port::listener::Listener<Svc>,
+    remote: Vec<(RobotId, ObservationIn)>,
+    local: Vec<(RobotId, Subscriber<Svc, Observation, ()>, BoardTap)>,
+    tick: Listener<Svc>,
 }
 
 fn open_down(g: &Gateway, node: &Node<Svc>) -> Result<Down, IpcError> {
-    let remote: Vec<RobotId> = (0..g.n as RobotId).filter(|&r| g.split.domains.of(r) != 0).collect();
     let (_, timeout) = start_up_deadlines(g.n);
+    let of = |r: &RobotId| g.split.domains.of(*r);
     retry(timeout, || {
-        let obs = remote.iter().map(|&r| open_observations(node, r)).collect::<Result<Vec<_>, _>>()?;
+        let remote = (0..g.n as RobotId)
+            .filter(|r| of(r) != 0)
+            .map(|r| open_observations(node, r).map(|ports| (r, ports)))
+            .collect::<Result<Vec<_>, _>>()?;
         let local = (0..g.n as RobotId)
-            .filter(|&r| g.split.domains.of(r) == 0)
-            .map(|r| Ok((r, BoardTap::open(node, r, g.windows)?)))
+            .filter(|r| of(r) == 0)
+            .map(|r| Ok((r, open_observation_subscriber(node, r)?, BoardTap::open(node, r, g.windows)?)))
             .collect::<Result<Vec<_>, IpcError>>()?;
-        let tick = gateway_tick_listener(node)?;
-        Ok(Down { remote: remote.clone(), obs, local, tick })
+        Ok(Down { remote, local, tick: gateway_tick_listener(node)? })
     })
+}
+
+/// The down thread's state between wakes.
+struct Forward {
+    /// Per domain, the observations of this wake.
+    obs: Vec<Vec<Observation>>,
+    /// Stop requests of this wake.
+    stops: Vec<RobotId>,
+    stopped: Vec<bool>,
+    routes: Routes,
+    /// The routes of the tick before (whose boards go out now).
+    before: Routes,
 }
 
 fn down_thread(
     g: &Gateway,
     senders: &[Option<Sender>],
+    routes: &Shared,
     ready: mpsc::Sender<()>,
     stop: &StopFlags,
 ) -> Result<Tally, GatewayError> {
     let node = make_node(&g.cfg()?, "gateway-down")?;
-    let mut d = open_down(g, &node)?;
+    let d = open_down(g, &node)?;
     let _ = ready.send(());
     let k = g.split.domains.count as usize;
     let mut packets: Vec<Packet> = (0..k).map(|_| Packet::default()).collect();
-    let mut last_tick = vec![None::<u64>; k];
-    let mut stopped = vec![false; g.n];
+    let mut f = Forward {
+        obs: vec![Vec::new(); k],
+        stops: Vec::new(),
+        stopped: vec![false; g.n],
+        routes: Routes::new(&g.split.domains),
+        before: Routes::new(&g.split.domains),
+    };
     let mut sent = Tally::default();
+    let last_tick = g.ticks.saturating_sub(1);
     while !stop.stop() {
-        wait_once(&d.tick, |_| {}, SLICE).map_err(|e| IpcError::messaging("waiting for the world", e))?;
-        for (at, &r) in d.remote.iter().enumerate() {
-            let dom = g.split.domains.of(r) as usize;
-            let mut stop_asked = false;
-            d.obs[at]
-                .1
-                .try_wait(|e| stop_asked |= e.id.as_value() == event::STOP)
-                .map_err(|e| IpcError::messaging("draining observation events", e))?;
-            while let Some(s) =
-                d.obs[at].0.receive().map_err(|e| IpcError::messaging("receiving an observation", e))?
-            {
-                let obs = *s;
-                drop(s);
-                if last_tick[dom].is_none_or(|t| obs.tick > t) {
-                    last_tick[dom] = Some(obs.tick);
-                    if let Some(prev) = obs.tick.checked_sub(1) {
-                        boards_of(&mut d.local, prev, &mut packets[dom])?;
-                    }
-                }
-                packets[dom].push(&Frame::Observation(obs))?;
-            }
-            if stop_asked && !stopped[r as usize] {
-                stopped[r as usize] = true;
-                packets[dom].push(&Frame::Stop { robot: r })?;
-            }
+        let mut woken = false;
+        wait_once(&d.tick, |_| woken = true, SLICE)
+            .map_err(|e| IpcError::messaging("waiting for the world", e))?;
+        // only once the world says a round is out: the routes need every radio of it
+        if !woken {
+            continue;
         }
+        let Some(t) = collect(g, &d, &mut f)? else {
+            stops_out(g, &mut f, &mut packets)?;
+            flush(&mut packets, senders, &mut sent)?;
+            continue;
+        };
+        forward(&d, &mut f, t, t == last_tick, &mut packets)?;
+        routes.set(t, &f.routes);
+        std::mem::swap(&mut f.routes, &mut f.before);
+        stops_out(g, &mut f, &mut packets)?;
         flush(&mut packets, senders, &mut sent)?;
     }
     Ok(sent)
 }
 
-/// The boards of `tick` of this domain's robots, onto `packet`.
-fn boards_of(local: &mut [(RobotId, BoardTap)], tick: u64, packet: &mut Packet) -> Result<(), GatewayError> {
-    for (r, tap) in local.iter() {
-        if let Some((beacon, window)) = tap.read(tick) {
-            packet.push(&Frame::Board { robot: *r, tick, beacon, window })?;
+/// Onto each other domain's packet, for tick `t`: the boards of `t - 1` of this
+/// domain's robots it heard, its observations, and which of its boards cross (none at
+/// the `last` tick: they are never read).
+fn forward(
+    d: &Down,
+    f: &mut Forward,
+    t: u64,
+    last: bool,
+    packets: &mut [Packet],
+) -> Result<(), GatewayError> {
+    for (dom, (obs, p)) in f.obs.iter_mut().zip(packets.iter_mut()).enumerate().skip(1) {
+        if obs.is_empty() {
+            continue;
+        }
+        if let Some(prev) = t.checked_sub(1) {
+            boards_of(&d.local, prev, &f.before, dom as u32, p)?;
+        }
+        for o in obs.drain(..) {
+            p.push(&Frame::Observation(o))?;
+        }
+        let robots = if last { Radio::default() } else { f.routes.exports(dom as u32) };
+        p.push(&Frame::Exports { tick: t, robots })?;
+    }
+    Ok(())
+}
+
+/// Takes every observation and stop request of this wake: the routes of its tick and
+/// the observations to forward, by domain. Returns the tick, if any observation came.
+fn collect(g: &Gateway, d: &Down, f: &mut Forward) -> Result<Option<u64>, GatewayError> {
+    let mut tick = None;
+    f.routes.clear();
+    for (r, sub, _) in &d.local {
+        while let Some(s) = sub.receive().map_err(|e| IpcError::messaging("receiving an observation", e))? {
+            f.routes.heard_by(*r, &s.radio);
+            tick = tick.max(Some(s.tick));
+        }
+    }
+    for (r, (sub, listen)) in &d.remote {
+        let mut stop_asked = false;
+        listen
+            .try_wait(|e| stop_asked |= e.id.as_value() == event::STOP)
+            .map_err(|e| IpcError::messaging("draining observation events", e))?;
+        if stop_asked {
+            f.stops.push(*r);
+        }
+        while let Some(s) = sub.receive().map_err(|e| IpcError::messaging("receiving an observation", e))? {
+            f.routes.heard_by(*r, &s.radio);
+            tick = tick.max(Some(s.tick));
+            f.obs[g.split.domains.of(*r) as usize].push(*s);
+        }
+    }
+    Ok(tick)
+}
+
+/// The stop requests of this wake, once per robot, onto its domain's packet.
+fn stops_out(g: &Gateway, f: &mut Forward, packets: &mut [Packet]) -> Result<(), GatewayError> {
+    for r in f.stops.drain(..) {
+        if !std::mem::replace(&mut f.stopped[r as usize], true) {
+            packets[g.split.domains.of(r) as usize].push(&Frame::Stop { robot: r })?;
         }
     }
     Ok(())
+}
+
+/// The boards of `tick` of this domain's robots that domain `dom` heard, onto `packet`.
+fn boards_of(
+    local: &[(RobotId, Subscriber<Svc, Observation, ()>, BoardTap)],
+    tick: u64,
+    routes: &Routes,
+    dom: u32,
+    packet: &mut Packet,
+) -> Result<(), GatewayError> {
+    for (r, _, tap) in local.iter().filter(|(r, _, _)| routes.needs(dom, *r)) {
+        if let Some((beacon, window)) = tap.read(tick) {
+            packet.push(&Frame::Board { robot: *r, tick, beacon, window: window.map(Box::new) })?;
+        }
+    }
+    Ok(())
+}
+
+/// The routes of the latest tick, from the down thread to the up thread (which relays
+/// the boards of that tick between other domains).
+#[derive(Default)]
+pub(crate) struct Shared(Mutex<Option<(u64, Routes)>>);
+
+impl Shared {
+    fn set(&self, tick: u64, routes: &Routes) {
+        *self.0.lock().unwrap_or_else(|p| p.into_inner()) = Some((tick, routes.clone()));
+    }
+
+    /// Domain `e` heard robot `j` at `tick`.
+    fn needs(&self, tick: u64, e: u32, j: RobotId) -> bool {
+        let g = self.0.lock().unwrap_or_else(|p| p.into_inner());
+        g.as_ref().is_some_and(|(t, r)| *t == tick && r.needs(e, j))
+    }
 }
 
 /// Sends every non-empty packet to its domain.
@@ -159,12 +259,7 @@ pub(crate) fn flush(
 /// What the up thread holds: the command ports and mirror boards of the other domains'
 /// robots, by robot (`None` for this domain's), and a node per connected domain.
 struct Up {
-    commands: Vec<
-        Option<(
-            iceoryx2::port::publisher::Publisher<Svc, swarm_protocol::Command, ()>,
-            iceoryx2::port::notifier::Notifier<Svc>,
-        )>,
-    >,
+    commands: Vec<Option<CommandOut>>,
     mirrors: Vec<Option<BoardWriter>>,
 }
 
@@ -185,6 +280,7 @@ fn open_up(g: &Gateway, node: &Node<Svc>) -> Result<Up, IpcError> {
 fn up_thread(
     g: &Gateway,
     senders: &[Option<Sender>],
+    routes: &Shared,
     receiver: Receiver,
     watch: Watch,
     ready: mpsc::Receiver<()>,
@@ -217,10 +313,11 @@ fn up_thread(
                 Frame::Board { robot, tick, beacon, window } => {
                     let from = g.split.domains.of(robot.min(g.n as RobotId - 1));
                     if let Some(Some(m)) = up.mirrors.get_mut(robot as usize) {
-                        m.copy(tick, beacon, window);
+                        m.copy(tick, beacon, window.as_deref().copied());
                     }
-                    for (_, p) in relays.iter_mut().enumerate().filter(|&(e, _)| e != 0 && e as u32 != from) {
-                        p.push(&Frame::Board { robot, tick, beacon, window })?;
+                    let to = |e: usize| e != 0 && e as u32 != from && routes.needs(tick, e as u32, robot);
+                    for (_, p) in relays.iter_mut().enumerate().filter(|&(e, _)| to(e)) {
+                        p.push(&Frame::Board { robot, tick, beacon, window: window.clone() })?;
                     }
                 }
                 Frame::Command { channel, command } => {
@@ -234,7 +331,7 @@ fn up_thread(
                         notify = Some(notifier);
                     }
                 }
-                Frame::Observation(_) | Frame::Stop { .. } => {}
+                Frame::Observation(_) | Frame::Stop { .. } | Frame::Exports { .. } => {}
             }
         }
         flush(&mut relays, senders, &mut sent)?;

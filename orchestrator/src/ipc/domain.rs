@@ -109,7 +109,8 @@ pub fn free_loopback_port() -> std::io::Result<u16> {
 /// Messages and bytes of one kind a gateway put on, or took from, its Zenoh link.
 #[derive(Clone, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 pub struct BridgeLoad {
-    /// `observation`, `command`, `beacon`, `window` or `stop`.
+    /// `observation`, `command`, `beacon`, `window`, `stop` or `exports` (which boards a
+    /// domain sends out).
     pub kind: String,
     /// Messages.
     pub messages: u64,

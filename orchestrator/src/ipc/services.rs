@@ -94,6 +94,13 @@ pub fn service_name(s: &str) -> Result<ServiceName, IpcError> {
     ServiceName::new(s).map_err(|e| err("service name", e))
 }
 
+/// A robot's observations on the world's side: the publisher and its wake-up.
+pub type ObservationOut = (Publisher<Svc, Observation, ()>, Notifier<Svc>);
+/// A robot's observations on the agent's side: the subscriber and its listener.
+pub type ObservationIn = (Subscriber<Svc, Observation, ()>, Listener<Svc>);
+/// A robot's commands on the agent's side: the publisher and the world's wake-up.
+pub type CommandOut = (Publisher<Svc, Command, ()>, Notifier<Svc>);
+
 /// Per-connection queue depth of the command services: one message per tick in
 /// lockstep, plus room for a sender that misbehaves (those messages must arrive to be
 /// counted as rejected, not be overwritten).
@@ -115,13 +122,15 @@ pub struct WorldPorts {
 
 impl WorldPorts {
     /// Creates the observation and command services of a run of `n` robots, with
-    /// explicit limits (the peer boards come after: [`super::board::create_boards`]).
-    pub fn create(node: &Node<Svc>, n: usize) -> Result<Self, IpcError> {
+    /// explicit limits (the peer boards come after: [`super::board::create_boards`]). In
+    /// a `split` run the world's gateway reads every observation too (the radios route
+    /// the boards between domains).
+    pub fn create(node: &Node<Svc>, n: usize, split: bool) -> Result<Self, IpcError> {
         let mut obs_pub = Vec::with_capacity(n);
         let mut obs_notify = Vec::with_capacity(n);
         let mut cmd_sub = Vec::with_capacity(n);
         for i in 0..n as RobotId {
-            let (p, e) = observation_services(node, i)?;
+            let (p, e) = observation_services(node, i, 1 + split as usize)?;
             obs_pub.push(p);
             obs_notify.push(e);
             cmd_sub.push(command_service(node, i)?);
@@ -174,19 +183,21 @@ pub fn gateway_tick_listener(node: &Node<Svc>) -> Result<Listener<Svc>, IpcError
     ev.listener_builder().create().map_err(|e| err("gateway tick listener", e))
 }
 
-/// Creates robot `i`'s observation services (world -> agent `i`: one publisher, one
-/// subscriber, two nodes), with the publishing side's ports.
+/// Creates robot `i`'s observation services (world -> agent `i`: one publisher, and
+/// `subscribers` subscribers, the agent's and perhaps the world gateway's), with the
+/// publishing side's ports.
 pub fn observation_services(
     node: &Node<Svc>,
     i: RobotId,
-) -> Result<(Publisher<Svc, Observation, ()>, Notifier<Svc>), IpcError> {
+    subscribers: usize,
+) -> Result<ObservationOut, IpcError> {
     let name = service_name(&names::observation_service(i))?;
     let ps = node
         .service_builder(&name)
         .publish_subscribe::<Observation>()
         .max_publishers(1)
-        .max_subscribers(1)
-        .max_nodes(2)
+        .max_subscribers(subscribers)
+        .max_nodes(1 + subscribers)
         .history_size(0)
         .subscriber_max_buffer_size(2)
         .subscriber_max_borrowed_samples(1)
@@ -276,28 +287,32 @@ impl AgentPorts {
 
 /// Opens robot `robot`'s observation services on the receiving side: its subscriber
 /// and listener (an agent, or the world's gateway for a robot of another domain).
-pub fn open_observations(
+pub fn open_observations(node: &Node<Svc>, robot: RobotId) -> Result<ObservationIn, IpcError> {
+    let name = service_name(&names::observation_service(robot))?;
+    let obs_sub = open_observation_subscriber(node, robot)?;
+    let ev = node.service_builder(&name).event().open().map_err(|e| err("open observation event", e))?;
+    let obs_listen = ev.listener_builder().create().map_err(|e| err("observation listener", e))?;
+    Ok((obs_sub, obs_listen))
+}
+
+/// Opens a subscriber of robot `robot`'s observations alone (the world's gateway reads
+/// the radios of its own domain's robots so).
+pub fn open_observation_subscriber(
     node: &Node<Svc>,
     robot: RobotId,
-) -> Result<(Subscriber<Svc, Observation, ()>, Listener<Svc>), IpcError> {
+) -> Result<Subscriber<Svc, Observation, ()>, IpcError> {
     let name = service_name(&names::observation_service(robot))?;
     let ps = node
         .service_builder(&name)
         .publish_subscribe::<Observation>()
         .open()
         .map_err(|e| err("open observations", e))?;
-    let obs_sub = ps.subscriber_builder().create().map_err(|e| err("observation subscriber", e))?;
-    let ev = node.service_builder(&name).event().open().map_err(|e| err("open observation event", e))?;
-    let obs_listen = ev.listener_builder().create().map_err(|e| err("observation listener", e))?;
-    Ok((obs_sub, obs_listen))
+    ps.subscriber_builder().create().map_err(|e| err("observation subscriber", e))
 }
 
 /// Opens robot `robot`'s command service and the world's wake-up on the sending side
 /// (an agent, or the world's gateway for a robot of another domain).
-pub fn open_commands(
-    node: &Node<Svc>,
-    robot: RobotId,
-) -> Result<(Publisher<Svc, Command, ()>, Notifier<Svc>), IpcError> {
+pub fn open_commands(node: &Node<Svc>, robot: RobotId) -> Result<CommandOut, IpcError> {
     let cps = node
         .service_builder(&service_name(&names::command_service(robot))?)
         .publish_subscribe::<Command>()

@@ -60,7 +60,7 @@ pub fn main() -> Result<(), IpcError> {
     let cfg = run_config(&h.run_id)?;
     let node = make_node(&cfg, names::WORLD_NODE)?;
     let n = scenario.trial.robots as usize;
-    let mut ports = WorldPorts::create(&node, n)?;
+    let mut ports = WorldPorts::create(&node, n, h.split.is_some())?;
     if h.split.is_some() {
         ports.gateway_tick = Some(gateway_tick_notifier(&node)?);
     }
@@ -176,7 +176,7 @@ impl<'c> WorldProcess<'c> {
             Some(d) => domain_node(d),
             None => names::agent_node(robot as u32),
         };
-        nodes.iter().any(|a| *a == name)
+        nodes.contains(&name)
     }
 
     /// The domain of `robot` if it is not the world's (split runs only).

@@ -53,16 +53,7 @@ pub struct RunModel {
     pub windows_delivered: Load,
 }
 
-/// The ticks at which every agent publishes its window: `t` with `(t + 1) % U == 0` and
-/// a full window (`t + 1 >= |W|`), below `T`; empty without the AAPD detector.
-pub fn window_ticks(s: &Scenario) -> Vec<u64> {
-    if s.detector.kind != DetectorKind::Aapd {
-        return Vec::new();
-    }
-    let u = s.ticks_in(s.detector.update_every_s).max(1);
-    let w = s.detector.window_len as u64;
-    (0..s.ticks()).filter(|t| (t + 1) % u == 0 && t + 1 >= w).collect()
-}
+pub use swarm_bridge::model::window_ticks;
 
 /// Whose radio reached whom over a run, as the world marked it
 /// ([`swarm_protocol::radio`]).
