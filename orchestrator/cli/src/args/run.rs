@@ -110,7 +110,9 @@ pub struct RunArgs {
     /// ipc: the robots of each domain, as ranges in robot order from 0, e.g. `0-11,12-19`
     /// (domain 0, the world's, first); sets the number of domains.
     #[arg(long, value_name = "RANGES", value_parser = parse_ranges, allow_hyphen_values = true)]
-    pub domain_of: Option<Vec<(u32, u32)>>,
+    // spelled `std::vec::Vec`: one value holding every range (a bare `Vec` makes clap
+    // expect one value per range)
+    pub domain_of: Option<std::vec::Vec<(u32, u32)>>,
     /// ipc test hook: at this tick every agent also sends malformed messages.
     #[arg(long, hide = true, default_value_t = 0, allow_hyphen_values = true, value_parser = int_in(0u64, u64::MAX, ""))]
     pub inject_bad_at_tick: u64,

@@ -180,7 +180,15 @@ fn domains_of(args: &RunArgs, transport: Transport, robots: u32) -> Result<Optio
             args.domains
         )));
     }
+    let split = |r: &[(u32, u32)]| {
+        Domains::from_ranges(robots as usize, r)
+            .map_err(|e| CliError::Input(format!("invalid value for --domain-of: {e}")))
+    };
     if count <= 1 {
+        // one range is one domain, and must still cover the trial
+        if let Some(r) = &args.domain_of {
+            split(r)?;
+        }
         return Ok(None);
     }
     if transport != Transport::Ipc {
@@ -195,9 +203,7 @@ fn domains_of(args: &RunArgs, transport: Transport, robots: u32) -> Result<Optio
     }
     match &args.domain_of {
         None => Ok(Some(Domains::round_robin(robots as usize, count))),
-        Some(r) => Domains::from_ranges(robots as usize, r)
-            .map(Some)
-            .map_err(|e| CliError::Input(format!("invalid value for --domain-of: {e}"))),
+        Some(r) => split(r).map(Some),
     }
 }
 
