@@ -9,6 +9,7 @@ mod bad_inputs;
 mod behaviour;
 mod cli;
 mod determinism;
+mod domains;
 mod ipc_equivalence;
 mod ipc_scale;
 mod ipc_signals;
