@@ -10,6 +10,7 @@ mod behaviour;
 mod cli;
 mod determinism;
 mod domain_counts;
+mod domains;
 mod ipc_equivalence;
 mod ipc_scale;
 mod ipc_signals;
