@@ -9,8 +9,9 @@ use std::io::Read;
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
-use swarm_orchestrator::ipc::domain::{Domains, GatewayReport};
+use swarm_orchestrator::ipc::domain::Domains;
 use swarm_orchestrator::ipc::figures::Communication;
+use swarm_orchestrator::ipc::figures::GatewayReport;
 use swarm_orchestrator::ipc::IpcOptions;
 use swarm_orchestrator::{run_trial, RunOptions, RunReport};
 use swarm_protocol::scenario::{Algorithm, ArenaKind, DetectorKind, FaultModel};

@@ -25,6 +25,7 @@ fn crate_sources() -> Vec<PathBuf> {
         "orchestrator",
         "orchestrator/studies",
         "orchestrator/viz",
+        "orchestrator/bridge",
         "orchestrator/cli",
     ] {
         let src = root.join(dir).join("src");

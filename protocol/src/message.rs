@@ -236,7 +236,6 @@ impl Observation {
 /// What an agent asks of the world's resources this tick.
 #[repr(u32)]
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
-#[cfg_attr(feature = "wire", derive(bincode::Encode, bincode::Decode))]
 pub enum Action {
     /// Nothing.
     #[default]
@@ -264,7 +263,6 @@ impl Action {
 /// wait from being stuck.
 #[repr(u32)]
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
-#[cfg_attr(feature = "wire", derive(bincode::Encode, bincode::Decode))]
 pub enum ControllerMode {
     /// Random exploration.
     #[default]
@@ -465,13 +463,7 @@ mod tests {
         assert_eq!(std::mem::size_of::<BehaviouralWindow>(), 16 + 8 * 4 * WINDOW_CAPACITY);
         assert_eq!(
             std::mem::size_of::<Observation>(),
-            8 + 4
-                + 4
-                + 24
-                + 16
-                + 8
-                + 4
-                + 4
+            [8, 4, 4, 24, 16, 8, 4, 4].iter().sum::<usize>()
                 + 24 * MAX_OBSTACLES
                 + 32 * MAX_SENSED_ROBOTS
                 + 32 * NEST_COUNT

@@ -27,8 +27,8 @@ use swarm_orchestrator::ipc::IpcError;
 use swarm_protocol::{Command, Radio, RobotId};
 
 use crate::error::GatewayError;
+use crate::gateway::{sum, Ends, Gateway, SLICE};
 use crate::link::{Liveness, Receiver, Sender, Watch};
-use crate::run::{sum, Ends, Gateway, SLICE};
 use crate::wire::{token_key, Frame, Packet, Tally};
 
 /// No observation forwarded yet.
@@ -109,8 +109,13 @@ fn down_thread(
         .collect::<Result<_, _>>()?;
     let world = token_key(&g.split.run_id, 0);
     let mut received = Tally::default();
+    let mut stopped = vec![false; robots.len()];
     while !stop.stop() {
         if let Some(Liveness::Gone(k)) = watch.try_next() {
+            // gone after asking every agent here to stop: the run's end, no loss
+            if k == world && stopped.iter().all(|s| *s) {
+                return Ok((received, false));
+            }
             if k == world {
                 for (_, n) in &obs {
                     let _ = n.notify_with_custom_event_id(EventId::new(event::STOP));
@@ -147,6 +152,7 @@ fn down_thread(
                 }
                 Frame::Stop { robot } => {
                     if let Some(&Some(at)) = index.get(robot as usize) {
+                        stopped[at] = true;
                         let _ = obs[at].1.notify_with_custom_event_id(EventId::new(event::STOP));
                     }
                 }

@@ -6,6 +6,7 @@
 //! - [`wire`]: the frames between gateways, their encoding and their tally;
 //! - [`route`]: which boards cross which boundary, from the radios;
 //! - [`model`]: what the gateways carry, predicted;
+//! - [`gateway`]: what both sides of a gateway share;
 //! - [`world_gateway`]: the gateway of the world's domain;
 //! - [`domain_gateway`]: the gateway of any other domain;
 //! - [`run`]: the gateway process (hand-off, report);
@@ -14,6 +15,7 @@
 
 pub mod domain_gateway;
 pub mod error;
+pub mod gateway;
 pub mod link;
 pub mod model;
 pub mod route;

@@ -10,9 +10,10 @@
 //! the last tick are never read, so never sent. A board carries a window at the ticks the
 //! detectors send theirs ([`window_ticks`]).
 //!
-//! [`GatewayReport`]: swarm_orchestrator::ipc::domain::GatewayReport
+//! [`GatewayReport`]: swarm_orchestrator::ipc::figures::GatewayReport
 
-use swarm_orchestrator::ipc::domain::{BridgeLoad, Domains};
+use swarm_orchestrator::ipc::domain::Domains;
+use swarm_orchestrator::ipc::figures::BridgeLoad;
 use swarm_protocol::scenario::DetectorKind;
 use swarm_protocol::{Radio, RobotId, Scenario};
 
@@ -93,7 +94,7 @@ pub fn loads(frames: &Frames) -> Vec<BridgeLoad> {
 }
 
 /// What the gateways of a measured run sent, summed, by kind.
-pub fn measured(reports: &[swarm_orchestrator::ipc::domain::GatewayReport]) -> Frames {
+pub fn measured(reports: &[swarm_orchestrator::ipc::figures::GatewayReport]) -> Frames {
     let mut f = [0; 6];
     for r in reports {
         for l in &r.sent {

@@ -1,62 +1,19 @@
 //! The gateway process (`swarm __gateway D`, or `swarm gateway` by hand): its hand-off,
 //! its Zenoh ends, the side it plays (the world's domain or another), and its report.
 
-use std::time::{Duration, Instant};
+use std::time::Instant;
 
 use swarm_orchestrator::ipc::control::{read_frame, write_frame, Handoff};
-use swarm_orchestrator::ipc::domain::{GatewayReport, Split};
-use swarm_orchestrator::ipc::figures::ProcessFigures;
-use swarm_orchestrator::ipc::services::run_config;
+use swarm_orchestrator::ipc::figures::{GatewayReport, ProcessFigures};
 use swarm_orchestrator::ipc::supervision::{start_up_deadlines, watch_stdin};
 use swarm_orchestrator::ipc::IpcError;
 use swarm_protocol::scenario::DetectorKind;
 
 use crate::error::GatewayError;
-use crate::link::{Link, Liveness, Receiver, Role, Sender, Watch};
-use crate::wire::{down_key, token_key, up_key, up_keys, Tally};
+use crate::gateway::{Ends, Gateway, LEASE, SLICE};
+use crate::link::{Link, Liveness, Role, Sender, Watch};
+use crate::wire::{down_key, token_key, up_key, up_keys};
 use crate::{domain_gateway, world_gateway};
-
-/// How long a gateway waits in one wait before it checks whether it must stop.
-pub(crate) const SLICE: Duration = Duration::from_millis(10);
-
-/// How long a gateway's Zenoh lease lasts: a gateway that goes silent (a lost host) is
-/// noticed after it, within the default agent timeout of 2 s.
-pub const LEASE: Duration = Duration::from_millis(1000);
-
-/// What both sides of a gateway know: the run, its split, and this gateway's domain.
-#[derive(Clone)]
-pub struct Gateway {
-    /// The domain's run id (its iceoryx2 prefix and root).
-    pub run_id: String,
-    /// The run's split (domain 0's run id, who is where, the world gateway's endpoint).
-    pub split: Split,
-    /// This gateway's domain.
-    pub domain: u32,
-    /// The robots of the run, N.
-    pub n: usize,
-    /// Boards carry windows (AAPD runs).
-    pub windows: bool,
-    /// The trial's ticks, T.
-    pub ticks: u64,
-}
-
-impl Gateway {
-    /// The domain's iceoryx2 configuration.
-    pub fn cfg(&self) -> Result<iceoryx2::prelude::Config, IpcError> {
-        run_config(&self.run_id)
-    }
-}
-
-/// A gateway's Zenoh ends: a sender per domain it sends to (by domain; `None` where it
-/// sends nothing), what it receives, and the watch on the other gateways' tokens.
-pub struct Ends {
-    /// By domain, where it sends to.
-    pub senders: Vec<Option<Sender>>,
-    /// What it receives.
-    pub receiver: Receiver,
-    /// The other gateways' tokens.
-    pub watch: Watch,
-}
 
 /// Entry point of `swarm __gateway DOMAIN`.
 pub fn gateway_main(domain: u32) -> std::process::ExitCode {
@@ -164,11 +121,4 @@ fn await_world_gateway(g: &Gateway, watch: &Watch) -> Result<(), GatewayError> {
         g.split.endpoint,
         timeout.as_secs_f64()
     )))
-}
-
-/// The tallies of both threads of a side, summed.
-pub(crate) fn sum(a: Tally, b: Tally) -> Tally {
-    let mut t = a;
-    t.merge(&b);
-    t
 }

@@ -14,7 +14,7 @@
 //! assert_eq!(tally.loads()[4].messages, 2);
 //! ```
 
-use swarm_orchestrator::ipc::domain::BridgeLoad;
+use swarm_orchestrator::ipc::figures::BridgeLoad;
 use swarm_protocol::{Beacon, BehaviouralWindow, Command, Observation, Radio, RobotId};
 
 /// One message between domains.

@@ -38,9 +38,9 @@ use swarm_orchestrator::ipc::IpcError;
 use swarm_protocol::{Observation, Radio, RobotId};
 
 use crate::error::GatewayError;
+use crate::gateway::{Ends, Gateway, SLICE};
 use crate::link::{Liveness, Receiver, Sender, Watch};
 use crate::route::Routes;
-use crate::run::{Ends, Gateway, SLICE};
 use crate::wire::{domain_of_token, Frame, Packet, Tally};
 
 /// Runs the world's gateway until the orchestrator asks it to stop; returns what it
@@ -48,7 +48,7 @@ use crate::wire::{domain_of_token, Frame, Packet, Tally};
 pub fn run(g: &Gateway, ends: Ends, stop: &StopFlags) -> Result<(Tally, Tally, bool), GatewayError> {
     let Ends { senders, receiver, watch } = ends;
     let senders = Arc::new(senders);
-    let routes = Arc::new(Shared::default());
+    let routes = Arc::new(Shared::new(g.split.domains.count));
     let (ready_tx, ready_rx) = mpsc::channel();
     let quit = Arc::new(AtomicBool::new(false));
     let up = {
@@ -132,6 +132,10 @@ fn down_thread(
         }
         let Some(t) = collect(g, &d, &mut f)? else {
             stops_out(g, &mut f, &mut packets)?;
+            for (dom, ended) in routes.ended.iter().enumerate().skip(1) {
+                let all = (0..g.n).all(|r| g.split.domains.of(r as RobotId) as usize != dom || f.stopped[r]);
+                ended.store(all, Ordering::SeqCst);
+            }
             flush(&mut packets, senders, &mut sent)?;
             continue;
         };
@@ -227,16 +231,24 @@ fn boards_of(
 /// The routes of the latest tick, from the down thread to the up thread (which relays
 /// the boards of that tick between other domains).
 #[derive(Default)]
-pub(crate) struct Shared(Mutex<Option<(u64, Routes)>>);
+pub(crate) struct Shared {
+    routes: Mutex<Option<(u64, Routes)>>,
+    /// By domain, every robot of it was asked to stop: its gateway may go.
+    ended: Vec<AtomicBool>,
+}
 
 impl Shared {
+    fn new(domains: u32) -> Self {
+        Self { routes: Mutex::new(None), ended: (0..domains).map(|_| AtomicBool::new(false)).collect() }
+    }
+
     fn set(&self, tick: u64, routes: &Routes) {
-        *self.0.lock().unwrap_or_else(|p| p.into_inner()) = Some((tick, routes.clone()));
+        *self.routes.lock().unwrap_or_else(|p| p.into_inner()) = Some((tick, routes.clone()));
     }
 
     /// Domain `e` heard robot `j` at `tick`.
     fn needs(&self, tick: u64, e: u32, j: RobotId) -> bool {
-        let g = self.0.lock().unwrap_or_else(|p| p.into_inner());
+        let g = self.routes.lock().unwrap_or_else(|p| p.into_inner());
         g.as_ref().is_some_and(|(t, r)| *t == tick && r.needs(e, j))
     }
 }
@@ -302,7 +314,9 @@ fn up_thread(
             if let Liveness::Gone(key) = l {
                 if let Some(d) = domain_of_token(&g.split.run_id, &key).filter(|&d| d > 0 && (d as usize) < k)
                 {
-                    lost |= markers[d as usize].take().is_some();
+                    // gone once all its robots were asked to stop: the run's end, no loss
+                    lost |= markers[d as usize].take().is_some()
+                        && !routes.ended[d as usize].load(Ordering::SeqCst);
                 }
             }
         }

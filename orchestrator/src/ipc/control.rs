@@ -50,6 +50,15 @@ impl Handoff {
         }
     }
 
+    /// The hand-off of every domain of its run: this one, with each domain's run id (its
+    /// iceoryx2 prefix and root). One domain: just this one.
+    pub fn domain_handoffs(&self) -> Vec<Handoff> {
+        let Some(split) = &self.split else { return vec![self.clone()] };
+        (0..split.domains.count)
+            .map(|d| Handoff { run_id: super::domain::Domains::run_id_of(&split.run_id, d), ..self.clone() })
+            .collect()
+    }
+
     /// The scenario.
     pub fn scenario(&self) -> Result<Scenario, IpcError> {
         serde_json::from_str(&self.scenario_json).map_err(|e| IpcError::BadScenario(e.to_string()))

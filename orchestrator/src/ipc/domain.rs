@@ -93,6 +93,17 @@ pub struct Split {
     pub endpoint: String,
 }
 
+impl Split {
+    /// The split of run `run_id` over `domains` on this machine, if it has more than one
+    /// domain: every domain's gateway here, the world's listening on a free loopback
+    /// port.
+    pub fn on_this_machine(run_id: &str, domains: Option<&Domains>) -> std::io::Result<Option<Split>> {
+        let Some(domains) = domains.filter(|d| d.count > 1) else { return Ok(None) };
+        let endpoint = format!("tcp/127.0.0.1:{}", free_loopback_port()?);
+        Ok(Some(Split { run_id: run_id.into(), domains: domains.clone(), endpoint }))
+    }
+}
+
 /// The node the world's gateway holds in domain 0 for domain `d` while its gateway is
 /// connected: the world reads its robots there as alive, and as lost once it is gone.
 pub fn domain_node(d: u32) -> String {
@@ -104,36 +115,4 @@ pub fn domain_node(d: u32) -> String {
 /// gateway's listen then fails loudly).
 pub fn free_loopback_port() -> std::io::Result<u16> {
     Ok(std::net::TcpListener::bind(("127.0.0.1", 0))?.local_addr()?.port())
-}
-
-/// Messages and bytes of one kind a gateway put on, or took from, its Zenoh link.
-#[derive(Clone, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
-pub struct BridgeLoad {
-    /// `observation`, `command`, `beacon`, `window`, `stop` or `exports` (which boards a
-    /// domain sends out).
-    pub kind: String,
-    /// Messages.
-    pub messages: u64,
-    /// Their encoded bytes (Zenoh's own framing not counted).
-    pub bytes: u64,
-}
-
-/// What a gateway process reports at its end (bincode, on its stdout).
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
-pub struct GatewayReport {
-    /// Its domain (0: the world's).
-    pub domain: u32,
-    /// The robots whose agents live in its domain.
-    pub robots: u32,
-    /// What it sent to the other domains, by kind.
-    pub sent: Vec<BridgeLoad>,
-    /// What it received from them, by kind.
-    pub received: Vec<BridgeLoad>,
-    /// The world's gateway only: per tick, from its first observation put on the link
-    /// until the last command of the tick came back, over all other domains.
-    pub round_trip: Option<super::figures::Latency>,
-    /// It lost its peer during the run (the world's gateway: some domain's).
-    pub lost: bool,
-    /// The process's own figures.
-    pub process: super::figures::ProcessFigures,
 }

@@ -29,6 +29,9 @@ use crate::controller::Controller;
 pub const WORLD_ARG: &str = "__world";
 /// The argument, followed by the robot id, that makes a process one agent of an ipc run.
 pub const AGENT_ARG: &str = "__agent";
+/// The argument, followed by the domain, that makes a process a gateway of a split run
+/// (served by `swarm`, through `swarm-bridge`).
+pub const GATEWAY_ARG: &str = "__gateway";
 
 fn quiet_iceoryx() {
     use iceoryx2::prelude::*;

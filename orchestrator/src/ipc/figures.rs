@@ -203,7 +203,7 @@ pub struct Communication {
     /// In a run split over domains, what each domain's gateway carried (left out of
     /// runs in one domain).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
-    pub gateways: Vec<super::domain::GatewayReport>,
+    pub gateways: Vec<GatewayReport>,
 }
 
 impl Communication {
@@ -321,5 +321,37 @@ pub struct AgentReport {
     /// Peer boards it opened to read, start-up included.
     pub board_opens: u64,
     /// The agent process's own figures.
+    pub process: ProcessFigures,
+}
+
+/// Messages and bytes of one kind a gateway put on, or took from, its Zenoh link.
+#[derive(Clone, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct BridgeLoad {
+    /// `observation`, `command`, `beacon`, `window`, `stop` or `exports` (which boards a
+    /// domain sends out).
+    pub kind: String,
+    /// Messages.
+    pub messages: u64,
+    /// Their encoded bytes (Zenoh's own framing not counted).
+    pub bytes: u64,
+}
+
+/// What a gateway process reports at its end (bincode, on its stdout).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct GatewayReport {
+    /// Its domain (0: the world's).
+    pub domain: u32,
+    /// The robots whose agents live in its domain.
+    pub robots: u32,
+    /// What it sent to the other domains, by kind.
+    pub sent: Vec<BridgeLoad>,
+    /// What it received from them, by kind.
+    pub received: Vec<BridgeLoad>,
+    /// The world's gateway only: per tick, from its first observation put on the link
+    /// until the last command of the tick came back, over all other domains.
+    pub round_trip: Option<Latency>,
+    /// It lost its peer during the run (the world's gateway: some domain's).
+    pub lost: bool,
+    /// The process's own figures.
     pub process: ProcessFigures,
 }

@@ -16,11 +16,10 @@ use std::time::{Duration, Instant};
 
 mod gateways;
 
-pub use gateways::GATEWAY_ARG;
-
 use super::assemble::communication;
 use super::children::{signal_name, Exit, Proc};
 use super::control::{read_frame, Handoff, STOP_BYTE};
+use super::domain::Split;
 use super::error::{short_list, IpcError};
 use super::figures::{AgentReport, Death, WorldReport};
 use super::names::run_prefix;
@@ -110,8 +109,9 @@ pub fn run(scenario: &Scenario, seed: u64, opts: &IpcOptions) -> Result<RunRepor
     handoff.inject_bad_at_tick = opts.inject_bad_at_tick;
     handoff.max_speed = opts.max_speed;
     handoff.progress = opts.progress;
-    handoff.split = gateways::split_of(&run_id, opts.domains.as_ref())?;
-    let handoffs = gateways::domain_handoffs(&handoff);
+    handoff.split = Split::on_this_machine(&run_id, opts.domains.as_ref())
+        .map_err(|e| IpcError::control_plane("finding a free loopback port for the gateways", e))?;
+    let handoffs = handoff.domain_handoffs();
     INTERRUPTS.store(0, Ordering::SeqCst);
     let old_handlers = install_sigint_handler();
     let result = handoffs.iter().try_for_each(|h| prepare(&h.run_id)).and_then(|()| {
@@ -149,7 +149,7 @@ pub(crate) fn prepare(run_id: &str) -> Result<(), IpcError> {
 
 /// The reports of a run: the world's, the agents' that reported, every death, and the
 /// gateways' that reported.
-type Reports = (WorldReport, Vec<AgentReport>, Vec<Death>, Vec<super::domain::GatewayReport>);
+type Reports = (WorldReport, Vec<AgentReport>, Vec<Death>, Vec<super::figures::GatewayReport>);
 
 /// How long the world has to report after the stop request, beyond the agent timeout (a
 /// tick can wait that long for a silent agent): it finishes its tick and asks the agents
@@ -252,11 +252,7 @@ impl<'a> Supervisor<'a> {
                 }
                 self.check_failures(world)?;
             }
-            let handoff = match &self.handoffs[0].split {
-                Some(s) => &self.handoffs[s.domains.of(robot as u32) as usize],
-                None => &self.handoffs[0],
-            };
-            let agent = Proc::spawn(exe, &["__agent".into(), robot.to_string()], handoff)?;
+            let agent = Proc::spawn(exe, &["__agent".into(), robot.to_string()], self.handoff_of(robot))?;
             self.agents.push(agent);
         }
         Ok(())

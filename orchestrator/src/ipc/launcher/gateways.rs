@@ -1,41 +1,25 @@
-//! The launcher's side of a run split over domains: the hand-off of each domain, its
-//! gateway process (`__gateway D`), and the gateways' end.
+//! The launcher's side of a run split over domains: each domain's gateway process
+//! (`__gateway D`), its failure, and the gateways' end.
 
 use std::io::{Read, Write};
 use std::time::{Duration, Instant};
 
 use super::super::children::{Exit, Proc};
-use super::super::control::{read_frame, Handoff, STOP_BYTE};
-use super::super::domain::{Domains, GatewayReport, Split};
+use super::super::control::{read_frame, STOP_BYTE};
+use super::super::entry::GATEWAY_ARG;
 use super::super::error::IpcError;
+use super::super::figures::GatewayReport;
 use super::Supervisor;
 
-/// The argument, followed by the domain, that makes a process a gateway of a split run.
-pub const GATEWAY_ARG: &str = "__gateway";
-
-/// The hand-off of every domain of a run: the run's own, with each domain's run id
-/// (its iceoryx2 prefix and root). One domain: just the run's.
-pub(super) fn domain_handoffs(handoff: &Handoff) -> Vec<Handoff> {
-    let Some(split) = &handoff.split else { return vec![handoff.clone()] };
-    (0..split.domains.count)
-        .map(|d| Handoff { run_id: Domains::run_id_of(&split.run_id, d), ..handoff.clone() })
-        .collect()
-}
-
-/// A run's split, if `domains` asks for more than one domain: every domain's gateway on
-/// this machine, the world's listening on a free loopback port.
-pub(super) fn split_of(run_id: &str, domains: Option<&Domains>) -> Result<Option<Split>, IpcError> {
-    let Some(domains) = domains.filter(|d| d.count > 1) else { return Ok(None) };
-    let port = super::super::domain::free_loopback_port()
-        .map_err(|e| IpcError::control_plane("finding a free loopback port for the gateways", e))?;
-    Ok(Some(Split {
-        run_id: run_id.into(),
-        domains: domains.clone(),
-        endpoint: format!("tcp/127.0.0.1:{port}"),
-    }))
-}
-
 impl Supervisor<'_> {
+    /// The hand-off of robot `robot`'s agent: its domain's.
+    pub(super) fn handoff_of(&self, robot: usize) -> &super::Handoff {
+        match &self.handoffs[0].split {
+            Some(s) => &self.handoffs[s.domains.of(robot as u32) as usize],
+            None => &self.handoffs[0],
+        }
+    }
+
     /// Starts the gateway of every domain, the world's first.
     pub(super) fn start_gateways(&mut self, exe: &std::path::Path) -> Result<(), IpcError> {
         for (d, h) in self.handoffs.iter().enumerate().filter(|_| self.handoffs.len() > 1) {
