@@ -65,6 +65,7 @@ pub fn main(domain: u32) -> Result<(), GatewayError> {
         round_trip: None,
         lost,
         process: ProcessFigures::of_self(&format!("gateway-{domain}"), 0),
+        ..GatewayReport::default()
     };
     drop(link);
     if stop.orphaned() {

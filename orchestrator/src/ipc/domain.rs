@@ -91,17 +91,37 @@ pub struct Split {
     pub domains: Domains,
     /// The Zenoh endpoint the world's gateway listens on, e.g. `tcp/127.0.0.1:7447`.
     pub endpoint: String,
+    /// The domains on other hosts: their gateways are started there by hand (`swarm
+    /// gateway --connect`), and start their agents.
+    pub remote: Vec<u32>,
 }
 
 impl Split {
-    /// The split of run `run_id` over `domains` on this machine, if it has more than one
-    /// domain: every domain's gateway here, the world's listening on a free loopback
-    /// port.
-    pub fn on_this_machine(run_id: &str, domains: Option<&Domains>) -> std::io::Result<Option<Split>> {
+    /// The split of run `run_id` over `domains`, if it has more than one domain: the
+    /// world's gateway listening on `listen` (by default a free loopback port), and the
+    /// `remote` domains' gateways started by hand on other hosts, the others' here.
+    pub fn of_run(
+        run_id: &str,
+        domains: Option<&Domains>,
+        listen: Option<&str>,
+        remote: &[u32],
+    ) -> std::io::Result<Option<Split>> {
         let Some(domains) = domains.filter(|d| d.count > 1) else { return Ok(None) };
-        let endpoint = format!("tcp/127.0.0.1:{}", free_loopback_port()?);
-        Ok(Some(Split { run_id: run_id.into(), domains: domains.clone(), endpoint }))
+        let endpoint = match listen {
+            Some(e) => e.to_string(),
+            None => format!("tcp/127.0.0.1:{}", free_loopback_port()?),
+        };
+        Ok(Some(Split { run_id: run_id.into(), domains: domains.clone(), endpoint, remote: remote.to_vec() }))
     }
+
+    /// Whether the domain of run id `domain_run_id` is on this host.
+    pub fn is_here(&self, domain_run_id: &str) -> bool {
+        !self.remote.iter().any(|&d| Domains::run_id_of(&self.run_id, d) == domain_run_id)
+    }
+
+    /// How long the world waits for the hellos of a run with domains on other hosts:
+    /// their gateways are started by hand.
+    pub const REMOTE_WAIT: std::time::Duration = std::time::Duration::from_secs(600);
 }
 
 /// The node the world's gateway holds in domain 0 for domain `d` while its gateway is

@@ -296,7 +296,7 @@ pub struct WorldReport {
 }
 
 /// What an agent process reports at its end (bincode, on its stdout).
-#[derive(Clone, Debug, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct AgentReport {
     /// Its robot.
     pub robot: u32,
@@ -354,4 +354,10 @@ pub struct GatewayReport {
     pub lost: bool,
     /// The process's own figures.
     pub process: ProcessFigures,
+    /// A gateway on another host: the reports of the agents it started there.
+    #[serde(default)]
+    pub agents: Vec<AgentReport>,
+    /// The world's gateway: the reports of the gateways on other hosts.
+    #[serde(default)]
+    pub remote: Vec<GatewayReport>,
 }

@@ -14,6 +14,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::mpsc;
 use std::time::{Duration, Instant};
 
+mod failure;
 mod gateways;
 
 use super::assemble::communication;
@@ -109,16 +110,19 @@ pub fn run(scenario: &Scenario, seed: u64, opts: &IpcOptions) -> Result<RunRepor
     handoff.inject_bad_at_tick = opts.inject_bad_at_tick;
     handoff.max_speed = opts.max_speed;
     handoff.progress = opts.progress;
-    handoff.split = Split::on_this_machine(&run_id, opts.domains.as_ref())
-        .map_err(|e| IpcError::control_plane("finding a free loopback port for the gateways", e))?;
+    handoff.split =
+        Split::of_run(&run_id, opts.domains.as_ref(), opts.listen.as_deref(), &opts.remote_domains)
+            .map_err(|e| IpcError::control_plane("finding a free loopback port for the gateways", e))?;
     let handoffs = handoff.domain_handoffs();
+    let here = |h: &&Handoff| h.split.as_ref().is_none_or(|s| s.is_here(&h.run_id));
     INTERRUPTS.store(0, Ordering::SeqCst);
     let old_handlers = install_sigint_handler();
-    let result = handoffs.iter().try_for_each(|h| prepare(&h.run_id)).and_then(|()| {
+    let result = handoffs.iter().filter(here).try_for_each(|h| prepare(&h.run_id)).and_then(|()| {
         let outcome = Supervisor::new(&run_id, scenario, opts.agent_timeout_ms, &handoffs).supervise(&exe);
         // Whatever happened, nothing of the run may stay behind, in any domain; every
         // process of it has been reaped.
-        let left: Vec<_> = handoffs.iter().flat_map(|h| clean_up_reaped_run(&h.run_id)).collect();
+        let left: Vec<_> =
+            handoffs.iter().filter(here).flat_map(|h| clean_up_reaped_run(&h.run_id)).collect();
         let reports = outcome.map_err(|e| e.with_cleanup(&run_id, left.clone()))?;
         if !left.is_empty() {
             return Err(IpcError::LeftBehind { run_id: run_id.clone(), files: left, failure: String::new() });
@@ -126,7 +130,8 @@ pub fn run(scenario: &Scenario, seed: u64, opts: &IpcOptions) -> Result<RunRepor
         Ok(reports)
     });
     restore_handlers(old_handlers);
-    let (world_report, agent_reports, deaths, gateway_reports) = result?;
+    let (world_report, mut agent_reports, deaths, mut gateway_reports) = result?;
+    gateways::take_remote(&mut agent_reports, &mut gateway_reports);
     let results: TrialResults =
         serde_json::from_str(&world_report.results_json).map_err(|e| IpcError::BadResults(e.to_string()))?;
     let n = scenario.trial.robots as usize;
@@ -138,7 +143,7 @@ pub fn run(scenario: &Scenario, seed: u64, opts: &IpcOptions) -> Result<RunRepor
 
 /// Before any child: this user's private directory, the run's root in it, and the run's
 /// management segment, owner-only (see [`private`]).
-pub(crate) fn prepare(run_id: &str) -> Result<(), IpcError> {
+pub fn prepare(run_id: &str) -> Result<(), IpcError> {
     let cfg = run_config(run_id)?;
     let [root, nodes, services] = run_dirs(&cfg);
     private::create_run_dirs(&root, &[nodes, services])?;
@@ -162,6 +167,8 @@ struct Supervisor<'a> {
     n: usize,
     plane: preflight::Plane,
     agents: Vec<Proc>,
+    /// The robot of each of `agents`.
+    agent_robot: Vec<usize>,
     /// The hand-off of each domain (one: the run is not split).
     handoffs: &'a [Handoff],
     /// The gateway of each domain, in a split run.
@@ -187,6 +194,7 @@ impl<'a> Supervisor<'a> {
             n,
             plane: preflight::Plane::of(scenario),
             agents: Vec::with_capacity(n),
+            agent_robot: Vec::with_capacity(n),
             handoffs,
             gateways: Vec::new(),
             min_free: None,
@@ -196,20 +204,6 @@ impl<'a> Supervisor<'a> {
             oom_at_start: preflight::oom_kills(),
             mem_at_start: preflight::memory_room(),
         }
-    }
-
-    /// If the kernel's out-of-memory killer has killed processes since the run began,
-    /// the likely cause of a SIGKILL, with its leading "; ".
-    fn oom_cause(&self) -> Option<String> {
-        let killed = preflight::oom_kills()?.checked_sub(self.oom_at_start?).filter(|&k| k > 0)?;
-        let room = self.mem_at_start.as_ref().map_or("?", |(_, why)| why);
-        Some(format!(
-            "; the kernel's out-of-memory killer killed {killed} process{} during the run (`oom_kill` of \
-             its memory cgroup, or of /proc/vmstat): N = {} needs more memory than the run was allowed \
-             (at the start {room}); run fewer robots",
-            if killed == 1 { "" } else { "es" },
-            self.n
-        ))
     }
 
     fn supervise(mut self, exe: &std::path::Path) -> Result<Reports, IpcError> {
@@ -252,8 +246,10 @@ impl<'a> Supervisor<'a> {
                 }
                 self.check_failures(world)?;
             }
-            let agent = Proc::spawn(exe, &["__agent".into(), robot.to_string()], self.handoff_of(robot))?;
-            self.agents.push(agent);
+            if let Some(h) = self.handoff_of(robot) {
+                self.agents.push(Proc::spawn(exe, &["__agent".into(), robot.to_string()], h)?);
+                self.agent_robot.push(robot);
+            }
         }
         Ok(())
     }
@@ -301,35 +297,6 @@ impl<'a> Supervisor<'a> {
         }
     }
 
-    fn world_died(&self, world: &Proc) -> IpcError {
-        use std::os::unix::process::ExitStatusExt;
-        let (how, shm_likely) = match world.status {
-            Some(s) => match s.signal() {
-                Some(sig) => (format!("was killed by {}", signal_name(sig)), sig == libc::SIGBUS),
-                None => (format!("exited with {s} (its error is above)"), true),
-            },
-            None => ("vanished".into(), false),
-        };
-        let cause = if world.status.and_then(|s| s.signal()) == Some(libc::SIGKILL) {
-            self.oom_cause().unwrap_or_default()
-        } else if shm_likely {
-            self.shm_cause()
-        } else {
-            String::new()
-        };
-        IpcError::WorldDied {
-            run_id: self.run_id.into(),
-            how: how.into(),
-            cause: cause.into(),
-            agents: self.n,
-            cleanup: Default::default(),
-        }
-    }
-
-    fn shm_cause(&self) -> String {
-        preflight::shm_cause(self.n, self.plane, self.min_free)
-    }
-
     fn sample_free(&mut self) {
         if let Some((free, _, _)) = preflight::shm_free() {
             self.min_free = Some(self.min_free.map_or(free, |m| m.min(free)));
@@ -339,7 +306,7 @@ impl<'a> Supervisor<'a> {
     /// The first agent that failed (an error exit or a crash), unless the world has
     /// ended too, which is then the cause.
     fn check_failures(&mut self, world: &mut Proc) -> Result<(), IpcError> {
-        for (robot, a) in self.agents.iter_mut().enumerate() {
+        for (robot, a) in self.agent_robot.iter().copied().zip(self.agents.iter_mut()) {
             a.poll();
             if let Exit::Failed(how) = a.exit() {
                 if world.poll() {
@@ -349,28 +316,6 @@ impl<'a> Supervisor<'a> {
             }
         }
         Ok(())
-    }
-
-    fn agent_failed(&self, robot: usize, how: String, when: String) -> IpcError {
-        let sigbus = how.contains("SIGBUS");
-        let cause = match how.contains("SIGKILL") {
-            true => self.oom_cause().unwrap_or_default(),
-            false => self.shm_cause(),
-        };
-        let cause = if sigbus && cause.is_empty() {
-            "; a shared-memory page could not be provided: /dev/shm ran full, or a file of the run was \
-             truncated"
-                .into()
-        } else {
-            cause
-        };
-        IpcError::AgentFailed {
-            run_id: self.run_id.into(),
-            robot: robot as u32,
-            how: format!("{how} {when}").into(),
-            cause: cause.into(),
-            cleanup: Default::default(),
-        }
     }
 
     /// What other users could reach of the run is this user's and owner-only: its
@@ -435,7 +380,12 @@ impl<'a> Supervisor<'a> {
         };
         if self.oom_cause().is_some() {
             // an agent the OOM killer ended is the machine's failure, not its robot's
-            if let Some(robot) = self.agents.iter().position(|a| a.exit() == Exit::Killed(libc::SIGKILL)) {
+            if let Some(robot) = self
+                .agents
+                .iter()
+                .position(|a| a.exit() == Exit::Killed(libc::SIGKILL))
+                .map(|at| self.agent_robot[at])
+            {
                 let how = format!("was killed by {}", signal_name(libc::SIGKILL));
                 return Err(self.agent_failed(
                     robot,
@@ -444,7 +394,7 @@ impl<'a> Supervisor<'a> {
                 ));
             }
         }
-        for (robot, a) in self.agents.iter().enumerate() {
+        for (robot, a) in self.agent_robot.iter().copied().zip(&self.agents) {
             let Exit::Failed(how) = a.exit() else { continue };
             let when = match when(robot) {
                 Some(w) => w,
@@ -488,7 +438,7 @@ impl<'a> Supervisor<'a> {
             return Err(IpcError::NotOwnerOnly { run_id: self.run_id.into(), files: self.loose.clone() });
         }
         let mut deaths = report.deaths.clone();
-        for (robot, a) in self.agents.iter().enumerate() {
+        for (robot, a) in self.agent_robot.iter().copied().zip(&self.agents) {
             let known = deaths.iter().any(|d| d.robot as usize == robot);
             if matches!(a.exit(), Exit::Killed(_)) && !known && report.interrupted {
                 // killed while the run was being stopped, before the world's sweep

@@ -19,6 +19,12 @@ pub struct IpcOptions {
     /// The run's split over shared-memory domains joined by gateways (`None`, or one
     /// domain: no gateway, no Zenoh session).
     pub domains: Option<super::domain::Domains>,
+    /// Split runs: the Zenoh endpoint the world's gateway listens on (`None`: a free
+    /// loopback port, all domains on this machine).
+    pub listen: Option<String>,
+    /// Split runs: the domains whose gateway is started by hand on another host
+    /// (`swarm gateway --connect`), with their agents.
+    pub remote_domains: Vec<u32>,
 }
 
 impl Default for IpcOptions {
@@ -30,6 +36,8 @@ impl Default for IpcOptions {
             exe: None,
             progress: false,
             domains: None,
+            listen: None,
+            remote_domains: Vec::new(),
         }
     }
 }

@@ -35,6 +35,12 @@ impl StopFlags {
     pub fn orphaned(&self) -> bool {
         self.orphaned.load(Ordering::SeqCst)
     }
+
+    /// Raises the stop flag from within (a process that has no orchestrator's stdin,
+    /// such as a gateway started by hand, ends its own loops so).
+    pub fn request_stop(&self) {
+        self.stop.store(true, Ordering::SeqCst);
+    }
 }
 
 /// Watches stdin on a thread: the stop byte or end-of-file (the orchestrator is gone)

@@ -119,6 +119,8 @@ struct WorldProcess<'c> {
     live: Vec<bool>,
     /// The run's domains, in a split run.
     domains: Option<Domains>,
+    /// Some domain is on another host.
+    remote_domains: bool,
     deaths: Vec<Death>,
     wakeups: u64,
     commands_received: u64,
@@ -158,6 +160,7 @@ impl<'c> WorldProcess<'c> {
             inject: h.inject_bad_at_tick != 0,
             live: vec![true; n],
             domains: h.split.as_ref().map(|s| s.domains.clone()),
+            remote_domains: h.split.as_ref().is_some_and(|s| !s.remote.is_empty()),
             deaths: Vec::new(),
             wakeups: 0,
             commands_received: 0,

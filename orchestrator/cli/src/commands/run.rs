@@ -97,6 +97,8 @@ pub fn run(args: &RunArgs, g: Globals) -> Result<(), CliError> {
             exe: None,
             progress: g.progress,
             domains,
+            listen: None,
+            remote_domains: Vec::new(),
         },
     };
     super::check_outputs(&[

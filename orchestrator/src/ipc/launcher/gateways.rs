@@ -11,18 +11,36 @@ use super::super::error::IpcError;
 use super::super::figures::GatewayReport;
 use super::Supervisor;
 
+/// Moves what the world's gateway carried from other hosts into the run's reports: the
+/// agents' reports of their domains, and their gateways' own.
+pub(super) fn take_remote(agents: &mut Vec<super::AgentReport>, gateways: &mut Vec<GatewayReport>) {
+    let mut remote = Vec::new();
+    for g in gateways.iter_mut() {
+        agents.append(&mut g.agents);
+        remote.append(&mut g.remote);
+    }
+    for g in remote.iter_mut() {
+        agents.append(&mut g.agents);
+    }
+    gateways.append(&mut remote);
+}
+
 impl Supervisor<'_> {
-    /// The hand-off of robot `robot`'s agent: its domain's.
-    pub(super) fn handoff_of(&self, robot: usize) -> &super::Handoff {
+    /// The hand-off of robot `robot`'s agent, its domain's; `None` if its domain is on
+    /// another host (its gateway there starts it).
+    pub(super) fn handoff_of(&self, robot: usize) -> Option<&super::Handoff> {
         match &self.handoffs[0].split {
-            Some(s) => &self.handoffs[s.domains.of(robot as u32) as usize],
-            None => &self.handoffs[0],
+            Some(s) => {
+                Some(&self.handoffs[s.domains.of(robot as u32) as usize]).filter(|h| s.is_here(&h.run_id))
+            }
+            None => Some(&self.handoffs[0]),
         }
     }
 
     /// Starts the gateway of every domain, the world's first.
     pub(super) fn start_gateways(&mut self, exe: &std::path::Path) -> Result<(), IpcError> {
-        for (d, h) in self.handoffs.iter().enumerate().filter(|_| self.handoffs.len() > 1) {
+        let Some(split) = &self.handoffs[0].split else { return Ok(()) };
+        for (d, h) in self.handoffs.iter().enumerate().filter(|(_, h)| split.is_here(&h.run_id)) {
             let g = Proc::spawn(exe, &[GATEWAY_ARG.into(), d.to_string()], h)?;
             self.gateways.push(g);
         }
@@ -54,7 +72,8 @@ impl Supervisor<'_> {
                 let _ = s.write_all(&[STOP_BYTE]).and_then(|_| s.flush());
             }
         }
-        let deadline = Instant::now() + Duration::from_millis(2000);
+        // the world's gateway waits up to 3 s for the reports of other hosts' domains
+        let deadline = Instant::now() + Duration::from_millis(4000);
         while self.gateways.iter_mut().any(|g| !g.poll()) && Instant::now() < deadline {
             std::thread::sleep(Duration::from_millis(5));
         }

@@ -6,6 +6,7 @@
 use std::time::Instant;
 
 use super::{WorldProcess, HELLO_STALL, SLICE};
+use crate::ipc::domain::Split;
 use crate::ipc::error::IpcError;
 use crate::ipc::names::HELLO_TICK;
 use crate::ipc::services::sweep_nodes;
@@ -20,7 +21,11 @@ impl WorldProcess<'_> {
         let n = self.n;
         let mut said = vec![false; n];
         let mut left = n;
-        let (stall, total) = start_up_deadlines(n);
+        let (mut stall, mut total) = start_up_deadlines(n);
+        if self.remote_domains {
+            // started by hand on other hosts: their hellos come when someone starts them
+            (stall, total) = (total + Split::REMOTE_WAIT, total + Split::REMOTE_WAIT);
+        }
         let begun = Instant::now();
         let (mut last_hello, mut last_sweep) = (begun, begun);
         while left > 0 {
