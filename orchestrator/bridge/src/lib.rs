@@ -10,6 +10,7 @@
 //! - [`world_gateway`]: the gateway of the world's domain;
 //! - [`domain_gateway`]: the gateway of any other domain;
 //! - [`run`]: the gateway process (hand-off, report);
+//! - [`remote`]: a domain on another host, its gateway started there by hand;
 //! - [`error`]: why a gateway failed.
 #![warn(missing_docs)]
 
@@ -18,6 +19,7 @@ pub mod error;
 pub mod gateway;
 pub mod link;
 pub mod model;
+pub mod remote;
 pub mod route;
 pub mod run;
 pub mod wire;

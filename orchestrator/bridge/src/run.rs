@@ -5,7 +5,7 @@ use std::time::Instant;
 
 use swarm_orchestrator::ipc::control::{read_frame, write_frame, Handoff};
 use swarm_orchestrator::ipc::figures::{GatewayReport, ProcessFigures};
-use swarm_orchestrator::ipc::supervision::{start_up_deadlines, watch_stdin};
+use swarm_orchestrator::ipc::supervision::{start_up_deadlines, watch_stdin, StopFlags};
 use swarm_orchestrator::ipc::IpcError;
 use swarm_protocol::scenario::DetectorKind;
 
@@ -13,7 +13,7 @@ use crate::error::GatewayError;
 use crate::gateway::{Ends, Gateway, LEASE, SLICE};
 use crate::link::{Link, Liveness, Role, Sender, Watch};
 use crate::wire::{down_key, token_key, up_key, up_keys};
-use crate::{domain_gateway, world_gateway};
+use crate::{domain_gateway, remote, world_gateway};
 
 /// Entry point of `swarm __gateway DOMAIN`.
 pub fn gateway_main(domain: u32) -> std::process::ExitCode {
@@ -33,6 +33,26 @@ pub fn main(domain: u32) -> Result<(), GatewayError> {
     let h: Handoff =
         read_frame(&mut stdin).map_err(|e| IpcError::control_plane("reading the hand-off from stdin", e))?;
     let stop = watch_stdin(stdin);
+    let g = gateway_of(&h, domain)?;
+    let link = open_link(&g)?;
+    let offer = match domain {
+        0 if !g.split.remote.is_empty() => Some(remote::Offer::start(&link, &h)?),
+        _ => None,
+    };
+    let mut report = bridge(&g, &link, &stop)?;
+    if let Some(o) = offer {
+        report.remote = o.reports(std::time::Duration::from_secs(3));
+    }
+    drop(link);
+    if stop.orphaned() {
+        return Ok(());
+    }
+    write_frame(&mut std::io::stdout().lock(), &report)
+        .map_err(|e| IpcError::control_plane("writing the report to stdout", e).into())
+}
+
+/// The gateway of `domain` of the run `h` hands off, checked.
+pub fn gateway_of(h: &Handoff, domain: u32) -> Result<Gateway, GatewayError> {
     let Some(split) = h.split.clone() else {
         return Err(GatewayError::Usage("the hand-off is of a run in one domain: no gateway needed".into()));
     };
@@ -43,48 +63,51 @@ pub fn main(domain: u32) -> Result<(), GatewayError> {
         )));
     }
     let scenario = h.scenario()?;
-    let g = Gateway {
+    Ok(Gateway {
         run_id: h.run_id.clone(),
         split,
         domain,
         n: scenario.trial.robots as usize,
         windows: scenario.detector.kind == DetectorKind::Aapd,
         ticks: scenario.ticks(),
+    })
+}
+
+/// Bridges `g`'s domain over `link` until `stop` (or its peer is lost): its report.
+pub fn bridge(g: &Gateway, link: &Link, stop: &StopFlags) -> Result<GatewayReport, GatewayError> {
+    let ends = ends_of(g, link)?;
+    let _token = link.token(&token_key(&g.split.run_id, g.domain))?;
+    let (sent, received, lost) = match g.domain {
+        0 => world_gateway::run(g, ends, stop)?,
+        _ => domain_gateway::run(g, ends, stop)?,
     };
-    let (link, ends) = open_ends(&g)?;
-    let _token = link.token(&token_key(&g.split.run_id, domain))?;
-    let (sent, received, lost) = match domain {
-        0 => world_gateway::run(&g, ends, &stop)?,
-        _ => domain_gateway::run(&g, ends, &stop)?,
-    };
-    let report = GatewayReport {
-        domain,
-        robots: g.split.domains.robots_in(domain).len() as u32,
+    Ok(GatewayReport {
+        domain: g.domain,
+        robots: g.split.domains.robots_in(g.domain).len() as u32,
         sent: sent.loads(),
         received: received.loads(),
         round_trip: None,
         lost,
-        process: ProcessFigures::of_self(&format!("gateway-{domain}"), 0),
+        process: ProcessFigures::of_self(&format!("gateway-{}", g.domain), 0),
         ..GatewayReport::default()
-    };
-    drop(link);
-    if stop.orphaned() {
-        return Ok(());
-    }
-    write_frame(&mut std::io::stdout().lock(), &report)
-        .map_err(|e| IpcError::control_plane("writing the report to stdout", e).into())
+    })
 }
 
-/// Opens the session of `g` and its ends: the world's listens on the run's endpoint and
-/// sends to every domain; another connects there, sends up and waits until it sees the
-/// world's gateway (whose subscriber is declared before its token).
-fn open_ends(g: &Gateway) -> Result<(Link, Ends), GatewayError> {
-    let run = &g.split.run_id;
+/// The session of `g`: the world's gateway listens on the run's endpoint, another
+/// connects there.
+fn open_link(g: &Gateway) -> Result<Link, GatewayError> {
     let role = match g.domain {
         0 => Role::Listen(vec![g.split.endpoint.clone()]),
         _ => Role::Connect(vec![g.split.endpoint.clone()]),
     };
-    let link = Link::open(&role, LEASE)?;
+    Ok(Link::open(&role, LEASE)?)
+}
+
+/// The ends of `g` on `link`: the world's gateway sends to every domain; another sends
+/// up and waits until it sees the world's gateway (whose subscriber is declared before
+/// its token).
+fn ends_of(g: &Gateway, link: &Link) -> Result<Ends, GatewayError> {
+    let run = &g.split.run_id;
     let watch = link.watch(&format!("swarm/{run}/gateway/*"))?;
     let ends = match g.domain {
         0 => Ends {
@@ -102,7 +125,7 @@ fn open_ends(g: &Gateway) -> Result<(Link, Ends), GatewayError> {
             Ends { senders, receiver, watch }
         }
     };
-    Ok((link, ends))
+    Ok(ends)
 }
 
 /// Waits until the world's gateway's token is seen, within the start-up deadline.

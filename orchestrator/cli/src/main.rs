@@ -38,6 +38,7 @@ fn main() -> ExitCode {
         Command::Reproduce(args) => commands::reproduce::reproduce(args, g),
         Command::Scale(args) => commands::scale::scale(args, g),
         Command::Merge(args) => commands::reproduce::merge(args),
+        Command::Gateway(args) => commands::gateway::gateway(args, g.quiet),
         Command::Render(args) => commands::viz::render(args),
         Command::Replay(args) => commands::viz::replay(args),
         Command::Export(args) => commands::export::export(args),

@@ -62,6 +62,21 @@ fn interrupts() -> usize {
     INTERRUPTS.load(Ordering::SeqCst)
 }
 
+/// For a process that supervises without a launcher (a gateway started by hand): Ctrl-C
+/// or SIGTERM raises `stop`. True, once that has happened, from the returned check.
+pub fn stop_on_ctrl_c(stop: &super::supervision::StopFlags) -> impl Fn() -> bool {
+    INTERRUPTS.store(0, Ordering::SeqCst);
+    install_sigint_handler();
+    let s = stop.clone();
+    std::thread::spawn(move || {
+        while interrupts() == 0 {
+            std::thread::sleep(Duration::from_millis(50));
+        }
+        s.request_stop();
+    });
+    || interrupts() > 0
+}
+
 /// Raises the soft open-file limit to the hard one: the world holds about 16 descriptors
 /// per agent ([`preflight::descriptors_need`]), past the usual soft limit of 1024 at N of
 /// about 60.

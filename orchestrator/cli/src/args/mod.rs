@@ -1,5 +1,6 @@
 //! The command line's arguments, one file per command, with their parsers.
 
+mod gateway;
 mod learn;
 pub mod num;
 pub mod out;
@@ -11,6 +12,7 @@ mod viz;
 
 use clap::{Parser, Subcommand};
 
+pub use self::gateway::GatewayArgs;
 pub use self::learn::LearnArgs;
 pub use self::out::{is_stdout, STDOUT};
 pub use self::reproduce::{ExperimentArg, MergeArgs, ReproduceArgs};
@@ -111,6 +113,10 @@ pub enum Command {
     Reproduce(ReproduceArgs),
     /// Combine campaign folders (the shards of `swarm reproduce --shard`) into one.
     Merge(MergeArgs),
+    /// Run one domain of a swarm whose world is on another host: connect to the world's
+    /// gateway (`swarm run --domains K --remote-domains D --listen ENDPOINT` there), start
+    /// this domain's agents here, and bridge them over Zenoh (docs/DISTRIBUTED.md).
+    Gateway(GatewayArgs),
     /// Draw one frame of a recording (`swarm run --record`) as PNG or SVG.
     Render(RenderArgs),
     /// Write a recording as one self-contained HTML page that plays it.

@@ -113,6 +113,15 @@ pub struct RunArgs {
     // spelled `std::vec::Vec`: one value holding every range (a bare `Vec` makes clap
     // expect one value per range)
     pub domain_of: Option<std::vec::Vec<(u32, u32)>>,
+    /// ipc with --domains: the domains whose gateway and agents run on other hosts,
+    /// started there by hand with `swarm gateway --connect ENDPOINT --domain D`
+    /// (comma-separated, each in [1, K-1]); needs --listen.
+    #[arg(long, value_name = "LIST", value_delimiter = ',', allow_hyphen_values = true, value_parser = int_in(1u32, 15, ""))]
+    pub remote_domains: Vec<u32>,
+    /// ipc with --domains: the Zenoh endpoint the world's gateway listens on, e.g.
+    /// `tcp/0.0.0.0:7447` [default: a free port on 127.0.0.1, every domain here].
+    #[arg(long, value_name = "ENDPOINT")]
+    pub listen: Option<String>,
     /// ipc test hook: at this tick every agent also sends malformed messages.
     #[arg(long, hide = true, default_value_t = 0, allow_hyphen_values = true, value_parser = int_in(0u64, u64::MAX, ""))]
     pub inject_bad_at_tick: u64,

@@ -2,6 +2,7 @@
 
 pub mod bench;
 pub mod export;
+pub mod gateway;
 pub mod help;
 pub mod learn;
 pub mod reproduce;

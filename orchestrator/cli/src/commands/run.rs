@@ -88,6 +88,7 @@ pub fn run(args: &RunArgs, g: Globals) -> Result<(), CliError> {
     };
     let transport = transport_of(args, g, scenario.trial.robots)?;
     let domains = domains_of(args, transport, scenario.trial.robots)?;
+    let remote_domains = remote_domains_of(args, domains.as_ref())?;
     let options = RunOptions {
         transport,
         ipc: swarm_orchestrator::ipc::IpcOptions {
@@ -97,8 +98,8 @@ pub fn run(args: &RunArgs, g: Globals) -> Result<(), CliError> {
             exe: None,
             progress: g.progress,
             domains,
-            listen: None,
-            remote_domains: Vec::new(),
+            listen: args.listen.clone(),
+            remote_domains,
         },
     };
     super::check_outputs(&[
@@ -207,6 +208,24 @@ fn domains_of(args: &RunArgs, transport: Transport, robots: u32) -> Result<Optio
         None => Ok(Some(Domains::round_robin(robots as usize, count))),
         Some(r) => split(r).map(Some),
     }
+}
+
+/// `--remote-domains`, checked against the split.
+fn remote_domains_of(args: &RunArgs, domains: Option<&Domains>) -> Result<Vec<u32>, CliError> {
+    let k = domains.map_or(1, |d| d.count);
+    if let Some(bad) = args.remote_domains.iter().find(|&&d| d >= k) {
+        return Err(CliError::Input(format!(
+            "invalid value for --remote-domains: got {bad}; accepted: domains in [1, {}] of the --domains {k} split",
+            k.saturating_sub(1)
+        )));
+    }
+    if !args.remote_domains.is_empty() && args.listen.is_none() {
+        return Err(CliError::Input(
+            "--remote-domains needs --listen ENDPOINT (e.g. tcp/0.0.0.0:7447): the other hosts' gateways connect there"
+                .into(),
+        ));
+    }
+    Ok(args.remote_domains.clone())
 }
 
 /// Runs `f` in a pool of `threads` (`--threads`), or in the default pool (every core).

@@ -1,0 +1,202 @@
+//! A domain on another host: its gateway is started there by hand (`swarm gateway
+//! --connect ENDPOINT --domain D`), joins the run the world's gateway offers, starts
+//! its domain's agents, bridges, and sends the agents' reports back at the end.
+//!
+//! The world's side ([`Offer`]) hands each joining domain its hand-off (on
+//! `swarm/handoff/D`, once the joiner's token `swarm/join/D` appears: its receiver is
+//! declared before it) and collects the reports of every domain on another host.
+
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use swarm_orchestrator::ipc::children::{Exit, Proc};
+use swarm_orchestrator::ipc::control::{read_frame, write_frame, Handoff};
+use swarm_orchestrator::ipc::domain::Domains;
+use swarm_orchestrator::ipc::entry::AGENT_ARG;
+use swarm_orchestrator::ipc::figures::{AgentReport, GatewayReport};
+use swarm_orchestrator::ipc::launcher::{prepare, raise_fd_limit};
+use swarm_orchestrator::ipc::services::clean_up_reaped_run;
+use swarm_orchestrator::ipc::supervision::StopFlags;
+use swarm_orchestrator::ipc::IpcError;
+
+use crate::error::GatewayError;
+use crate::gateway::LEASE;
+use crate::link::{Link, Liveness, Receiver, Role, Sender};
+use crate::run::{bridge, gateway_of};
+
+fn join_key(d: u32) -> String {
+    format!("swarm/join/{d}")
+}
+
+fn handoff_key(d: u32) -> String {
+    format!("swarm/handoff/{d}")
+}
+
+fn reports_key(run_id: &str, d: u32) -> String {
+    format!("swarm/{run_id}/reports/{d}")
+}
+
+fn encode<T: serde::Serialize>(value: &T) -> Result<Vec<u8>, GatewayError> {
+    let mut bytes = Vec::new();
+    write_frame(&mut bytes, value).map_err(|e| IpcError::control_plane("encoding a frame", e))?;
+    Ok(bytes)
+}
+
+/// The world's gateway's offer of a run to the domains on other hosts.
+pub struct Offer {
+    quit: Arc<AtomicBool>,
+    thread: Option<std::thread::JoinHandle<()>>,
+    reports: Receiver,
+    remote: Vec<u32>,
+}
+
+impl Offer {
+    /// Starts handing off run `h`'s remote domains as their gateways join.
+    pub fn start(link: &Link, h: &Handoff) -> Result<Self, GatewayError> {
+        let split = h.split.clone().ok_or_else(|| GatewayError::Usage("no split".into()))?;
+        let reports = link.receiver(&format!("swarm/{}/reports/*", split.run_id))?;
+        let watch = link.watch("swarm/join/*")?;
+        let mut offers: Vec<(u32, Sender, Vec<u8>)> = Vec::new();
+        for &d in &split.remote {
+            let hd = Handoff { run_id: Domains::run_id_of(&split.run_id, d), ..h.clone() };
+            offers.push((d, link.sender(&handoff_key(d))?, encode(&hd)?));
+        }
+        let quit = Arc::new(AtomicBool::new(false));
+        let q = quit.clone();
+        let thread = std::thread::spawn(move || {
+            while !q.load(Ordering::SeqCst) {
+                let Some(Liveness::Alive(key)) = watch.next_timeout(Duration::from_millis(50)) else {
+                    continue;
+                };
+                for (d, sender, bytes) in &offers {
+                    if key == join_key(*d) {
+                        let _ = sender.send(bytes);
+                    }
+                }
+            }
+        });
+        Ok(Self { quit, thread: Some(thread), reports, remote: split.remote })
+    }
+
+    /// The reports of the remote domains' gateways (with their agents'), waiting up to
+    /// `wait` for them all.
+    pub fn reports(mut self, wait: Duration) -> Vec<GatewayReport> {
+        self.quit.store(true, Ordering::SeqCst);
+        if let Some(t) = self.thread.take() {
+            let _ = t.join();
+        }
+        let deadline = Instant::now() + wait;
+        let mut out: Vec<GatewayReport> = Vec::new();
+        while out.len() < self.remote.len() && Instant::now() < deadline {
+            if let Ok(Some(bytes)) = self.reports.recv_timeout(Duration::from_millis(50)) {
+                if let Ok(r) = read_frame::<GatewayReport>(&mut bytes.as_slice()) {
+                    out.push(r);
+                }
+            }
+        }
+        out
+    }
+}
+
+/// `swarm gateway --connect ENDPOINT --domain D`: joins the run the world's gateway at
+/// `endpoint` offers as domain `domain`, waiting up to `wait` for it; runs the domain's
+/// agents (the executable `exe`) and bridges until the run ends; returns its report.
+pub fn join_and_serve(
+    endpoint: &str,
+    domain: u32,
+    wait: Duration,
+    exe: &std::path::Path,
+    stop: &StopFlags,
+) -> Result<GatewayReport, GatewayError> {
+    let link = Link::open(&Role::Connect(vec![endpoint.to_string()]), LEASE)?;
+    let h = await_handoff(&link, endpoint, domain, wait, stop)?;
+    let g = gateway_of(&h, domain)?;
+    if g.split.is_here(&h.run_id) {
+        return Err(GatewayError::Usage(format!(
+            "domain {domain} of the run at {endpoint} is not one to be started by hand (its `--remote-domains`)"
+        )));
+    }
+    raise_fd_limit();
+    prepare(&h.run_id)?;
+    let out = serve(&g, &link, &h, exe, stop);
+    let left = clean_up_reaped_run(&h.run_id);
+    let mut report = out?;
+    if !left.is_empty() {
+        return Err(
+            IpcError::LeftBehind { run_id: h.run_id.clone(), files: left, failure: String::new() }.into()
+        );
+    }
+    let _ = link.sender(&reports_key(&g.split.run_id, domain))?.send(&encode(&report)?);
+    report.agents.clear();
+    Ok(report)
+}
+
+fn await_handoff(
+    link: &Link,
+    endpoint: &str,
+    domain: u32,
+    wait: Duration,
+    stop: &StopFlags,
+) -> Result<Handoff, GatewayError> {
+    let offers = link.receiver(&handoff_key(domain))?;
+    let _asking = link.token(&join_key(domain))?;
+    let deadline = Instant::now() + wait;
+    while Instant::now() < deadline && !stop.stop() {
+        if let Some(bytes) = offers.recv_timeout(Duration::from_millis(100))? {
+            return read_frame(&mut bytes.as_slice()).map_err(|e| GatewayError::Wire(e.to_string()));
+        }
+    }
+    Err(GatewayError::Unreachable(format!(
+        "no run was offered at {endpoint} for domain {domain} within {:.0} s: start `swarm run --domains K \
+         --remote-domains {domain} --listen ENDPOINT` on the world's host, and check that this host reaches \
+         ENDPOINT",
+        wait.as_secs_f64()
+    )))
+}
+
+/// Starts the domain's agents, bridges while they run, and gathers their reports.
+fn serve(
+    g: &crate::gateway::Gateway,
+    link: &Link,
+    h: &Handoff,
+    exe: &std::path::Path,
+    stop: &StopFlags,
+) -> Result<GatewayReport, GatewayError> {
+    let robots = g.split.domains.robots_in(g.domain);
+    let mut agents = Vec::with_capacity(robots.len());
+    std::thread::scope(|scope| {
+        let bridging = scope.spawn(|| bridge(g, link, stop));
+        let started = robots.iter().try_for_each(|r| {
+            agents.push(Proc::spawn(exe, &[AGENT_ARG.into(), r.to_string()], h)?);
+            Ok::<(), IpcError>(())
+        });
+        // the agents end when the world asks them to (or when the bridge ends and they
+        // see their stdin close)
+        while started.is_ok()
+            && !stop.stop()
+            && agents.iter_mut().any(|a| !a.poll())
+            && !bridging.is_finished()
+        {
+            std::thread::sleep(Duration::from_millis(20));
+        }
+        let deadline = Instant::now() + Duration::from_millis(1500);
+        while agents.iter_mut().any(|a| !a.poll()) && Instant::now() < deadline {
+            std::thread::sleep(Duration::from_millis(10));
+        }
+        stop.request_stop();
+        Proc::kill_all(agents.iter_mut());
+        let mut report = bridging.join().map_err(|_| GatewayError::Usage("the bridge panicked".into()))??;
+        started?;
+        report.agents = agents.iter_mut().filter_map(agent_report).collect();
+        Ok(report)
+    })
+}
+
+fn agent_report(a: &mut Proc) -> Option<AgentReport> {
+    use std::io::Read;
+    a.stdin = None;
+    let mut bytes = Vec::new();
+    a.child.stdout.take()?.read_to_end(&mut bytes).ok()?;
+    (a.exit() == Exit::Clean).then(|| read_frame(&mut bytes.as_slice()).ok()).flatten()
+}
