@@ -20,6 +20,7 @@ mod large_swarm;
 mod merge_check;
 mod noise;
 mod physics;
+mod remote_domain;
 mod reproduce;
 mod resolution;
 mod safe_output;
