@@ -30,16 +30,18 @@ pub fn gateway(args: &GatewayArgs, quiet: bool) -> Result<(), CliError> {
     let (sm, sb) = bridged(&report.sent);
     let (rm, rb) = bridged(&report.received);
     println!(
-        "gateway of domain {}: {} robots; sent {sm} messages ({:.1} MB), received {rm} ({:.1} MB){}",
+        "gateway of domain {}: {} robots; sent {sm} messages ({:.1} MB), received {rm} ({:.1} MB)",
         report.domain,
         report.robots,
         sb as f64 / 1e6,
         rb as f64 / 1e6,
-        if report.lost {
-            "; the world's gateway was lost: its robots are recorded as \"domain lost\""
-        } else {
-            ""
-        }
     );
+    if report.lost {
+        return Err(CliError::Run(format!(
+            "the world's gateway at {} was lost during the run (the link dropped, or its host or process \
+             died): the world records this domain's robots as \"domain lost\"",
+            args.connect
+        )));
+    }
     Ok(())
 }
