@@ -27,7 +27,7 @@ use swarm_orchestrator::ipc::IpcError;
 use swarm_protocol::{Command, Radio, RobotId};
 
 use crate::error::GatewayError;
-use crate::gateway::{sum, Ends, Gateway, SLICE};
+use crate::gateway::{Carried, Ends, Gateway, SLICE};
 use crate::link::{Liveness, Receiver, Sender, Watch};
 use crate::wire::{token_key, Frame, Packet, Tally};
 
@@ -36,7 +36,7 @@ const NONE: u64 = u64::MAX;
 
 /// Runs domain `g.domain`'s gateway until the orchestrator asks it to stop or the
 /// world's gateway is lost; returns what it sent, received, and whether it was lost.
-pub fn run(g: &Gateway, ends: Ends, stop: &StopFlags) -> Result<(Tally, Tally, bool), GatewayError> {
+pub fn run(g: &Gateway, ends: Ends, stop: &StopFlags) -> Result<Carried, GatewayError> {
     let Ends { senders, receiver, watch } = ends;
     let sender =
         senders.into_iter().next().flatten().ok_or_else(|| GatewayError::Usage("no link up".into()))?;
@@ -57,7 +57,7 @@ pub fn run(g: &Gateway, ends: Ends, stop: &StopFlags) -> Result<(Tally, Tally, b
     shared.quit.store(true, Ordering::SeqCst);
     let up_sent = up.join().map_err(|_| GatewayError::Usage("the up thread panicked".into()))??;
     let (received, lost) = down?;
-    Ok((sum(up_sent, Tally::default()), received, lost))
+    Ok(Carried { sent: up_sent, received, lost, round_trip: None })
 }
 
 /// What both threads share.

@@ -52,9 +52,15 @@ pub struct Ends {
     pub watch: Watch,
 }
 
-/// The tallies of both threads of a side, summed.
-pub fn sum(a: Tally, b: Tally) -> Tally {
-    let mut t = a;
-    t.merge(&b);
-    t
+/// What a gateway carried, and how it ended.
+pub struct Carried {
+    /// Sent, by kind.
+    pub sent: Tally,
+    /// Received, by kind.
+    pub received: Tally,
+    /// It lost its peer (the world's gateway: some domain's) during the run.
+    pub lost: bool,
+    /// The world's gateway: per tick and domain, from putting the observations on the
+    /// link until the domain's last command of that tick came back (`None` elsewhere).
+    pub round_trip: Option<swarm_orchestrator::ipc::figures::Latency>,
 }

@@ -10,7 +10,7 @@ use swarm_orchestrator::ipc::IpcError;
 use swarm_protocol::scenario::DetectorKind;
 
 use crate::error::GatewayError;
-use crate::gateway::{Ends, Gateway, LEASE, SLICE};
+use crate::gateway::{Carried, Ends, Gateway, LEASE, SLICE};
 use crate::link::{Link, Liveness, Role, Sender, Watch};
 use crate::wire::{down_key, token_key, up_key, up_keys};
 use crate::{domain_gateway, remote, world_gateway};
@@ -77,7 +77,7 @@ pub fn gateway_of(h: &Handoff, domain: u32) -> Result<Gateway, GatewayError> {
 pub fn bridge(g: &Gateway, link: &Link, stop: &StopFlags) -> Result<GatewayReport, GatewayError> {
     let ends = ends_of(g, link)?;
     let _token = link.token(&token_key(&g.split.run_id, g.domain))?;
-    let (sent, received, lost) = match g.domain {
+    let Carried { sent, received, lost, round_trip } = match g.domain {
         0 => world_gateway::run(g, ends, stop)?,
         _ => domain_gateway::run(g, ends, stop)?,
     };
@@ -86,7 +86,7 @@ pub fn bridge(g: &Gateway, link: &Link, stop: &StopFlags) -> Result<GatewayRepor
         robots: g.split.domains.robots_in(g.domain).len() as u32,
         sent: sent.loads(),
         received: received.loads(),
-        round_trip: None,
+        round_trip,
         lost,
         process: ProcessFigures::of_self(&format!("gateway-{}", g.domain), 0),
         ..GatewayReport::default()

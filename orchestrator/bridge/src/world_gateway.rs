@@ -22,12 +22,14 @@
 
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{mpsc, Arc, Mutex};
+use std::time::Instant;
 
 use iceoryx2::port::listener::Listener;
 use iceoryx2::port::subscriber::Subscriber;
 use iceoryx2::prelude::*;
 use swarm_orchestrator::ipc::board::{BoardTap, BoardWriter};
 use swarm_orchestrator::ipc::domain::domain_node;
+use swarm_orchestrator::ipc::figures::Latency;
 use swarm_orchestrator::ipc::names::event;
 use swarm_orchestrator::ipc::services::{
     gateway_tick_listener, make_node, open_commands, open_observation_subscriber, open_observations, retry,
@@ -38,14 +40,14 @@ use swarm_orchestrator::ipc::IpcError;
 use swarm_protocol::{Observation, Radio, RobotId};
 
 use crate::error::GatewayError;
-use crate::gateway::{Ends, Gateway, SLICE};
+use crate::gateway::{Carried, Ends, Gateway, SLICE};
 use crate::link::{Liveness, Receiver, Sender, Watch};
 use crate::route::Routes;
 use crate::wire::{domain_of_token, Frame, Packet, Tally};
 
 /// Runs the world's gateway until the orchestrator asks it to stop; returns what it
 /// sent, received, and whether some domain was lost.
-pub fn run(g: &Gateway, ends: Ends, stop: &StopFlags) -> Result<(Tally, Tally, bool), GatewayError> {
+pub fn run(g: &Gateway, ends: Ends, stop: &StopFlags) -> Result<Carried, GatewayError> {
     let Ends { senders, receiver, watch } = ends;
     let senders = Arc::new(senders);
     let routes = Arc::new(Shared::new(g.split.domains.count));
@@ -61,7 +63,9 @@ pub fn run(g: &Gateway, ends: Ends, stop: &StopFlags) -> Result<(Tally, Tally, b
         up.join().map_err(|_| GatewayError::Usage("the up thread panicked".into()))??;
     let mut sent = down?;
     sent.merge(&up_sent);
-    Ok((sent, up_received, lost))
+    let mut trips = std::mem::take(&mut *routes.samples.lock().unwrap_or_else(|p| p.into_inner()));
+    let round_trip = (!trips.is_empty()).then(|| Latency::of(&mut trips));
+    Ok(Carried { sent, received: up_received, lost, round_trip })
 }
 
 /// What the down thread holds: the observation ports of every robot (the other
@@ -139,6 +143,9 @@ fn down_thread(
             flush(&mut packets, senders, &mut sent)?;
             continue;
         };
+        for dom in (1..k).filter(|&dom| !f.obs[dom].is_empty()) {
+            routes.sent(dom, t);
+        }
         forward(&d, &mut f, t, t == last_tick, &mut packets)?;
         routes.set(t, &f.routes);
         std::mem::swap(&mut f.routes, &mut f.before);
@@ -228,18 +235,54 @@ fn boards_of(
     Ok(())
 }
 
+/// One domain's round trip: from sending it the observations of `tick` to the last of
+/// its commands of `tick` so far.
+#[derive(Clone, Copy, Default)]
+pub(crate) struct Trip {
+    tick: u64,
+    sent: Option<Instant>,
+    back: Option<Instant>,
+}
+
 /// The routes of the latest tick, from the down thread to the up thread (which relays
 /// the boards of that tick between other domains).
 #[derive(Default)]
 pub(crate) struct Shared {
     routes: Mutex<Option<(u64, Routes)>>,
+    /// By domain: the tick last sent, when, and when its last command came back so far.
+    trips: Mutex<Vec<Trip>>,
+    /// Every finished round trip, nanoseconds.
+    samples: Mutex<Vec<u64>>,
     /// By domain, every robot of it was asked to stop: its gateway may go.
     ended: Vec<AtomicBool>,
 }
 
 impl Shared {
     fn new(domains: u32) -> Self {
-        Self { routes: Mutex::new(None), ended: (0..domains).map(|_| AtomicBool::new(false)).collect() }
+        Self {
+            routes: Mutex::new(None),
+            trips: Mutex::new(vec![Trip::default(); domains as usize]),
+            samples: Mutex::new(Vec::new()),
+            ended: (0..domains).map(|_| AtomicBool::new(false)).collect(),
+        }
+    }
+
+    /// The observations of `tick` went to domain `d` now: closes its last round trip.
+    fn sent(&self, d: usize, tick: u64) {
+        let mut trips = self.trips.lock().unwrap_or_else(|p| p.into_inner());
+        let t = &mut trips[d];
+        if let (Some(at), Some(back)) = (t.sent, t.back) {
+            self.samples.lock().unwrap_or_else(|p| p.into_inner()).push((back - at).as_nanos() as u64);
+        }
+        *t = Trip { tick, sent: Some(Instant::now()), back: None };
+    }
+
+    /// A command of `tick` came back from domain `d` now.
+    fn back(&self, d: usize, tick: u64) {
+        let mut trips = self.trips.lock().unwrap_or_else(|p| p.into_inner());
+        if trips[d].tick == tick && trips[d].sent.is_some() {
+            trips[d].back = Some(Instant::now());
+        }
     }
 
     fn set(&self, tick: u64, routes: &Routes) {
@@ -335,6 +378,9 @@ fn up_thread(
                     }
                 }
                 Frame::Command { channel, command } => {
+                    if (channel as usize) < g.n {
+                        routes.back(g.split.domains.of(channel) as usize, command.tick);
+                    }
                     if let Some(Some((publisher, notifier))) = up.commands.get(channel as usize) {
                         let s = publisher
                             .loan_uninit()

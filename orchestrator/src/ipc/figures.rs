@@ -246,6 +246,22 @@ impl Communication {
             self.shared_memory.resident_bytes as f64 / 1e6,
             self.shared_memory.files,
         );
+        for g in &self.gateways {
+            let (m, b) = g.sent.iter().fold((0, 0), |a, l| (a.0 + l.messages, a.1 + l.bytes));
+            let per_tick = |x: u64| x as f64 / self.ticks.max(1) as f64;
+            out.push_str(&format!(
+                "ipc: gateway of domain {} ({} robots) sent {:.1} messages, {:.1} kB per tick{}{}\n",
+                g.domain,
+                g.robots,
+                per_tick(m),
+                per_tick(b) / 1e3,
+                g.round_trip.map_or(String::new(), |r| format!(
+                    "; round trip to the other domains p50 {:.1} us, p99 {:.1} us",
+                    r.p50_us, r.p99_us
+                )),
+                if g.lost { "; lost its peer" } else { "" },
+            ));
+        }
         for d in &self.deaths {
             out.push_str(&format!("ipc: agent of robot {} {} at tick {}\n", d.robot, d.cause, d.tick));
         }
