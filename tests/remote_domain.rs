@@ -82,3 +82,28 @@ fn a_gateway_offered_no_run_says_where_it_waited_and_fails() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains(&endpoint) && err.contains("--remote-domains 1"), "{err}");
 }
+
+#[test]
+fn a_run_in_one_domain_starts_no_gateway_and_reports_none() {
+    let dir = scratch("one-domain");
+    let out = dir.join("one.json");
+    let run = swarm(&[
+        "run",
+        "-q",
+        "--robots",
+        "4",
+        "--duration",
+        "5",
+        "--domains",
+        "1",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(run.status.success());
+    let text = std::fs::read_to_string(&out).unwrap();
+    // the results file of a run in one domain is what it was before domains existed
+    assert!(!text.contains("\"gateways\""), "{text}");
+    let c = read_report(&out).communication.unwrap();
+    assert!(c.processes.iter().all(|p| !p.role.starts_with("gateway")), "{:?}", c.processes);
+    assert_eq!(c.processes.len(), 2 + 4, "the orchestrator, the world and 4 agents: {:?}", c.processes);
+}
