@@ -2,6 +2,7 @@
 
 use std::path::PathBuf;
 
+use swarm_orchestrator::ipc::domain::MAX_DOMAINS;
 use swarm_orchestrator::transport::MAX_IPC_ROBOTS;
 use swarm_orchestrator::Transport;
 use swarm_protocol::scenario::{DetectorKind, Suppression, MAX_ROBOTS};
@@ -60,6 +61,12 @@ pub struct ScaleArgs {
     /// Radio ranges R_c of the local policy, metres, comma-separated (each in (0, 100000]).
     #[arg(long = "range", value_name = "R_C", value_delimiter = ',', default_values_t = [5.0], allow_hyphen_values = true)]
     pub ranges: Vec<f64>,
+    /// Domain counts, comma-separated, each in [1, 16] and at most the smallest N of
+    /// --robots: every ipc point of the grid also runs split over each K above 1 (robot i
+    /// in domain i mod K, the domains bridged by gateways over Zenoh on loopback), beside
+    /// its run in one domain, which always runs. 1: no split.
+    #[arg(long, value_name = "LIST", value_delimiter = ',', default_values_t = [1u32], allow_hyphen_values = true, value_parser = int_in(1u32, MAX_DOMAINS, ""))]
+    pub domains: Vec<u32>,
     /// Seeds of every grid point, 1..=S, S in [1, 1000] [default: 1..=3].
     #[arg(long, value_name = "1..=S", default_value_t = 3, hide_default_value = true, allow_hyphen_values = true, value_parser = seeds_from_one(MAX_SEEDS))]
     pub seeds: u64,

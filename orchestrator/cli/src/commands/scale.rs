@@ -1,5 +1,7 @@
 //! `swarm scale`.
 
+use swarm_orchestrator::ipc::domain::MAX_DOMAINS;
+use swarm_orchestrator::Transport;
 use swarm_protocol::scenario::MAX_ROBOTS;
 use swarm_protocol::{ConfigError, Exchange, Scenario};
 
@@ -47,7 +49,29 @@ fn check_flags(args: &ScaleArgs) -> Result<(), CliError> {
             )));
         }
     }
-    Ok(())
+    check_domains(args)
+}
+
+/// `--domains` against its range, the transports and the grid's sizes: a split needs ipc
+/// among the transports, and at most one domain per robot of the smallest swarm.
+fn check_domains(args: &ScaleArgs) -> Result<(), CliError> {
+    if let Some(k) = args.domains.iter().find(|k| !(1..=MAX_DOMAINS).contains(*k)) {
+        return Err(CliError::Input(format!(
+            "invalid value for `--domains`: got {k}; accepted: integers in [1, {MAX_DOMAINS}]"
+        )));
+    }
+    let Some(&k) = args.domains.iter().filter(|&&k| k > 1).max() else { return Ok(()) };
+    if !args.transport.contains(&Transport::Ipc) {
+        return Err(CliError::Input(format!(
+            "--domains {k} needs ipc among --transport: domains split the processes of an ipc run"
+        )));
+    }
+    match args.robots.iter().find(|&&n| n < k) {
+        Some(&n) => Err(CliError::Input(format!(
+            "invalid value for `--domains`: got {k}; accepted: at most N = {n} of --robots (at most one domain per robot, and every size of the grid is split)"
+        ))),
+        None => Ok(()),
+    }
 }
 
 fn scale_study(args: &ScaleArgs, g: Globals) -> Result<swarm_studies::scale::ScaleStudy, CliError> {
@@ -93,6 +117,12 @@ fn scale_study(args: &ScaleArgs, g: Globals) -> Result<swarm_studies::scale::Sca
         robots: args.robots.clone(),
         transports: args.transport.clone(),
         policies,
+        domains: {
+            let mut d: Vec<u32> = args.domains.iter().copied().filter(|&k| k > 1).collect();
+            d.sort_unstable();
+            d.dedup();
+            d
+        },
         seeds: args.seeds,
         duration_s: args.duration,
         density_robots: density,

@@ -31,10 +31,10 @@ fn b(v: Option<f64>) -> String {
     v.map_or("-".into(), |x| format!("{x:.2}"))
 }
 
-/// The whole document.
+/// The whole document, from the grid's points split over domains and the others.
 pub fn communication_md(
     study: &ScaleStudy,
-    points: &[Point],
+    (split, points): (&[Point], &[Point]),
     trade_off: &[PolicyRow],
     failures: &[String],
     link: &Path,
@@ -44,6 +44,7 @@ pub fn communication_md(
     let link = link.to_string_lossy().replace('\\', "/");
     let mut md = header(study, machine);
     md += &findings(study, points);
+    md += &super::across::section(split, points);
     if !trade_off.is_empty() {
         md += &trade_off_section(trade_off, &link);
     }
@@ -79,6 +80,14 @@ fn header(study: &ScaleStudy, machine: &str) -> String {
             None => "the paper's 10 m x 10 m arena at every size".into(),
         }
     );
+    if !study.domains.is_empty() && study.transports.contains(&Transport::Ipc) {
+        let ks: Vec<String> = study.domains.iter().map(|k| k.to_string()).collect();
+        md += &format!(
+            "Every ipc point also runs split over {} domains (round robin), beside its run in one: \
+             see Across domains.\n\n",
+            ks.join(", ")
+        );
+    }
     md
 }
 

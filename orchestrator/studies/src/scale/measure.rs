@@ -8,6 +8,7 @@ use serde::{Deserialize, Serialize};
 use swarm_protocol::{Exchange, Scenario};
 
 use super::model::{run_model, Hearing, RunModel};
+use super::split::{self, OneDomain, Split};
 use swarm_orchestrator::ipc::{launcher, IpcOptions};
 use swarm_orchestrator::trial::TrialError;
 use swarm_orchestrator::Simulation;
@@ -77,6 +78,22 @@ pub struct Point {
     pub equals_inproc: Option<bool>,
     /// What differed, if anything.
     pub model_mismatch: String,
+    /// A run split over domains: its gateways' figures (absent for one domain, so a
+    /// one-domain point reads and writes as it always has).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub split: Option<Split>,
+}
+
+impl Point {
+    /// Sets, on a split point, the figures of `one`, the same trial in one domain.
+    pub fn beside(&mut self, one: &Point) {
+        let (p50, rtf, p99) = (self.tick_p50_us, one.real_time_factor, one.tick_p99_us);
+        if let Some(s) = self.split.as_mut() {
+            s.one_domain =
+                Some(OneDomain { real_time_factor: rtf, tick_p50_us: one.tick_p50_us, tick_p99_us: p99 });
+            s.added_tick_p50_us = Some(p50 - one.tick_p50_us);
+        }
+    }
 }
 
 /// An in-process run of `s`: the world's radio marks per tick, what the agents'
@@ -89,14 +106,20 @@ struct InprocRun {
     figures: swarm_orchestrator::inproc::InprocFigures,
     /// The trial's results JSON.
     results_json: String,
+    /// Every robot's radio at every tick (kept for a split run's load model only).
+    radios: Vec<Vec<swarm_protocol::Radio>>,
 }
 
-fn inproc_run(s: &Scenario, seed: u64) -> Result<InprocRun, TrialError> {
+fn inproc_run(s: &Scenario, seed: u64, keep_radios: bool) -> Result<InprocRun, TrialError> {
     let mut det = (0u64, 0u64, 0u64);
     let mut tick_ns = Vec::with_capacity(s.ticks() as usize);
     let mut last = Instant::now();
+    let mut radios = Vec::new();
     let mut sim = Simulation::new(s, seed).map_err(TrialError::World)?;
     while !sim.is_done() {
+        if keep_radios {
+            radios.push(sim.world().observations().iter().map(|o| o.radio).collect());
+        }
         sim.step();
         let now = Instant::now();
         tick_ns.push((now - last).as_nanos() as u64);
@@ -114,6 +137,7 @@ fn inproc_run(s: &Scenario, seed: u64) -> Result<InprocRun, TrialError> {
         tick_ns,
         figures,
         results_json: sim.finish().to_json(),
+        radios,
     })
 }
 
@@ -152,7 +176,8 @@ fn run_ipc(s: &Scenario, seed: u64, ipc: &IpcOptions) -> Result<swarm_orchestrat
     }
 }
 
-/// Runs one point.
+/// Runs one point: over ipc split as `ipc.domains` says (more than one domain: the
+/// gateways' figures in [`Point::split`], their frames checked against the load model).
 pub fn measure(
     s: &Scenario,
     seed: u64,
@@ -160,7 +185,8 @@ pub fn measure(
     ipc: &IpcOptions,
 ) -> Result<Point, MeasureError> {
     let n = s.trial.robots as u64;
-    let mut run = inproc_run(s, seed)?;
+    let split = ipc.domains.as_ref().filter(|d| d.count > 1 && transport == Transport::Ipc);
+    let mut run = inproc_run(s, seed, split.is_some())?;
     let model = run_model(s, &run.hearing);
     let mut p = Point {
         n: s.trial.robots,
@@ -181,7 +207,6 @@ pub fn measure(
             .then(|| run.figures.update_step_ns as f64 / run.figures.update_steps as f64 / 1e3),
         ..Point::default()
     };
-    let per_robot_tick = |v: u64| v as f64 / (n * s.ticks()).max(1) as f64;
     match transport {
         Transport::Inproc => {
             let f = &run.figures;
@@ -191,7 +216,7 @@ pub fn measure(
             p.wall_s = f.wall_s;
             p.real_time_factor = s.trial.duration_s / f.wall_s.max(1e-9);
             (p.tick_p50_us, p.tick_p99_us) = (l.p50_us, l.p99_us);
-            p.delivered_bytes_per_tick_per_robot = per_robot_tick(delivered_bytes(&f.delivered));
+            p.delivered_bytes_per_tick_per_robot = per_robot_tick(s, delivered_bytes(&f.delivered));
             let mismatch = compare_deliveries(&model, &f.delivered);
             p.model_exact = mismatch.is_empty();
             p.model_mismatch = mismatch;
@@ -203,33 +228,50 @@ pub fn measure(
             if c.interrupted {
                 return Err(MeasureError::Interrupted);
             }
-            p.wall_s = c.wall_s;
-            p.real_time_factor = c.real_time_factor;
-            (p.tick_p50_us, p.tick_p99_us) = (c.tick_latency.p50_us, c.tick_latency.p99_us);
-            p.wakeups_per_tick = Some(c.wakeups.per_tick);
-            let pubsub = c.services.iter().filter(|x| x.pattern == "publish-subscribe");
-            let (msgs, bytes) = pubsub.fold((0, 0), |a, x| (a.0 + x.messages, a.1 + x.bytes));
-            p.messages_per_tick = Some(msgs as f64 / c.ticks.max(1) as f64);
-            p.published_bytes_per_tick_per_robot = Some(per_robot_tick(bytes));
-            p.delivered_bytes_per_tick_per_robot = per_robot_tick(delivered_bytes(&c.delivered));
-            let agents: Vec<_> = c.processes.iter().filter(|x| x.role.starts_with("agent")).collect();
-            let mean = |f: &dyn Fn(&swarm_orchestrator::ipc::figures::ProcessFigures) -> f64| {
-                agents.iter().map(|a| f(a)).sum::<f64>() / agents.len().max(1) as f64
-            };
-            p.cpu_per_agent_per_tick_us =
-                Some(mean(&|a| a.cpu_s - a.startup_cpu_s) / c.ticks.max(1) as f64 * 1e6);
-            p.agent_startup_cpu_s = Some(mean(&|a| a.startup_cpu_s));
-            p.agent_rss_mb = Some(mean(&|a| a.peak_rss_kb as f64) / 1024.0);
-            p.world_cpu_s = c.processes.iter().find(|x| x.role == "world").map(|w| w.cpu_s);
-            p.shm_reserved_mb = Some(c.shared_memory.allocated_bytes as f64 / 1e6);
-            p.shm_touched_mb = Some(c.shared_memory.resident_bytes as f64 / 1e6);
-            p.deaths = c.deaths.len();
-            let mismatch = compare_ipc(&model, &c);
+            ipc_figures(&mut p, s, &c);
+            let mut mismatch = compare_ipc(&model, &c);
+            if let Some(d) = split {
+                let sp = split::of(s, d, &c.gateways, &run.radios);
+                if !sp.model_exact {
+                    mismatch +=
+                        &format!("{}gateways: {}", if mismatch.is_empty() { "" } else { "; " }, sp.mismatch);
+                }
+                p.split = Some(sp);
+            }
             p.model_exact = mismatch.is_empty();
             p.model_mismatch = mismatch;
         }
     }
     Ok(p)
+}
+
+/// `v` per robot and tick of `s`.
+fn per_robot_tick(s: &Scenario, v: u64) -> f64 {
+    v as f64 / (s.trial.robots as u64 * s.ticks()).max(1) as f64
+}
+
+/// The figures of an ipc run's `communication` section the study keeps.
+fn ipc_figures(p: &mut Point, s: &Scenario, c: &swarm_orchestrator::ipc::Communication) {
+    p.wall_s = c.wall_s;
+    p.real_time_factor = c.real_time_factor;
+    (p.tick_p50_us, p.tick_p99_us) = (c.tick_latency.p50_us, c.tick_latency.p99_us);
+    p.wakeups_per_tick = Some(c.wakeups.per_tick);
+    let pubsub = c.services.iter().filter(|x| x.pattern == "publish-subscribe");
+    let (msgs, bytes) = pubsub.fold((0, 0), |a, x| (a.0 + x.messages, a.1 + x.bytes));
+    p.messages_per_tick = Some(msgs as f64 / c.ticks.max(1) as f64);
+    p.published_bytes_per_tick_per_robot = Some(per_robot_tick(s, bytes));
+    p.delivered_bytes_per_tick_per_robot = per_robot_tick(s, delivered_bytes(&c.delivered));
+    let agents: Vec<_> = c.processes.iter().filter(|x| x.role.starts_with("agent")).collect();
+    let mean = |f: &dyn Fn(&swarm_orchestrator::ipc::figures::ProcessFigures) -> f64| {
+        agents.iter().map(|a| f(a)).sum::<f64>() / agents.len().max(1) as f64
+    };
+    p.cpu_per_agent_per_tick_us = Some(mean(&|a| a.cpu_s - a.startup_cpu_s) / c.ticks.max(1) as f64 * 1e6);
+    p.agent_startup_cpu_s = Some(mean(&|a| a.startup_cpu_s));
+    p.agent_rss_mb = Some(mean(&|a| a.peak_rss_kb as f64) / 1024.0);
+    p.world_cpu_s = c.processes.iter().find(|x| x.role == "world").map(|w| w.cpu_s);
+    p.shm_reserved_mb = Some(c.shared_memory.allocated_bytes as f64 / 1e6);
+    p.shm_touched_mb = Some(c.shared_memory.resident_bytes as f64 / 1e6);
+    p.deaths = c.deaths.len();
 }
 
 fn delivered_bytes(d: &swarm_protocol::radio::Deliveries) -> u64 {

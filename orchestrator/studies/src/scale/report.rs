@@ -1,8 +1,9 @@
-//! The study's outputs: `scale.csv`, `trade-off.csv`, `scale.md`, the plots (PNG and SVG)
-//! and `COMMUNICATION.md`.
+//! The study's outputs: `scale.csv`, `trade-off.csv`, `domains.csv` (runs split over
+//! domains), `scale.md`, the plots (PNG and SVG) and `COMMUNICATION.md`.
 
 use std::path::{Component, Path, PathBuf};
 
+use super::across::{partition, rows, table};
 use super::csv::to_csv;
 use super::doc::communication_md;
 use super::error::ScaleError;
@@ -50,11 +51,12 @@ fn machine() -> String {
 }
 
 /// The files the study writes into its `--out` folder (besides the document).
-const OUTPUTS: [&str; 9] = [
+const OUTPUTS: [&str; 10] = [
     "points.jsonl",
     "policy-trials.csv",
     "scale.csv",
     "trade-off.csv",
+    "domains.csv",
     "scale.md",
     "scale.png",
     "scale.svg",
@@ -88,9 +90,15 @@ pub fn write_all(
         written.push(name.to_path_buf());
         Ok(())
     };
+    // the runs split over domains have their own table and file; every other output is the
+    // grid in one domain, as a study without splits writes it
+    let (split, points) = &partition(points);
     write(&out.join("scale.csv"), &to_csv(points))?;
     if !trade_off.is_empty() {
         write(&out.join("trade-off.csv"), &to_csv(trade_off))?;
+    }
+    if !split.is_empty() {
+        write(&out.join("domains.csv"), &to_csv(&rows(split)))?;
     }
     let tables = format!(
         "## Grid (medians over seeds)\n\n{}\n## Growth exponents b of metric ~ N^b\n\n{}\n## Model against measurement\n\n{}\n",
@@ -98,12 +106,16 @@ pub fn write_all(
         exponent_table(points),
         model_table(study, points)
     );
+    let across = match table(split, points) {
+        t if t.is_empty() => t,
+        t => format!("## Across domains (medians over seeds)\n\n{t}\n"),
+    };
     let trade = if trade_off.is_empty() {
         String::new()
     } else {
         format!("## Trade-off\n\n{}\n", trade_off_table(trade_off))
     };
-    write(&out.join("scale.md"), &format!("# swarm scale\n\n{tables}{trade}"))?;
+    write(&out.join("scale.md"), &format!("# swarm scale\n\n{tables}{across}{trade}"))?;
     if !points.is_empty() {
         both(out, "scale", (1800, 1600), |a| grid_figure(a, points), |a| grid_figure(a, points))?;
         written.push(out.join("scale.png"));
@@ -126,7 +138,15 @@ pub fn write_all(
         l if l.as_os_str().is_empty() => PathBuf::from("."),
         l => l,
     };
-    let doc = communication_md(study, points, trade_off, failures, &link, &tables, &machine());
+    let doc = communication_md(
+        study,
+        (split.as_slice(), points.as_slice()),
+        trade_off,
+        failures,
+        &link,
+        &tables,
+        &machine(),
+    );
     let doc_path = study.doc.clone();
     swarm_orchestrator::files::write_atomically(&doc_path, doc.as_bytes()).map_err(FileError::from)?;
     written.push(doc_path);

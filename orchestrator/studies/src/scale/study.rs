@@ -18,6 +18,9 @@ pub struct ScaleStudy {
     pub transports: Vec<Transport>,
     /// Exchange policies of the grid.
     pub policies: Vec<Policy>,
+    /// Domain counts above 1 that every ipc point also runs split over (round robin),
+    /// beside its one-domain run; empty: no split.
+    pub domains: Vec<u32>,
     /// Seeds `1..=seeds` per grid point.
     pub seeds: u64,
     /// Simulated seconds per grid trial.
@@ -55,8 +58,23 @@ pub fn point_key(
     format!("{n}/{transport}/{policy}/{seed}/{duration_s}/{scale}")
 }
 
-/// The key of a measured point, as [`point_key`] spells it for the grid.
+/// The key of a grid point split over `domains` (one domain: `key` itself, so the
+/// points of a study without splits keep their keys).
+pub fn split_key(key: String, domains: u32) -> String {
+    if domains > 1 {
+        format!("{key}/{domains}-domains")
+    } else {
+        key
+    }
+}
+
+/// The key of a measured point, as [`point_key`] and [`split_key`] spell it for the grid.
 pub fn key_of(p: &Point) -> String {
+    split_key(unsplit_key(p), p.split.as_ref().map_or(1, |s| s.domains))
+}
+
+/// The key of a measured point's trial in one domain (its own key if it was not split).
+pub fn unsplit_key(p: &Point) -> String {
     point_key(p.n, p.transport, &policy_of(p), p.seed, p.ticks as f64, p.arena_scale)
 }
 
