@@ -245,3 +245,91 @@ fn an_in_process_grid_runs_past_what_ipc_runs() {
     );
     std::fs::remove_dir_all(dir).unwrap();
 }
+
+/// A point of `swarm scale --domains 1,2`'s record: over 2 domains, its gateways' frames
+/// and every other count the model's, its results the in-process trial's, and it sits
+/// beside its run in one domain.
+fn assert_split_point(p: &serde_json::Value) {
+    let s = &p["split"];
+    assert_eq!(s["domains"].as_u64(), Some(2));
+    assert_eq!(s["model_exact"].as_bool(), Some(true), "the gateways' frames are the model's: {p}");
+    assert_eq!(p["model_exact"].as_bool(), Some(true), "{p}");
+    assert_eq!(p["equals_inproc"].as_bool(), Some(true), "{p}");
+    assert_eq!(s["bridged"], s["model"]);
+    let bridged = s["bridged"]["bytes"].as_u64().unwrap();
+    let parts = s["boards"]["bytes"].as_u64().unwrap() + s["control"]["bytes"].as_u64().unwrap();
+    assert!(bridged > 0 && parts > 0 && parts < bridged, "{s}");
+    assert_eq!(s["gateways"].as_array().map(Vec::len), Some(2), "{s}");
+    let one = &s["one_domain"];
+    assert!(one["tick_p50_us"].as_f64().is_some_and(|x| x > 0.0), "beside its one-domain run: {s}");
+    let added = s["added_tick_p50_us"].as_f64().unwrap();
+    let want = p["tick_p50_us"].as_f64().unwrap() - one["tick_p50_us"].as_f64().unwrap();
+    assert!((added - want).abs() < 1e-9, "{s}");
+}
+
+#[test]
+fn a_study_over_domains_puts_each_split_run_beside_its_run_in_one_domain() {
+    let dir = scratch("scale-domains");
+    let out = dir.join("study");
+    let doc = out.join("COMMUNICATION.md");
+    let args = |domains: &'static str| {
+        let mut a = vec!["scale", "--robots", "6", "--transport", "ipc", "--exchange", "global,local"];
+        a.extend([
+            "--range",
+            "3",
+            "--seeds",
+            "1",
+            "--duration",
+            "10",
+            "--no-trade-off",
+            "--domains",
+            domains,
+        ]);
+        a.extend(["--out", out.to_str().unwrap(), "--doc", doc.to_str().unwrap(), "--no-progress"]);
+        a.into_iter().map(String::from).collect::<Vec<_>>()
+    };
+    let run = |domains| {
+        let a = args(domains);
+        let o = swarm(&a.iter().map(String::as_str).collect::<Vec<_>>());
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    };
+    run("1,2");
+    let text = std::fs::read_to_string(out.join("points.jsonl")).unwrap();
+    let points: Vec<serde_json::Value> = text.lines().map(|l| serde_json::from_str(l).unwrap()).collect();
+    // each policy's one-domain run, then its run over 2 domains
+    assert_eq!(points.len(), 4, "{text}");
+    let split: Vec<&serde_json::Value> = points.iter().filter(|p| p.get("split").is_some()).collect();
+    assert_eq!(split.len(), 2, "{text}");
+    split.iter().for_each(|p| assert_split_point(p));
+    // the one-domain grid's outputs hold the one-domain runs only; the split runs have theirs
+    let scale_csv = std::fs::read_to_string(out.join("scale.csv")).unwrap();
+    assert_eq!(scale_csv.lines().count(), 1 + 2, "{scale_csv}");
+    let domains_csv = std::fs::read_to_string(out.join("domains.csv")).unwrap();
+    assert_eq!(domains_csv.lines().count(), 1 + 2, "{domains_csv}");
+    crate::tidy::assert_tidy_csv(
+        &out.join("domains.csv"),
+        &["n", "domains", "bridged_bytes", "added_tick_p50_us"],
+    );
+    let md = std::fs::read_to_string(&doc).unwrap();
+    for needle in [
+        "## Across domains",
+        "equal the load model's in 2 of 2 split runs; the results of 2 of them equal",
+        "| global | 6 | 1 |",
+        "| local-3m | 6 | 2 |",
+    ] {
+        assert!(md.contains(needle), "COMMUNICATION.md lacks {needle}: {md}");
+    }
+    let row = md.lines().find(|l| l.starts_with("| global | 6 | 2 |")).unwrap();
+    assert!(row.ends_with("| yes | yes |"), "{row}");
+    assert!(std::fs::read_to_string(out.join("scale.md")).unwrap().contains("## Across domains"));
+
+    // with one domain the same folder gives the study without splits: nothing runs, and
+    // its outputs are those of the one-domain runs alone
+    run("1");
+    assert_eq!(std::fs::read_to_string(out.join("points.jsonl")).unwrap(), text);
+    assert_eq!(std::fs::read_to_string(out.join("scale.csv")).unwrap(), scale_csv);
+    let md = std::fs::read_to_string(&doc).unwrap();
+    assert!(!md.contains("Across domains") && !md.contains("domains.csv"), "{md}");
+    assert!(!std::fs::read_to_string(out.join("scale.md")).unwrap().contains("Across domains"));
+    std::fs::remove_dir_all(dir).unwrap();
+}
