@@ -224,11 +224,18 @@ fn findings(split: &[Point], one: &[Point]) -> String {
         md += &format!(
             "- **N = {nmax}, {pol}, over {dmax} domains:** tick p50 {} us against {} us in one domain ({}), \
              p99 {} against {} us; {}x real time against {}x. The gateways carry {:.1} kB per tick, {:.0}% of it \
-             beacons and windows, the rest the observations and commands of the robots outside the world's \
+             beacons and windows, the rest mostly the observations and commands of the robots outside the world's \
              domain.\n",
             cell(p50),
             cell(p50_1),
-            p50.zip(p50_1).map_or("-".into(), |(a, b)| format!("{:+.0} us", a - b)),
+            p50.zip(p50_1).map_or("-".into(), |(a, b)| match a - b {
+                d if d < 0.0 => format!(
+                    "{d:+.0} us: the split run was the faster here, over {} on this machine; more seeds would \
+                     tell whether that holds",
+                    if ps.len() == 1 { "1 seed".to_string() } else { format!("{} seeds", ps.len()) }
+                ),
+                d => format!("{d:+.0} us"),
+            }),
             cell(med(ps, |p| Some(p.tick_p99_us))),
             cell(med(base, |p| Some(p.tick_p99_us))),
             cell(med(ps, |p| Some(p.real_time_factor))),
