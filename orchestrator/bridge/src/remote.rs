@@ -10,11 +10,11 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
-use swarm_orchestrator::ipc::children::{Exit, Proc};
+use swarm_orchestrator::ipc::children::Proc;
 use swarm_orchestrator::ipc::control::{read_frame, write_frame, Handoff};
 use swarm_orchestrator::ipc::domain::Domains;
 use swarm_orchestrator::ipc::entry::AGENT_ARG;
-use swarm_orchestrator::ipc::figures::{AgentReport, GatewayReport};
+use swarm_orchestrator::ipc::figures::GatewayReport;
 use swarm_orchestrator::ipc::launcher::{prepare, raise_fd_limit};
 use swarm_orchestrator::ipc::services::clean_up_reaped_run;
 use swarm_orchestrator::ipc::supervision::StopFlags;
@@ -188,15 +188,7 @@ fn serve(
         Proc::kill_all(agents.iter_mut());
         let mut report = bridging.join().map_err(|_| GatewayError::Usage("the bridge panicked".into()))??;
         started?;
-        report.agents = agents.iter_mut().filter_map(agent_report).collect();
+        report.agents = agents.iter_mut().filter_map(Proc::report).collect();
         Ok(report)
     })
-}
-
-fn agent_report(a: &mut Proc) -> Option<AgentReport> {
-    use std::io::Read;
-    a.stdin = None;
-    let mut bytes = Vec::new();
-    a.child.stdout.take()?.read_to_end(&mut bytes).ok()?;
-    (a.exit() == Exit::Clean).then(|| read_frame(&mut bytes.as_slice()).ok()).flatten()
 }

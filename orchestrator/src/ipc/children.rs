@@ -80,6 +80,21 @@ impl Proc {
         }
     }
 
+    /// Its report, once it has ended: the frame it wrote on its stdout, if it exited
+    /// cleanly (its stdin is closed first, and all it wrote is read).
+    pub fn report<T: serde::de::DeserializeOwned>(&mut self) -> Option<T> {
+        use std::io::Read;
+        self.stdin = None;
+        let mut bytes = Vec::new();
+        if let Some(mut out) = self.child.stdout.take() {
+            let _ = out.read_to_end(&mut bytes);
+        }
+        match self.exit() {
+            Exit::Clean => super::control::read_frame(&mut bytes.as_slice()).ok(),
+            _ => None,
+        }
+    }
+
     /// What its end means, once it has ended.
     pub fn exit(&self) -> Exit {
         match self.status {

@@ -9,7 +9,7 @@
 //! outside by SIGKILL or SIGTERM is its robot's failure, which the world records and the
 //! run survives.
 
-use std::io::{Read, Write};
+use std::io::Write;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::mpsc;
 use std::time::{Duration, Instant};
@@ -363,20 +363,8 @@ impl<'a> Supervisor<'a> {
         while self.agents.iter_mut().any(|a| !a.poll()) && Instant::now() < deadline {
             std::thread::sleep(Duration::from_millis(5));
         }
-        let mut agent_reports = Vec::with_capacity(self.n);
         Proc::kill_all(self.agents.iter_mut());
-        for a in self.agents.iter_mut() {
-            a.stdin = None;
-            let mut bytes = Vec::new();
-            if let Some(mut out) = a.child.stdout.take() {
-                let _ = out.read_to_end(&mut bytes);
-            }
-            if a.exit() == Exit::Clean {
-                if let Ok(r) = read_frame::<AgentReport>(&mut bytes.as_slice()) {
-                    agent_reports.push(r);
-                }
-            }
-        }
+        let agent_reports: Vec<AgentReport> = self.agents.iter_mut().filter_map(Proc::report).collect();
         let gateway_reports = self.finish_gateways();
         world.stdin = None;
         let deaths = self.judge(&report)?;

@@ -1,11 +1,11 @@
 //! The launcher's side of a run split over domains: each domain's gateway process
 //! (`__gateway D`), its failure, and the gateways' end.
 
-use std::io::{Read, Write};
+use std::io::Write;
 use std::time::{Duration, Instant};
 
 use super::super::children::{Exit, Proc};
-use super::super::control::{read_frame, STOP_BYTE};
+use super::super::control::STOP_BYTE;
 use super::super::entry::GATEWAY_ARG;
 use super::super::error::IpcError;
 use super::super::figures::GatewayReport;
@@ -78,19 +78,6 @@ impl Supervisor<'_> {
             std::thread::sleep(Duration::from_millis(5));
         }
         Proc::kill_all(self.gateways.iter_mut());
-        let mut reports = Vec::new();
-        for g in self.gateways.iter_mut() {
-            g.stdin = None;
-            let mut bytes = Vec::new();
-            if let Some(mut out) = g.child.stdout.take() {
-                let _ = out.read_to_end(&mut bytes);
-            }
-            if g.exit() == Exit::Clean {
-                if let Ok(r) = read_frame::<GatewayReport>(&mut bytes.as_slice()) {
-                    reports.push(r);
-                }
-            }
-        }
-        reports
+        self.gateways.iter_mut().filter_map(Proc::report).collect()
     }
 }
