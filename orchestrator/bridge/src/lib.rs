@@ -11,6 +11,7 @@
 //! - [`domain_gateway`]: the gateway of any other domain;
 //! - [`run`]: the gateway process (hand-off, report);
 //! - [`remote`]: a domain on another host, its gateway started there by hand;
+//! - [`offer`]: the world's side of those: hand-offs out, reports back;
 //! - [`error`]: why a gateway failed.
 #![warn(missing_docs)]
 
@@ -19,6 +20,7 @@ pub mod error;
 pub mod gateway;
 pub mod link;
 pub mod model;
+pub mod offer;
 pub mod remote;
 pub mod route;
 pub mod run;

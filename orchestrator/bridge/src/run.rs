@@ -12,8 +12,9 @@ use swarm_protocol::scenario::DetectorKind;
 use crate::error::GatewayError;
 use crate::gateway::{Carried, Ends, Gateway, LEASE, SLICE};
 use crate::link::{Link, Liveness, Role, Sender, Watch};
+use crate::offer::Offer;
 use crate::wire::{down_key, token_key, up_key, up_keys};
-use crate::{domain_gateway, remote, world_gateway};
+use crate::{domain_gateway, world_gateway};
 
 /// Entry point of `swarm __gateway DOMAIN`.
 pub fn gateway_main(domain: u32) -> std::process::ExitCode {
@@ -36,7 +37,7 @@ pub fn main(domain: u32) -> Result<(), GatewayError> {
     let g = gateway_of(&h, domain)?;
     let link = open_link(&g)?;
     let offer = match domain {
-        0 if !g.split.remote.is_empty() => Some(remote::Offer::start(&link, &h)?),
+        0 if !g.split.remote.is_empty() => Some(Offer::start(&link, &h)?),
         _ => None,
     };
     let mut report = bridge(&g, &link, &stop)?;

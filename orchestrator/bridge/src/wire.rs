@@ -14,7 +14,11 @@
 //! assert_eq!(tally.loads()[4].messages, 2);
 //! ```
 
+use swarm_orchestrator::ipc::control::write_frame;
 use swarm_orchestrator::ipc::figures::BridgeLoad;
+use swarm_orchestrator::ipc::IpcError;
+
+use crate::error::GatewayError;
 use swarm_protocol::{Beacon, BehaviouralWindow, Command, Observation, Radio, RobotId};
 
 /// One message between domains.
@@ -196,6 +200,28 @@ pub fn token_key(run_id: &str, d: u32) -> String {
 /// The domain of a gateway's token key, if it is one of run `run_id`.
 pub fn domain_of_token(run_id: &str, key: &str) -> Option<u32> {
     key.strip_prefix(&format!("swarm/{run_id}/gateway/"))?.parse().ok()
+}
+
+/// The liveliness token of a gateway that waits, on another host, for domain `d`'s hand-off.
+pub fn join_key(d: u32) -> String {
+    format!("swarm/join/{d}")
+}
+
+/// Where the world's gateway puts domain `d`'s hand-off.
+pub fn handoff_key(d: u32) -> String {
+    format!("swarm/handoff/{d}")
+}
+
+/// Where domain `d`'s gateway on another host puts its report (its agents' with it).
+pub fn reports_key(run_id: &str, d: u32) -> String {
+    format!("swarm/{run_id}/reports/{d}")
+}
+
+/// `value` as one control-plane frame ([`write_frame`]): a hand-off or a report.
+pub fn framed<T: serde::Serialize>(value: &T) -> Result<Vec<u8>, GatewayError> {
+    let mut bytes = Vec::new();
+    write_frame(&mut bytes, value).map_err(|e| IpcError::control_plane("encoding a frame", e))?;
+    Ok(bytes)
 }
 
 #[cfg(test)]

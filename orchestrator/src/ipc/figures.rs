@@ -377,3 +377,17 @@ pub struct GatewayReport {
     #[serde(default)]
     pub remote: Vec<GatewayReport>,
 }
+
+/// Moves what the world's gateway carried from other hosts into the run's reports: the
+/// agents' reports of their domains, and their gateways' own.
+pub fn take_remote(agents: &mut Vec<AgentReport>, gateways: &mut Vec<GatewayReport>) {
+    let mut remote = Vec::new();
+    for g in gateways.iter_mut() {
+        agents.append(&mut g.agents);
+        remote.append(&mut g.remote);
+    }
+    for g in remote.iter_mut() {
+        agents.append(&mut g.agents);
+    }
+    gateways.append(&mut remote);
+}

@@ -22,7 +22,7 @@ use super::children::{signal_name, Exit, Proc};
 use super::control::{read_frame, Handoff, STOP_BYTE};
 use super::domain::Split;
 use super::error::{short_list, IpcError};
-use super::figures::{AgentReport, Death, WorldReport};
+use super::figures::{take_remote, AgentReport, Death, WorldReport};
 use super::names::run_prefix;
 use super::options::IpcOptions;
 use super::services::{clean_up_reaped_run, run_config, run_dirs, run_root};
@@ -146,7 +146,7 @@ pub fn run(scenario: &Scenario, seed: u64, opts: &IpcOptions) -> Result<RunRepor
     });
     restore_handlers(old_handlers);
     let (world_report, mut agent_reports, deaths, mut gateway_reports) = result?;
-    gateways::take_remote(&mut agent_reports, &mut gateway_reports);
+    take_remote(&mut agent_reports, &mut gateway_reports);
     let results: TrialResults =
         serde_json::from_str(&world_report.results_json).map_err(|e| IpcError::BadResults(e.to_string()))?;
     let n = scenario.trial.robots as usize;

@@ -87,21 +87,7 @@ pub fn run(args: &RunArgs, g: Globals) -> Result<(), CliError> {
         }
     };
     let transport = transport_of(args, g, scenario.trial.robots)?;
-    let domains = domains_of(args, transport, scenario.trial.robots)?;
-    let remote_domains = remote_domains_of(args, domains.as_ref())?;
-    let options = RunOptions {
-        transport,
-        ipc: swarm_orchestrator::ipc::IpcOptions {
-            agent_timeout_ms: args.agent_timeout_ms,
-            max_speed: args.max_speed,
-            inject_bad_at_tick: args.inject_bad_at_tick,
-            exe: None,
-            progress: g.progress,
-            domains,
-            listen: args.listen.clone(),
-            remote_domains,
-        },
-    };
+    let options = RunOptions { transport, ipc: ipc_options_of(args, g, transport, scenario.trial.robots)? };
     super::check_outputs(&[
         ("--out", args.out.as_deref()),
         ("--csv", args.csv.as_deref()),
@@ -208,6 +194,27 @@ fn domains_of(args: &RunArgs, transport: Transport, robots: u32) -> Result<Optio
         None => Ok(Some(Domains::round_robin(robots as usize, count))),
         Some(r) => split(r).map(Some),
     }
+}
+
+/// The ipc options the flags give, the split over domains checked.
+fn ipc_options_of(
+    args: &RunArgs,
+    g: Globals,
+    transport: Transport,
+    robots: u32,
+) -> Result<swarm_orchestrator::ipc::IpcOptions, CliError> {
+    let domains = domains_of(args, transport, robots)?;
+    let remote_domains = remote_domains_of(args, domains.as_ref())?;
+    Ok(swarm_orchestrator::ipc::IpcOptions {
+        agent_timeout_ms: args.agent_timeout_ms,
+        max_speed: args.max_speed,
+        inject_bad_at_tick: args.inject_bad_at_tick,
+        exe: None,
+        progress: g.progress,
+        domains,
+        listen: args.listen.clone(),
+        remote_domains,
+    })
 }
 
 /// `--remote-domains`, checked against the split.

@@ -11,20 +11,6 @@ use super::super::error::IpcError;
 use super::super::figures::GatewayReport;
 use super::Supervisor;
 
-/// Moves what the world's gateway carried from other hosts into the run's reports: the
-/// agents' reports of their domains, and their gateways' own.
-pub(super) fn take_remote(agents: &mut Vec<super::AgentReport>, gateways: &mut Vec<GatewayReport>) {
-    let mut remote = Vec::new();
-    for g in gateways.iter_mut() {
-        agents.append(&mut g.agents);
-        remote.append(&mut g.remote);
-    }
-    for g in remote.iter_mut() {
-        agents.append(&mut g.agents);
-    }
-    gateways.append(&mut remote);
-}
-
 impl Supervisor<'_> {
     /// The hand-off of robot `robot`'s agent, its domain's; `None` if its domain is on
     /// another host (its gateway there starts it).
