@@ -5,7 +5,6 @@
 //! completes, Ctrl-C stops every domain, and nothing of any domain is left behind. The
 //! refused splits (`--domains`, `--domain-of`) are in tests/data/bad_inputs.tsv.
 
-use std::io::Read;
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
@@ -215,37 +214,19 @@ fn signal(pid: u32, sig: libc::c_int) {
 /// Waits for `child` (its output read meanwhile) at most [`GUARD`], killing what is left
 /// of the run on a hang: (exit code, stdout, stderr).
 fn finish(mut child: Child, procs: &Procs) -> (Option<i32>, String, String) {
-    let read = |mut r: Box<dyn Read + Send>| {
-        std::thread::spawn(move || {
-            let mut s = String::new();
-            let _ = r.read_to_string(&mut s);
-            s
-        })
-    };
-    let out = read(Box::new(child.stdout.take().unwrap()));
-    let err = read(Box::new(child.stderr.take().unwrap()));
-    let deadline = Instant::now() + GUARD;
-    let status = loop {
-        if let Some(s) = child.try_wait().unwrap() {
-            break s;
-        }
-        if Instant::now() > deadline {
-            let _ = child.kill();
-            let bin = swarm_bin().display().to_string();
-            for p in procs.all() {
-                // only a process of this binary (a pid is not reused within a test)
-                let cmd = std::fs::read_to_string(format!("/proc/{p}/cmdline")).unwrap_or_default();
-                if cmd.starts_with(&bin) {
-                    // SAFETY: a plain syscall, to a process of this test's own run.
-                    unsafe { libc::kill(p as libc::pid_t, libc::SIGKILL) };
-                }
+    finish_within(&mut child, GUARD, |child| {
+        let _ = child.kill();
+        let bin = swarm_bin().display().to_string();
+        for p in procs.all() {
+            // only a process of this binary (a pid is not reused within a test)
+            let cmd = std::fs::read_to_string(format!("/proc/{p}/cmdline")).unwrap_or_default();
+            if cmd.starts_with(&bin) {
+                // SAFETY: a plain syscall, to a process of this test's own run.
+                unsafe { libc::kill(p as libc::pid_t, libc::SIGKILL) };
             }
-            let _ = child.wait();
-            panic!("the run did not end within {GUARD:?}");
         }
-        std::thread::sleep(Duration::from_millis(10));
-    };
-    (status.code(), out.join().unwrap(), err.join().unwrap())
+        let _ = child.wait();
+    })
 }
 
 /// Nothing of either domain of run `run_id` is left, and none of `pids` is alive.

@@ -4,7 +4,7 @@
 //! instead of passing as an idle robot. Every run must leave nothing behind.
 
 use std::collections::BTreeMap;
-use std::io::{Read, Write};
+use std::io::Write;
 use std::process::{Child, ChildStdin, Command, Stdio};
 use std::time::{Duration, Instant};
 
@@ -139,24 +139,7 @@ impl Drop for Leash {
 /// Waits for the orchestrator `child` at most `limit` (its output read meanwhile): (exit
 /// code, stdout, stderr). A hang panics, and the leash then kills what is left.
 fn finish(child: &mut Child, limit: Duration) -> (Option<i32>, String, String) {
-    let read = |mut r: Box<dyn Read + Send>| {
-        std::thread::spawn(move || {
-            let mut s = String::new();
-            let _ = r.read_to_string(&mut s);
-            s
-        })
-    };
-    let out = read(Box::new(child.stdout.take().unwrap()));
-    let err = read(Box::new(child.stderr.take().unwrap()));
-    let deadline = Instant::now() + limit;
-    let status = loop {
-        if let Some(s) = child.try_wait().unwrap() {
-            break s;
-        }
-        assert!(Instant::now() < deadline, "the run did not end within {limit:?}");
-        std::thread::sleep(Duration::from_millis(10));
-    };
-    (status.code(), out.join().unwrap(), err.join().unwrap())
+    finish_within(child, limit, |_| {})
 }
 
 /// Nothing of run `run_id` is left, and none of `pids` is alive.

@@ -103,3 +103,35 @@ pub fn exclusive() -> std::sync::MutexGuard<'static, ()> {
     static LOCK: std::sync::Mutex<()> = std::sync::Mutex::new(());
     LOCK.lock().unwrap_or_else(|e| e.into_inner())
 }
+
+/// Waits for `child` at most `limit`, its output read meanwhile: (exit code, stdout,
+/// stderr). On a hang `on_hang` runs (to kill what is left of the run) and the test
+/// panics.
+pub fn finish_within(
+    child: &mut std::process::Child,
+    limit: std::time::Duration,
+    on_hang: impl FnOnce(&mut std::process::Child),
+) -> (Option<i32>, String, String) {
+    use std::io::Read;
+    let read = |mut r: Box<dyn Read + Send>| {
+        std::thread::spawn(move || {
+            let mut s = String::new();
+            let _ = r.read_to_string(&mut s);
+            s
+        })
+    };
+    let out = read(Box::new(child.stdout.take().unwrap()));
+    let err = read(Box::new(child.stderr.take().unwrap()));
+    let deadline = std::time::Instant::now() + limit;
+    let status = loop {
+        if let Some(s) = child.try_wait().unwrap() {
+            break s;
+        }
+        if std::time::Instant::now() > deadline {
+            on_hang(child);
+            panic!("the run did not end within {limit:?}");
+        }
+        std::thread::sleep(std::time::Duration::from_millis(10));
+    };
+    (status.code(), out.join().unwrap(), err.join().unwrap())
+}

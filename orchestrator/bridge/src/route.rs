@@ -63,7 +63,8 @@ impl Routes {
     /// gateway sends out.
     pub fn exports(&self, d: u32) -> Radio {
         let mut out = Radio::default();
-        for j in self.domains.robots_in(d) {
+        let of = &self.domains.of_robot;
+        for j in (0..of.len() as RobotId).filter(|&j| of[j as usize] == d) {
             if (0..self.domains.count).any(|e| e != d && self.needs(e, j)) {
                 out.insert(j);
             }
