@@ -56,8 +56,8 @@ pub struct Found {
     pub(crate) within: Vec<(usize, [f64; 3])>,
     /// The bodies within reach and in line of sight.
     pub(crate) hits: Vec<Hit>,
-    /// The hits by (centre distance, index).
-    pub(crate) by_distance: Vec<u128>,
+    /// The hits' positions in `hits`, by (centre distance, index).
+    pub(crate) by_distance: Vec<u64>,
     /// The hits as obstacles, by (surface distance, index).
     obstacles: Vec<u128>,
 }
@@ -66,7 +66,7 @@ pub struct Found {
 /// index.
 pub(crate) fn keep_robots(found: &Found, range: f64, obs: &mut Observation) {
     let mut n = 0;
-    let hits = found.by_distance.iter().map(|&k| found.hits[position(k)]);
+    let hits = found.by_distance.iter().map(|&at| found.hits[at as usize]);
     for (hit, id) in hits.filter_map(|h| h.slot.filter(|_| h.d <= range).map(|id| (h, id))) {
         if n == obs.robots.len() {
             break;
@@ -85,13 +85,14 @@ pub(crate) fn keep_obstacles(found: &mut Found, radius: f64, obs: &mut Observati
     // Only the first that fit can be kept, with those as near as the last of them.
     let (walls, fit) = (found.walls.len(), obs.obstacles.len());
     found.obstacles.clear();
-    for &k in &found.by_distance {
-        let at = position(k);
-        let distance = (found.hits[at].d - 2.0 * radius).max(0.0);
+    for &at in &found.by_distance {
+        let at = at as usize;
+        let hit = &found.hits[at];
+        let distance = (hit.d - 2.0 * radius).max(0.0);
         if found.obstacles.len() >= fit && distance.to_bits() != (found.obstacles[fit - 1] >> 64) as u64 {
             break;
         }
-        found.obstacles.push(key(distance, (k >> 32) as u32 as usize + walls, at));
+        found.obstacles.push(key(distance, hit.j + walls, at));
     }
     insertion_sort(&mut found.obstacles);
     let body = |k: u128| {
@@ -113,12 +114,36 @@ pub(crate) fn keep_obstacles(found: &mut Found, radius: f64, obs: &mut Observati
     obs.obstacle_count = n as u32;
 }
 
-/// Fills `found.by_distance` with the hits' keys, by (centre distance, index).
+/// Fills `found.by_distance` with the hits' positions, by (centre distance, index).
+///
+/// Sorts one word per hit: the distance's bits with the lowest few replaced by the
+/// position (a distance is never NaN nor negative, nor -0, so its bits order as its value
+/// does, and cutting low bits keeps that order but for ties). Hits whose cut distances tie
+/// are then put in exact order by insertion, which is linear when they are few.
 pub(crate) fn sort_hits(found: &mut Found) {
+    let hits = &found.hits;
+    let bits = usize::BITS - hits.len().leading_zeros();
+    let low = (1u64 << bits) - 1;
     let keys = &mut found.by_distance;
     keys.clear();
-    keys.extend(found.hits.iter().enumerate().map(|(at, h)| key(h.d, h.j, at)));
+    keys.extend(hits.iter().enumerate().map(|(at, h)| (h.d.to_bits() & !low) | at as u64));
     keys.sort_unstable();
+    let exact = |k: u64| {
+        let h = &hits[(k & low) as usize];
+        (h.d.to_bits(), h.j)
+    };
+    for i in 1..keys.len() {
+        let k = keys[i];
+        let mut at = i;
+        while at > 0 && (keys[at - 1] ^ k) & !low == 0 && exact(keys[at - 1]) > exact(k) {
+            keys[at] = keys[at - 1];
+            at -= 1;
+        }
+        keys[at] = k;
+    }
+    for k in keys.iter_mut() {
+        *k &= low;
+    }
 }
 
 #[cfg(test)]
@@ -130,5 +155,40 @@ mod tests {
         let mut keys = vec![key(1.0, 3, 0), key(0.5, 9, 1), key(1.0, 2, 2), key(0.0, 7, 3), key(4.0, 0, 4)];
         insertion_sort(&mut keys);
         assert_eq!(keys.iter().map(|&k| position(k)).collect::<Vec<_>>(), [3, 1, 2, 0, 4]);
+    }
+
+    /// Distances a few ulps apart (which the cut bits cannot tell apart), equal ones and
+    /// zeros come out by (distance, index), whatever order they were found in.
+    #[test]
+    fn hits_sort_by_distance_then_index_even_a_few_ulps_apart() {
+        use rand::seq::SliceRandom;
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+        let mut found = Found::default();
+        for n in [0usize, 1, 2, 3, 7, 8, 9, 31, 64, 200, 1500] {
+            let base = f64::to_bits(rng.random_range(0.1..4.0));
+            let mut hits: Vec<Hit> = (0..n)
+                .map(|j| {
+                    let d = match j % 4 {
+                        0 => f64::from_bits(base + rng.random_range(0..40)),
+                        1 => 0.0,
+                        2 => f64::from_bits(base),
+                        _ => rng.random_range(0.0..4.0),
+                    };
+                    Hit { j, d, direction: [1.0, 0.0], slot: None }
+                })
+                .collect();
+            hits.shuffle(&mut rng);
+            found.hits = hits;
+            sort_hits(&mut found);
+            let got: Vec<(u64, usize)> = found
+                .by_distance
+                .iter()
+                .map(|&at| (found.hits[at as usize].d.to_bits(), found.hits[at as usize].j))
+                .collect();
+            let mut want: Vec<(u64, usize)> = found.hits.iter().map(|h| (h.d.to_bits(), h.j)).collect();
+            want.sort_unstable();
+            assert_eq!(got, want, "{n} hits");
+        }
     }
 }
