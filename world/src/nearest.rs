@@ -20,30 +20,27 @@ pub(crate) struct Hit {
     pub(crate) slot: Option<RobotId>,
 }
 
-/// Sorts `keys` by insertion: linear on keys nearly in order (a few ties to reorder).
-fn insertion_sort(keys: &mut [u128]) {
-    for i in 1..keys.len() {
-        let k = keys[i];
+/// A sort key of a distance and a rank: the distance first (never NaN nor negative, nor
+/// -0: a square root, or clamped with `max(0.0)`, so its bits order as its value does),
+/// ties by rank (the order a scan meets the readings: walls by index, then bodies by
+/// index).
+pub(crate) fn key(distance: f64, rank: usize) -> (u64, usize) {
+    (distance.to_bits(), rank)
+}
+
+/// Sorts `items` by `key` by insertion: linear on items nearly in order, the case of every
+/// caller (items already in buckets, or a few ties to reorder).
+fn insertion_sort<T: Copy, K: PartialOrd>(items: &mut [T], key: impl Fn(T) -> K) {
+    for i in 1..items.len() {
+        let item = items[i];
+        let k = key(item);
         let mut at = i;
-        while at > 0 && keys[at - 1] > k {
-            keys[at] = keys[at - 1];
+        while at > 0 && key(items[at - 1]) > k {
+            items[at] = items[at - 1];
             at -= 1;
         }
-        keys[at] = k;
+        items[at] = item;
     }
-}
-
-/// A sort key of a distance, a rank and a position: the distance first (never NaN nor
-/// negative, nor -0: a square root, or clamped with `max(0.0)`, so its bits order as its
-/// value does), ties by rank (the order a scan meets the readings: walls by index, then
-/// bodies by index), the position to find the reading again (both below 2^32).
-pub(crate) fn key(distance: f64, rank: usize, at: usize) -> u128 {
-    (u128::from(distance.to_bits()) << 64) | ((rank as u128) << 32) | at as u128
-}
-
-/// The position a [`key`] carries.
-fn position(key: u128) -> usize {
-    (key & u128::from(u32::MAX)) as usize
 }
 
 /// What [`crate::sensing::sense`] found around one body, before the nearest are kept;
@@ -51,15 +48,18 @@ fn position(key: u128) -> usize {
 #[derive(Clone, Debug, Default)]
 pub struct Found {
     /// The walls within range, by (distance, index).
-    pub(crate) walls: Vec<(ObstacleReading, u128)>,
+    pub(crate) walls: Vec<(ObstacleReading, (u64, usize))>,
     /// The candidates within reach: index and offset.
     pub(crate) within: Vec<(usize, [f64; 3])>,
     /// The bodies within reach and in line of sight.
     pub(crate) hits: Vec<Hit>,
     /// The hits' positions in `hits`, by (centre distance, index).
-    pub(crate) by_distance: Vec<u64>,
-    /// The hits as obstacles, by (surface distance, index).
-    obstacles: Vec<u128>,
+    pub(crate) by_distance: Vec<u32>,
+    /// The sort keys of the hits.
+    keys: Vec<u64>,
+    /// The hits nearest as obstacles: surface distance and position, by (surface
+    /// distance, index).
+    obstacles: Vec<(f64, u32)>,
 }
 
 /// The nearest robots of the hits (live, centre within `range`), nearest first, ties by
@@ -83,32 +83,35 @@ pub(crate) fn keep_obstacles(found: &mut Found, radius: f64, obs: &mut Observati
     // The surface distance never decreases along the centre distance; equal ones (a
     // rounding, or contacts clamped to 0) are put in index order by the insertion sort.
     // Only the first that fit can be kept, with those as near as the last of them.
-    let (walls, fit) = (found.walls.len(), obs.obstacles.len());
-    found.obstacles.clear();
+    let fit = obs.obstacles.len();
+    let (hits, obstacles) = (&found.hits, &mut found.obstacles);
+    obstacles.clear();
     for &at in &found.by_distance {
-        let at = at as usize;
-        let hit = &found.hits[at];
-        let distance = (hit.d - 2.0 * radius).max(0.0);
-        if found.obstacles.len() >= fit && distance.to_bits() != (found.obstacles[fit - 1] >> 64) as u64 {
+        let distance = (hits[at as usize].d - 2.0 * radius).max(0.0);
+        if obstacles.len() >= fit && distance != obstacles[fit - 1].0 {
             break;
         }
-        found.obstacles.push(key(distance, hit.j + walls, at));
+        obstacles.push((distance, at));
     }
-    insertion_sort(&mut found.obstacles);
-    let body = |k: u128| {
-        let hit = &found.hits[position(k)];
-        ObstacleReading { distance: f64::from_bits((k >> 64) as u64), direction: hit.direction }
-    };
-    let (mut w, mut b, mut n) = (found.walls.iter().peekable(), found.obstacles.iter().peekable(), 0);
-    while n < obs.obstacles.len() {
-        let reading = match (w.peek(), b.peek()) {
-            (Some(wall), Some(&&k)) if wall.1 <= k => w.next().map(|x| x.0),
-            (_, Some(&&k)) => b.next().map(|_| body(k)),
-            (Some(_), None) => w.next().map(|x| x.0),
-            (None, None) => None,
+    insertion_sort(obstacles, |(distance, at)| (distance, hits[at as usize].j));
+    let (walls, mut w, mut b) = (&found.walls, 0, 0);
+    let mut n = 0;
+    while n < fit {
+        // A wall ranks before every body at the same distance.
+        let wall_first = match (walls.get(w), obstacles.get(b)) {
+            (Some(wall), Some(&(distance, _))) => wall.0.distance <= distance,
+            (Some(_), None) => true,
+            (None, Some(_)) => false,
+            (None, None) => break,
         };
-        let Some(reading) = reading else { break };
-        obs.obstacles[n] = reading;
+        obs.obstacles[n] = if wall_first {
+            w += 1;
+            walls[w - 1].0
+        } else {
+            let (distance, at) = obstacles[b];
+            b += 1;
+            ObstacleReading { distance, direction: hits[at as usize].direction }
+        };
         n += 1;
     }
     obs.obstacle_count = n as u32;
@@ -117,33 +120,20 @@ pub(crate) fn keep_obstacles(found: &mut Found, radius: f64, obs: &mut Observati
 /// Fills `found.by_distance` with the hits' positions, by (centre distance, index).
 ///
 /// Sorts one word per hit: the distance's bits with the lowest few replaced by the
-/// position (a distance is never NaN nor negative, nor -0, so its bits order as its value
-/// does, and cutting low bits keeps that order but for ties). Hits whose cut distances tie
-/// are then put in exact order by insertion, which is linear when they are few.
+/// position (cutting low bits keeps the order of distances but for ties). Hits whose cut
+/// distances tie are then put in exact order by insertion, which is linear when they are
+/// few.
 pub(crate) fn sort_hits(found: &mut Found) {
-    let hits = &found.hits;
+    let (hits, keys) = (&found.hits, &mut found.keys);
     let bits = usize::BITS - hits.len().leading_zeros();
     let low = (1u64 << bits) - 1;
-    let keys = &mut found.by_distance;
     keys.clear();
     keys.extend(hits.iter().enumerate().map(|(at, h)| (h.d.to_bits() & !low) | at as u64));
     keys.sort_unstable();
-    let exact = |k: u64| {
-        let h = &hits[(k & low) as usize];
-        (h.d.to_bits(), h.j)
-    };
-    for i in 1..keys.len() {
-        let k = keys[i];
-        let mut at = i;
-        while at > 0 && (keys[at - 1] ^ k) & !low == 0 && exact(keys[at - 1]) > exact(k) {
-            keys[at] = keys[at - 1];
-            at -= 1;
-        }
-        keys[at] = k;
-    }
-    for k in keys.iter_mut() {
-        *k &= low;
-    }
+    let exact = |k: u64| (k & !low, key(hits[(k & low) as usize].d, hits[(k & low) as usize].j));
+    insertion_sort(keys, exact);
+    found.by_distance.clear();
+    found.by_distance.extend(keys.iter().map(|&k| (k & low) as u32));
 }
 
 #[cfg(test)]
@@ -152,9 +142,9 @@ mod tests {
 
     #[test]
     fn keys_order_by_distance_then_rank() {
-        let mut keys = vec![key(1.0, 3, 0), key(0.5, 9, 1), key(1.0, 2, 2), key(0.0, 7, 3), key(4.0, 0, 4)];
-        insertion_sort(&mut keys);
-        assert_eq!(keys.iter().map(|&k| position(k)).collect::<Vec<_>>(), [3, 1, 2, 0, 4]);
+        let mut keys = vec![key(1.0, 3), key(0.5, 9), key(1.0, 2), key(0.0, 7), key(4.0, 0)];
+        insertion_sort(&mut keys, |k| k);
+        assert_eq!(keys.iter().map(|k| k.1).collect::<Vec<_>>(), [7, 9, 2, 3, 0]);
     }
 
     /// Distances a few ulps apart (which the cut bits cannot tell apart), equal ones and

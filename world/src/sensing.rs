@@ -110,7 +110,7 @@ fn sense_walls(arena: &Arena, frame: &Frame, radius: f64, range: f64, found: &mu
         if d <= range {
             let distance = (d - radius).max(0.0);
             let direction = frame.direction(closest.x - p.x, closest.y - p.y, d);
-            found.walls.push((ObstacleReading { distance, direction }, key(distance, i, 0)));
+            found.walls.push((ObstacleReading { distance, direction }, key(distance, i)));
         }
     }
     found.walls.sort_unstable_by_key(|w| w.1);
