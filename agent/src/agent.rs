@@ -15,13 +15,11 @@ use crate::detector::learned::LearnedY;
 use crate::foraging::{Decision, Forager, ForagingParams};
 use crate::networking::network_status;
 
-/// What an agent sends after one tick.
+/// What an agent sends after one tick, beside its beacon ([`Agent::beacon`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct AgentOutput {
     /// To the world.
     pub command: Command,
-    /// To every other agent.
-    pub beacon: Beacon,
     /// True if [`Agent::window`] must be sent to every other agent this tick.
     pub publishes_window: bool,
 }
@@ -39,6 +37,8 @@ pub struct Agent {
     forager: Forager,
     detector: Option<Aapd>,
     rng: ChaCha8Rng,
+    /// Rewritten in place every tick: a fresh one would zero 1 kB only to be copied out.
+    beacon: Beacon,
 }
 
 impl Agent {
@@ -64,6 +64,7 @@ impl Agent {
             forager: Forager::new(params),
             detector,
             rng: ChaCha8Rng::seed_from_u64(stream_seed(seed, "agent", id as u64)),
+            beacon: Beacon::empty(0, id),
         }
     }
 
@@ -75,6 +76,12 @@ impl Agent {
     /// The behavioural window this agent last published (`W_0`), if it runs AAPD.
     pub fn window(&self) -> Option<&BehaviouralWindow> {
         self.detector.as_ref().map(Aapd::window)
+    }
+
+    /// The beacon of the last tick stepped, to be sent to every other agent (before the
+    /// first step, an empty one of tick 0).
+    pub fn beacon(&self) -> &Beacon {
+        &self.beacon
     }
 
     /// The AAPD detector, if on.
@@ -115,13 +122,7 @@ impl Agent {
         };
         let Decision { v, omega, action, mode } = self.forager.decide(obs, can_act, &mut self.rng);
         let free_to_move = mode != ControllerMode::Wait && mode != ControllerMode::Stopped;
-        let mut beacon = Beacon::empty(obs.tick, self.id);
-        beacon.networked = networked as u32;
-        beacon.free_to_move = free_to_move as u32;
-        for (slot, r) in beacon.links.iter_mut().zip(obs.robots().iter().take(MAX_BEACON_LINKS)) {
-            *slot = SensedLink { id: r.id, _pad: 0, distance: r.distance };
-        }
-        beacon.link_count = obs.robot_count.min(MAX_BEACON_LINKS as u32);
+        write_beacon(&mut self.beacon, obs, networked, free_to_move);
         let (detection, publishes_window) = match self.detector.as_mut() {
             Some(d) => {
                 let active =
@@ -142,6 +143,74 @@ impl Agent {
             detection,
             _pad: 0,
         };
-        AgentOutput { command, beacon, publishes_window }
+        AgentOutput { command, publishes_window }
+    }
+}
+
+/// Rewrites `beacon` (sent by `obs.robot`) for tick `obs.tick` with the robots `obs`
+/// senses: the same bytes as a fresh [`Beacon::empty`] so filled, as only the links past
+/// the new count that the last tick used are cleared (the rest are zero already).
+fn write_beacon(beacon: &mut Beacon, obs: &Observation, networked: bool, free_to_move: bool) {
+    let sensed = obs.robots();
+    let sensed = &sensed[..sensed.len().min(MAX_BEACON_LINKS)];
+    for (slot, r) in beacon.links.iter_mut().zip(sensed) {
+        *slot = SensedLink { id: r.id, _pad: 0, distance: r.distance };
+    }
+    let used = beacon.link_count as usize;
+    if used > sensed.len() {
+        beacon.links[sensed.len()..used].fill(SensedLink::default());
+    }
+    beacon.tick = obs.tick;
+    beacon.networked = networked as u32;
+    beacon.link_count = sensed.len() as u32;
+    beacon.free_to_move = free_to_move as u32;
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use swarm_protocol::message::RobotReading;
+
+    /// The beacon as a fresh one filled from `obs`.
+    fn fresh(obs: &Observation, networked: bool, free_to_move: bool) -> Beacon {
+        let mut b = Beacon::empty(obs.tick, obs.robot);
+        b.networked = networked as u32;
+        b.free_to_move = free_to_move as u32;
+        for (slot, r) in b.links.iter_mut().zip(obs.robots()) {
+            *slot = SensedLink { id: r.id, _pad: 0, distance: r.distance };
+        }
+        b.link_count = obs.robot_count;
+        b
+    }
+
+    fn bits(b: &Beacon) -> Vec<(u32, u32, u64)> {
+        b.links.iter().map(|l| (l.id, l._pad, l.distance.to_bits())).collect()
+    }
+
+    #[test]
+    fn a_beacon_rewritten_in_place_is_a_fresh_one() {
+        let mut beacon = Beacon::empty(0, 3);
+        for (tick, sensed) in [5, 2, 0, 64, 7, 7, 1].into_iter().enumerate() {
+            let mut obs = Observation::empty(tick as u64, 3);
+            obs.robot_count = sensed;
+            for (k, r) in obs.robots.iter_mut().take(sensed as usize).enumerate() {
+                let distance = 0.1 * (k + tick) as f64 + 0.05;
+                *r = RobotReading { id: (k + 10 * tick) as u32, distance, ..RobotReading::default() };
+            }
+            let (networked, free) = (tick % 2 == 0, tick % 3 == 0);
+            write_beacon(&mut beacon, &obs, networked, free);
+            let want = fresh(&obs, networked, free);
+            assert_eq!(beacon, want, "tick {tick}");
+            assert_eq!(bits(&beacon), bits(&want), "tick {tick}: the links past the count are zero");
+        }
+    }
+
+    #[test]
+    fn the_agent_sends_the_beacon_of_its_tick() {
+        let mut agent = Agent::new(3, &Scenario::default(), 42);
+        for tick in 0..3 {
+            agent.step(&Observation::empty(tick, 3), &[], &[]);
+            assert_eq!(*agent.beacon(), fresh(&Observation::empty(tick, 3), true, true));
+        }
     }
 }

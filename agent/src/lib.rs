@@ -2,7 +2,7 @@
 //!
 //! [`Agent`] is a pure state machine: [`Agent::step`] takes the robot's [`Observation`]
 //! of tick `t` and the [`Beacon`]s the other agents sent at `t - 1`, and returns its
-//! [`Command`] and its own beacon for `t`. Its only randomness is its own generator,
+//! [`Command`] for `t`; its own beacon for `t` it keeps ([`Agent::beacon`]). Its only randomness is its own generator,
 //! seeded from (run seed, robot id).
 //!
 //! - [`networking`]: LPF localisation from beacons, one hop per tick;
@@ -17,7 +17,7 @@
 //! let scenario = Scenario::default();
 //! let mut agent = Agent::new(3, &scenario, 42);
 //! let out = agent.step(&Observation::empty(0, 3), &[], &[]);
-//! assert_eq!((out.command.tick, out.command.robot, out.beacon.robot), (0, 3, 3));
+//! assert_eq!((out.command.tick, out.command.robot, agent.beacon().robot), (0, 3, 3));
 //! ```
 #![warn(missing_docs)]
 

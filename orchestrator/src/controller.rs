@@ -8,14 +8,14 @@
 use swarm_agent::Agent;
 use swarm_protocol::{Beacon, BehaviouralWindow, Command, Observation};
 
-/// What a controller sends after one tick. The window, when there is one, is lent by the
-/// controller (it keeps its window anyway): a reply without one copies no window.
+/// What a controller sends after one tick. The beacon and the window, when there is one,
+/// are lent by the controller (it keeps them anyway): the reply copies neither.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Reply<'a> {
     /// To the world: how to move and what to do this tick.
     pub command: Command,
     /// To every robot within radio range: this robot's beacon of the tick.
-    pub beacon: Beacon,
+    pub beacon: &'a Beacon,
     /// To every robot within radio range, on the ticks the fault detector publishes one:
     /// this robot's behavioural window.
     pub window: Option<&'a BehaviouralWindow>,
@@ -38,6 +38,6 @@ impl Controller for Agent {
     fn step(&mut self, obs: &Observation, beacons: &[Beacon], windows: &[BehaviouralWindow]) -> Reply<'_> {
         let out = Agent::step(self, obs, beacons, windows);
         let window = if out.publishes_window { self.window() } else { None };
-        Reply { command: out.command, beacon: out.beacon, window }
+        Reply { command: out.command, beacon: self.beacon(), window }
     }
 }

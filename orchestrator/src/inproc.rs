@@ -16,7 +16,7 @@ use rayon::prelude::*;
 use swarm_agent::Agent;
 use swarm_protocol::radio::Deliveries;
 use swarm_protocol::scenario::DetectorKind;
-use swarm_protocol::{Beacon, BehaviouralWindow, Command, Observation, RobotId, Scenario};
+use swarm_protocol::{Beacon, BehaviouralWindow, Command, Observation, RobotId, Scenario, MAX_BEACON_LINKS};
 use swarm_world::{World, WorldError};
 
 use crate::controller::Controller;
@@ -290,10 +290,44 @@ fn step_hosts<C: Controller>(
             counts.update_steps += 1;
         }
         *command = reply.command;
-        *beacon = reply.beacon;
+        send_beacon(reply.beacon, beacon);
         if let Some(w) = reply.window {
             windows.push(*w);
         }
     }
     counts
+}
+
+/// Copies `from` into `slot`, a beacon copied there before (or empty): the links past a
+/// beacon's count are zero, so only the valid links of either are copied, not a
+/// kilobyte per robot per tick.
+fn send_beacon(from: &Beacon, slot: &mut Beacon) {
+    let valid = |b: &Beacon| (b.link_count as usize).min(MAX_BEACON_LINKS);
+    let used = valid(from).max(valid(slot));
+    // every field named, so that a new one is not forgotten here
+    let Beacon { tick, robot, networked, link_count, free_to_move, links } = from;
+    (slot.tick, slot.robot, slot.networked) = (*tick, *robot, *networked);
+    (slot.link_count, slot.free_to_move) = (*link_count, *free_to_move);
+    slot.links[..used].copy_from_slice(&links[..used]);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use swarm_protocol::message::SensedLink;
+
+    #[test]
+    fn a_beacon_sent_into_a_used_slot_is_a_whole_copy() {
+        let mut slot = Beacon::empty(0, 0);
+        for (tick, count) in [3usize, 64, 0, 9, 2].into_iter().enumerate() {
+            let mut b = Beacon::empty(tick as u64, 4);
+            (b.networked, b.free_to_move, b.link_count) = (1, tick as u32 % 2, count as u32);
+            for (k, l) in b.links.iter_mut().take(count).enumerate() {
+                *l = SensedLink { id: k as u32, _pad: 0, distance: 0.25 * (k + tick + 1) as f64 };
+            }
+            send_beacon(&b, &mut slot);
+            assert_eq!(slot, b, "tick {tick}");
+            assert!(slot.links[count..].iter().all(|l| l.distance.to_bits() == 0 && l.id == 0));
+        }
+    }
 }

@@ -25,18 +25,23 @@
 //! use swarm_orchestrator::{Controller, Reply, Simulation};
 //! use swarm_protocol::{Beacon, BehaviouralWindow, Command, Observation, Scenario};
 //!
-//! struct Straight;
+//! /// Keeps the beacon it sends: a reply lends it.
+//! struct Straight {
+//!     beacon: Beacon,
+//! }
 //!
 //! impl Controller for Straight {
 //!     fn step(&mut self, obs: &Observation, _: &[Beacon], _: &[BehaviouralWindow]) -> Reply<'_> {
 //!         let command = Command { v: 0.1, ..Command::idle(obs.tick, obs.robot) };
-//!         Reply { command, beacon: Beacon::empty(obs.tick, obs.robot), window: None }
+//!         self.beacon = Beacon::empty(obs.tick, obs.robot);
+//!         Reply { command, beacon: &self.beacon, window: None }
 //!     }
 //! }
 //!
 //! let mut s = Scenario::default();
 //! s.trial.duration_s = 10.0;
-//! let mut sim = Simulation::with_controllers(&s, 7, |_, _, _| Straight).unwrap();
+//! let straight = |robot, _: &Scenario, _| Straight { beacon: Beacon::empty(0, robot) };
+//! let mut sim = Simulation::with_controllers(&s, 7, straight).unwrap();
 //! sim.step();
 //! assert_eq!(sim.tick(), 1);
 //! let results = sim.finish();

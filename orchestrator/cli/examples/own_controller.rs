@@ -11,17 +11,21 @@ use swarm_orchestrator::{run_trial, Controller, Reply, RunOptions, Simulation};
 use swarm_protocol::{Beacon, BehaviouralWindow, Command, Observation, RobotId, Scenario};
 
 /// Turns on a circle of about 1 m radius, forever.
-struct Circler;
+struct Circler {
+    /// The beacon of its last tick, with no links: a reply lends it.
+    beacon: Beacon,
+}
 
 impl Controller for Circler {
     fn step(&mut self, obs: &Observation, _: &[Beacon], _: &[BehaviouralWindow]) -> Reply<'_> {
         let command = Command { v: 0.1, omega: 0.1, ..Command::idle(obs.tick, obs.robot) };
-        Reply { command, beacon: Beacon::empty(obs.tick, obs.robot), window: None }
+        self.beacon = Beacon::empty(obs.tick, obs.robot);
+        Reply { command, beacon: &self.beacon, window: None }
     }
 }
 
-fn circler(_: RobotId, _: &Scenario, _: u64) -> Circler {
-    Circler
+fn circler(robot: RobotId, _: &Scenario, _: u64) -> Circler {
+    Circler { beacon: Beacon::empty(0, robot) }
 }
 
 fn main() -> ExitCode {

@@ -214,11 +214,10 @@ impl<'n> AgentProcess<'n> {
         if let Some(w) = reply.window {
             self.writer.window(t, *w);
         }
-        let beacon = match self.inject_bad_at_tick {
-            0 => reply.beacon,
-            at => bad_beacon(reply.beacon, t.checked_sub(at), self.n),
-        };
-        self.writer.beacon(t, beacon);
+        match self.inject_bad_at_tick {
+            0 => self.writer.beacon(t, reply.beacon),
+            at => self.writer.beacon(t, &bad_beacon(*reply.beacon, t.checked_sub(at), self.n)),
+        }
         if self.inject_bad_at_tick != 0 && t == self.inject_bad_at_tick {
             self.inject_bad_commands(reply.command)?;
         }

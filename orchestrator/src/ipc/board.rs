@@ -142,9 +142,9 @@ impl BoardWriter {
     }
 
     /// Writes the beacon of its tick `tick`: the rest of its links first, then its head.
-    pub fn beacon(&mut self, tick: u64, b: Beacon) {
+    pub fn beacon(&mut self, tick: u64, b: &Beacon) {
         let p = (tick % 2) as usize;
-        let (head, rest) = BeaconHead::split(&b, self.last_window == Some(tick));
+        let (head, rest) = BeaconHead::split(b, self.last_window == Some(tick));
         if let Some(r) = rest {
             self.rests[p].update_with_copy(r);
         }
@@ -160,7 +160,7 @@ impl BoardWriter {
         if let Some(w) = window {
             self.window(tick, w);
         }
-        self.beacon(tick, beacon);
+        self.beacon(tick, &beacon);
     }
 }
 
@@ -317,9 +317,9 @@ impl<'n> BoardReader<'n> {
     }
 
     /// Keeps its own beacon and window of `tick`, which it hears as the others do.
-    pub fn hold_own(&mut self, tick: u64, beacon: Beacon, window: Option<BehaviouralWindow>) {
+    pub fn hold_own(&mut self, tick: u64, beacon: &Beacon, window: Option<BehaviouralWindow>) {
         let p = (tick % 2) as usize;
-        self.own_beacons[p] = Some(beacon);
+        self.own_beacons[p] = Some(*beacon);
         self.own_windows[p] = window;
     }
 
