@@ -9,6 +9,7 @@
 //! - [`body`]: one robot body, its physical state and the changes of its life;
 //! - `spawn`: where robots appear (the start grid, the afflicted slots, replacements);
 //! - [`drive`]: differential-drive kinematics and the paper's wheel-speed limit;
+//! - `drive_plan`: each robot's move of a tick before collisions, planned in pieces;
 //! - [`power`]: the paper's power equations;
 //! - [`degradation`]: coefficients `d_l`, `d_r`, `d_S` and their random decline;
 //! - [`grid`]: a uniform grid of cells, the bodies near a place (sensing, collisions, radio);
@@ -44,6 +45,7 @@ pub mod body;
 pub mod collision;
 pub mod degradation;
 pub mod drive;
+mod drive_plan;
 pub mod error;
 pub mod grid;
 pub mod intake;

@@ -8,8 +8,9 @@ use swarm_protocol::{Action, Command, ControllerMode, Observation, RobotId, Scen
 use crate::arena::Arena;
 use crate::body::{Body, BodyState};
 use crate::collision;
-use crate::degradation::{degrade_once, Coefficients, LEFT, RIGHT, SENSOR};
-use crate::drive::{integrate, wheel_speed_limit, wrap_angle, DiffDrive};
+use crate::degradation::{degrade_once, Coefficients, SENSOR};
+use crate::drive::DiffDrive;
+use crate::drive_plan::{Move, Planner};
 use crate::error::WorldError;
 use crate::grid::Grid;
 use crate::intake::{self, Rejections};
@@ -64,6 +65,8 @@ pub struct World {
     grid: Grid,
     /// The candidates of one grid query (moves).
     near: Vec<u32>,
+    /// Every slot's move before collisions.
+    moves: Vec<Option<Move>>,
     /// The sensors' scratch, one per piece of the slots sensed at once.
     scratch: Vec<Scratch>,
     /// The radio's own grid (slots, under local exchange).
@@ -116,6 +119,7 @@ impl World {
             seen: Vec::with_capacity(n as usize),
             grid: Grid::default(),
             near: Vec::new(),
+            moves: Vec::with_capacity(n as usize),
             scratch: Vec::new(),
             medium: radio::Medium::default(),
             noise: SensorNoise::new(scenario.noise, seed, n),
@@ -226,6 +230,18 @@ impl World {
     }
 
     fn drive_all(&mut self) {
+        let planner = Planner {
+            drive: self.drive,
+            power: self.power,
+            dt: self.dt,
+            load_from_command: self.load_from_command,
+            load_before_limit: self.load_before_limit,
+            finite_battery: self.finite_battery,
+            bodies: &self.bodies,
+            slot_body: &self.slot_body,
+            commands: &self.commands,
+        };
+        planner.plan_all(&mut self.moves);
         self.positions.clear();
         self.positions.extend(self.bodies.iter().map(Body::solid_pos));
         // A move meets the discs within 2 r plus its step: cells of a few robots.
@@ -233,55 +249,32 @@ impl World {
         // How far the bodies moved so far this tick: the grid is that stale.
         let mut drift = 0.0f64;
         for slot in 0..self.slot_body.len() {
-            let b = self.slot_body[slot];
-            let cmd = self.commands[slot];
-            let body = &mut self.bodies[b];
-            if !body.solid() {
+            let Some(m) = self.moves[slot] else {
                 continue;
-            }
-            let (v, omega, action) = match (body.state, cmd) {
-                (BodyState::Active, Some(c)) => {
-                    (c.v, c.omega, Action::from_u32(c.action).unwrap_or_default())
-                }
-                (BodyState::Immobile, Some(c)) => (0.0, 0.0, Action::from_u32(c.action).unwrap_or_default()),
-                _ => (0.0, 0.0, Action::None),
             };
-            let coefficients = [body.coefficients.get(LEFT), body.coefficients.get(RIGHT)];
-            let limits = coefficients.map(|d| wheel_speed_limit(self.drive.v_max, d));
-            let wheels = self.drive.wheels(v, omega, limits);
-            let u = if self.load_from_command {
-                let load = if self.load_before_limit { wheels.target } else { wheels.actual };
-                load.map(|w| (w.abs() / self.drive.v_max).min(1.0))
-            } else {
-                [1.0, 1.0]
-            };
-            body.power = self.power.total(coefficients, u);
-            body.energy_used += body.power * self.dt;
-            if self.finite_battery {
-                body.battery = (body.battery - body.power * self.dt).max(0.0);
-            }
-            let from = body.pos;
-            let theta0 = body.theta;
-            let (x, y, theta1) = integrate(from.x, from.y, theta0, wheels.v, wheels.omega, self.dt);
+            let b = self.slot_body[slot];
+            let from = self.bodies[b].pos;
             let discs = collision::Discs { centres: &self.positions, grid: &self.grid, drift };
             let to = collision::resolve_move(
                 &self.arena,
                 &discs,
                 b,
                 self.radius,
-                (from, Point2::new(x, y)),
+                (from, m.target),
                 &mut self.near,
             );
             drift = drift.max((to.x - from.x).abs()).max((to.y - from.y).abs());
             let body = &mut self.bodies[b];
+            body.power = m.power;
+            body.energy_used = m.energy_used;
+            body.battery = m.battery;
             body.pos = to;
-            body.theta = wrap_angle(theta1);
+            body.theta = m.theta;
             self.positions[b] = to;
             // Odometry as the robot measures it: the motion that actually happened.
-            let mid = theta0 + 0.5 * wheels.omega * self.dt;
             let moved = to - from;
-            body.odometry = [(moved.x * mid.cos() + moved.y * mid.sin()) / self.dt, wheels.omega];
-            match action {
+            body.odometry = [(moved.x * m.mid[0] + moved.y * m.mid[1]) / self.dt, m.omega];
+            match m.action {
                 Action::Collect
                     if !body.carrying
                         && self.arena.nests.iter().any(|n| n.edge_distance(&to) <= self.collect_distance) =>
