@@ -16,6 +16,7 @@ use crate::grid::Grid;
 use crate::intake::{self, Rejections};
 use crate::noise::SensorNoise;
 use crate::observe::{self, Scene, Scratch};
+use crate::parallel::chunk_len;
 use crate::power::PowerModel;
 use crate::radio;
 use crate::report::{BodyView, SlotReport};
@@ -241,11 +242,22 @@ impl World {
             slot_body: &self.slot_body,
             commands: &self.commands,
         };
-        planner.plan_all(&mut self.moves);
-        self.positions.clear();
-        self.positions.extend(self.bodies.iter().map(Body::solid_pos));
+        let (positions, grid, bodies, arena) =
+            (&mut self.positions, &mut self.grid, &self.bodies, &self.arena);
+        let cell = 4.0 * self.radius;
         // A move meets the discs within 2 r plus its step: cells of a few robots.
-        bin(&mut self.grid, &self.arena, 4.0 * self.radius, self.positions.iter().copied());
+        let mut bin_all = || {
+            positions.clear();
+            positions.extend(bodies.iter().map(Body::solid_pos));
+            bin(grid, arena, cell, positions.iter().copied());
+        };
+        // The grid is binned while the moves are planned, if the plan is split at all.
+        if chunk_len(self.slot_body.len()).is_some() {
+            rayon::join(|| planner.plan_all(&mut self.moves), bin_all);
+        } else {
+            planner.plan_all(&mut self.moves);
+            bin_all();
+        }
         // How far the bodies moved so far this tick: the grid is that stale.
         let mut drift = 0.0f64;
         for slot in 0..self.slot_body.len() {
