@@ -367,14 +367,15 @@ fn up_thread(
         let mut notify = None;
         for f in Packet::decode(&payload, &mut received)? {
             match f {
-                Frame::Board { robot, tick, beacon, window } => {
+                Frame::Board { robot, tick, beacon, ref window } => {
                     let from = g.split.domains.of(robot.min(g.n as RobotId - 1));
                     if let Some(Some(m)) = up.mirrors.get_mut(robot as usize) {
                         m.copy(tick, beacon, window.as_deref().copied());
                     }
                     let to = |e: usize| e != 0 && e as u32 != from && routes.needs(tick, e as u32, robot);
+                    // relayed as it came, encoded again, not cloned
                     for (_, p) in relays.iter_mut().enumerate().filter(|&(e, _)| to(e)) {
-                        p.push(&Frame::Board { robot, tick, beacon, window: window.clone() })?;
+                        p.push(&f)?;
                     }
                 }
                 Frame::Command { channel, command } => {
