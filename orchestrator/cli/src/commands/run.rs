@@ -235,21 +235,17 @@ fn remote_domains_of(args: &RunArgs, domains: Option<&Domains>) -> Result<Vec<u3
     Ok(args.remote_domains.clone())
 }
 
-/// Runs `f` in a pool of `threads` (`--threads`), or in the default pool (every core).
-/// `f` then runs on a worker of the pool, given a main thread's stack.
+/// Runs `f` on a worker of a pool of `threads` (`--threads`; by default every core, or
+/// `RAYON_NUM_THREADS`), given a main thread's stack. On a worker, the tick's sequential
+/// part runs on one of the pool's threads: a parallel part then wakes one thread, not
+/// every worker and then this one again.
 fn in_threads<T: Send>(
     threads: Option<usize>,
     f: impl FnOnce() -> Result<T, CliError> + Send,
 ) -> Result<T, CliError> {
-    match threads {
-        None => f(),
-        Some(k) => rayon::ThreadPoolBuilder::new()
-            .num_threads(k)
-            .stack_size(8 << 20)
-            .build()
-            .map_err(|e| CliError::Run(format!("starting {k} threads: {e}")))?
-            .install(f),
-    }
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads.unwrap_or(0)).stack_size(8 << 20).build();
+    let what = threads.map_or("the default threads".to_string(), |k| format!("{k} threads"));
+    pool.map_err(|e| CliError::Run(format!("starting {what}: {e}")))?.install(f)
 }
 
 /// An in-process run, stepped here so that a recording reads the world after every tick
