@@ -98,6 +98,41 @@ pub fn resolve_move(
     }
 }
 
+/// How far every other disc may still move, along either axis, before the move from
+/// `from` to `to` could meet one (less a rounding's slack): `None` if it meets a wall or
+/// may meet a disc already. While every disc has moved less than that since
+/// `discs.grid` was built, the move
+/// meets nothing and [`resolve_move`] returns `to` exactly (its first round pushes
+/// nothing): so the moves that meet nothing can be found over threads before the
+/// others are resolved one at a time. Looks `look` m beyond the move's reach (the
+/// margin is at most that); `discs.drift` must be 0 and `near` is scratch.
+pub fn free_margin(
+    arena: &Arena,
+    discs: &Discs<'_>,
+    me: usize,
+    radius: f64,
+    (from, to): (Point2<f64>, Point2<f64>),
+    look: f64,
+    near: &mut Vec<u32>,
+) -> Option<f64> {
+    // The first round of `resolve_move`, with the same expressions.
+    let reach = (to - from).norm() + 2.0 * radius;
+    if (0..arena.walls.len()).any(|i| arena.closest_wall_point(i, &to).1 < radius) {
+        return None;
+    }
+    discs.near(from, reach + look, near);
+    let mut margin = look;
+    for &j in near.iter().filter(|&&j| j as usize != me) {
+        let p = &discs.centres[j as usize];
+        let apart = (p.x - from.x).abs().max((p.y - from.y).abs());
+        if apart <= reach {
+            return None;
+        }
+        margin = margin.min(apart - reach);
+    }
+    Some(margin - TOLERANCE)
+}
+
 /// True if a disc at `q` overlaps neither a wall nor another disc of `others` (those of
 /// `near` are checked, skipping `me`: every index, or a grid's candidates around `q`).
 pub fn is_clear(
@@ -158,13 +193,11 @@ mod tests {
         assert!(is_clear(&arena, &[me, other], 0..2, 0, R, &q));
     }
 
-    /// A crowd moves one disc at a time, as the world's tick does, tick after tick,
-    /// against a grid built before each tick's first move (widened by the drift so far)
-    /// and against one cell holding every disc: the same moves, bit for bit.
-    #[test]
-    fn moves_against_a_stale_grid_are_those_against_every_disc() {
+    /// 80 clear discs in the arena's 3 m x 3 m corner, and `ticks` random steps of each,
+    /// at most `step` m along either axis.
+    fn crowd(seed: u64, ticks: usize, step: f64) -> (Arena, Vec<Point2<f64>>, Vec<Point2<f64>>) {
         let arena = Arena::new(&Scenario::default());
-        let mut rng = ChaCha8Rng::seed_from_u64(11);
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
         let mut start: Vec<Point2<f64>> = Vec::new();
         while start.len() < 80 {
             let p = Point2::new(rng.random_range(R..3.0 - R), rng.random_range(R..3.0 - R));
@@ -172,31 +205,75 @@ mod tests {
                 start.push(p);
             }
         }
-        let steps: Vec<Point2<f64>> = (0..20 * start.len())
-            .map(|_| Point2::new(rng.random_range(-0.3..0.3), rng.random_range(-0.3..0.3)))
+        let steps = (0..ticks * start.len())
+            .map(|_| Point2::new(rng.random_range(-step..step), rng.random_range(-step..step)))
             .collect();
-        let run = |cell: f64| {
-            let (mut centres, mut grid, mut near) = (start.clone(), Grid::default(), Vec::new());
-            for step in steps.chunks(start.len()) {
-                grid.rebuild(
-                    [0.0, 0.0, arena.width, arena.height],
-                    cell,
-                    centres.iter().copied().enumerate(),
-                );
-                let mut drift = 0.0f64;
-                for me in 0..centres.len() {
-                    let from = centres[me];
-                    let discs = Discs { centres: &centres, grid: &grid, drift };
-                    let to = resolve_move(&arena, &discs, me, R, (from, from + step[me].coords), &mut near);
-                    drift = drift.max((to.x - from.x).abs()).max((to.y - from.y).abs());
-                    centres[me] = to;
-                }
+        (arena, start, steps)
+    }
+
+    /// The crowd moves one disc at a time, as the world's tick does, tick after tick,
+    /// against a grid of `cell` built before each tick's first move (widened by the drift
+    /// so far); with `shortcut`, a move whose [`free_margin`] exceeds the drift is taken
+    /// as it is. The final centres, and how many moves took the shortcut.
+    fn walk(
+        (arena, start, steps): &(Arena, Vec<Point2<f64>>, Vec<Point2<f64>>),
+        cell: f64,
+        shortcut: bool,
+    ) -> (Vec<Point2<f64>>, usize) {
+        let (mut centres, mut grid, mut near) = (start.clone(), Grid::default(), Vec::new());
+        let mut free = 0;
+        for step in steps.chunks(start.len()) {
+            grid.rebuild([0.0, 0.0, arena.width, arena.height], cell, centres.iter().copied().enumerate());
+            let still = Discs { centres: &centres, grid: &grid, drift: 0.0 };
+            let margins: Vec<Option<f64>> = (0..centres.len())
+                .map(|me| {
+                    let mv = (centres[me], centres[me] + step[me].coords);
+                    free_margin(arena, &still, me, R, mv, 2.0 * R, &mut near).filter(|_| shortcut)
+                })
+                .collect();
+            let mut drift = 0.0f64;
+            for me in 0..centres.len() {
+                let (from, target) = (centres[me], centres[me] + step[me].coords);
+                let to = match margins[me] {
+                    Some(margin) if drift < margin => {
+                        free += 1;
+                        target
+                    }
+                    _ => {
+                        let discs = Discs { centres: &centres, grid: &grid, drift };
+                        resolve_move(arena, &discs, me, R, (from, target), &mut near)
+                    }
+                };
+                drift = drift.max((to.x - from.x).abs()).max((to.y - from.y).abs());
+                centres[me] = to;
             }
-            centres
-        };
-        let every = run(1e9);
-        assert_eq!(run(0.25), every);
-        assert_eq!(run(0.05), every);
-        assert_ne!(every, start, "the crowd moved");
+        }
+        (centres, free)
+    }
+
+    /// Against a stale grid, the moves are those against one cell holding every disc,
+    /// bit for bit.
+    #[test]
+    fn moves_against_a_stale_grid_are_those_against_every_disc() {
+        let crowd = crowd(11, 20, 0.3);
+        let (every, _) = walk(&crowd, 1e9, false);
+        assert_eq!(walk(&crowd, 0.25, false).0, every);
+        assert_eq!(walk(&crowd, 0.05, false).0, every);
+        assert_ne!(every, crowd.1, "the crowd moved");
+    }
+
+    /// Taking the moves with a free margin as they are changes no move, bit for bit,
+    /// at a tick's steps (a few cm) and at steps longer than the margin looks.
+    #[test]
+    fn moves_with_a_free_margin_are_those_resolved() {
+        for (seed, step) in [(12, 0.03), (13, 0.3)] {
+            let crowd = crowd(seed, 60, step);
+            let (resolved, none) = walk(&crowd, 1e9, false);
+            let (shortcut, free) = walk(&crowd, 0.25, true);
+            assert_eq!(none, 0);
+            assert_eq!(shortcut, resolved, "steps of {step} m");
+            let moves = crowd.2.len();
+            assert!(free > 0 && free < moves, "{free} of {moves} moves free at steps of {step} m");
+        }
     }
 }

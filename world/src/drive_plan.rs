@@ -3,13 +3,15 @@
 //! measures along. None of it reads another body, so the slots are planned in pieces,
 //! over threads for a large swarm ([`crate::parallel`]), with the same result; only the
 //! collisions, which see the moves made before, are left to the world's pass in slot
-//! order.
+//! order, and of those only the moves that may meet something ([`free_margins`]).
 
 use nalgebra::Point2;
 use rayon::prelude::*;
 use swarm_protocol::{Action, Command};
 
+use crate::arena::Arena;
 use crate::body::{Body, BodyState};
+use crate::collision::{free_margin, Discs};
 use crate::degradation::{LEFT, RIGHT};
 use crate::drive::{integrate, wheel_speed_limit, wrap_angle, DiffDrive};
 use crate::power::PowerModel;
@@ -111,4 +113,35 @@ impl Planner<'_> {
             battery,
         })
     }
+}
+
+/// Each slot's [`free_margin`] (`None` where it has no move, or its move may meet
+/// something), in pieces over threads for a large swarm, looking 2 radii beyond each
+/// move's reach: further than a tick's moves drift in a crowd, near enough to stay among
+/// a few cells of the collisions' grid.
+pub(crate) fn free_margins(
+    arena: &Arena,
+    discs: &Discs<'_>,
+    (bodies, slot_body): (&[Body], &[usize]),
+    moves: &[Option<Move>],
+    radius: f64,
+    margins: &mut Vec<Option<f64>>,
+) {
+    let margin = |slot: usize, near: &mut Vec<u32>| {
+        let m = moves[slot]?;
+        let b = slot_body[slot];
+        free_margin(arena, discs, b, radius, (bodies[b].pos, m.target), 2.0 * radius, near)
+    };
+    let n = moves.len();
+    margins.clear();
+    margins.resize(n, None);
+    let Some(len) = crate::parallel::chunk_len(n) else {
+        let mut near = Vec::new();
+        return margins.iter_mut().enumerate().for_each(|(slot, out)| *out = margin(slot, &mut near));
+    };
+    margins.par_chunks_mut(len).enumerate().for_each_init(Vec::new, |near, (k, piece)| {
+        for (i, out) in piece.iter_mut().enumerate() {
+            *out = margin(k * len + i, near);
+        }
+    });
 }

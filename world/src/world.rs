@@ -10,7 +10,7 @@ use crate::body::{Body, BodyState};
 use crate::collision;
 use crate::degradation::{degrade_once, Coefficients, SENSOR};
 use crate::drive::DiffDrive;
-use crate::drive_plan::{Move, Planner};
+use crate::drive_plan::{free_margins, Move, Planner};
 use crate::error::WorldError;
 use crate::grid::Grid;
 use crate::intake::{self, Rejections};
@@ -68,6 +68,8 @@ pub struct World {
     near: Vec<u32>,
     /// Every slot's move before collisions.
     moves: Vec<Option<Move>>,
+    /// Every slot's move's [`collision::free_margin`].
+    margins: Vec<Option<f64>>,
     /// The sensors' scratch, one per piece of the slots sensed at once.
     scratch: Vec<Scratch>,
     /// The radio's own grid (slots, under local exchange).
@@ -121,6 +123,7 @@ impl World {
             grid: Grid::default(),
             near: Vec::new(),
             moves: Vec::with_capacity(n as usize),
+            margins: Vec::with_capacity(n as usize),
             scratch: Vec::new(),
             medium: radio::Medium::default(),
             noise: SensorNoise::new(scenario.noise, seed, n),
@@ -258,6 +261,9 @@ impl World {
             planner.plan_all(&mut self.moves);
             bin_all();
         }
+        let discs = collision::Discs { centres: &self.positions, grid: &self.grid, drift: 0.0 };
+        let (bodies, slots) = (&self.bodies[..], &self.slot_body[..]);
+        free_margins(&self.arena, &discs, (bodies, slots), &self.moves, self.radius, &mut self.margins);
         // How far the bodies moved so far this tick: the grid is that stale.
         let mut drift = 0.0f64;
         for slot in 0..self.slot_body.len() {
@@ -266,15 +272,17 @@ impl World {
             };
             let b = self.slot_body[slot];
             let from = self.bodies[b].pos;
-            let discs = collision::Discs { centres: &self.positions, grid: &self.grid, drift };
-            let to = collision::resolve_move(
-                &self.arena,
-                &discs,
-                b,
-                self.radius,
-                (from, m.target),
-                &mut self.near,
-            );
+            let to = match self.margins[slot] {
+                Some(margin) if drift < margin => m.target,
+                _ => collision::resolve_move(
+                    &self.arena,
+                    &collision::Discs { centres: &self.positions, grid: &self.grid, drift },
+                    b,
+                    self.radius,
+                    (from, m.target),
+                    &mut self.near,
+                ),
+            };
             drift = drift.max((to.x - from.x).abs()).max((to.y - from.y).abs());
             let body = &mut self.bodies[b];
             body.power = m.power;
