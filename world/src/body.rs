@@ -7,6 +7,7 @@ use swarm_protocol::scenario::FaultModel;
 use swarm_protocol::{RobotId, Scenario};
 
 use crate::degradation::{Coefficients, LEFT, RIGHT, SENSOR};
+use crate::heading::Heading;
 
 /// The physical state of a body.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -63,7 +64,8 @@ pub(crate) struct Body {
     pub(crate) slot: Option<RobotId>,
     pub(crate) state: BodyState,
     pub(crate) pos: Point2<f64>,
-    pub(crate) theta: f64,
+    /// `theta`, with its sine and cosine.
+    pub(crate) heading: Heading,
     pub(crate) odometry: [f64; 2],
     pub(crate) power: f64,
     pub(crate) coefficients: Coefficients,
@@ -101,7 +103,7 @@ impl Body {
             slot: Some(slot),
             state: BodyState::Active,
             pos,
-            theta,
+            heading: Heading::new(theta),
             odometry: [0.0; 2],
             power: 0.0,
             coefficients: Coefficients::healthy(fresh.levels),
@@ -175,7 +177,7 @@ impl Body {
     /// Appears at `pos` facing `theta` at `tick`, free to move, as a fresh robot to its agent.
     pub(crate) fn place(&mut self, pos: Point2<f64>, theta: f64, tick: u64) {
         self.pos = pos;
-        self.theta = theta;
+        self.heading = Heading::new(theta);
         self.state = BodyState::Active;
         self.stuck.anchor = pos;
         self.stuck.since_tick = tick;

@@ -31,6 +31,16 @@ impl Coefficients {
         self.levels_left[i] as f64 / self.levels as f64
     }
 
+    /// The levels coefficient `i` has left, `d_i` times [`Coefficients::levels`].
+    pub fn level(&self, i: usize) -> u32 {
+        self.levels_left[i]
+    }
+
+    /// The levels of a healthy coefficient (`1 / step`).
+    pub fn levels(&self) -> u32 {
+        self.levels
+    }
+
     /// `[d_l, d_r, d_S]`.
     pub fn all(&self) -> [f64; 3] {
         [self.get(LEFT), self.get(RIGHT), self.get(SENSOR)]

@@ -13,13 +13,16 @@ use crate::arena::Arena;
 use crate::body::{Body, BodyState};
 use crate::collision::{free_margin, Discs};
 use crate::degradation::{LEFT, RIGHT};
-use crate::drive::{integrate, wheel_speed_limit, wrap_angle, DiffDrive};
+use crate::drive::{integrate, wrap_angle, DiffDrive, SpeedLimits};
+use crate::heading::Heading;
 use crate::power::PowerModel;
 
 /// What a robot's move is made from: its drive, its power model and the tick's commands.
 pub(crate) struct Planner<'a> {
     pub(crate) drive: DiffDrive,
     pub(crate) power: PowerModel,
+    /// The wheels' limits `v_{l,r}` by coefficient level.
+    pub(crate) speed_limits: &'a SpeedLimits,
     /// The tick, s.
     pub(crate) dt: f64,
     /// `power.load = "command"`: the motor load follows the commanded wheel speed.
@@ -41,7 +44,7 @@ pub(crate) struct Move {
     /// Where the arc of its wheels' motion ends, unobstructed.
     pub(crate) target: Point2<f64>,
     /// Its heading after the tick, wrapped.
-    pub(crate) theta: f64,
+    pub(crate) heading: Heading,
     /// Its angular velocity, rad/s (the odometry's second reading).
     pub(crate) omega: f64,
     /// Cosine and sine of the heading halfway through the tick, along which the odometry
@@ -88,7 +91,7 @@ impl Planner<'_> {
             _ => (0.0, 0.0, Action::None),
         };
         let coefficients = [body.coefficients.get(LEFT), body.coefficients.get(RIGHT)];
-        let limits = coefficients.map(|d| wheel_speed_limit(self.drive.v_max, d));
+        let limits = [LEFT, RIGHT].map(|i| self.speed_limits.of(&body.coefficients, i));
         let wheels = self.drive.wheels(v, omega, limits);
         let u = if self.load_from_command {
             let load = if self.load_before_limit { wheels.target } else { wheels.actual };
@@ -99,15 +102,15 @@ impl Planner<'_> {
         let power = self.power.total(coefficients, u);
         let battery =
             if self.finite_battery { (body.battery - power * self.dt).max(0.0) } else { body.battery };
-        let theta0 = body.theta;
-        let (x, y, theta1) = integrate(body.pos.x, body.pos.y, theta0, wheels.v, wheels.omega, self.dt);
-        let mid = theta0 + 0.5 * wheels.omega * self.dt;
+        let theta0 = body.heading.theta;
+        let (x, y, h1) = integrate(body.pos.x, body.pos.y, body.heading, wheels.v, wheels.omega, self.dt);
+        let mid = body.heading.to(theta0 + 0.5 * wheels.omega * self.dt);
         Some(Move {
             action,
             target: Point2::new(x, y),
-            theta: wrap_angle(theta1),
+            heading: h1.to(wrap_angle(h1.theta)),
             omega: wheels.omega,
-            mid: [mid.cos(), mid.sin()],
+            mid: [mid.cos, mid.sin],
             power,
             energy_used: body.energy_used + power * self.dt,
             battery,

@@ -8,6 +8,7 @@
 //! - [`arena`]: walls, wall blocks, the base strip and the nests;
 //! - [`body`]: one robot body, its physical state and the changes of its life;
 //! - `spawn`: where robots appear (the start grid, the afflicted slots, replacements);
+//! - [`heading`]: a heading with its sine and cosine, worked out once;
 //! - [`drive`]: differential-drive kinematics and the paper's wheel-speed limit;
 //! - `drive_plan`: each robot's move of a tick before collisions, planned in pieces;
 //! - [`power`]: the paper's power equations;
@@ -48,6 +49,7 @@ pub mod drive;
 mod drive_plan;
 pub mod error;
 pub mod grid;
+pub mod heading;
 pub mod intake;
 pub mod invariants;
 pub mod nearest;

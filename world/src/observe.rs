@@ -110,7 +110,7 @@ fn observe_slot(scene: &Scene<'_>, slot: usize, obs: &mut Observation, scratch: 
         flags |= obs_flags::IMMOBILE;
     }
     obs.flags = flags;
-    obs.pose = [body.pos.x, body.pos.y, body.theta];
+    obs.pose = [body.pos.x, body.pos.y, body.heading.theta];
     obs.odometry = body.odometry;
     obs.power = body.power;
     let ranges = if body.solid() {
@@ -121,5 +121,5 @@ fn observe_slot(scene: &Scene<'_>, slot: usize, obs: &mut Observation, scratch: 
     };
     scene.grid.near(scene.seen[b].pos, ranges.bodies + scene.radius, &mut scratch.near);
     let around = sensing::Around { bodies: scene.seen, near: &scratch.near, me: b };
-    sensing::sense(scene.arena, &around, body.theta, scene.radius, ranges, obs, &mut scratch.found);
+    sensing::sense(scene.arena, &around, body.heading, scene.radius, ranges, obs, &mut scratch.found);
 }

@@ -112,7 +112,7 @@ impl BodyView {
             id,
             slot: b.slot,
             state: b.state,
-            pose: [b.pos.x, b.pos.y, b.theta],
+            pose: [b.pos.x, b.pos.y, b.heading.theta],
             velocity: b.odometry,
             coefficients: b.coefficients.all(),
             range,

@@ -12,6 +12,7 @@ use swarm_protocol::message::{NestReading, ObstacleReading};
 use swarm_protocol::{Observation, RobotId, NEST_COUNT};
 
 use crate::arena::Arena;
+use crate::heading::Heading;
 use crate::nearest::{keep_obstacles, keep_robots, key, sort_hits, Found, Hit};
 
 /// The paper's sensing-range equation, `r = r_max sqrt(d_S)`.
@@ -67,14 +68,13 @@ impl Ranges {
 pub fn sense(
     arena: &Arena,
     around: &Around<'_>,
-    heading: f64,
+    heading: Heading,
     radius: f64,
     ranges: Ranges,
     obs: &mut Observation,
     found: &mut Found,
 ) {
-    let (sin_h, cos_h) = heading.sin_cos();
-    let frame = Frame { p: around.bodies[around.me].pos, sin_h, cos_h };
+    let frame = Frame { p: around.bodies[around.me].pos, sin_h: heading.sin, cos_h: heading.cos };
     sense_walls(arena, &frame, radius, ranges.bodies, found);
     sense_robots(arena, around, &frame, radius, ranges.bodies, found);
     keep_robots(found, ranges.bodies, obs);
@@ -232,7 +232,7 @@ mod tests {
             Seen { pos: Point2::new(9.5, 1.0), slot: Some(3) },
         ];
         let mut obs = Observation::empty(0, 0);
-        sense(&arena, &all(&bodies), 0.0, R, Ranges::all(4.0), &mut obs, &mut Found::default());
+        sense(&arena, &all(&bodies), Heading::new(0.0), R, Ranges::all(4.0), &mut obs, &mut Found::default());
         let robots = obs.robots();
         assert_eq!(robots.len(), 1, "the hulk is no robot, robot 3 is out of range");
         assert_eq!(robots[0].id, 1);
@@ -248,7 +248,7 @@ mod tests {
         assert!((obs.nests[1].distance - 1.5).abs() < 1e-12);
         assert!((obs.nests[1].bearing() - std::f64::consts::FRAC_PI_2).abs() < 1e-12);
         // With a degraded sensor (r = 1.2 m) the hulk and the nest vanish.
-        sense(&arena, &all(&bodies), 0.0, R, Ranges::all(1.2), &mut obs, &mut Found::default());
+        sense(&arena, &all(&bodies), Heading::new(0.0), R, Ranges::all(1.2), &mut obs, &mut Found::default());
         assert_eq!(obs.nests[1].visible, 0);
         assert!(obs.obstacles().iter().all(|o| o.distance <= 1.2));
         assert_eq!(obs.obstacle_count, 1);
@@ -256,7 +256,7 @@ mod tests {
         sense(
             &arena,
             &all(&bodies),
-            0.0,
+            Heading::new(0.0),
             R,
             Ranges { bodies: 1.2, nests: 1.5 },
             &mut obs,
@@ -268,7 +268,7 @@ mod tests {
         sense(
             &arena,
             &all(&bodies),
-            0.0,
+            Heading::new(0.0),
             R,
             Ranges { bodies: 0.0, nests: 0.5 },
             &mut obs,
@@ -285,7 +285,7 @@ mod tests {
         let arena = Arena::new(&s);
         let bodies = [Seen { pos: Point2::new(7.0, 5.0), slot: Some(0) }];
         let mut obs = Observation::empty(0, 0);
-        sense(&arena, &all(&bodies), 0.0, R, Ranges::all(4.5), &mut obs, &mut Found::default());
+        sense(&arena, &all(&bodies), Heading::new(0.0), R, Ranges::all(4.5), &mut obs, &mut Found::default());
         // Edges: nest 4 at 0.12, nest 2 at 2.35, nest 1 at 2.61, nest 3 at 4.02 (visible,
         // the fourth nearest), nest 0 out of range: 1, 2, 4 in the scenario's order.
         let d: Vec<f64> = obs.nests.iter().map(|n| n.distance).collect();
@@ -294,7 +294,7 @@ mod tests {
         assert!((d[1] - (1.5f64.hypot(3.0) - 1.0)).abs() < 1e-12, "{d:?}");
         assert!((d[2] - (1.0f64.hypot(0.5) - 1.0)).abs() < 1e-12, "{d:?}");
         // Out of sight of all but one: that one first, the rest empty.
-        sense(&arena, &all(&bodies), 0.0, R, Ranges::all(0.5), &mut obs, &mut Found::default());
+        sense(&arena, &all(&bodies), Heading::new(0.0), R, Ranges::all(0.5), &mut obs, &mut Found::default());
         assert_eq!(obs.nests.iter().map(|n| n.visible).collect::<Vec<_>>(), [1, 0, 0]);
     }
 
@@ -308,7 +308,7 @@ mod tests {
             Seen { pos: Point2::new(5.0, 4.0), slot: Some(1) },
         ];
         let mut obs = Observation::empty(0, 0);
-        sense(&arena, &all(&bodies), 0.0, R, Ranges::all(4.0), &mut obs, &mut Found::default());
+        sense(&arena, &all(&bodies), Heading::new(0.0), R, Ranges::all(4.0), &mut obs, &mut Found::default());
         assert_eq!(obs.robot_count, 0);
         // The corridor walls are 1 m to either side.
         assert!((obs.obstacles()[0].distance - (1.0 - R)).abs() < 1e-12);
@@ -391,7 +391,7 @@ mod tests {
                 grid.near(bodies[me].pos, range + R, &mut near);
                 let mut obs = Observation::empty(0, 0);
                 let around = Around { bodies: &bodies, near: &near, me };
-                sense(&arena, &around, heading, R, Ranges::all(range), &mut obs, &mut found);
+                sense(&arena, &around, Heading::new(heading), R, Ranges::all(range), &mut obs, &mut found);
                 let reference = scan(&arena, &bodies, me, heading, range);
                 assert_eq!(format!("{:?}", obs.obstacles()), format!("{:?}", reference.obstacles()), "{me}");
                 assert_eq!(format!("{:?}", obs.robots()), format!("{:?}", reference.robots()), "{me}");

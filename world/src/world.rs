@@ -9,7 +9,7 @@ use crate::arena::Arena;
 use crate::body::{Body, BodyState};
 use crate::collision;
 use crate::degradation::{degrade_once, Coefficients, SENSOR};
-use crate::drive::DiffDrive;
+use crate::drive::{DiffDrive, SpeedLimits};
 use crate::drive_plan::{free_margins, Move, Planner};
 use crate::error::WorldError;
 use crate::grid::Grid;
@@ -32,6 +32,8 @@ pub struct World {
     resolver: Resolver,
     arena: Arena,
     drive: DiffDrive,
+    /// The drive's wheel limits `v_{l,r}` at every coefficient level.
+    speed_limits: SpeedLimits,
     power: PowerModel,
     radius: f64,
     r_max: f64,
@@ -95,6 +97,7 @@ impl World {
                 v_max: scenario.robot.v_max,
                 omega_max: scenario.robot.omega_max,
             },
+            speed_limits: SpeedLimits::new(scenario.robot.v_max, scenario.degradation_levels()),
             power: PowerModel::new(scenario.power.p0),
             radius: scenario.robot.radius,
             r_max: scenario.robot.r_max,
@@ -179,7 +182,7 @@ impl World {
     /// The pose `(x, y, theta)` of slot `slot`'s robot.
     pub fn pose(&self, slot: RobotId) -> [f64; 3] {
         let b = &self.bodies[self.slot_body[slot as usize]];
-        [b.pos.x, b.pos.y, b.theta]
+        [b.pos.x, b.pos.y, b.heading.theta]
     }
 
     /// The coefficients of slot `slot`'s robot.
@@ -236,6 +239,7 @@ impl World {
     fn drive_all(&mut self) {
         let planner = Planner {
             drive: self.drive,
+            speed_limits: &self.speed_limits,
             power: self.power,
             dt: self.dt,
             load_from_command: self.load_from_command,
@@ -289,7 +293,7 @@ impl World {
             body.energy_used = m.energy_used;
             body.battery = m.battery;
             body.pos = to;
-            body.theta = m.theta;
+            body.heading = m.heading;
             self.positions[b] = to;
             // Odometry as the robot measures it: the motion that actually happened.
             let moved = to - from;
