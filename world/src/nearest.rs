@@ -43,6 +43,21 @@ fn insertion_sort<T: Copy, K: PartialOrd>(items: &mut [T], key: impl Fn(T) -> K)
     }
 }
 
+/// Puts `items`, already in order but for runs of neighbours that `tie`, in order by
+/// `key` (which must agree with the order between items that do not tie): sorts only
+/// the runs, so a list without ties costs one comparison per neighbour, not a `key`.
+fn sort_ties<T: Copy, K: PartialOrd>(items: &mut [T], tie: impl Fn(T, T) -> bool, key: impl Fn(T) -> K) {
+    let mut start = 0;
+    for i in 1..=items.len() {
+        if i == items.len() || !tie(items[i - 1], items[i]) {
+            if i - start > 1 {
+                insertion_sort(&mut items[start..i], &key);
+            }
+            start = i;
+        }
+    }
+}
+
 /// What [`crate::sensing::sense`] found around one body, before the nearest are kept;
 /// kept from call to call to avoid allocating.
 #[derive(Clone, Debug, Default)]
@@ -93,7 +108,7 @@ pub(crate) fn keep_obstacles(found: &mut Found, radius: f64, obs: &mut Observati
         }
         obstacles.push((distance, at));
     }
-    insertion_sort(obstacles, |(distance, at)| (distance, hits[at as usize].j));
+    sort_ties(obstacles, |a, b| a.0 == b.0, |(distance, at)| (distance, hits[at as usize].j));
     let (walls, mut w, mut b) = (&found.walls, 0, 0);
     let mut n = 0;
     while n < fit {
@@ -120,9 +135,8 @@ pub(crate) fn keep_obstacles(found: &mut Found, radius: f64, obs: &mut Observati
 /// Fills `found.by_distance` with the hits' positions, by (centre distance, index).
 ///
 /// Sorts one word per hit: the distance's bits with the lowest few replaced by the
-/// position (cutting low bits keeps the order of distances but for ties). Hits whose cut
-/// distances tie are then put in exact order by insertion, which is linear when they are
-/// few.
+/// position (cutting low bits keeps the order of distances but for ties). Only the runs of
+/// hits whose cut distances tie are then put in exact order, by insertion.
 pub(crate) fn sort_hits(found: &mut Found) {
     let (hits, keys) = (&found.hits, &mut found.keys);
     let bits = usize::BITS - hits.len().leading_zeros();
@@ -130,8 +144,8 @@ pub(crate) fn sort_hits(found: &mut Found) {
     keys.clear();
     keys.extend(hits.iter().enumerate().map(|(at, h)| (h.d.to_bits() & !low) | at as u64));
     keys.sort_unstable();
-    let exact = |k: u64| (k & !low, key(hits[(k & low) as usize].d, hits[(k & low) as usize].j));
-    insertion_sort(keys, exact);
+    let exact = |k: u64| key(hits[(k & low) as usize].d, hits[(k & low) as usize].j);
+    sort_ties(keys, |a, b| a & !low == b & !low, exact);
     found.by_distance.clear();
     found.by_distance.extend(keys.iter().map(|&k| (k & low) as u32));
 }
@@ -145,6 +159,21 @@ mod tests {
         let mut keys = vec![key(1.0, 3), key(0.5, 9), key(1.0, 2), key(0.0, 7), key(4.0, 0)];
         insertion_sort(&mut keys, |k| k);
         assert_eq!(keys.iter().map(|k| k.1).collect::<Vec<_>>(), [7, 9, 2, 3, 0]);
+    }
+
+    /// Runs of equal primaries come out by the secondary, wherever they lie (first, last,
+    /// the whole list, alone); the rest is left as it was.
+    #[test]
+    fn only_the_tied_runs_are_sorted_and_all_of_them() {
+        for primaries in [vec![], vec![1], vec![1, 1, 1], vec![0, 0, 1, 2, 2, 2, 3, 4, 4], vec![1, 2, 3]] {
+            let n = primaries.len();
+            let mut items: Vec<(u32, usize)> =
+                primaries.iter().enumerate().map(|(i, &p)| (p, n - i)).collect();
+            let mut want = items.clone();
+            want.sort_unstable();
+            sort_ties(&mut items, |a, b| a.0 == b.0, |x| x);
+            assert_eq!(items, want, "{primaries:?}");
+        }
     }
 
     /// Distances a few ulps apart (which the cut bits cannot tell apart), equal ones and
