@@ -2,8 +2,8 @@
 //!
 //! [`Agent`] is a pure state machine: [`Agent::step`] takes the robot's [`Observation`]
 //! of tick `t` and the [`Beacon`]s the other agents sent at `t - 1`, and returns its
-//! [`Command`] for `t`; its own beacon for `t` it keeps ([`Agent::beacon`]). Its only randomness is its own generator,
-//! seeded from (run seed, robot id).
+//! [`Command`] for `t`; its own beacon for `t` it keeps ([`Agent::beacon`]). Its only
+//! randomness is its own generator, seeded from (run seed, robot id).
 //!
 //! - [`networking`]: LPF localisation from beacons, one hop per tick;
 //! - [`navigation`]: heading control, obstacle avoidance, the random walk, unsticking;

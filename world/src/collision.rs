@@ -103,8 +103,9 @@ pub fn resolve_move(
 /// may meet a disc already. While every disc has moved less than that since
 /// `discs.grid` was built, the move meets nothing and [`resolve_move`] returns `to`
 /// exactly (its first round pushes nothing): so the moves that meet nothing can be
-/// found over threads before the others are resolved one at a time. Looks `look` m beyond the move's reach (the
-/// margin is at most that); `discs.drift` must be 0 and `near` is scratch.
+/// found over threads before the others are resolved one at a time. Looks `look` m
+/// beyond the move's reach (the margin is at most that); `discs.drift` must be 0 and
+/// `near` is scratch.
 pub fn free_margin(
     arena: &Arena,
     discs: &Discs<'_>,

@@ -96,7 +96,7 @@ pub(crate) fn keep_robots(found: &Found, range: f64, obs: &mut Observation) {
 /// by index, then bodies by index.
 pub(crate) fn keep_obstacles(found: &mut Found, radius: f64, obs: &mut Observation) {
     // The surface distance never decreases along the centre distance; equal ones (a
-    // rounding, or contacts clamped to 0) are put in index order by the insertion sort.
+    // rounding, or contacts clamped to 0) are put in index order by `sort_ties`.
     // Only the first that fit can be kept, with those as near as the last of them.
     let fit = obs.obstacles.len();
     let (hits, obstacles) = (&found.hits, &mut found.obstacles);
