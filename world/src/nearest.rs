@@ -47,14 +47,15 @@ fn insertion_sort<T: Copy, K: PartialOrd>(items: &mut [T], key: impl Fn(T) -> K)
 /// `key` (which must agree with the order between items that do not tie): sorts only
 /// the runs, so a list without ties costs one comparison per neighbour, not a `key`.
 fn sort_ties<T: Copy, K: PartialOrd>(items: &mut [T], tie: impl Fn(T, T) -> bool, key: impl Fn(T) -> K) {
-    let mut start = 0;
-    for i in 1..=items.len() {
-        if i == items.len() || !tie(items[i - 1], items[i]) {
-            if i - start > 1 {
-                insertion_sort(&mut items[start..i], &key);
-            }
-            start = i;
+    let mut from = 0;
+    while let Some(at) = items[from..].windows(2).position(|w| tie(w[0], w[1])) {
+        let start = from + at;
+        let mut end = start + 2;
+        while end < items.len() && tie(items[end - 1], items[end]) {
+            end += 1;
         }
+        insertion_sort(&mut items[start..end], &key);
+        from = end;
     }
 }
 
@@ -66,47 +67,66 @@ pub struct Found {
     pub(crate) walls: Vec<(ObstacleReading, (u64, usize))>,
     /// The candidates within reach: index and offset.
     pub(crate) within: Vec<(usize, [f64; 3])>,
-    /// The bodies within reach and in line of sight.
+    /// The bodies within reach and in line of sight, in the order found; by (centre
+    /// distance, index) once [`sort_hits`] has run.
     pub(crate) hits: Vec<Hit>,
-    /// The hits' positions in `hits`, by (centre distance, index).
-    pub(crate) by_distance: Vec<u32>,
+    /// The hits put in order by [`sort_hits`], which then trades it for `hits`.
+    sorted: Vec<Hit>,
     /// The sort keys of the hits.
     keys: Vec<u64>,
-    /// The hits nearest as obstacles: surface distance and position, by (surface
-    /// distance, index).
+    /// The hits nearest as obstacles: surface distance and position in `hits`, by
+    /// (surface distance, index).
     obstacles: Vec<(f64, u32)>,
 }
 
 /// The nearest robots of the hits (live, centre within `range`), nearest first, ties by
-/// index.
+/// index. The hits must be in order ([`sort_hits`]).
 pub(crate) fn keep_robots(found: &Found, range: f64, obs: &mut Observation) {
+    let robots = found.hits.iter().filter_map(|h| {
+        let id = h.slot.filter(|_| h.d <= range)?;
+        Some(RobotReading { id, _pad: 0, distance: h.d, direction: h.direction })
+    });
     let mut n = 0;
-    let hits = found.by_distance.iter().map(|&at| found.hits[at as usize]);
-    for (hit, id) in hits.filter_map(|h| h.slot.filter(|_| h.d <= range).map(|id| (h, id))) {
-        if n == obs.robots.len() {
-            break;
-        }
-        obs.robots[n] = RobotReading { id, _pad: 0, distance: hit.d, direction: hit.direction };
+    for (slot, reading) in obs.robots.iter_mut().zip(robots) {
+        *slot = reading;
         n += 1;
     }
-    obs.robot_count = n as u32;
+    obs.robot_count = n;
 }
 
 /// The nearest obstacles of the walls and the hits (surface distance), ties walls first
-/// by index, then bodies by index.
+/// by index, then bodies by index. The hits must be in order ([`sort_hits`]).
 pub(crate) fn keep_obstacles(found: &mut Found, radius: f64, obs: &mut Observation) {
+    let fit = obs.obstacles.len();
+    let hits = &found.hits;
+    let surface = |h: &Hit| (h.d - 2.0 * radius).max(0.0);
+    if found.walls.is_empty() {
+        // Most often: no wall in range, and no two of the nearest as near as each other
+        // (which would have to be in index order): the nearest hits are the obstacles.
+        let kept = hits.len().min(fit);
+        let (mut last, mut tied) = (-1.0, false);
+        for (slot, hit) in obs.obstacles[..kept].iter_mut().zip(hits) {
+            let distance = surface(hit);
+            tied |= distance == last;
+            last = distance;
+            *slot = ObstacleReading { distance, direction: hit.direction };
+        }
+        if !tied && hits.get(kept).is_none_or(|next| surface(next) != last) {
+            obs.obstacle_count = kept as u32;
+            return;
+        }
+    }
     // The surface distance never decreases along the centre distance; equal ones (a
     // rounding, or contacts clamped to 0) are put in index order by `sort_ties`.
     // Only the first that fit can be kept, with those as near as the last of them.
-    let fit = obs.obstacles.len();
-    let (hits, obstacles) = (&found.hits, &mut found.obstacles);
+    let obstacles = &mut found.obstacles;
     obstacles.clear();
-    for &at in &found.by_distance {
-        let distance = (hits[at as usize].d - 2.0 * radius).max(0.0);
+    for (at, hit) in hits.iter().enumerate() {
+        let distance = surface(hit);
         if obstacles.len() >= fit && distance != obstacles[fit - 1].0 {
             break;
         }
-        obstacles.push((distance, at));
+        obstacles.push((distance, at as u32));
     }
     sort_ties(obstacles, |a, b| a.0 == b.0, |(distance, at)| (distance, hits[at as usize].j));
     let (walls, mut w, mut b) = (&found.walls, 0, 0);
@@ -132,7 +152,7 @@ pub(crate) fn keep_obstacles(found: &mut Found, radius: f64, obs: &mut Observati
     obs.obstacle_count = n as u32;
 }
 
-/// Fills `found.by_distance` with the hits' positions, by (centre distance, index).
+/// Puts `found.hits` in order by (centre distance, index).
 ///
 /// Sorts one word per hit: the distance's bits with the lowest few replaced by the
 /// position (cutting low bits keeps the order of distances but for ties). Only the runs of
@@ -144,10 +164,23 @@ pub(crate) fn sort_hits(found: &mut Found) {
     keys.clear();
     keys.extend(hits.iter().enumerate().map(|(at, h)| (h.d.to_bits() & !low) | at as u64));
     keys.sort_unstable();
-    let exact = |k: u64| key(hits[(k & low) as usize].d, hits[(k & low) as usize].j);
-    sort_ties(keys, |a, b| a & !low == b & !low, exact);
-    found.by_distance.clear();
-    found.by_distance.extend(keys.iter().map(|&k| (k & low) as u32));
+    let tie = |a: u64, b: u64| (a ^ b) <= low;
+    // No key has every bit set (a distance's sign bit is clear): the first ties nothing.
+    let mut last = u64::MAX;
+    let sorted = &mut found.sorted;
+    sorted.clear();
+    let mut tied = false;
+    sorted.extend(keys.iter().map(|&k| {
+        tied |= tie(last, k);
+        last = k;
+        hits[(k & low) as usize]
+    }));
+    if tied {
+        sort_ties(keys, tie, |k| key(hits[(k & low) as usize].d, hits[(k & low) as usize].j));
+        sorted.clear();
+        sorted.extend(keys.iter().map(|&k| hits[(k & low) as usize]));
+    }
+    std::mem::swap(&mut found.hits, &mut found.sorted);
 }
 
 #[cfg(test)]
@@ -176,6 +209,30 @@ mod tests {
         }
     }
 
+    /// Two hits whose centre distances differ but whose surface distances round to the
+    /// same value, the second nearer by index, are kept by index: also when they are the
+    /// last that fits and the first that does not.
+    #[test]
+    fn obstacles_as_near_as_each_other_are_kept_by_index() {
+        let radius = 0.093_896_163_004_456_3;
+        let (d1, d2) = (1.811_460_571_755_741, 1.811_460_571_755_741_3);
+        assert!(d1 < d2 && d1 - 2.0 * radius == d2 - 2.0 * radius, "a rounding tie");
+        let hit = |j: usize, d: f64| Hit { j, d, direction: [j as f64, 0.0], slot: Some(j as u32) };
+        let fit = swarm_protocol::MAX_OBSTACLES;
+        for before in [fit - 1, 3] {
+            let mut found = Found::default();
+            found.hits = (0..before).map(|k| hit(100 + k, 0.3 + 0.1 * k as f64)).collect();
+            found.hits.extend([hit(40, d1), hit(20, d2)]);
+            let mut obs = Observation::empty(0, 0);
+            keep_obstacles(&mut found, radius, &mut obs);
+            let kept: Vec<f64> = obs.obstacles().iter().map(|o| o.direction[0]).collect();
+            assert_eq!(kept[before], 20.0, "{before} before: {kept:?}");
+            if before + 1 < fit {
+                assert_eq!(kept[before + 1], 40.0, "{before} before: {kept:?}");
+            }
+        }
+    }
+
     /// Distances a few ulps apart (which the cut bits cannot tell apart), equal ones and
     /// zeros come out by (distance, index), whatever order they were found in.
     #[test]
@@ -198,15 +255,11 @@ mod tests {
                 })
                 .collect();
             hits.shuffle(&mut rng);
+            let mut want: Vec<(u64, usize)> = hits.iter().map(|h| (h.d.to_bits(), h.j)).collect();
+            want.sort_unstable();
             found.hits = hits;
             sort_hits(&mut found);
-            let got: Vec<(u64, usize)> = found
-                .by_distance
-                .iter()
-                .map(|&at| (found.hits[at as usize].d.to_bits(), found.hits[at as usize].j))
-                .collect();
-            let mut want: Vec<(u64, usize)> = found.hits.iter().map(|h| (h.d.to_bits(), h.j)).collect();
-            want.sort_unstable();
+            let got: Vec<(u64, usize)> = found.hits.iter().map(|h| (h.d.to_bits(), h.j)).collect();
             assert_eq!(got, want, "{n} hits");
         }
     }

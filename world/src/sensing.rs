@@ -145,7 +145,6 @@ fn sense_robots(
         n += usize::from((d2 <= reach2) & (j != around.me));
     }
     found.hits.clear();
-    found.by_distance.clear();
     for &(j, [dx, dy, d2]) in &found.within[..n] {
         let other = &around.bodies[j];
         if !arena.line_of_sight(&p, &other.pos) {
