@@ -361,14 +361,22 @@ mod tests {
 
     /// Sensing from a grid's candidates (in the grid's order) reads what a scan of every
     /// body reads, bit for bit, in crowds of random ranges, hulks, bodies out of the
-    /// arena and equal distances, among blocks.
+    /// arena and equal distances: among blocks, and in the middle of an open arena, where
+    /// most bodies sense no wall (the obstacles are then taken straight from the hits).
     #[test]
     fn a_grid_s_candidates_sense_what_a_scan_of_every_body_does() {
+        for (kind, scale, offset) in [(ArenaKind::Constrained, 1.0, 0.0), (ArenaKind::Open, 3.0, 10.0)] {
+            grid_s_candidates_sense_what_a_scan_does(kind, scale, offset);
+        }
+    }
+
+    fn grid_s_candidates_sense_what_a_scan_does(kind: ArenaKind, scale: f64, offset: f64) {
         use crate::grid::Grid;
         use rand::{Rng, SeedableRng};
         use rand_chacha::ChaCha8Rng;
         let mut s = Scenario::default();
-        s.trial.arena = ArenaKind::Constrained;
+        s.trial.arena = kind;
+        s.arena.scale = scale;
         let arena = Arena::new(&s);
         let mut rng = ChaCha8Rng::seed_from_u64(9);
         let (mut grid, mut near, mut found) = (Grid::default(), Vec::new(), Found::default());
@@ -378,13 +386,17 @@ mod tests {
                     let pos = match i % 50 {
                         0 | 1 => crate::body::NOWHERE,
                         // 0.5 m apart in a row: ties among the distances.
-                        2..=19 => Point2::new(0.5 * f64::from(i % 50), 9.0),
-                        _ => Point2::new(rng.random_range(0.0..10.0), rng.random_range(0.0..10.0)),
+                        2..=19 => Point2::new(offset + 0.5 * f64::from(i % 50), offset + 9.0),
+                        _ => Point2::new(
+                            offset + rng.random_range(0.0..10.0),
+                            offset + rng.random_range(0.0..10.0),
+                        ),
                     };
                     Seen { pos, slot: (i % 7 != 0).then_some(i) }
                 })
                 .collect();
-            grid.rebuild([0.0, 0.0, 10.0, 10.0], 4.0 + R, bodies.iter().map(|b| b.pos).enumerate());
+            let area = [0.0, 0.0, arena.width, arena.height];
+            grid.rebuild(area, 4.0 + R, bodies.iter().map(|b| b.pos).enumerate());
             for me in 0..bodies.len() {
                 let (range, heading) = (rng.random_range(0.0..4.0), rng.random_range(-3.0..3.0));
                 grid.near(bodies[me].pos, range + R, &mut near);
@@ -392,8 +404,10 @@ mod tests {
                 let around = Around { bodies: &bodies, near: &near, me };
                 sense(&arena, &around, Heading::new(heading), R, Ranges::all(range), &mut obs, &mut found);
                 let reference = scan(&arena, &bodies, me, heading, range);
-                assert_eq!(format!("{:?}", obs.obstacles()), format!("{:?}", reference.obstacles()), "{me}");
-                assert_eq!(format!("{:?}", obs.robots()), format!("{:?}", reference.robots()), "{me}");
+                let (got, want) = (format!("{:?}", obs.obstacles()), format!("{:?}", reference.obstacles()));
+                assert_eq!(got, want, "{kind:?} {me}");
+                let (got, want) = (format!("{:?}", obs.robots()), format!("{:?}", reference.robots()));
+                assert_eq!(got, want, "{kind:?} {me}");
             }
         }
     }
