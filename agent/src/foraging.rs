@@ -16,7 +16,7 @@ use swarm_protocol::message::obs_flags;
 use swarm_protocol::scenario::Base;
 use swarm_protocol::{Action, ControllerMode, Observation, Scenario};
 
-use crate::navigation::{blocking, choose_side, clearance, skirt, steer, wrap};
+use crate::navigation::{blocking, choose_side, clearance, skirt, steer, wrap, Cone};
 
 /// The controller's parameters, in ticks and radians where the scenario gives seconds and
 /// degrees.
@@ -30,8 +30,10 @@ pub struct ForagingParams {
     pub omega_max: f64,
     /// Avoid distance, m.
     pub avoid_distance: f64,
-    /// Half-angle of the cone ahead in which obstacles count as in the way, rad.
-    pub avoid_cone: f64,
+    /// The cone ahead in which obstacles count as in the way.
+    pub avoid_cone: Cone,
+    /// The cone in which clearance is measured.
+    pub clearance_cone: Cone,
     /// Collect distance, m.
     pub collect_distance: f64,
     /// Random-walk leg bounds, ticks.
@@ -60,7 +62,8 @@ impl ForagingParams {
             turn_gain: f.turn_gain,
             omega_max: s.robot.omega_max,
             avoid_distance: f.avoid_distance,
-            avoid_cone: f.avoid_cone_deg.to_radians(),
+            avoid_cone: Cone::new(f.avoid_cone_deg.to_radians()),
+            clearance_cone: Cone::new(CLEARANCE_HALF_WIDTH),
             collect_distance: f.collect_distance,
             leg_ticks: (ticks(f.leg_min_s).max(1), ticks(f.leg_max_s).max(1)),
             unstick_after: ticks(f.unstick_after_s).max(1),
@@ -187,7 +190,7 @@ impl Forager {
             let ring = (0..ESCAPE_HEADINGS)
                 .map(|i| wrap(phase + i as f64 * std::f64::consts::TAU / ESCAPE_HEADINGS as f64));
             self.escape_heading = ring
-                .map(|h| (clearance(obs.obstacles(), heading, h, CLEARANCE_HALF_WIDTH), h))
+                .map(|h| (clearance(obs.obstacles(), heading, h, p.clearance_cone), h))
                 .fold((f64::NEG_INFINITY, heading), |best, c| if c.0 > best.0 { c } else { best })
                 .1;
             self.escape_until = t + p.unstick_for;
@@ -239,7 +242,7 @@ impl Forager {
             use std::f64::consts::{FRAC_PI_2, PI};
             let out = p.base.exit_heading;
             let up = (out - FRAC_PI_2) + rng.random_range(0.0..PI);
-            if clearance(obs.obstacles(), heading, up, CLEARANCE_HALF_WIDTH) > p.avoid_distance {
+            if clearance(obs.obstacles(), heading, up, p.clearance_cone) > p.avoid_distance {
                 up
             } else {
                 let along = if rng.random_bool(0.5) { out - FRAC_PI_2 } else { out + FRAC_PI_2 };
@@ -266,7 +269,7 @@ impl Forager {
             return (desired, mode);
         };
         let committed = t < self.turned_until
-            && clearance(obs.obstacles(), heading, desired, CLEARANCE_HALF_WIDTH)
+            && clearance(obs.obstacles(), heading, desired, p.clearance_cone)
                 >= SIDE_BLOCKED_FRACTION * p.avoid_distance;
         let desired = if mode == ControllerMode::Explore && committed {
             // Keep the heading just chosen for a moment: in a crowd something is always
@@ -288,7 +291,7 @@ impl Forager {
         for _ in 0..EXPLORE_CANDIDATES {
             let spread = rng.random_range(-std::f64::consts::FRAC_PI_2..std::f64::consts::FRAC_PI_2);
             let h = wrap(toward + std::f64::consts::PI + spread);
-            let free = clearance(obs.obstacles(), heading, h, CLEARANCE_HALF_WIDTH);
+            let free = clearance(obs.obstacles(), heading, h, p.clearance_cone);
             if free > best.0 {
                 best = (free, h);
             }
@@ -307,7 +310,7 @@ impl Forager {
         let (t, heading, p) = (obs.tick, obs.pose[2], self.params);
         let free = |side: f64| {
             let h = skirt(toward, side, nearest, p.avoid_distance);
-            clearance(obs.obstacles(), heading, h, CLEARANCE_HALF_WIDTH)
+            clearance(obs.obstacles(), heading, h, p.clearance_cone)
         };
         let tight = SIDE_BLOCKED_FRACTION * p.avoid_distance;
         if t > self.side_until || free(self.side) < tight {

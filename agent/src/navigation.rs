@@ -18,18 +18,45 @@ pub fn steer(heading: f64, desired: f64, v_cruise: f64, gain: f64, omega_max: f6
     (v, omega)
 }
 
-/// The obstacles within `avoid_distance` that lie in the way of `desired` (less than
-/// `cone` radians off it), combined into one repulsion: the global direction toward
-/// them, and the free distance of the nearest. `None` if nothing is in the way.
+/// The directions less than a half-angle off an axis, kept with the half-angle's cosine
+/// (what a direction's projection on the axis is compared with), so that a controller
+/// takes it once, not once per tick.
+///
+/// ```
+/// use swarm_agent::navigation::Cone;
+/// let cone = Cone::new(std::f64::consts::FRAC_PI_4);
+/// assert_eq!(cone.half_angle(), std::f64::consts::FRAC_PI_4);
+/// ```
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Cone {
+    half_angle: f64,
+    min_cos: f64,
+}
+
+impl Cone {
+    /// The cone of half-angle `half_angle`, rad.
+    pub fn new(half_angle: f64) -> Self {
+        Self { half_angle, min_cos: half_angle.cos() }
+    }
+
+    /// The half-angle, rad.
+    pub fn half_angle(&self) -> f64 {
+        self.half_angle
+    }
+}
+
+/// The obstacles within `avoid_distance` that lie in the way of `desired` (inside `cone`
+/// around it), combined into one repulsion: the global direction toward them, and the
+/// free distance of the nearest. `None` if nothing is in the way.
 pub fn blocking(
     obstacles: &[ObstacleReading],
     heading: f64,
     desired: f64,
     avoid_distance: f64,
-    cone: f64,
+    cone: Cone,
 ) -> Option<(f64, f64)> {
     let (sin_d, cos_d) = (desired - heading).sin_cos();
-    let min_cos = cone.cos();
+    let min_cos = cone.min_cos;
     let (mut sx, mut sy, mut nearest) = (0.0, 0.0, f64::INFINITY);
     for o in obstacles {
         if o.distance > avoid_distance {
@@ -68,10 +95,10 @@ pub fn choose_side(toward: f64, desired: f64, margin: f64) -> f64 {
 }
 
 /// The free distance in direction `dir` (global): the nearest obstacle whose closest
-/// point lies within `half_width` of it; infinite if none does.
-pub fn clearance(obstacles: &[ObstacleReading], heading: f64, dir: f64, half_width: f64) -> f64 {
+/// point lies inside `cone` around it; infinite if none does.
+pub fn clearance(obstacles: &[ObstacleReading], heading: f64, dir: f64, cone: Cone) -> f64 {
     let (sin_d, cos_d) = (dir - heading).sin_cos();
-    let min_cos = half_width.cos();
+    let min_cos = cone.min_cos;
     obstacles
         .iter()
         .find(|o| o.direction[0] * cos_d + o.direction[1] * sin_d >= min_cos)
@@ -106,9 +133,9 @@ mod tests {
             direction: [f64::cos(bearing), f64::sin(bearing)],
         };
         let o = [at(0.2, PI), at(0.3, 0.1), at(0.9, 0.0)]; // behind, ahead, too far
-        let (dir, d) = blocking(&o, 0.0, 0.0, 0.5, FRAC_PI_2).unwrap();
+        let (dir, d) = blocking(&o, 0.0, 0.0, 0.5, Cone::new(FRAC_PI_2)).unwrap();
         assert!((dir - 0.1).abs() < 1e-12 && d == 0.3);
-        assert!(blocking(&o[..1], 0.0, 0.0, 0.5, FRAC_PI_2).is_none());
+        assert!(blocking(&o[..1], 0.0, 0.0, 0.5, Cone::new(FRAC_PI_2)).is_none());
     }
 
     #[test]
