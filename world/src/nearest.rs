@@ -220,9 +220,9 @@ mod tests {
         let hit = |j: usize, d: f64| Hit { j, d, direction: [j as f64, 0.0], slot: Some(j as u32) };
         let fit = swarm_protocol::MAX_OBSTACLES;
         for before in [fit - 1, 3] {
-            let mut found = Found::default();
-            found.hits = (0..before).map(|k| hit(100 + k, 0.3 + 0.1 * k as f64)).collect();
-            found.hits.extend([hit(40, d1), hit(20, d2)]);
+            let mut hits: Vec<Hit> = (0..before).map(|k| hit(100 + k, 0.3 + 0.1 * k as f64)).collect();
+            hits.extend([hit(40, d1), hit(20, d2)]);
+            let mut found = Found { hits, ..Found::default() };
             let mut obs = Observation::empty(0, 0);
             keep_obstacles(&mut found, radius, &mut obs);
             let kept: Vec<f64> = obs.obstacles().iter().map(|o| o.direction[0]).collect();
