@@ -41,6 +41,7 @@ fn ten_thousand_robots_run_in_process_and_keep_the_physics_invariants() {
     assert!(obs.iter().all(|o| o.radio.everyone == 1 && o.radio.count == 10_000));
     assert!(obs.iter().all(|o| o.robots().iter().all(|r| r.distance <= s.robot.r_max)));
     assert!(obs.iter().any(|o| o.robot_count > 0), "robots in the base see each other");
+    std::fs::remove_dir_all(dir).unwrap();
 }
 
 #[test]

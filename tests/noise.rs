@@ -107,4 +107,5 @@ fn the_cli_sets_the_reference_level_and_prints_the_section() {
     let o = swarm(&["run", "--transport", "inproc", "--config", bad.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("noise.odometry_v"));
+    std::fs::remove_dir_all(dir).unwrap();
 }

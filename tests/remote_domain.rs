@@ -72,6 +72,7 @@ fn a_hand_started_gateway_runs_its_domain_and_the_trial_equals_inproc() {
         let id = Domains::run_id_of(&c.run_id, d);
         assert!(leftovers(&id).is_empty(), "domain {d} left {:?}", leftovers(&id));
     }
+    std::fs::remove_dir_all(dir).unwrap();
 }
 
 #[test]
@@ -106,4 +107,5 @@ fn a_run_in_one_domain_starts_no_gateway_and_reports_none() {
     let c = read_report(&out).communication.unwrap();
     assert!(c.processes.iter().all(|p| !p.role.starts_with("gateway")), "{:?}", c.processes);
     assert_eq!(c.processes.len(), 2 + 4, "the orchestrator, the world and 4 agents: {:?}", c.processes);
+    std::fs::remove_dir_all(dir).unwrap();
 }

@@ -121,6 +121,7 @@ fn a_tiny_campaign_writes_every_table_figure_and_claim() {
     let again =
         ok(&["reproduce", "all", "--replicates", "2", "--duration", "20", "--out", s(&out), "--no-progress"]);
     assert!(again.starts_with("0 trials run, 936 already on record"), "{again}");
+    std::fs::remove_dir_all(dir).unwrap();
 }
 
 /// The paper's sum flags every healthy robot of a five-robot swarm at its first update
@@ -163,6 +164,7 @@ fn aapd_sizes_shows_the_papers_sum_failing_at_five_robots_and_the_normalised_var
     assert_eq!(checked, 3 * 4, "every variant in every algorithm and arena at N = 5");
     let report = std::fs::read_to_string(out.join("REPORT.md")).unwrap();
     assert!(report.contains("the detector across swarm sizes"), "REPORT.md explains the sum's scaling");
+    std::fs::remove_dir_all(dir).unwrap();
 }
 
 #[test]
@@ -217,6 +219,7 @@ fn a_killed_campaign_resumes_where_it_stopped_and_ends_as_an_uninterrupted_one()
     let out = Command::new(swarm_bin()).args(args(&whole)).output().unwrap();
     assert!(out.status.success());
     assert_same_outputs(&killed, &whole);
+    std::fs::remove_dir_all(dir).unwrap();
 }
 
 #[test]
@@ -257,6 +260,7 @@ fn merged_shards_equal_an_unsharded_run() {
     args.extend(["--out", s(&merged)]);
     ok(&args);
     assert_same_outputs(&merged, &whole);
+    std::fs::remove_dir_all(dir).unwrap();
 }
 
 #[test]
@@ -294,6 +298,7 @@ fn bad_campaign_input_exits_2() {
     assert_eq!(r.status.code(), Some(2));
     let r = swarm(&["merge", s(&dir.join("nothing")), "--out", s(&dir.join("m"))]);
     assert_eq!(r.status.code(), Some(2));
+    std::fs::remove_dir_all(dir).unwrap();
 }
 
 #[test]
@@ -319,4 +324,5 @@ fn a_campaign_over_ipc_gives_the_inproc_campaign() {
         ]);
     }
     assert_same_outputs(&a, &b);
+    std::fs::remove_dir_all(dir).unwrap();
 }
