@@ -20,7 +20,17 @@ else
   tar --exclude=./target --exclude=./.git -cf - . | tar -xf - -C "$copy"
 fi
 cd "$copy"
+# A passing test removes its scratch folder (tests/support.rs `scratch`): any left in the
+# temp dir by this run fails it, by name.
+started="$root/target/standalone/started"
+touch "$started"
 CARGO_TARGET_DIR="$root/target/standalone/target" cargo test --release --workspace "$@"
+left=$(find "${TMPDIR:-/tmp}" -maxdepth 1 -name 'swarm-test-*' -newer "$started" | sort)
+if [ -n "$left" ]; then
+  echo "error: the tests passed but left these scratch folders (remove them at the end of the test):" >&2
+  echo "$left" >&2
+  exit 1
+fi
 # the cluster workflow on a real one-node Slurm (docs/REPRODUCE.md), with the binary just built
 if [ $# -eq 0 ]; then
   scripts/slurm-test.sh "$root/target/standalone/target/release/swarm"

@@ -157,19 +157,19 @@ fn every_file_of_a_run_is_its_users_alone_and_another_user_can_open_none() {
 /// stderr and what its /dev/shm held afterwards. `None` if a mount namespace cannot be
 /// made here.
 fn in_tiny_shm(size: &str, skip_check: bool) -> Option<(i32, String, String)> {
-    let err = scratch(&format!("trust-shm-{size}-{skip_check}")).join("err");
+    let dir = scratch(&format!("trust-shm-{size}-{skip_check}"));
+    let err = dir.join("err");
     let script = format!(
         "mount -t tmpfs -o size={size} tmpfs /dev/shm || exit 99
          {} \"$0\" run --robots 20 --duration 10 --quiet 2>\"$1\"
          echo \"rc=$?\"; find /dev/shm -mindepth 1 -not -name sw-u0",
         if skip_check { "SWARM_IPC_SKIP_PREFLIGHT=1" } else { "" }
     );
-    let o = Command::new("unshare")
-        .args(["--mount", "sh", "-c", &script])
-        .arg(swarm_bin())
-        .arg(&err)
-        .output()
-        .ok()?;
+    let o =
+        Command::new("unshare").args(["--mount", "sh", "-c", &script]).arg(swarm_bin()).arg(&err).output();
+    let text = std::fs::read_to_string(&err).unwrap_or_default();
+    std::fs::remove_dir_all(&dir).unwrap();
+    let o = o.ok()?;
     if o.status.code() != Some(0) {
         eprintln!(
             "skipped: cannot mount a tmpfs in a mount namespace: {}",
@@ -180,8 +180,6 @@ fn in_tiny_shm(size: &str, skip_check: bool) -> Option<(i32, String, String)> {
     let out = String::from_utf8_lossy(&o.stdout).into_owned();
     let mut lines = out.lines();
     let rc = lines.next()?.strip_prefix("rc=")?.parse().ok()?;
-    let text = std::fs::read_to_string(&err).unwrap_or_default();
-    let _ = std::fs::remove_dir_all(err.parent().unwrap());
     let last = text.lines().last().unwrap_or_default().to_string();
     Some((rc, last, lines.collect::<Vec<_>>().join("\n")))
 }
