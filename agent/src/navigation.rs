@@ -18,30 +18,27 @@ pub fn steer(heading: f64, desired: f64, v_cruise: f64, gain: f64, omega_max: f6
     (v, omega)
 }
 
-/// The directions less than a half-angle off an axis, kept with the half-angle's cosine
+/// The directions less than a half-angle off an axis, kept as the half-angle's cosine
 /// (what a direction's projection on the axis is compared with), so that a controller
 /// takes it once, not once per tick.
 ///
 /// ```
-/// use swarm_agent::navigation::Cone;
+/// use swarm_agent::navigation::{clearance, Cone};
+/// use swarm_protocol::message::ObstacleReading;
+/// let ahead = [ObstacleReading { distance: 0.3, direction: [1.0, 0.0] }];
 /// let cone = Cone::new(std::f64::consts::FRAC_PI_4);
-/// assert_eq!(cone.half_angle(), std::f64::consts::FRAC_PI_4);
+/// assert_eq!(clearance(&ahead, 0.0, 0.0, cone), 0.3);
+/// assert_eq!(clearance(&ahead, 0.0, std::f64::consts::FRAC_PI_2, cone), f64::INFINITY);
 /// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Cone {
-    half_angle: f64,
     min_cos: f64,
 }
 
 impl Cone {
     /// The cone of half-angle `half_angle`, rad.
     pub fn new(half_angle: f64) -> Self {
-        Self { half_angle, min_cos: half_angle.cos() }
-    }
-
-    /// The half-angle, rad.
-    pub fn half_angle(&self) -> f64 {
-        self.half_angle
+        Self { min_cos: half_angle.cos() }
     }
 }
 

@@ -164,22 +164,10 @@ pub(crate) fn sort_hits(found: &mut Found) {
     keys.clear();
     keys.extend(hits.iter().enumerate().map(|(at, h)| (h.d.to_bits() & !low) | at as u64));
     keys.sort_unstable();
-    let tie = |a: u64, b: u64| (a ^ b) <= low;
-    // No key has every bit set (a distance's sign bit is clear): the first ties nothing.
-    let mut last = u64::MAX;
-    let sorted = &mut found.sorted;
-    sorted.clear();
-    let mut tied = false;
-    sorted.extend(keys.iter().map(|&k| {
-        tied |= tie(last, k);
-        last = k;
-        hits[(k & low) as usize]
-    }));
-    if tied {
-        sort_ties(keys, tie, |k| key(hits[(k & low) as usize].d, hits[(k & low) as usize].j));
-        sorted.clear();
-        sorted.extend(keys.iter().map(|&k| hits[(k & low) as usize]));
-    }
+    let exact = |k: u64| key(hits[(k & low) as usize].d, hits[(k & low) as usize].j);
+    sort_ties(keys, |a, b| (a ^ b) <= low, exact);
+    found.sorted.clear();
+    found.sorted.extend(keys.iter().map(|&k| hits[(k & low) as usize]));
     std::mem::swap(&mut found.hits, &mut found.sorted);
 }
 
