@@ -104,8 +104,8 @@ pub fn resolve_move(
 /// `discs.grid` was built, the move meets nothing and [`resolve_move`] returns `to`
 /// exactly (its first round pushes nothing): so the moves that meet nothing can be
 /// found over threads before the others are resolved one at a time. Looks `look` m
-/// beyond the move's reach (the margin is at most that); `discs.drift` must be 0 and
-/// `near` is scratch.
+/// beyond the move's reach (the margin is at most that); `discs.drift` must be 0 (the
+/// grid's positions are then the centres).
 pub fn free_margin(
     arena: &Arena,
     discs: &Discs<'_>,
@@ -113,22 +113,25 @@ pub fn free_margin(
     radius: f64,
     (from, to): (Point2<f64>, Point2<f64>),
     look: f64,
-    near: &mut Vec<u32>,
 ) -> Option<f64> {
     // The first round of `resolve_move`, with the same expressions.
     let reach = (to - from).norm() + 2.0 * radius;
     if (0..arena.walls.len()).any(|i| arena.closest_wall_point(i, &to).1 < radius) {
         return None;
     }
-    discs.near(from, reach + look, near);
+    debug_assert_eq!(discs.drift, 0.0, "the grid's positions are the centres");
     let mut margin = look;
-    for &j in near.iter().filter(|&&j| j as usize != me) {
-        let p = &discs.centres[j as usize];
-        let apart = (p.x - from.x).abs().max((p.y - from.y).abs());
-        if apart <= reach {
-            return None;
+    for (items, centres) in discs.grid.rows(from, reach + look) {
+        for (&j, p) in items.iter().zip(centres) {
+            if j as usize == me {
+                continue;
+            }
+            let apart = (p.x - from.x).abs().max((p.y - from.y).abs());
+            if apart <= reach {
+                return None;
+            }
+            margin = margin.min(apart - reach);
         }
-        margin = margin.min(apart - reach);
     }
     Some(margin - TOLERANCE)
 }
@@ -228,7 +231,7 @@ mod tests {
             let margins: Vec<Option<f64>> = (0..centres.len())
                 .map(|me| {
                     let mv = (centres[me], centres[me] + step[me].coords);
-                    free_margin(arena, &still, me, R, mv, 2.0 * R, &mut near).filter(|_| shortcut)
+                    free_margin(arena, &still, me, R, mv, 2.0 * R).filter(|_| shortcut)
                 })
                 .collect();
             let mut drift = 0.0f64;

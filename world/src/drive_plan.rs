@@ -130,21 +130,20 @@ pub(crate) fn free_margins(
     radius: f64,
     margins: &mut Vec<Option<f64>>,
 ) {
-    let margin = |slot: usize, near: &mut Vec<u32>| {
+    let margin = |slot: usize| {
         let m = moves[slot]?;
         let b = slot_body[slot];
-        free_margin(arena, discs, b, radius, (bodies[b].pos, m.target), 2.0 * radius, near)
+        free_margin(arena, discs, b, radius, (bodies[b].pos, m.target), 2.0 * radius)
     };
     let n = moves.len();
     margins.clear();
     margins.resize(n, None);
     let Some(len) = crate::parallel::chunk_len(n) else {
-        let mut near = Vec::new();
-        return margins.iter_mut().enumerate().for_each(|(slot, out)| *out = margin(slot, &mut near));
+        return margins.iter_mut().enumerate().for_each(|(slot, out)| *out = margin(slot));
     };
-    margins.par_chunks_mut(len).enumerate().for_each_init(Vec::new, |near, (k, piece)| {
+    margins.par_chunks_mut(len).enumerate().for_each(|(k, piece)| {
         for (i, out) in piece.iter_mut().enumerate() {
-            *out = margin(k * len + i, near);
+            *out = margin(k * len + i);
         }
     });
 }

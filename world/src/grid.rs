@@ -43,6 +43,9 @@ pub struct Grid {
     /// Cell `c` holds `items[starts[c]..starts[c + 1]]`.
     starts: Vec<u32>,
     items: Vec<u32>,
+    /// The position of each of `items`, beside it: a query's callers read the candidates'
+    /// positions in order instead of gathering them from all over their own arrays.
+    points: Vec<Point2<f64>>,
     // Scratch of `rebuild`, kept to avoid allocating every tick.
     staged: Vec<(u32, Point2<f64>)>,
     cell_of: Vec<u32>,
@@ -84,11 +87,14 @@ impl Grid {
         // Counting sort, stable: each cell keeps the given (ascending) order.
         self.items.clear();
         self.items.resize(self.staged.len(), 0);
+        self.points.clear();
+        self.points.resize(self.staged.len(), Point2::origin());
         self.cursor.clear();
         self.cursor.extend_from_slice(&self.starts[..cells]);
-        for (k, &(i, _)) in self.staged.iter().enumerate() {
+        for (k, &(i, p)) in self.staged.iter().enumerate() {
             let c = self.cell_of[k] as usize;
-            self.items[self.cursor[c] as usize] = i;
+            let at = self.cursor[c] as usize;
+            (self.items[at], self.points[at]) = (i, p);
             self.cursor[c] += 1;
         }
     }
@@ -98,17 +104,41 @@ impl Grid {
     /// a cell, in no order across cells.
     pub fn near(&self, p: Point2<f64>, reach: f64, out: &mut Vec<u32>) {
         out.clear();
-        if self.items.is_empty() {
-            return;
+        for (items, _) in self.rows(p, reach) {
+            out.extend_from_slice(items);
         }
+    }
+
+    /// What [`Grid::near`] returns, as it lies in the grid: for each row of cells the
+    /// query meets, the indices of that row's run of cells and their positions (as they
+    /// were binned), alike.
+    ///
+    /// ```
+    /// use nalgebra::Point2;
+    /// use swarm_world::grid::Grid;
+    /// let points = [Point2::new(1.0, 1.0), Point2::new(9.0, 9.0), Point2::new(1.5, 0.5)];
+    /// let mut grid = Grid::default();
+    /// grid.rebuild([0.0, 0.0, 10.0, 10.0], 2.0, points.iter().copied().enumerate());
+    /// for (items, positions) in grid.rows(Point2::new(1.2, 1.0), 0.5) {
+    ///     for (&i, p) in items.iter().zip(positions) {
+    ///         assert_eq!(*p, points[i as usize]);
+    ///     }
+    /// }
+    /// ```
+    pub fn rows(&self, p: Point2<f64>, reach: f64) -> impl Iterator<Item = (&[u32], &[Point2<f64>])> {
         let r = reach + PAD;
-        let (c0, c1) = (self.col(p.x - r), self.col(p.x + r));
-        let (r0, r1) = (self.row(p.y - r), self.row(p.y + r));
-        for row in r0..=r1 {
-            let (a, b) = (self.starts[row * self.cols + c0], self.starts[row * self.cols + c1 + 1]);
+        // A grid never rebuilt has no cells: no rows (an empty range) rather than clamping.
+        let (c0, c1, r0, r1) = if self.items.is_empty() {
+            (0, 0, 1, 0)
+        } else {
+            (self.col(p.x - r), self.col(p.x + r), self.row(p.y - r), self.row(p.y + r))
+        };
+        (r0..=r1).map(move |row| {
             // A row's cells are adjacent in `items`, so the span is one slice.
-            out.extend_from_slice(&self.items[a as usize..b as usize]);
-        }
+            let (a, b) = (self.starts[row * self.cols + c0], self.starts[row * self.cols + c1 + 1]);
+            let span = a as usize..b as usize;
+            (&self.items[span.clone()], &self.points[span])
+        })
     }
 
     /// The column of `x`, clamped to the grid.
@@ -162,6 +192,10 @@ mod tests {
                 let p = Point2::new(rng.random_range(-1.0..w + 1.0), rng.random_range(-1.0..h + 1.0));
                 let reach = rng.random_range(0.0..10.0);
                 grid.near(p, reach, &mut near);
+                for (items, positions) in grid.rows(p, reach) {
+                    assert_eq!(items.len(), positions.len());
+                    assert!(items.iter().zip(positions).all(|(&i, q)| *q == points[i as usize]));
+                }
                 near.sort_unstable();
                 assert!(near.windows(2).all(|w| w[0] < w[1]), "round {round}: a point twice");
                 let found: Vec<u32> =

@@ -37,8 +37,6 @@ pub(crate) struct Scene<'a> {
 /// One piece's scratch, kept from tick to tick to avoid allocating.
 #[derive(Clone, Debug, Default)]
 pub(crate) struct Scratch {
-    /// The candidates of one grid query.
-    near: Vec<u32>,
     /// What one body's sensor found, before the nearest are kept.
     found: Found,
 }
@@ -119,7 +117,6 @@ fn observe_slot(scene: &Scene<'_>, slot: usize, obs: &mut Observation, scratch: 
     } else {
         sensing::Ranges::all(0.0)
     };
-    scene.grid.near(scene.seen[b].pos, ranges.bodies + scene.radius, &mut scratch.near);
-    let around = sensing::Around { bodies: scene.seen, near: &scratch.near, me: b };
+    let around = sensing::Around { bodies: scene.seen, grid: scene.grid, me: b };
     sensing::sense(scene.arena, &around, body.heading, scene.radius, ranges, obs, &mut scratch.found);
 }

@@ -12,6 +12,7 @@ use swarm_protocol::message::{NestReading, ObstacleReading};
 use swarm_protocol::{Observation, RobotId, NEST_COUNT};
 
 use crate::arena::Arena;
+use crate::grid::Grid;
 use crate::heading::Heading;
 use crate::nearest::{keep_obstacles, keep_robots, key, sort_hits, Found, Hit};
 
@@ -40,10 +41,9 @@ pub struct Seen {
 pub struct Around<'a> {
     /// Every body.
     pub bodies: &'a [Seen],
-    /// The indices of the bodies that may lie within the sensing reach (range + radius)
-    /// of `me` on either axis, in any order (every index will do; the world takes them
-    /// from a [`crate::grid::Grid`]).
-    pub near: &'a [u32],
+    /// The positions of `bodies`, by index, binned in cells of any size (the world's
+    /// sensing grid): the candidates come from it, in its order, with their positions.
+    pub grid: &'a Grid,
     /// The sensing body's index.
     pub me: usize,
 }
@@ -130,19 +130,19 @@ fn sense_robots(
     let reach = range + radius;
     let reach2 = reach * reach;
     // Without a branch on the distance test (most candidates fail it, unpredictably).
-    let near = around.near;
-    if found.within.len() < near.len() {
-        found.within.resize(near.len(), (0, [0.0; 3]));
-    }
     let mut n = 0;
-    for &j in near {
-        let j = j as usize;
-        let other = &around.bodies[j];
-        let dx = other.pos.x - p.x;
-        let dy = other.pos.y - p.y;
-        let d2 = dx * dx + dy * dy;
-        found.within[n] = (j, [dx, dy, d2]);
-        n += usize::from((d2 <= reach2) & (j != around.me));
+    for (items, positions) in around.grid.rows(p, reach) {
+        if found.within.len() < n + items.len() {
+            found.within.resize(n + items.len(), (0, [0.0; 3]));
+        }
+        for (&j, q) in items.iter().zip(positions) {
+            let j = j as usize;
+            let dx = q.x - p.x;
+            let dy = q.y - p.y;
+            let d2 = dx * dx + dy * dy;
+            found.within[n] = (j, [dx, dy, d2]);
+            n += usize::from((d2 <= reach2) & (j != around.me));
+        }
     }
     found.hits.clear();
     for &(j, [dx, dy, d2]) in &found.within[..n] {
@@ -206,10 +206,12 @@ mod tests {
 
     const R: f64 = 0.105;
 
-    /// Body 0 among every body, all of them candidates.
-    fn all(bodies: &[Seen]) -> Around<'_> {
-        let near: &'static [u32] = &[0, 1, 2, 3];
-        Around { bodies, near: &near[..bodies.len()], me: 0 }
+    /// Senses for body 0, heading 0, with every body a candidate (binned in one cell).
+    fn sense_all(arena: &Arena, bodies: &[Seen], ranges: Ranges, obs: &mut Observation) {
+        let mut grid = Grid::default();
+        grid.rebuild([0.0, 0.0, 0.0, 0.0], 1.0, bodies.iter().map(|b| b.pos).enumerate());
+        let around = Around { bodies, grid: &grid, me: 0 };
+        sense(arena, &around, Heading::new(0.0), R, ranges, obs, &mut Found::default());
     }
 
     #[test]
@@ -231,7 +233,7 @@ mod tests {
             Seen { pos: Point2::new(9.5, 1.0), slot: Some(3) },
         ];
         let mut obs = Observation::empty(0, 0);
-        sense(&arena, &all(&bodies), Heading::new(0.0), R, Ranges::all(4.0), &mut obs, &mut Found::default());
+        sense_all(&arena, &bodies, Ranges::all(4.0), &mut obs);
         let robots = obs.robots();
         assert_eq!(robots.len(), 1, "the hulk is no robot, robot 3 is out of range");
         assert_eq!(robots[0].id, 1);
@@ -247,32 +249,16 @@ mod tests {
         assert!((obs.nests[1].distance - 1.5).abs() < 1e-12);
         assert!((obs.nests[1].bearing() - std::f64::consts::FRAC_PI_2).abs() < 1e-12);
         // With a degraded sensor (r = 1.2 m) the hulk and the nest vanish.
-        sense(&arena, &all(&bodies), Heading::new(0.0), R, Ranges::all(1.2), &mut obs, &mut Found::default());
+        sense_all(&arena, &bodies, Ranges::all(1.2), &mut obs);
         assert_eq!(obs.nests[1].visible, 0);
         assert!(obs.obstacles().iter().all(|o| o.distance <= 1.2));
         assert_eq!(obs.obstacle_count, 1);
         // A nest range of its own (sensing.nest_min_range) shows the nest, nothing else.
-        sense(
-            &arena,
-            &all(&bodies),
-            Heading::new(0.0),
-            R,
-            Ranges { bodies: 1.2, nests: 1.5 },
-            &mut obs,
-            &mut Found::default(),
-        );
+        sense_all(&arena, &bodies, Ranges { bodies: 1.2, nests: 1.5 }, &mut obs);
         assert_eq!(obs.nests[1].visible, 1);
         assert_eq!(obs.obstacle_count, 1);
         // A failed sensor (r = 0) with nest_min_range 0.5 finds a nest 0.5 m off its edge.
-        sense(
-            &arena,
-            &all(&bodies),
-            Heading::new(0.0),
-            R,
-            Ranges { bodies: 0.0, nests: 0.5 },
-            &mut obs,
-            &mut Found::default(),
-        );
+        sense_all(&arena, &bodies, Ranges { bodies: 0.0, nests: 0.5 }, &mut obs);
         assert_eq!(obs.nests[1].visible, 0, "1.5 m off");
         assert_eq!(obs.robot_count, 0);
     }
@@ -284,7 +270,7 @@ mod tests {
         let arena = Arena::new(&s);
         let bodies = [Seen { pos: Point2::new(7.0, 5.0), slot: Some(0) }];
         let mut obs = Observation::empty(0, 0);
-        sense(&arena, &all(&bodies), Heading::new(0.0), R, Ranges::all(4.5), &mut obs, &mut Found::default());
+        sense_all(&arena, &bodies, Ranges::all(4.5), &mut obs);
         // Edges: nest 4 at 0.12, nest 2 at 2.35, nest 1 at 2.61, nest 3 at 4.02 (visible,
         // the fourth nearest), nest 0 out of range: 1, 2, 4 in the scenario's order.
         let d: Vec<f64> = obs.nests.iter().map(|n| n.distance).collect();
@@ -293,7 +279,7 @@ mod tests {
         assert!((d[1] - (1.5f64.hypot(3.0) - 1.0)).abs() < 1e-12, "{d:?}");
         assert!((d[2] - (1.0f64.hypot(0.5) - 1.0)).abs() < 1e-12, "{d:?}");
         // Out of sight of all but one: that one first, the rest empty.
-        sense(&arena, &all(&bodies), Heading::new(0.0), R, Ranges::all(0.5), &mut obs, &mut Found::default());
+        sense_all(&arena, &bodies, Ranges::all(0.5), &mut obs);
         assert_eq!(obs.nests.iter().map(|n| n.visible).collect::<Vec<_>>(), [1, 0, 0]);
     }
 
@@ -307,7 +293,7 @@ mod tests {
             Seen { pos: Point2::new(5.0, 4.0), slot: Some(1) },
         ];
         let mut obs = Observation::empty(0, 0);
-        sense(&arena, &all(&bodies), Heading::new(0.0), R, Ranges::all(4.0), &mut obs, &mut Found::default());
+        sense_all(&arena, &bodies, Ranges::all(4.0), &mut obs);
         assert_eq!(obs.robot_count, 0);
         // The corridor walls are 1 m to either side.
         assert!((obs.obstacles()[0].distance - (1.0 - R)).abs() < 1e-12);
@@ -371,7 +357,6 @@ mod tests {
     }
 
     fn grid_s_candidates_sense_what_a_scan_does(kind: ArenaKind, scale: f64, offset: f64) {
-        use crate::grid::Grid;
         use rand::{Rng, SeedableRng};
         use rand_chacha::ChaCha8Rng;
         let mut s = Scenario::default();
@@ -379,7 +364,7 @@ mod tests {
         s.arena.scale = scale;
         let arena = Arena::new(&s);
         let mut rng = ChaCha8Rng::seed_from_u64(9);
-        let (mut grid, mut near, mut found) = (Grid::default(), Vec::new(), Found::default());
+        let (mut grid, mut found) = (Grid::default(), Found::default());
         for crowd in [20u32, 300, 1500] {
             let bodies: Vec<Seen> = (0..crowd)
                 .map(|i| {
@@ -399,9 +384,8 @@ mod tests {
             grid.rebuild(area, 4.0 + R, bodies.iter().map(|b| b.pos).enumerate());
             for me in 0..bodies.len() {
                 let (range, heading) = (rng.random_range(0.0..4.0), rng.random_range(-3.0..3.0));
-                grid.near(bodies[me].pos, range + R, &mut near);
                 let mut obs = Observation::empty(0, 0);
-                let around = Around { bodies: &bodies, near: &near, me };
+                let around = Around { bodies: &bodies, grid: &grid, me };
                 sense(&arena, &around, Heading::new(heading), R, Ranges::all(range), &mut obs, &mut found);
                 let reference = scan(&arena, &bodies, me, heading, range);
                 let (got, want) = (format!("{:?}", obs.obstacles()), format!("{:?}", reference.obstacles()));
