@@ -46,6 +46,11 @@ pub struct Arena {
 /// Thickness of the boxes that stand for the outer walls, m (any positive value works).
 const OUTER_WALL_THICKNESS: f64 = 1.0;
 
+/// How much more than a reach a wall's gap along one axis must be for
+/// [`Arena::wall_beyond`] to rule the wall out, m: far above the rounding of a distance
+/// (ulps of coordinates below 10^6 m), far below anything a robot senses or meets.
+pub const WALL_SLACK: f64 = 1e-6;
+
 impl Arena {
     /// Builds the arena the scenario describes.
     pub fn new(scenario: &Scenario) -> Self {
@@ -94,6 +99,27 @@ impl Arena {
         self.base.distance(p.x, p.y)
     }
 
+    /// True if wall box `i` is certainly farther than `reach` from `p`, so that
+    /// [`Arena::closest_wall_point`] would give a distance above `reach`: its gap along one
+    /// axis exceeds `reach` by more than a rounding ([`WALL_SLACK`]). A few comparisons,
+    /// where the closest point costs a projection and a square root; callers skip the
+    /// walls it rules out and test the others exactly, so the result is the same.
+    ///
+    /// ```
+    /// use nalgebra::Point2;
+    /// use swarm_protocol::Scenario;
+    /// use swarm_world::arena::Arena;
+    /// let arena = Arena::new(&Scenario::default()); // 10 m x 10 m, walls 0 and 2 at x, y = 0
+    /// let p = Point2::new(3.0, 5.0);
+    /// assert!(arena.wall_beyond(0, &p, 2.9) && !arena.wall_beyond(0, &p, 3.0));
+    /// assert!(arena.closest_wall_point(0, &p).1 > 2.9);
+    /// ```
+    pub fn wall_beyond(&self, i: usize, p: &Point2<f64>, reach: f64) -> bool {
+        let w = &self.walls[i];
+        let gap = (w.mins.x - p.x).max(p.x - w.maxs.x).max(w.mins.y - p.y).max(p.y - w.maxs.y);
+        gap > reach + WALL_SLACK
+    }
+
     /// The closest point of wall box `i` to `p`, and its distance (0 if inside).
     pub fn closest_wall_point(&self, i: usize, p: &Point2<f64>) -> (Point2<f64>, f64) {
         let proj = self.walls[i].project_local_point(p, true);
@@ -114,7 +140,8 @@ impl Arena {
 
     /// True if a disc of `radius` at `p` overlaps no wall (touching is allowed).
     pub fn disc_is_clear(&self, p: &Point2<f64>, radius: f64) -> bool {
-        (0..self.walls.len()).all(|i| self.closest_wall_point(i, p).1 >= radius - 1e-9)
+        (0..self.walls.len())
+            .all(|i| self.wall_beyond(i, p, radius) || self.closest_wall_point(i, p).1 >= radius - 1e-9)
     }
 }
 
@@ -176,5 +203,38 @@ mod tests {
         assert_eq!(a.base_distance(&Point2::new(10.0, 1.0)), 6.0);
         s.trial.arena = ArenaKind::Constrained;
         assert_eq!(Arena::new(&s).walls.len(), 9, "the preset's blocks, then the walls");
+    }
+
+    /// A wall ruled out by `wall_beyond` is always farther than the reach by the closest
+    /// point's distance, at gaps just past the reach (up to a thousand times the slack
+    /// either side), at any scale and on either side of every box.
+    #[test]
+    fn a_wall_ruled_out_is_never_within_reach() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+        let (mut ruled_out, mut near_misses) = (0, 0);
+        for (kind, scale) in [(ArenaKind::Open, 1.0), (ArenaKind::Constrained, 1.0), (ArenaKind::Open, 300.0)]
+        {
+            let mut s = scenario(kind);
+            s.arena.scale = scale;
+            let a = Arena::new(&s);
+            for _ in 0..20_000 {
+                let p = Point2::new(
+                    rng.random_range(-2.0..a.width + 2.0),
+                    rng.random_range(-2.0..a.height + 2.0),
+                );
+                for i in 0..a.walls.len() {
+                    let d = a.closest_wall_point(i, &p).1;
+                    // reaches about the wall's distance, where a rounding could matter
+                    let reach = (d + rng.random_range(-1e3..1e3) * WALL_SLACK).max(0.0);
+                    if a.wall_beyond(i, &p, reach) {
+                        ruled_out += 1;
+                        assert!(d > reach, "wall {i} at {d} from {p:?}, reach {reach}");
+                        near_misses += usize::from(d - reach < 2.0 * WALL_SLACK);
+                    }
+                }
+            }
+        }
+        assert!(ruled_out > 10_000 && near_misses > 10, "{ruled_out} ruled out, {near_misses} near");
     }
 }

@@ -64,6 +64,9 @@ pub fn resolve_move(
     for _ in 0..PUSH_ROUNDS {
         let mut pushed = false;
         for i in 0..arena.walls.len() {
+            if arena.wall_beyond(i, &q, radius) {
+                continue;
+            }
             let (closest, d) = arena.closest_wall_point(i, &q);
             if d < radius {
                 if d <= 1e-12 {
@@ -116,7 +119,9 @@ pub fn free_margin(
 ) -> Option<f64> {
     // The first round of `resolve_move`, with the same expressions.
     let reach = (to - from).norm() + 2.0 * radius;
-    if (0..arena.walls.len()).any(|i| arena.closest_wall_point(i, &to).1 < radius) {
+    if (0..arena.walls.len())
+        .any(|i| !arena.wall_beyond(i, &to, radius) && arena.closest_wall_point(i, &to).1 < radius)
+    {
         return None;
     }
     debug_assert_eq!(discs.drift, 0.0, "the grid's positions are the centres");

@@ -105,7 +105,7 @@ impl Frame {
 fn sense_walls(arena: &Arena, frame: &Frame, radius: f64, range: f64, found: &mut Found) {
     let p = frame.p;
     found.walls.clear();
-    for i in 0..arena.walls.len() {
+    for i in (0..arena.walls.len()).filter(|&i| !arena.wall_beyond(i, &p, range)) {
         let (closest, d) = arena.closest_wall_point(i, &p);
         if d <= range {
             let distance = (d - radius).max(0.0);
