@@ -35,7 +35,9 @@ pub struct Agent {
     min_free: u32,
     params: ForagingParams,
     forager: Forager,
-    detector: Option<Aapd>,
+    /// Boxed: ten kilobytes that an agent without a detector would carry inline, and
+    /// that would spread the swarm's agents over three pages each.
+    detector: Option<Box<Aapd>>,
     rng: ChaCha8Rng,
     /// Rewritten in place every tick: a fresh one would zero 1 kB only to be copied out.
     beacon: Beacon,
@@ -50,7 +52,7 @@ impl Agent {
     pub fn new(id: RobotId, scenario: &Scenario, seed: u64) -> Self {
         let detector = (scenario.detector.kind == DetectorKind::Aapd).then(|| {
             let learned = LearnedY::resolve(&scenario.detector.learned_y).expect("learned repertoires load");
-            Aapd::new(id, scenario, learned)
+            Box::new(Aapd::new(id, scenario, learned))
         });
         let params = ForagingParams::from_scenario(scenario);
         Self {
@@ -75,7 +77,7 @@ impl Agent {
 
     /// The behavioural window this agent last published (`W_0`), if it runs AAPD.
     pub fn window(&self) -> Option<&BehaviouralWindow> {
-        self.detector.as_ref().map(Aapd::window)
+        self.detector.as_deref().map(Aapd::window)
     }
 
     /// The beacon of the last tick stepped, to be sent to every other agent (before the
@@ -86,7 +88,7 @@ impl Agent {
 
     /// The AAPD detector, if on.
     pub fn detector(&self) -> Option<&Aapd> {
-        self.detector.as_ref()
+        self.detector.as_deref()
     }
 
     /// One tick: `obs` is this robot's observation of tick `t`; `beacons` and `windows`
