@@ -7,7 +7,7 @@ use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 use swarm_protocol::message::obs_flags;
 use swarm_protocol::scenario::NoiseConfig;
-use swarm_protocol::{Observation, RobotId};
+use swarm_protocol::{Observation, Radio, RobotId};
 
 use crate::arena::Arena;
 use crate::body::{Body, BodyState};
@@ -24,6 +24,11 @@ pub(crate) struct Scene<'a> {
     pub(crate) slot_body: &'a [usize],
     /// Every body as the sensor sees it, binned in `grid`.
     pub(crate) seen: &'a [Seen],
+    /// Each slot's `RESET` flag.
+    pub(crate) resets: &'a [bool],
+    /// Every slot's radio, if they are all the same (global exchange); otherwise the
+    /// radios are marked after the observations ([`crate::radio::mark_heard`]).
+    pub(crate) radio: Option<Radio>,
     pub(crate) grid: &'a Grid,
     pub(crate) tick: u64,
     pub(crate) radius: f64,
@@ -41,8 +46,7 @@ pub(crate) struct Scratch {
     found: Found,
 }
 
-/// Fills `observations` (every slot's, in slot order; a slot's `RESET` flag already set
-/// or cleared) from `scene`, in pieces over the current pool's threads when the swarm is
+/// Fills `observations` (every slot's, in slot order) from `scene`, in pieces over the current pool's threads when the swarm is
 /// large. `scratch` grows to one per piece.
 pub(crate) fn observe_all(
     scene: &Scene<'_>,
@@ -91,7 +95,7 @@ fn observe_slot(scene: &Scene<'_>, slot: usize, obs: &mut Observation, scratch: 
     let body = &scene.bodies[b];
     obs.tick = scene.tick;
     obs.robot = slot as RobotId;
-    let mut flags = obs.flags & obs_flags::RESET;
+    let mut flags = if scene.resets[slot] { obs_flags::RESET } else { 0 };
     if body.maintenance {
         flags |= obs_flags::MAINTENANCE;
     }
@@ -111,6 +115,9 @@ fn observe_slot(scene: &Scene<'_>, slot: usize, obs: &mut Observation, scratch: 
     obs.pose = [body.pos.x, body.pos.y, body.heading.theta];
     obs.odometry = body.odometry;
     obs.power = body.power;
+    if let Some(radio) = scene.radio {
+        obs.radio = radio;
+    }
     let ranges = if body.solid() {
         let r = sensing_range(scene.r_max, body.coefficients.get(SENSOR));
         sensing::Ranges { bodies: r, nests: r.max(scene.nest_min_range) }

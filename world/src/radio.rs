@@ -46,11 +46,7 @@ pub fn mark_heard(
     let n = observations.len();
     match exchange {
         Exchange::Global => {
-            let mut all = Radio { everyone: 1, ..Radio::default() };
-            for j in 0..(n as u32).min(Radio::CAPACITY) {
-                all.insert(j);
-            }
-            all.count = n as u32;
+            let all = everyone(n);
             for obs in &mut observations[..n] {
                 obs.radio = all;
             }
@@ -81,6 +77,23 @@ pub fn mark_heard(
             }
         }
     }
+}
+
+/// The radio of every slot of a swarm of `n` under `Global` exchange (the same for all):
+/// `everyone` set, `count` the swarm's size, a bit for each of the first
+/// [`Radio::CAPACITY`] slots.
+///
+/// ```
+/// let r = swarm_world::radio::everyone(3);
+/// assert!(r.everyone == 1 && r.count == 3 && r.hears(2) && !r.hears(3));
+/// ```
+pub fn everyone(n: usize) -> Radio {
+    let mut all = Radio { everyone: 1, ..Radio::default() };
+    for j in 0..(n as u32).min(Radio::CAPACITY) {
+        all.insert(j);
+    }
+    all.count = n as u32;
+    all
 }
 
 #[cfg(test)]

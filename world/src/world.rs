@@ -1,9 +1,8 @@
 //! The world state machine: `step(commands of t) -> observations of t + 1`.
 
 use nalgebra::Point2;
-use swarm_protocol::message::obs_flags;
 use swarm_protocol::scenario::{Algorithm, Battery, MotorLoad};
-use swarm_protocol::{Action, Command, ControllerMode, Observation, RobotId, Scenario};
+use swarm_protocol::{Action, Command, ControllerMode, Exchange, Observation, RobotId, Scenario};
 
 use crate::arena::Arena;
 use crate::body::{Body, BodyState};
@@ -64,6 +63,8 @@ pub struct World {
     commands: Vec<Option<Command>>,
     positions: Vec<Point2<f64>>,
     seen: Vec<Seen>,
+    /// Each slot's `RESET` flag of this tick's observation, taken from its body.
+    resets: Vec<bool>,
     /// Every body's centre binned, rebuilt before the moves and before sensing.
     grid: Grid,
     /// The candidates of one grid query (moves).
@@ -123,6 +124,7 @@ impl World {
             commands: vec![None; n as usize],
             positions: Vec::with_capacity(n as usize),
             seen: Vec::with_capacity(n as usize),
+            resets: Vec::with_capacity(n as usize),
             grid: Grid::default(),
             near: Vec::new(),
             moves: Vec::with_capacity(n as usize),
@@ -359,15 +361,19 @@ impl World {
         // Cells half the longest sensing reach: a query's 5 x 5 cells or fewer hold about
         // two thirds of the candidates of 3 x 3 cells as wide as the reach.
         bin(&mut self.grid, &self.arena, (self.r_max + self.radius) / 2.0, self.seen.iter().map(|s| s.pos));
-        for (slot, obs) in self.observations.iter_mut().enumerate() {
-            let reset = std::mem::take(&mut self.bodies[self.slot_body[slot]].reset);
-            obs.flags = if reset { obs_flags::RESET } else { 0 };
-        }
+        // Gathered here, not written into the observations: a swarm's observations are
+        // then met once per tick, by the pass that fills them, not by a pass of their own.
+        let bodies = &mut self.bodies;
+        self.resets.clear();
+        self.resets.extend(self.slot_body.iter().map(|&b| std::mem::take(&mut bodies[b].reset)));
+        let c = &self.scenario.communication;
         let scene = Scene {
             arena: &self.arena,
             bodies: &self.bodies,
             slot_body: &self.slot_body,
             seen: &self.seen,
+            resets: &self.resets,
+            radio: (c.exchange == Exchange::Global).then(|| radio::everyone(self.observations.len())),
             grid: &self.grid,
             tick: self.tick,
             radius: self.radius,
@@ -380,8 +386,9 @@ impl World {
         let (bodies, slot_body) = (&self.bodies, &self.slot_body);
         let position =
             |slot: usize| Some(bodies[slot_body[slot]].pos).filter(|_| bodies[slot_body[slot]].solid());
-        let c = &self.scenario.communication;
-        radio::mark_heard(c.exchange, c.range_m, position, &mut self.observations, &mut self.medium);
+        if c.exchange == Exchange::Local {
+            radio::mark_heard(c.exchange, c.range_m, position, &mut self.observations, &mut self.medium);
+        }
     }
 
     /// Number of coefficient levels (`1 / step`).
