@@ -46,8 +46,8 @@ pub(crate) struct Scratch {
     found: Found,
 }
 
-/// Fills `observations` (every slot's, in slot order) from `scene`, in pieces over the current pool's threads when the swarm is
-/// large. `scratch` grows to one per piece.
+/// Fills `observations` (every slot's, in slot order) from `scene`, in pieces over the
+/// current pool's threads when the swarm is large. `scratch` grows to one per piece.
 pub(crate) fn observe_all(
     scene: &Scene<'_>,
     observations: &mut [Observation],
