@@ -26,8 +26,9 @@ pub(crate) struct Scene<'a> {
     pub(crate) seen: &'a [Seen],
     /// Each slot's `RESET` flag.
     pub(crate) resets: &'a [bool],
-    /// Every slot's radio, if they are all the same (global exchange); otherwise the
-    /// radios are marked after the observations ([`crate::radio::mark_heard`]).
+    /// Every slot's radio, if they all have the same one ([`crate::radio::common`]);
+    /// otherwise the radios are marked after the observations
+    /// ([`crate::radio::mark_heard`]).
     pub(crate) radio: Option<Radio>,
     pub(crate) grid: &'a Grid,
     pub(crate) tick: u64,

@@ -44,14 +44,13 @@ pub fn mark_heard(
     medium: &mut Medium,
 ) {
     let n = observations.len();
-    match exchange {
-        Exchange::Global => {
-            let all = everyone(n);
+    match common(exchange, n) {
+        Some(all) => {
             for obs in &mut observations[..n] {
                 obs.radio = all;
             }
         }
-        Exchange::Local => {
+        None => {
             for obs in observations.iter_mut() {
                 obs.radio = Radio::default();
             }
@@ -79,21 +78,26 @@ pub fn mark_heard(
     }
 }
 
-/// The radio of every slot of a swarm of `n` under `Global` exchange (the same for all):
-/// `everyone` set, `count` the swarm's size, a bit for each of the first
-/// [`Radio::CAPACITY`] slots.
+/// The radio every slot of a swarm of `n` has alike, if `exchange` gives them all the
+/// same one: under `Global`, `everyone` set, `count` the swarm's size, a bit for each of
+/// the first [`Radio::CAPACITY`] slots. `None` under `Local`, where each slot hears its
+/// own neighbours ([`mark_heard`]).
 ///
 /// ```
-/// let r = swarm_world::radio::everyone(3);
+/// use swarm_protocol::Exchange;
+/// let r = swarm_world::radio::common(Exchange::Global, 3).unwrap();
 /// assert!(r.everyone == 1 && r.count == 3 && r.hears(2) && !r.hears(3));
+/// assert!(swarm_world::radio::common(Exchange::Local, 3).is_none());
 /// ```
-pub fn everyone(n: usize) -> Radio {
-    let mut all = Radio { everyone: 1, ..Radio::default() };
-    for j in 0..(n as u32).min(Radio::CAPACITY) {
-        all.insert(j);
-    }
-    all.count = n as u32;
-    all
+pub fn common(exchange: Exchange, n: usize) -> Option<Radio> {
+    (exchange == Exchange::Global).then(|| {
+        let mut all = Radio { everyone: 1, ..Radio::default() };
+        for j in 0..(n as u32).min(Radio::CAPACITY) {
+            all.insert(j);
+        }
+        all.count = n as u32;
+        all
+    })
 }
 
 #[cfg(test)]

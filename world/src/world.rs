@@ -2,7 +2,7 @@
 
 use nalgebra::Point2;
 use swarm_protocol::scenario::{Algorithm, Battery, MotorLoad};
-use swarm_protocol::{Action, Command, ControllerMode, Exchange, Observation, RobotId, Scenario};
+use swarm_protocol::{Action, Command, ControllerMode, Observation, RobotId, Scenario};
 
 use crate::arena::Arena;
 use crate::body::{Body, BodyState};
@@ -367,13 +367,14 @@ impl World {
         self.resets.clear();
         self.resets.extend(self.slot_body.iter().map(|&b| std::mem::take(&mut bodies[b].reset)));
         let c = &self.scenario.communication;
+        let common = radio::common(c.exchange, self.observations.len());
         let scene = Scene {
             arena: &self.arena,
             bodies: &self.bodies,
             slot_body: &self.slot_body,
             seen: &self.seen,
             resets: &self.resets,
-            radio: (c.exchange == Exchange::Global).then(|| radio::everyone(self.observations.len())),
+            radio: common,
             grid: &self.grid,
             tick: self.tick,
             radius: self.radius,
@@ -386,7 +387,7 @@ impl World {
         let (bodies, slot_body) = (&self.bodies, &self.slot_body);
         let position =
             |slot: usize| Some(bodies[slot_body[slot]].pos).filter(|_| bodies[slot_body[slot]].solid());
-        if c.exchange == Exchange::Local {
+        if common.is_none() {
             radio::mark_heard(c.exchange, c.range_m, position, &mut self.observations, &mut self.medium);
         }
     }
