@@ -67,22 +67,34 @@ pub struct Found {
     pub(crate) walls: Vec<(ObstacleReading, (u64, usize))>,
     /// The candidates within reach: index and offset.
     pub(crate) within: Vec<(usize, [f64; 3])>,
-    /// The bodies within reach and in line of sight, in the order found; by (centre
-    /// distance, index) once [`sort_hits`] has run.
+    /// The bodies within reach and in line of sight, in the order found.
     pub(crate) hits: Vec<Hit>,
-    /// The hits put in order by [`sort_hits`], which then trades it for `hits`.
-    sorted: Vec<Hit>,
-    /// The sort keys of the hits.
-    keys: Vec<u64>,
+    /// The hits by (centre distance, index) once [`sort_hits`] has run, each as its
+    /// distance's bits with the lowest ones (`low`) replaced by its position in `hits`.
+    order: Vec<u64>,
+    /// The bits of a key in `order` that hold the position.
+    low: u64,
     /// The hits nearest as obstacles: surface distance and position in `hits`, by
     /// (surface distance, index).
     obstacles: Vec<(f64, u32)>,
 }
 
+impl Found {
+    /// The hit of a key in `order`.
+    fn hit(&self, key: u64) -> &Hit {
+        &self.hits[(key & self.low) as usize]
+    }
+
+    /// The hits by (centre distance, index). [`sort_hits`] must have run.
+    fn nearest(&self) -> impl Iterator<Item = &Hit> + '_ {
+        self.order.iter().map(|&k| self.hit(k))
+    }
+}
+
 /// The nearest robots of the hits (live, centre within `range`), nearest first, ties by
-/// index. The hits must be in order ([`sort_hits`]).
+/// index. [`sort_hits`] must have run.
 pub(crate) fn keep_robots(found: &Found, range: f64, obs: &mut Observation) {
-    let robots = found.hits.iter().filter_map(|h| {
+    let robots = found.nearest().filter_map(|h| {
         let id = h.slot.filter(|_| h.d <= range)?;
         Some(RobotReading { id, _pad: 0, distance: h.d, direction: h.direction })
     });
@@ -95,23 +107,23 @@ pub(crate) fn keep_robots(found: &Found, range: f64, obs: &mut Observation) {
 }
 
 /// The nearest obstacles of the walls and the hits (surface distance), ties walls first
-/// by index, then bodies by index. The hits must be in order ([`sort_hits`]).
+/// by index, then bodies by index. [`sort_hits`] must have run.
 pub(crate) fn keep_obstacles(found: &mut Found, radius: f64, obs: &mut Observation) {
     let fit = obs.obstacles.len();
-    let hits = &found.hits;
     let surface = |h: &Hit| (h.d - 2.0 * radius).max(0.0);
     if found.walls.is_empty() {
         // Most often: no wall in range, and no two of the nearest as near as each other
         // (which would have to be in index order): the nearest hits are the obstacles.
-        let kept = hits.len().min(fit);
+        let kept = found.order.len().min(fit);
         let (mut last, mut tied) = (-1.0, false);
-        for (slot, hit) in obs.obstacles[..kept].iter_mut().zip(hits) {
+        for (slot, hit) in obs.obstacles[..kept].iter_mut().zip(found.nearest()) {
             let distance = surface(hit);
             tied |= distance == last;
             last = distance;
             *slot = ObstacleReading { distance, direction: hit.direction };
         }
-        if !tied && hits.get(kept).is_none_or(|next| surface(next) != last) {
+        let next = found.order.get(kept).map(|&k| found.hit(k));
+        if !tied && next.is_none_or(|next| surface(next) != last) {
             obs.obstacle_count = kept as u32;
             return;
         }
@@ -119,14 +131,15 @@ pub(crate) fn keep_obstacles(found: &mut Found, radius: f64, obs: &mut Observati
     // The surface distance never decreases along the centre distance; equal ones (a
     // rounding, or contacts clamped to 0) are put in index order by `sort_ties`.
     // Only the first that fit can be kept, with those as near as the last of them.
+    let (hits, order, low) = (&found.hits, &found.order, found.low);
     let obstacles = &mut found.obstacles;
     obstacles.clear();
-    for (at, hit) in hits.iter().enumerate() {
-        let distance = surface(hit);
+    for &k in order {
+        let distance = surface(&hits[(k & low) as usize]);
         if obstacles.len() >= fit && distance != obstacles[fit - 1].0 {
             break;
         }
-        obstacles.push((distance, at as u32));
+        obstacles.push((distance, (k & low) as u32));
     }
     sort_ties(obstacles, |a, b| a.0 == b.0, |(distance, at)| (distance, hits[at as usize].j));
     let (walls, mut w, mut b) = (&found.walls, 0, 0);
@@ -152,23 +165,21 @@ pub(crate) fn keep_obstacles(found: &mut Found, radius: f64, obs: &mut Observati
     obs.obstacle_count = n as u32;
 }
 
-/// Puts `found.hits` in order by (centre distance, index).
+/// Puts `found.hits` in order by (centre distance, index), in `found.order`.
 ///
 /// Sorts one word per hit: the distance's bits with the lowest few replaced by the
 /// position (cutting low bits keeps the order of distances but for ties). Only the runs of
-/// hits whose cut distances tie are then put in exact order, by insertion.
+/// hits whose cut distances tie are then put in exact order, by insertion. The hits
+/// themselves stay where they were found: the words say where each is.
 pub(crate) fn sort_hits(found: &mut Found) {
-    let (hits, keys) = (&found.hits, &mut found.keys);
-    let bits = usize::BITS - hits.len().leading_zeros();
-    let low = (1u64 << bits) - 1;
-    keys.clear();
-    keys.extend(hits.iter().enumerate().map(|(at, h)| (h.d.to_bits() & !low) | at as u64));
-    keys.sort_unstable();
+    let (hits, order) = (&found.hits, &mut found.order);
+    let low = (1u64 << (usize::BITS - hits.len().leading_zeros())) - 1;
+    found.low = low;
+    order.clear();
+    order.extend(hits.iter().enumerate().map(|(at, h)| (h.d.to_bits() & !low) | at as u64));
+    order.sort_unstable();
     let exact = |k: u64| key(hits[(k & low) as usize].d, hits[(k & low) as usize].j);
-    sort_ties(keys, |a, b| (a ^ b) <= low, exact);
-    found.sorted.clear();
-    found.sorted.extend(keys.iter().map(|&k| hits[(k & low) as usize]));
-    std::mem::swap(&mut found.hits, &mut found.sorted);
+    sort_ties(order, |a, b| (a ^ b) <= low, exact);
 }
 
 #[cfg(test)]
@@ -211,6 +222,7 @@ mod tests {
             let mut hits: Vec<Hit> = (0..before).map(|k| hit(100 + k, 0.3 + 0.1 * k as f64)).collect();
             hits.extend([hit(40, d1), hit(20, d2)]);
             let mut found = Found { hits, ..Found::default() };
+            sort_hits(&mut found);
             let mut obs = Observation::empty(0, 0);
             keep_obstacles(&mut found, radius, &mut obs);
             let kept: Vec<f64> = obs.obstacles().iter().map(|o| o.direction[0]).collect();
@@ -247,7 +259,7 @@ mod tests {
             want.sort_unstable();
             found.hits = hits;
             sort_hits(&mut found);
-            let got: Vec<(u64, usize)> = found.hits.iter().map(|h| (h.d.to_bits(), h.j)).collect();
+            let got: Vec<(u64, usize)> = found.nearest().map(|h| (h.d.to_bits(), h.j)).collect();
             assert_eq!(got, want, "{n} hits");
         }
     }
