@@ -129,7 +129,8 @@ fn sense_robots(
     let p = frame.p;
     let reach = range + radius;
     let reach2 = reach * reach;
-    // Without a branch on the distance test (most candidates fail it, unpredictably).
+    // Without a branch on the distance test (most candidates fail it, unpredictably);
+    // the sensing body itself passes it, and is left out below.
     let mut n = 0;
     for (items, positions) in around.grid.rows(p, reach) {
         if found.within.len() < n + items.len() {
@@ -141,13 +142,13 @@ fn sense_robots(
             let dy = q.y - p.y;
             let d2 = dx * dx + dy * dy;
             found.within[n] = (j, [dx, dy, d2]);
-            n += usize::from((d2 <= reach2) & (j != around.me));
+            n += usize::from(d2 <= reach2);
         }
     }
     found.hits.clear();
     for &(j, [dx, dy, d2]) in &found.within[..n] {
         let other = &around.bodies[j];
-        if !arena.line_of_sight(&p, &other.pos) {
+        if j == around.me || !arena.line_of_sight(&p, &other.pos) {
             continue;
         }
         let d = d2.sqrt();
