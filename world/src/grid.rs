@@ -156,7 +156,9 @@ impl Grid {
 /// coordinates maps to a range of cells.
 fn clamp_cell(t: f64, n: usize) -> usize {
     if t >= 1.0 {
-        (t as usize).min(n - 1)
+        // At least 1, so the signed cast (saturating at `i64::MAX`) is the unsigned one
+        // in fewer instructions.
+        (t as i64 as usize).min(n - 1)
     } else {
         0
     }

@@ -21,7 +21,7 @@ pub(crate) struct Hit {
 }
 
 /// A sort key of a distance and a rank: the distance first (never NaN nor negative, nor
-/// -0: a square root, or clamped with `max(0.0)`, so its bits order as its value does),
+/// -0: a square root, or clamped to 0, so its bits order as its value does),
 /// ties by rank (the order a scan meets the readings: walls by index, then bodies by
 /// index).
 pub(crate) fn key(distance: f64, rank: usize) -> (u64, usize) {
@@ -110,7 +110,16 @@ pub(crate) fn keep_robots(found: &Found, range: f64, obs: &mut Observation) {
 /// by index, then bodies by index. [`sort_hits`] must have run.
 pub(crate) fn keep_obstacles(found: &mut Found, radius: f64, obs: &mut Observation) {
     let fit = obs.obstacles.len();
-    let surface = |h: &Hit| (h.d - 2.0 * radius).max(0.0);
+    // Not `max(0.0)`: its NaN case costs instructions on every hit, and a centre
+    // distance less a diameter is never NaN nor -0, where the two could differ.
+    let surface = |h: &Hit| {
+        let gap = h.d - 2.0 * radius;
+        if gap > 0.0 {
+            gap
+        } else {
+            0.0
+        }
+    };
     if found.walls.is_empty() {
         // Most often: no wall in range, and no two of the nearest as near as each other
         // (which would have to be in index order): the nearest hits are the obstacles.
