@@ -156,8 +156,8 @@ impl Grid {
 /// coordinates maps to a range of cells.
 fn clamp_cell(t: f64, n: usize) -> usize {
     if t >= 1.0 {
-        // At least 1, so the signed cast (saturating at `i64::MAX`) is the unsigned one
-        // in fewer instructions.
+        // `t` is at least 1 here: the signed cast (saturating at `i64::MAX`) gives the
+        // same cell as the unsigned one, in fewer instructions.
         (t as i64 as usize).min(n - 1)
     } else {
         0

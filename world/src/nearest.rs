@@ -110,8 +110,8 @@ pub(crate) fn keep_robots(found: &Found, range: f64, obs: &mut Observation) {
 /// by index, then bodies by index. [`sort_hits`] must have run.
 pub(crate) fn keep_obstacles(found: &mut Found, radius: f64, obs: &mut Observation) {
     let fit = obs.obstacles.len();
-    // Not `max(0.0)`: its NaN case costs instructions on every hit, and a centre
-    // distance less a diameter is never NaN nor -0, where the two could differ.
+    // Not `max(0.0)`, whose NaN case costs instructions on every hit: a comparison gives
+    // the same for every value but -0, which a centre distance less a diameter never is.
     let surface = |h: &Hit| {
         let gap = h.d - 2.0 * radius;
         if gap > 0.0 {

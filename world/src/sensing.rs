@@ -130,7 +130,7 @@ fn sense_robots(
     let reach = range + radius;
     let reach2 = reach * reach;
     // Without a branch on the distance test (most candidates fail it, unpredictably);
-    // the sensing body itself passes it, and is left out below.
+    // the sensing body itself, at distance 0, passes it and is left out below.
     let mut n = 0;
     for (items, positions) in around.grid.rows(p, reach) {
         if found.within.len() < n + items.len() {
