@@ -384,12 +384,13 @@ impl World {
             finite_battery: self.finite_battery,
         };
         observe::observe_all(&scene, &mut self.observations, self.noise.as_mut(), &mut self.scratch);
+        if common.is_some() {
+            return;
+        }
         let (bodies, slot_body) = (&self.bodies, &self.slot_body);
         let position =
             |slot: usize| Some(bodies[slot_body[slot]].pos).filter(|_| bodies[slot_body[slot]].solid());
-        if common.is_none() {
-            radio::mark_heard(c.exchange, c.range_m, position, &mut self.observations, &mut self.medium);
-        }
+        radio::mark_heard(c.exchange, c.range_m, position, &mut self.observations, &mut self.medium);
     }
 
     /// Number of coefficient levels (`1 / step`).
