@@ -42,6 +42,7 @@
 #![warn(missing_docs)]
 
 pub mod arena;
+pub mod bitonic;
 pub mod body;
 pub mod collision;
 pub mod degradation;

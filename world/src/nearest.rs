@@ -186,7 +186,7 @@ pub(crate) fn sort_hits(found: &mut Found) {
     found.low = low;
     order.clear();
     order.extend(hits.iter().enumerate().map(|(at, h)| (h.d.to_bits() & !low) | at as u64));
-    order.sort_unstable();
+    crate::bitonic::sort(order);
     let exact = |k: u64| key(hits[(k & low) as usize].d, hits[(k & low) as usize].j);
     sort_ties(order, |a, b| (a ^ b) <= low, exact);
 }
