@@ -188,7 +188,10 @@ pub(crate) fn sort_hits(found: &mut Found) {
     order.extend(hits.iter().enumerate().map(|(at, h)| (h.d.to_bits() & !low) | at as u64));
     crate::bitonic::sort(order);
     let exact = |k: u64| key(hits[(k & low) as usize].d, hits[(k & low) as usize].j);
-    sort_ties(order, |a, b| (a ^ b) <= low, exact);
+    // Most lists have no tie: a pass without branches tells.
+    if order.iter().zip(order.iter().skip(1)).fold(false, |tie, (a, b)| tie | ((a ^ b) <= low)) {
+        sort_ties(order, |a, b| (a ^ b) <= low, exact);
+    }
 }
 
 #[cfg(test)]
