@@ -40,9 +40,14 @@ mod avx2 {
     /// order the words as unsigned.
     const SIGN: i64 = i64::MIN;
 
-    /// Sorts 2 to [`super::NETWORK_MAX`] words.
+    /// Sorts 2 to [`super::NETWORK_MAX`] words; panics on more.
+    ///
+    /// # Safety
+    ///
+    /// The CPU must have AVX2.
     #[target_feature(enable = "avx2")]
     pub(super) unsafe fn sort(words: &mut [u64]) {
+        assert!(words.len() <= super::NETWORK_MAX, "{} words for the network", words.len());
         match words.len() {
             0..=8 => sort_in::<2>(words),
             9..=16 => sort_in::<4>(words),
