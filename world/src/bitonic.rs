@@ -36,18 +36,22 @@ mod avx2 {
         _mm256_set1_epi64x, _mm256_set_epi64x, _mm256_storeu_si256, _mm256_xor_si256,
     };
 
+    /// The most words the largest network's 16 registers hold ([`super::NETWORK_MAX`]:
+    /// the tests sort every length up to that through [`super::sort`]).
+    const MOST: usize = 4 * 16;
+
     /// Flipping the sign bit makes the signed comparison, the one AVX2 has for 64 bits,
     /// order the words as unsigned.
     const SIGN: i64 = i64::MIN;
 
-    /// Sorts 2 to [`super::NETWORK_MAX`] words; panics on more.
+    /// Sorts 2 to [`MOST`] words; panics on more.
     ///
     /// # Safety
     ///
     /// The CPU must have AVX2.
     #[target_feature(enable = "avx2")]
     pub(super) unsafe fn sort(words: &mut [u64]) {
-        assert!(words.len() <= super::NETWORK_MAX, "{} words for the network", words.len());
+        assert!(words.len() <= MOST, "{} words for the network", words.len());
         match words.len() {
             0..=8 => sort_in::<2>(words),
             9..=16 => sort_in::<4>(words),
