@@ -250,19 +250,49 @@ fn an_agent_killed_before_its_first_command_fails_the_run_naming_it() {
 
 #[test]
 fn ctrl_c_during_the_start_lists_every_agent_that_did_not_start() {
-    let dir = scratch("sig-start-int");
+    // Every agent is stopped the moment this test sees it, before its hello: on a fast
+    // machine an agent can say hello first, and is then rightly not listed. Each attempt
+    // must name only agents of the run, and one of a few must have stopped all four.
+    let mut seen = Vec::new();
+    for attempt in 0..4 {
+        let listed = interrupt_a_start_of_stopped_agents(attempt);
+        if listed == "4 of 4 agents had not started: robots 0, 1, 2, 3" {
+            return;
+        }
+        seen.push(listed);
+    }
+    panic!("no start of four stopped agents was listed whole: {seen:?}");
+}
+
+/// Starts a run of four agents, each stopped as soon as it exists (one killed), sends
+/// the orchestrator SIGINT, checks what an interrupted start must do (exit 130, no
+/// results, nothing written, nothing left behind, a list of the agents that had not
+/// started, none of them twice) and returns that list, as the error names it.
+fn interrupt_a_start_of_stopped_agents(attempt: u32) -> String {
+    let dir = scratch(&format!("sig-start-int-{attempt}"));
     let out = dir.join("r.json");
-    // every agent stopped the moment it exists (no hello comes), one of them killed
     let mut leash = start_with_stopped_agents(4, &[0, 1, 2, 3], Some(1), &["--out", out.to_str().unwrap()]);
     signal(leash.children[0].id(), libc::SIGINT);
     let (code, stdout, stderr) = finish(&mut leash.children[0], GUARD);
-    // no tick ran: no results, and nothing written, but the agents are named
+    let wrote = out.exists();
+    std::fs::remove_dir_all(&dir).unwrap();
     assert_eq!(code, Some(130), "{stdout}{stderr}");
-    assert!(stderr.contains("4 of 4 agents had not started: robots 0, 1, 2, 3"), "{stderr}");
     assert!(stderr.contains("no results"), "{stderr}");
-    assert!(!out.exists(), "a run without a tick wrote {}", out.display());
+    assert!(!wrote, "a run without a tick wrote {}", out.display());
     assert_clean(leash.run_id.as_ref().unwrap(), &leash.pids);
-    std::fs::remove_dir_all(dir).unwrap();
+    let at = stderr.find(" of 4 agents had not started: robots ").expect("the agents that had not started");
+    let listed = stderr[at - 1..].split(')').next().unwrap().to_string();
+    let robots: Vec<&str> = listed.rsplit("robots ").next().unwrap().split(", ").collect();
+    let mut distinct = robots.clone();
+    distinct.sort_unstable();
+    distinct.dedup();
+    assert!(robots.iter().all(|r| ["0", "1", "2", "3"].contains(r)), "{stderr}");
+    assert_eq!(
+        (distinct.len(), listed[..1].parse::<usize>().ok()),
+        (robots.len(), Some(robots.len())),
+        "{stderr}"
+    );
+    listed
 }
 
 /// Starts a run of three robots paced at [`SLOW`] and waits until the world sleeps off
