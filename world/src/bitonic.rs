@@ -111,21 +111,22 @@ mod avx2 {
         }
         // k = 8, 16, ...: blocks of `k / 4` registers, each merge a function of its own so
         // that every loop's bounds are constants and it unrolls into straight code.
-        merge::<R, 2>(v);
+        merge::<R, 2>(v, odd, high);
         if R >= 4 {
-            merge::<R, 4>(v);
+            merge::<R, 4>(v, odd, high);
         }
         if R >= 8 {
-            merge::<R, 8>(v);
+            merge::<R, 8>(v, odd, high);
         }
         if R >= 16 {
-            merge::<R, 16>(v);
+            merge::<R, 16>(v, odd, high);
         }
     }
 
-    /// Merges blocks of `B` registers (`4 B` lanes), each made of two sorted halves.
+    /// Merges blocks of `B` registers (`4 B` lanes), each made of two sorted halves;
+    /// `odd` and `high` as in [`network`].
     #[target_feature(enable = "avx2")]
-    fn merge<const R: usize, const B: usize>(v: &mut [__m256i; R]) {
+    fn merge<const R: usize, const B: usize>(v: &mut [__m256i; R], odd: __m256i, high: __m256i) {
         for first in (0..R / B).map(|k| k * B) {
             for q in 0..B / 2 {
                 let (a, b) = (first + q, first + B - 1 - q);
@@ -140,7 +141,6 @@ mod avx2 {
                 (v[a], v[a + apart]) = min_max(v[a], v[a + apart]);
             }
         }
-        let (odd, high) = (_mm256_set_epi64x(-1, 0, -1, 0), _mm256_set_epi64x(-1, -1, 0, 0));
         for r in v.iter_mut() {
             *r = in_lanes::<0b01_00_11_10>(*r, high);
             *r = in_lanes::<0b10_11_00_01>(*r, odd);

@@ -188,9 +188,10 @@ pub(crate) fn sort_hits(found: &mut Found) {
     order.extend(hits.iter().enumerate().map(|(at, h)| (h.d.to_bits() & !low) | at as u64));
     crate::bitonic::sort(order);
     let exact = |k: u64| key(hits[(k & low) as usize].d, hits[(k & low) as usize].j);
+    let tie = |a: u64, b: u64| (a ^ b) <= low;
     // Most lists have no tie: a pass without branches tells.
-    if order.iter().zip(order.iter().skip(1)).fold(false, |tie, (a, b)| tie | ((a ^ b) <= low)) {
-        sort_ties(order, |a, b| (a ^ b) <= low, exact);
+    if order.iter().zip(order.iter().skip(1)).fold(false, |any, (&a, &b)| any | tie(a, b)) {
+        sort_ties(order, tie, exact);
     }
 }
 
