@@ -63,6 +63,7 @@ pub mod report;
 pub mod resolution;
 pub mod sensing;
 mod spawn;
+pub mod within;
 pub mod world;
 
 pub use arena::Arena;

@@ -65,8 +65,9 @@ fn sort_ties<T: Copy, K: PartialOrd>(items: &mut [T], tie: impl Fn(T, T) -> bool
 pub struct Found {
     /// The walls within range, by (distance, index).
     pub(crate) walls: Vec<(ObstacleReading, (u64, usize))>,
-    /// The candidates within reach: index and offset.
-    pub(crate) within: Vec<(usize, [f64; 3])>,
+    /// The candidates within reach, by index (and room for [`crate::within::within`]
+    /// past them).
+    pub(crate) within: Vec<u32>,
     /// The bodies within reach and in line of sight, in the order found.
     pub(crate) hits: Vec<Hit>,
     /// The hits by (centre distance, index) once [`sort_hits`] has run, each as its

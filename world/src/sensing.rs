@@ -15,6 +15,7 @@ use crate::arena::Arena;
 use crate::grid::Grid;
 use crate::heading::Heading;
 use crate::nearest::{keep_obstacles, keep_robots, key, sort_hits, Found, Hit};
+use crate::within::within;
 
 /// The paper's sensing-range equation, `r = r_max sqrt(d_S)`.
 ///
@@ -129,29 +130,18 @@ fn sense_robots(
     let p = frame.p;
     let reach = range + radius;
     let reach2 = reach * reach;
-    // Without a branch on the distance test (most candidates fail it, unpredictably);
-    // the sensing body itself, at distance 0, passes it and is left out below.
-    let mut n = 0;
-    for (items, positions) in around.grid.rows(p, reach) {
-        if found.within.len() < n + items.len() {
-            found.within.resize(n + items.len(), (0, [0.0; 3]));
-        }
-        for (&j, q) in items.iter().zip(positions) {
-            let j = j as usize;
-            let dx = q.x - p.x;
-            let dy = q.y - p.y;
-            let d2 = dx * dx + dy * dy;
-            found.within[n] = (j, [dx, dy, d2]);
-            n += usize::from(d2 <= reach2);
-        }
-    }
+    // The sensing body itself, at distance 0, passes the test and is left out below.
+    let n = within(around.grid.rows(p, reach), p, reach2, &mut found.within);
     found.hits.clear();
-    for &(j, [dx, dy, d2]) in &found.within[..n] {
+    for &j in &found.within[..n] {
+        let j = j as usize;
         let other = &around.bodies[j];
         if j == around.me || !arena.line_of_sight(&p, &other.pos) {
             continue;
         }
-        let d = d2.sqrt();
+        // The grid's positions are the bodies': the same offsets as the test's.
+        let (dx, dy) = (other.pos.x - p.x, other.pos.y - p.y);
+        let d = (dx * dx + dy * dy).sqrt();
         found.hits.push(Hit { j, d, direction: frame.direction(dx, dy, d), slot: other.slot });
     }
     sort_hits(found);
