@@ -42,6 +42,7 @@
 #![warn(missing_docs)]
 
 pub mod arena;
+mod bearing;
 pub mod bitonic;
 pub mod body;
 pub mod collision;

@@ -4,20 +4,74 @@
 //! what inserting each reading in scan order after the equally near ones leaves, so the
 //! order in which a grid hands the candidates over does not matter.
 
+use nalgebra::Point2;
 use swarm_protocol::message::{ObstacleReading, RobotReading};
 use swarm_protocol::{Observation, RobotId};
 
-/// A body within reach and in line of sight.
-#[derive(Clone, Copy, Debug)]
-pub(crate) struct Hit {
-    /// The body's index.
-    pub(crate) j: usize,
+use crate::bearing::{bearings, Frame};
+use crate::within::{within, Kept};
+
+/// The bodies within reach and in line of sight, a list per field: their indices and
+/// centres at the front of the sensing query's candidates ([`Kept`], scratch), and their
+/// distances and directions, worked out four at a time ([`bearings`]) from the centres.
+/// Their order is that of no scan: [`sort_hits`] orders them.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct Hits {
+    /// The candidates, of which the first `count` are the hits.
+    kept: Kept,
+    /// How many hits.
+    count: usize,
     /// Centre to centre, m.
-    pub(crate) d: f64,
+    d: Vec<f64>,
     /// Toward it, in the sensing robot's frame.
-    pub(crate) direction: [f64; 2],
-    /// Its slot, if it is a live robot.
-    pub(crate) slot: Option<RobotId>,
+    direction: Vec<[f64; 2]>,
+}
+
+impl Hits {
+    /// Makes the hits the candidates of `rows` whose centre is within `reach2` squared
+    /// distance of `frame`'s, but body `me`, and, if `in_sight` is given, those it says
+    /// are out of sight; and works out their distances and directions.
+    pub(crate) fn find<'a>(
+        &mut self,
+        frame: &Frame,
+        rows: impl IntoIterator<Item = (&'a [u32], &'a [Point2<f64>])>,
+        reach2: f64,
+        me: u32,
+        in_sight: Option<impl Fn(Point2<f64>) -> bool>,
+    ) {
+        let mut n = within(rows, frame.p, reach2, &mut self.kept);
+        let (j, centre) = (&mut self.kept.indices[..n], &mut self.kept.positions[..n]);
+        match in_sight {
+            // The last candidate takes the sensing body's place (the order does not matter).
+            None => {
+                if let Some(at) = j.iter().position(|&k| k == me) {
+                    n -= 1;
+                    (j[at], centre[at]) = (j[n], centre[n]);
+                }
+            }
+            Some(in_sight) => {
+                let mut m = 0;
+                for k in 0..n {
+                    let (i, q) = (j[k], centre[k]);
+                    (j[m], centre[m]) = (i, q);
+                    m += usize::from(i != me && in_sight(q));
+                }
+                n = m;
+            }
+        }
+        self.count = n;
+        bearings(frame, &self.kept.positions[..n], &mut self.d, &mut self.direction);
+    }
+
+    /// How many.
+    pub(crate) fn len(&self) -> usize {
+        self.count
+    }
+
+    /// The hits' body indices.
+    fn j(&self) -> &[u32] {
+        &self.kept.indices[..self.count]
+    }
 }
 
 /// A sort key of a distance and a rank: the distance first (never NaN nor negative, nor
@@ -65,11 +119,8 @@ fn sort_ties<T: Copy, K: PartialOrd>(items: &mut [T], tie: impl Fn(T, T) -> bool
 pub struct Found {
     /// The walls within range, by (distance, index).
     pub(crate) walls: Vec<(ObstacleReading, (u64, usize))>,
-    /// The candidates within reach, by index (and room for [`crate::within::within`]
-    /// past them).
-    pub(crate) within: Vec<u32>,
     /// The bodies within reach and in line of sight, in the order found.
-    pub(crate) hits: Vec<Hit>,
+    pub(crate) hits: Hits,
     /// The hits by (centre distance, index) once [`sort_hits`] has run, each as its
     /// distance's bits with the lowest ones (`low`) replaced by its position in `hits`.
     order: Vec<u64>,
@@ -81,30 +132,37 @@ pub struct Found {
 }
 
 impl Found {
-    /// The hit of a key in `order`.
-    fn hit(&self, key: u64) -> &Hit {
-        &self.hits[(key & self.low) as usize]
+    /// The position in `hits` of a key in `order`.
+    fn at(&self, key: u64) -> usize {
+        (key & self.low) as usize
     }
 
-    /// The hits by (centre distance, index). [`sort_hits`] must have run.
-    fn nearest(&self) -> impl Iterator<Item = &Hit> + '_ {
-        self.order.iter().map(|&k| self.hit(k))
+    /// The hits' positions in `hits` by (centre distance, index). [`sort_hits`] must
+    /// have run.
+    fn nearest(&self) -> impl Iterator<Item = usize> + '_ {
+        self.order.iter().map(|&k| self.at(k))
     }
 }
 
 /// The nearest robots of the hits (live, centre within `range`), nearest first, ties by
-/// index. [`sort_hits`] must have run.
-pub(crate) fn keep_robots(found: &Found, range: f64, obs: &mut Observation) {
-    let robots = found.nearest().filter_map(|h| {
-        let id = h.slot.filter(|_| h.d <= range)?;
-        Some(RobotReading { id, _pad: 0, distance: h.d, direction: h.direction })
-    });
-    let mut n = 0;
-    for (slot, reading) in obs.robots.iter_mut().zip(robots) {
-        *slot = reading;
-        n += 1;
+/// index; `slot` gives a body's slot if it is a live robot. [`sort_hits`] must have run.
+pub(crate) fn keep_robots(
+    found: &Found,
+    range: f64,
+    slot: impl Fn(u32) -> Option<RobotId>,
+    obs: &mut Observation,
+) {
+    let hits = &found.hits;
+    let (j, mut n) = (hits.j(), 0);
+    for at in found.nearest() {
+        let d = hits.d[at];
+        if let Some(id) = slot(j[at]).filter(|_| d <= range) {
+            let Some(slot) = obs.robots.get_mut(n) else { break };
+            *slot = RobotReading { id, _pad: 0, distance: d, direction: hits.direction[at] };
+            n += 1;
+        }
     }
-    obs.robot_count = n;
+    obs.robot_count = n as u32;
 }
 
 /// The nearest obstacles of the walls and the hits (surface distance), ties walls first
@@ -113,8 +171,8 @@ pub(crate) fn keep_obstacles(found: &mut Found, radius: f64, obs: &mut Observati
     let fit = obs.obstacles.len();
     // Not `max(0.0)`, whose NaN case costs instructions on every hit: a comparison gives
     // the same for every value but -0, which a centre distance less a diameter never is.
-    let surface = |h: &Hit| {
-        let gap = h.d - 2.0 * radius;
+    let surface = |d: f64| {
+        let gap = d - 2.0 * radius;
         if gap > 0.0 {
             gap
         } else {
@@ -126,13 +184,14 @@ pub(crate) fn keep_obstacles(found: &mut Found, radius: f64, obs: &mut Observati
         // (which would have to be in index order): the nearest hits are the obstacles.
         let kept = found.order.len().min(fit);
         let (mut last, mut tied) = (-1.0, false);
-        for (slot, hit) in obs.obstacles[..kept].iter_mut().zip(found.nearest()) {
-            let distance = surface(hit);
+        let hits = &found.hits;
+        for (slot, at) in obs.obstacles[..kept].iter_mut().zip(found.nearest()) {
+            let distance = surface(hits.d[at]);
             tied |= distance == last;
             last = distance;
-            *slot = ObstacleReading { distance, direction: hit.direction };
+            *slot = ObstacleReading { distance, direction: hits.direction[at] };
         }
-        let next = found.order.get(kept).map(|&k| found.hit(k));
+        let next = found.order.get(kept).map(|&k| hits.d[found.at(k)]);
         if !tied && next.is_none_or(|next| surface(next) != last) {
             obs.obstacle_count = kept as u32;
             return;
@@ -145,13 +204,13 @@ pub(crate) fn keep_obstacles(found: &mut Found, radius: f64, obs: &mut Observati
     let obstacles = &mut found.obstacles;
     obstacles.clear();
     for &k in order {
-        let distance = surface(&hits[(k & low) as usize]);
+        let distance = surface(hits.d[(k & low) as usize]);
         if obstacles.len() >= fit && distance != obstacles[fit - 1].0 {
             break;
         }
         obstacles.push((distance, (k & low) as u32));
     }
-    sort_ties(obstacles, |a, b| a.0 == b.0, |(distance, at)| (distance, hits[at as usize].j));
+    sort_ties(obstacles, |a, b| a.0 == b.0, |(distance, at)| (distance, hits.j()[at as usize]));
     let (walls, mut w, mut b) = (&found.walls, 0, 0);
     let mut n = 0;
     while n < fit {
@@ -168,7 +227,7 @@ pub(crate) fn keep_obstacles(found: &mut Found, radius: f64, obs: &mut Observati
         } else {
             let (distance, at) = obstacles[b];
             b += 1;
-            ObstacleReading { distance, direction: hits[at as usize].direction }
+            ObstacleReading { distance, direction: hits.direction[at as usize] }
         };
         n += 1;
     }
@@ -186,9 +245,10 @@ pub(crate) fn sort_hits(found: &mut Found) {
     let low = (1u64 << (usize::BITS - hits.len().leading_zeros())) - 1;
     found.low = low;
     order.clear();
-    order.extend(hits.iter().enumerate().map(|(at, h)| (h.d.to_bits() & !low) | at as u64));
+    order.extend(hits.d.iter().enumerate().map(|(at, d)| (d.to_bits() & !low) | at as u64));
     crate::bitonic::sort(order);
-    let exact = |k: u64| key(hits[(k & low) as usize].d, hits[(k & low) as usize].j);
+    let j = hits.j();
+    let exact = |k: u64| key(hits.d[(k & low) as usize], j[(k & low) as usize] as usize);
     let tie = |a: u64, b: u64| (a ^ b) <= low;
     // Most lists have no tie: a pass without branches tells.
     if order.iter().zip(order.iter().skip(1)).fold(false, |any, (&a, &b)| any | tie(a, b)) {
@@ -199,6 +259,45 @@ pub(crate) fn sort_hits(found: &mut Found) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Hits of (index, centre distance, direction), in that order.
+    fn hits_of(list: impl IntoIterator<Item = (usize, f64, [f64; 2])>) -> Hits {
+        let mut hits = Hits::default();
+        for (j, d, direction) in list {
+            hits.kept.indices.push(j as u32);
+            hits.kept.positions.push(Point2::new(d, 0.0));
+            hits.d.push(d);
+            hits.direction.push(direction);
+            hits.count += 1;
+        }
+        hits
+    }
+
+    #[test]
+    fn the_hits_are_the_candidates_in_reach_but_the_sensing_body_and_those_out_of_sight() {
+        let frame = Frame { p: Point2::new(1.0, 1.0), sin_h: 0.0, cos_h: 1.0 };
+        let items: Vec<u32> = (0..9).collect();
+        let centres: Vec<Point2<f64>> = (0..9).map(|c| Point2::new(1.0 + c as f64, 1.0)).collect();
+        let rows = || [(&items[..4], &centres[..4]), (&items[4..], &centres[4..])];
+        let mut hits = Hits::default();
+        let sorted = |hits: &Hits| {
+            let mut v: Vec<(u32, f64, [f64; 2])> =
+                (0..hits.len()).map(|at| (hits.j()[at], hits.d[at], hits.direction[at])).collect();
+            v.sort_by_key(|h| h.0);
+            v
+        };
+        let all_but = |me: u32, reach: u32| -> Vec<(u32, f64, [f64; 2])> {
+            (0..=reach).filter(|&c| c != me).map(|c| (c, c as f64, [1.0, 0.0])).collect()
+        };
+        for me in [0, 3, 6] {
+            hits.find(&frame, rows(), 6.5 * 6.5, me, None::<fn(Point2<f64>) -> bool>);
+            assert_eq!(sorted(&hits), all_but(me, 6), "the sensing body {me}");
+        }
+        hits.find(&frame, rows(), 6.5 * 6.5, 0, Some(|q: Point2<f64>| q.x < 5.5));
+        assert_eq!(sorted(&hits), all_but(0, 4));
+        hits.find(&frame, rows(), 0.0, 0, None::<fn(Point2<f64>) -> bool>);
+        assert_eq!(hits.len(), 0);
+    }
 
     #[test]
     fn keys_order_by_distance_then_rank() {
@@ -230,12 +329,12 @@ mod tests {
         let radius = 0.093_896_163_004_456_3;
         let (d1, d2) = (1.811_460_571_755_741, 1.811_460_571_755_741_3);
         assert!(d1 < d2 && d1 - 2.0 * radius == d2 - 2.0 * radius, "a rounding tie");
-        let hit = |j: usize, d: f64| Hit { j, d, direction: [j as f64, 0.0], slot: Some(j as u32) };
+        let hit = |j: usize, d: f64| (j, d, [j as f64, 0.0]);
         let fit = swarm_protocol::MAX_OBSTACLES;
         for before in [fit - 1, 3] {
-            let mut hits: Vec<Hit> = (0..before).map(|k| hit(100 + k, 0.3 + 0.1 * k as f64)).collect();
-            hits.extend([hit(40, d1), hit(20, d2)]);
-            let mut found = Found { hits, ..Found::default() };
+            let hits =
+                (0..before).map(|k| hit(100 + k, 0.3 + 0.1 * k as f64)).chain([hit(40, d1), hit(20, d2)]);
+            let mut found = Found { hits: hits_of(hits), ..Found::default() };
             sort_hits(&mut found);
             let mut obs = Observation::empty(0, 0);
             keep_obstacles(&mut found, radius, &mut obs);
@@ -257,7 +356,7 @@ mod tests {
         let mut found = Found::default();
         for n in [0usize, 1, 2, 3, 7, 8, 9, 31, 64, 200, 1500] {
             let base = f64::to_bits(rng.random_range(0.1..4.0));
-            let mut hits: Vec<Hit> = (0..n)
+            let mut hits: Vec<(usize, f64, [f64; 2])> = (0..n)
                 .map(|j| {
                     let d = match j % 4 {
                         0 => f64::from_bits(base + rng.random_range(0..40)),
@@ -265,15 +364,16 @@ mod tests {
                         2 => f64::from_bits(base),
                         _ => rng.random_range(0.0..4.0),
                     };
-                    Hit { j, d, direction: [1.0, 0.0], slot: None }
+                    (j, d, [1.0, 0.0])
                 })
                 .collect();
             hits.shuffle(&mut rng);
-            let mut want: Vec<(u64, usize)> = hits.iter().map(|h| (h.d.to_bits(), h.j)).collect();
+            let mut want: Vec<(u64, usize)> = hits.iter().map(|h| (h.1.to_bits(), h.0)).collect();
             want.sort_unstable();
-            found.hits = hits;
+            found.hits = hits_of(hits);
             sort_hits(&mut found);
-            let got: Vec<(u64, usize)> = found.nearest().map(|h| (h.d.to_bits(), h.j)).collect();
+            let got: Vec<(u64, usize)> =
+                found.nearest().map(|at| (found.hits.d[at].to_bits(), found.hits.j()[at] as usize)).collect();
             assert_eq!(got, want, "{n} hits");
         }
     }

@@ -12,10 +12,10 @@ use swarm_protocol::message::{NestReading, ObstacleReading};
 use swarm_protocol::{Observation, RobotId, NEST_COUNT};
 
 use crate::arena::Arena;
+use crate::bearing::Frame;
 use crate::grid::Grid;
 use crate::heading::Heading;
-use crate::nearest::{keep_obstacles, keep_robots, key, sort_hits, Found, Hit};
-use crate::within::within;
+use crate::nearest::{keep_obstacles, keep_robots, key, sort_hits, Found};
 
 /// The paper's sensing-range equation, `r = r_max sqrt(d_S)`.
 ///
@@ -78,27 +78,9 @@ pub fn sense(
     let frame = Frame { p: around.bodies[around.me].pos, sin_h: heading.sin, cos_h: heading.cos };
     sense_walls(arena, &frame, radius, ranges.bodies, found);
     sense_robots(arena, around, &frame, radius, ranges.bodies, found);
-    keep_robots(found, ranges.bodies, obs);
+    keep_robots(found, ranges.bodies, |j| around.bodies[j as usize].slot, obs);
     keep_obstacles(found, radius, obs);
     sense_nests(arena, &frame, ranges.nests, obs);
-}
-
-/// The sensing robot's centre and heading.
-struct Frame {
-    p: Point2<f64>,
-    sin_h: f64,
-    cos_h: f64,
-}
-
-impl Frame {
-    /// The unit vector toward `(dx, dy)` at distance `d`, turned into the robot's frame.
-    fn direction(&self, dx: f64, dy: f64, d: f64) -> [f64; 2] {
-        if d > 0.0 {
-            [(dx * self.cos_h + dy * self.sin_h) / d, (dy * self.cos_h - dx * self.sin_h) / d]
-        } else {
-            [1.0, 0.0]
-        }
-    }
 }
 
 /// The closest point of every wall box within `range`, as an obstacle, by (distance,
@@ -130,20 +112,8 @@ fn sense_robots(
     let p = frame.p;
     let reach = range + radius;
     let reach2 = reach * reach;
-    // The sensing body itself, at distance 0, passes the test and is left out below.
-    let n = within(around.grid.rows(p, reach), p, reach2, &mut found.within);
-    found.hits.clear();
-    for &j in &found.within[..n] {
-        let j = j as usize;
-        let other = &around.bodies[j];
-        if j == around.me || !arena.line_of_sight(&p, &other.pos) {
-            continue;
-        }
-        // The grid's positions are the bodies': the same offsets as the test's.
-        let (dx, dy) = (other.pos.x - p.x, other.pos.y - p.y);
-        let d = (dx * dx + dy * dy).sqrt();
-        found.hits.push(Hit { j, d, direction: frame.direction(dx, dy, d), slot: other.slot });
-    }
+    let in_sight = (!arena.occluders.is_empty()).then_some(|q: Point2<f64>| arena.line_of_sight(&p, &q));
+    found.hits.find(frame, around.grid.rows(p, reach), reach2, around.me as u32, in_sight);
     sort_hits(found);
 }
 

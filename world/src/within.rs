@@ -12,23 +12,44 @@
 //!
 //! ```
 //! use nalgebra::Point2;
-//! use swarm_world::within::within;
+//! use swarm_world::within::{within, Kept};
 //! let (items, positions) = ([7, 8, 9], [(3.0, 4.0), (3.0, 4.1), (-1.0, 0.0)].map(|(x, y)| Point2::new(x, y)));
-//! let mut out = Vec::new();
-//! let n = within([(&items[..], &positions[..])], Point2::new(0.0, 0.0), 25.0, &mut out);
-//! assert_eq!(out[..n], [7, 9]);
+//! let mut kept = Kept::default();
+//! let n = within([(&items[..], &positions[..])], Point2::new(0.0, 0.0), 25.0, &mut kept);
+//! assert_eq!(kept.indices[..n], [7, 9]);
+//! assert_eq!(kept.positions[..n], [positions[0], positions[2]]);
 //! ```
 
 use nalgebra::Point2;
 
 /// The room past the candidates that the fast path needs in its output: it stores four
-/// indices at a time, however few of them it keeps.
+/// candidates at a time, however few of them it keeps.
 const SLACK: usize = 3;
 
-/// Puts at the front of `out`, in order, each index of the rows (indices and positions,
-/// alike, as [`crate::grid::Grid::rows`] hands them over) whose position `q` has
-/// `(q.x - p.x)^2 + (q.y - p.y)^2 <= reach2`, and returns how many. `out` is scratch: it
-/// grows as needed, and what lies in it past them is unspecified.
+/// The candidates kept, as indices and positions, alike: scratch lists, grown as needed
+/// and never shrunk, of which [`within`] says how many are filled.
+#[derive(Clone, Debug, Default)]
+pub struct Kept {
+    /// The indices.
+    pub indices: Vec<u32>,
+    /// Their positions.
+    pub positions: Vec<Point2<f64>>,
+}
+
+impl Kept {
+    /// Makes room for `more` candidates past the first `n`, and the slack.
+    fn room(&mut self, n: usize, more: usize) {
+        if self.indices.len() < n + more + SLACK {
+            self.indices.resize(n + more + SLACK, 0);
+            self.positions.resize(n + more + SLACK, Point2::origin());
+        }
+    }
+}
+
+/// Puts at the front of `kept`, in order, each candidate of the rows (indices and
+/// positions, alike, as [`crate::grid::Grid::rows`] hands them over) whose position `q`
+/// has `(q.x - p.x)^2 + (q.y - p.y)^2 <= reach2`, and returns how many. What lies in
+/// `kept` past them is unspecified.
 ///
 /// # Panics
 ///
@@ -37,21 +58,14 @@ pub fn within<'a>(
     rows: impl IntoIterator<Item = (&'a [u32], &'a [Point2<f64>])>,
     p: Point2<f64>,
     reach2: f64,
-    out: &mut Vec<u32>,
+    kept: &mut Kept,
 ) -> usize {
     #[cfg(target_arch = "x86_64")]
     if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("popcnt") {
         // SAFETY: the CPU has AVX2 and POPCNT, checked just above.
-        return unsafe { avx2::within(rows, [p.x, p.y], reach2, out) };
+        return unsafe { avx2::within(rows, [p.x, p.y], reach2, kept) };
     }
-    one_by_one(rows, p, reach2, out)
-}
-
-/// Makes room in `out` for `more` indices past the first `n`, and the slack.
-fn room(out: &mut Vec<u32>, n: usize, more: usize) {
-    if out.len() < n + more + SLACK {
-        out.resize(n + more + SLACK, 0);
-    }
+    one_by_one(rows, p, reach2, kept)
 }
 
 /// [`within`] one candidate at a time.
@@ -59,16 +73,16 @@ fn one_by_one<'a>(
     rows: impl IntoIterator<Item = (&'a [u32], &'a [Point2<f64>])>,
     p: Point2<f64>,
     reach2: f64,
-    out: &mut Vec<u32>,
+    kept: &mut Kept,
 ) -> usize {
     let mut n = 0;
     for (items, positions) in rows {
         assert_eq!(items.len(), positions.len(), "a position for every index");
-        room(out, n, items.len());
+        kept.room(n, items.len());
         // Without a branch on the test: most candidates fail it, unpredictably.
-        for (&j, q) in items.iter().zip(positions) {
+        for (&j, &q) in items.iter().zip(positions) {
             let (dx, dy) = (q.x - p.x, q.y - p.y);
-            out[n] = j;
+            (kept.indices[n], kept.positions[n]) = (j, q);
             n += usize::from(dx * dx + dy * dy <= reach2);
         }
     }
@@ -78,10 +92,11 @@ fn one_by_one<'a>(
 #[cfg(target_arch = "x86_64")]
 mod avx2 {
     use std::arch::x86_64::{
-        _mm256_cmp_pd, _mm256_cmpgt_epi64, _mm256_hadd_pd, _mm256_loadu_pd, _mm256_maskload_pd,
-        _mm256_movemask_pd, _mm256_mul_pd, _mm256_set1_epi64x, _mm256_set1_pd, _mm256_setr_epi64x,
-        _mm256_setr_pd, _mm256_sub_pd, _mm_cmpgt_epi32, _mm_loadu_si128, _mm_maskload_epi32, _mm_set1_epi32,
-        _mm_setr_epi32, _mm_shuffle_epi8, _mm_storeu_si128, _CMP_LE_OQ,
+        _mm256_castpd256_pd128, _mm256_cmp_pd, _mm256_cmpgt_epi64, _mm256_extractf128_pd, _mm256_hadd_pd,
+        _mm256_loadu_pd, _mm256_maskload_pd, _mm256_movemask_pd, _mm256_mul_pd, _mm256_set1_epi64x,
+        _mm256_set1_pd, _mm256_setr_epi64x, _mm256_setr_pd, _mm256_sub_pd, _mm_cmpgt_epi32, _mm_loadu_si128,
+        _mm_maskload_epi32, _mm_set1_epi32, _mm_setr_epi32, _mm_shuffle_epi8, _mm_storeu_pd,
+        _mm_storeu_si128, _CMP_LE_OQ,
     };
 
     use nalgebra::Point2;
@@ -119,7 +134,7 @@ mod avx2 {
     /// The bits of the first 0 to 3 candidates (see [`BIT`]).
     const FIRST: [usize; 4] = [0b0000, 0b0001, 0b0101, 0b0111];
 
-    /// [`super::within`], four candidates at a time.
+    /// [`crate::within::within`], four candidates at a time.
     ///
     /// # Safety
     ///
@@ -129,27 +144,37 @@ mod avx2 {
         rows: impl IntoIterator<Item = (&'a [u32], &'a [Point2<f64>])>,
         p: [f64; 2],
         reach2: f64,
-        out: &mut Vec<u32>,
+        kept: &mut crate::within::Kept,
     ) -> usize {
         let (at, reach2) = (_mm256_setr_pd(p[0], p[1], p[0], p[1]), _mm256_set1_pd(reach2));
-        // Four candidates' test, their indices packed to `out[n..]` (which has room for
-        // four), and how many were kept.
-        let keep = |first, second, indices, valid: usize, out: &mut [u32], n: usize| {
+        // Four candidates' test, their indices and positions packed to the `n`th places of
+        // the lists (which have room for four), and how many were kept.
+        let keep = |first, second, indices, valid: usize, kept: &mut crate::within::Kept, n: usize| {
             let (a, b) = (_mm256_sub_pd(first, at), _mm256_sub_pd(second, at));
             let squared = _mm256_hadd_pd(_mm256_mul_pd(a, a), _mm256_mul_pd(b, b));
-            let kept = _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_LE_OQ>(squared, reach2)) as usize & valid;
-            let four = &mut out[n..n + 4];
-            // SAFETY: a row of `PACK` is 16 bytes, and so is `four`.
+            let bits = _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_LE_OQ>(squared, reach2)) as usize & valid;
+            let (four, places) = (&mut kept.indices[n..n + 4], &mut kept.positions[n..n + 4]);
+            // Each position goes to the place after those kept before it; the next
+            // overwrites it unless it is kept.
+            let (one, two) = (bits & 1, (bits >> 2) & 1);
+            let three = two + ((bits >> 1) & 1);
+            // SAFETY: a row of `PACK` is 16 bytes, and so is `four`; `places` holds four
+            // positions of 16 bytes, and each place (at most `one + three`) is below 4.
             unsafe {
-                let packed = _mm_shuffle_epi8(indices, _mm_loadu_si128(PACK[kept].as_ptr().cast()));
+                let packed = _mm_shuffle_epi8(indices, _mm_loadu_si128(PACK[bits].as_ptr().cast()));
                 _mm_storeu_si128(four.as_mut_ptr().cast(), packed);
+                let to = places.as_mut_ptr().cast::<f64>();
+                _mm_storeu_pd(to, _mm256_castpd256_pd128(first));
+                _mm_storeu_pd(to.add(2 * one), _mm256_extractf128_pd::<1>(first));
+                _mm_storeu_pd(to.add(2 * (one + two)), _mm256_castpd256_pd128(second));
+                _mm_storeu_pd(to.add(2 * (one + three)), _mm256_extractf128_pd::<1>(second));
             }
-            kept.count_ones() as usize
+            bits.count_ones() as usize
         };
         let mut n = 0;
         for (items, positions) in rows {
             assert_eq!(items.len(), positions.len(), "a position for every index");
-            super::room(out, n, items.len());
+            kept.room(n, items.len());
             let (whole, left) = (items.len() / 4, items.len() % 4);
             let xy = positions.as_ptr().cast::<f64>();
             for i in (0..whole).map(|k| 4 * k) {
@@ -162,7 +187,7 @@ mod avx2 {
                         _mm_loadu_si128(items.as_ptr().add(i).cast()),
                     )
                 };
-                n += keep(first, second, indices, 0b1111, out, n);
+                n += keep(first, second, indices, 0b1111, kept, n);
             }
             if left > 0 {
                 let i = 4 * whole;
@@ -179,7 +204,7 @@ mod avx2 {
                         _mm_maskload_epi32(items.as_ptr().add(i).cast(), ids),
                     )
                 };
-                n += keep(first, second, indices, FIRST[left], out, n);
+                n += keep(first, second, indices, FIRST[left], kept, n);
             }
         }
         n
@@ -192,18 +217,27 @@ mod tests {
     use rand::{Rng, SeedableRng};
 
     /// The candidates within reach, one row at a time by the iterator's filter.
-    fn expected(rows: &[(Vec<u32>, Vec<Point2<f64>>)], p: Point2<f64>, reach2: f64) -> Vec<u32> {
+    fn expected(
+        rows: &[(Vec<u32>, Vec<Point2<f64>>)],
+        p: Point2<f64>,
+        reach2: f64,
+    ) -> Vec<(u32, Point2<f64>)> {
         let inside = |q: &Point2<f64>| (q.x - p.x) * (q.x - p.x) + (q.y - p.y) * (q.y - p.y) <= reach2;
         rows.iter()
             .flat_map(|(items, positions)| items.iter().zip(positions).filter(|(_, q)| inside(q)))
-            .map(|(&j, _)| j)
+            .map(|(&j, &q)| (j, q))
             .collect()
+    }
+
+    /// The first `n` candidates of `kept`.
+    fn first(kept: &Kept, n: usize) -> Vec<(u32, Point2<f64>)> {
+        kept.indices[..n].iter().copied().zip(kept.positions[..n].iter().copied()).collect()
     }
 
     #[test]
     fn every_path_keeps_what_a_filter_keeps() {
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
-        let (mut slow, mut fast) = (Vec::new(), Vec::new());
+        let (mut slow, mut fast) = (Kept::default(), Kept::default());
         for round in 0..2000 {
             let p = Point2::new(rng.random_range(-5.0..5.0), rng.random_range(-5.0..5.0));
             let reach: f64 = rng.random_range(0.5..3.0);
@@ -233,8 +267,8 @@ mod tests {
             let expected = expected(&rows, p, reach * reach);
             let m = one_by_one(slices(), p, reach * reach, &mut slow);
             let n = within(slices(), p, reach * reach, &mut fast);
-            assert_eq!(slow[..m], expected, "one at a time, round {round}");
-            assert_eq!(fast[..n], expected, "round {round}");
+            assert_eq!(first(&slow, m), expected, "one at a time, round {round}");
+            assert_eq!(first(&fast, n), expected, "round {round}");
         }
     }
 
@@ -243,14 +277,15 @@ mod tests {
         let items = [1, 2, 3, 4, 5];
         let positions =
             [(3.0, 4.0), (-3.0, -4.0), (5.0, 0.0), (0.0, -5.0), (4.0, 3.0)].map(|(x, y)| Point2::new(x, y));
-        let mut out = Vec::new();
-        assert_eq!(within([(&items[..], &positions[..])], Point2::origin(), 25.0, &mut out), 5);
-        assert_eq!(within([(&items[..], &positions[..])], Point2::origin(), 24.999_999_999, &mut out), 0);
+        let mut kept = Kept::default();
+        assert_eq!(within([(&items[..], &positions[..])], Point2::origin(), 25.0, &mut kept), 5);
+        assert_eq!(first(&kept, 5), items.into_iter().zip(positions).collect::<Vec<_>>());
+        assert_eq!(within([(&items[..], &positions[..])], Point2::origin(), 24.999_999_999, &mut kept), 0);
     }
 
     #[test]
     #[should_panic(expected = "a position for every index")]
     fn a_row_of_unlike_lengths_is_refused() {
-        within([(&[1, 2][..], &[Point2::origin()][..])], Point2::origin(), 1.0, &mut Vec::new());
+        within([(&[1, 2][..], &[Point2::origin()][..])], Point2::origin(), 1.0, &mut Kept::default());
     }
 }
