@@ -4,11 +4,11 @@
 //!
 //! A robot's sensing query meets about two candidates for every body it hits, so the test
 //! runs some 45 times per robot per tick in a crowd. One at a time it costs about 22
-//! instructions (the offsets, the square, a compare and a branch-free store); four at a
-//! time, with the kept indices packed by one byte shuffle, about six each, and some 50 for
-//! each row's last few. Both compute
-//! `dx * dx + dy * dy <= reach2` with the same roundings, so they keep the same
-//! candidates, in the order given.
+//! instructions (the offsets, the square, a compare and branch-free stores); four at a
+//! time, the kept indices packed by one byte shuffle and each centre stored after those
+//! kept before it, about 11 each, and some 100 for each row of cells (its setup and its
+//! last few). Both compute `dx * dx + dy * dy <= reach2` with the same roundings, so they
+//! keep the same candidates, in the order given.
 //!
 //! ```
 //! use nalgebra::Point2;
