@@ -1,12 +1,14 @@
 //! Sorting a sensor's few dozen 64-bit words ([`crate::nearest`]'s hits, one word each)
-//! by a bitonic network, four words per AVX2 register, where the CPU has AVX2.
+//! by a bitonic network, eight words per AVX-512 register where the CPU has AVX-512F,
+//! else four per AVX2 register where it has AVX2.
 //!
 //! A robot sorts its 12 to 40 or so hits every tick. The standard library's
 //! `sort_unstable` branches on its comparisons, which distances make unpredictable; a
 //! network makes the same compare-exchanges whatever the words: 8, 16, 32 or 64 lanes
-//! (the list padded with `u64::MAX`) in 2 to 16 registers, without a branch. A sorted
-//! list of words is the one order of them, so the result is `sort_unstable`'s bit for
-//! bit, with AVX2 or without.
+//! (the list padded with `u64::MAX`), without a branch. AVX-512 has the unsigned 64-bit
+//! minimum and maximum as single instructions, where AVX2 compares signed and blends
+//! twice. A sorted list of words is the one order of them, so the result is
+//! `sort_unstable`'s bit for bit, whichever path sorts it.
 //!
 //! ```
 //! let mut words = vec![5u64, u64::MAX, 0, 1 << 63, 3, 3];
@@ -20,10 +22,17 @@ pub const NETWORK_MAX: usize = 64;
 /// Sorts `words` in increasing order.
 pub fn sort(words: &mut [u64]) {
     #[cfg(target_arch = "x86_64")]
-    if words.len() > 1 && words.len() <= NETWORK_MAX && std::arch::is_x86_feature_detected!("avx2") {
-        // SAFETY: the CPU has AVX2, checked just above.
-        unsafe { avx2::sort(words) };
-        return;
+    if words.len() > 1 && words.len() <= NETWORK_MAX {
+        if std::arch::is_x86_feature_detected!("avx512f") {
+            // SAFETY: the CPU has AVX-512F, checked just above.
+            unsafe { avx512::sort(words) };
+            return;
+        }
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU has AVX2, checked just above.
+            unsafe { avx2::sort(words) };
+            return;
+        }
     }
     words.sort_unstable();
 }
@@ -170,6 +179,144 @@ mod avx2 {
     }
 }
 
+/// The same network on AVX-512's eight lanes a register: unsigned 64-bit minimum and
+/// maximum are single instructions there, where AVX2 compares signed and blends twice.
+#[cfg(target_arch = "x86_64")]
+mod avx512 {
+    use std::arch::x86_64::{
+        __m512i, __mmask8, _mm512_loadu_si512, _mm512_mask_blend_epi64, _mm512_mask_loadu_epi64,
+        _mm512_mask_storeu_epi64, _mm512_max_epu64, _mm512_min_epu64, _mm512_permutexvar_epi64,
+        _mm512_set1_epi64, _mm512_setr_epi64, _mm512_storeu_si512,
+    };
+
+    /// The most words the largest network's 8 registers hold (the tests sort every length
+    /// up to that).
+    const MOST: usize = 8 * 8;
+
+    /// Sorts 2 to [`MOST`] words; panics on more.
+    ///
+    /// # Safety
+    ///
+    /// The CPU must have AVX-512F.
+    #[target_feature(enable = "avx512f")]
+    pub(super) unsafe fn sort(words: &mut [u64]) {
+        assert!(words.len() <= MOST, "{} words for the network", words.len());
+        match words.len() {
+            0..=8 => sort_in::<1>(words),
+            9..=16 => sort_in::<2>(words),
+            17..=32 => sort_in::<4>(words),
+            _ => sort_in::<8>(words),
+        }
+    }
+
+    /// Sorts `words` (at most `8 R` of them) padded to `8 R` with `u64::MAX` in `R`
+    /// registers: lane `i` of register `r` holds word `8 r + i`.
+    #[target_feature(enable = "avx512f")]
+    fn sort_in<const R: usize>(words: &mut [u64]) {
+        debug_assert!(words.len() <= 8 * R);
+        let pad = _mm512_set1_epi64(-1);
+        let mut v = [pad; R];
+        let (whole, rest) = (words.len() / 8, words.len() % 8);
+        // The last few words' register is read and written under a mask: its lanes past the
+        // end are not touched, and hold the pad.
+        let tail: __mmask8 = (1u8 << rest).wrapping_sub(1);
+        for (reg, eight) in v.iter_mut().zip(words.chunks_exact(8)) {
+            // SAFETY: `eight` holds the 64 bytes read; unaligned loads are allowed.
+            *reg = unsafe { _mm512_loadu_si512(eight.as_ptr().cast()) };
+        }
+        if rest > 0 {
+            // SAFETY: word `8 whole` is in `words`; the masked lanes past the end are not read.
+            v[whole] = unsafe { _mm512_mask_loadu_epi64(pad, tail, words.as_ptr().add(8 * whole).cast()) };
+        }
+        network(&mut v);
+        for (reg, eight) in v.iter().zip(words.chunks_exact_mut(8)) {
+            // SAFETY: `eight` holds the 64 bytes written; unaligned stores are allowed.
+            unsafe { _mm512_storeu_si512(eight.as_mut_ptr().cast(), *reg) };
+        }
+        if rest > 0 {
+            // SAFETY: word `8 whole` is in `words`; the masked lanes past the end are not written.
+            unsafe { _mm512_mask_storeu_epi64(words.as_mut_ptr().add(8 * whole).cast(), tail, v[whole]) };
+        }
+    }
+
+    /// The lane permutations of a register the network uses: each lane's partner `l ^ 1`,
+    /// `l ^ 2`, `l ^ 3`, `l ^ 4` and `l ^ 7` (the reverse).
+    struct Partners {
+        one: __m512i,
+        two: __m512i,
+        three: __m512i,
+        four: __m512i,
+        reverse: __m512i,
+    }
+
+    /// The lanes that take the larger word of their pair when the partners are `l ^ 1`,
+    /// `l ^ 2` or `l ^ 3`, and `l ^ 4` or `l ^ 7`.
+    const ODD: __mmask8 = 0b1010_1010;
+    const UPPER_OF_TWO: __mmask8 = 0b1100_1100;
+    const UPPER_OF_FOUR: __mmask8 = 0b1111_0000;
+
+    /// The bitonic network on `8 R` lanes (`R` a power of two), in the form where every
+    /// merge sorts up, as [`super::avx2`]'s.
+    #[target_feature(enable = "avx512f")]
+    fn network<const R: usize>(v: &mut [__m512i; R]) {
+        let xor = |m: i64| _mm512_setr_epi64(m, 1 ^ m, 2 ^ m, 3 ^ m, 4 ^ m, 5 ^ m, 6 ^ m, 7 ^ m);
+        let p = Partners { one: xor(1), two: xor(2), three: xor(3), four: xor(4), reverse: xor(7) };
+        // k = 2, 4, then 8, within each register.
+        for r in v.iter_mut() {
+            *r = in_lanes(*r, p.one, ODD);
+            *r = in_lanes(*r, p.three, UPPER_OF_TWO);
+            *r = in_lanes(*r, p.one, ODD);
+            *r = in_lanes(*r, p.reverse, UPPER_OF_FOUR);
+            *r = in_lanes(*r, p.two, UPPER_OF_TWO);
+            *r = in_lanes(*r, p.one, ODD);
+        }
+        // k = 16, 32, 64: blocks of `k / 8` registers.
+        if R >= 2 {
+            merge::<R, 2>(v, &p);
+        }
+        if R >= 4 {
+            merge::<R, 4>(v, &p);
+        }
+        if R >= 8 {
+            merge::<R, 8>(v, &p);
+        }
+    }
+
+    /// Merges blocks of `B` registers (`8 B` lanes), each made of two sorted halves.
+    #[target_feature(enable = "avx512f")]
+    fn merge<const R: usize, const B: usize>(v: &mut [__m512i; R], p: &Partners) {
+        for first in (0..R / B).map(|k| k * B) {
+            for q in 0..B / 2 {
+                let (a, b) = (first + q, first + B - 1 - q);
+                let mirror = _mm512_permutexvar_epi64(p.reverse, v[b]);
+                let (low, up) = (_mm512_min_epu64(v[a], mirror), _mm512_max_epu64(v[a], mirror));
+                v[a] = low;
+                v[b] = _mm512_permutexvar_epi64(p.reverse, up);
+            }
+        }
+        for shift in (0..B.trailing_zeros().saturating_sub(1)).rev() {
+            let apart = 1 << shift;
+            for a in (0..R).filter(|a| a & apart == 0) {
+                let (low, up) = (_mm512_min_epu64(v[a], v[a + apart]), _mm512_max_epu64(v[a], v[a + apart]));
+                (v[a], v[a + apart]) = (low, up);
+            }
+        }
+        for r in v.iter_mut() {
+            *r = in_lanes(*r, p.four, UPPER_OF_FOUR);
+            *r = in_lanes(*r, p.two, UPPER_OF_TWO);
+            *r = in_lanes(*r, p.one, ODD);
+        }
+    }
+
+    /// Compare-exchanges the lanes of `a` paired by `partner` (an involution): the lanes
+    /// set in `larger` take the larger word of their pair, the others the smaller.
+    #[target_feature(enable = "avx512f")]
+    fn in_lanes(a: __m512i, partner: __m512i, larger: __mmask8) -> __m512i {
+        let b = _mm512_permutexvar_epi64(partner, a);
+        _mm512_mask_blend_epi64(larger, _mm512_min_epu64(a, b), _mm512_max_epu64(a, b))
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use rand::{Rng, SeedableRng};
@@ -190,10 +337,27 @@ mod tests {
                         _ => f64::to_bits(rng.random_range(0.0..4.0)),
                     })
                     .collect();
-                let (mut got, mut want) = (words.clone(), words);
-                super::sort(&mut got);
+                let mut want = words.clone();
                 want.sort_unstable();
+                let mut got = words.clone();
+                super::sort(&mut got);
                 assert_eq!(got, want, "{n} words, draw {draw}");
+                // Each network this CPU runs, whichever `sort` picks.
+                #[cfg(target_arch = "x86_64")]
+                if (2..=super::NETWORK_MAX).contains(&n) {
+                    if std::arch::is_x86_feature_detected!("avx2") {
+                        let mut got = words.clone();
+                        // SAFETY: the CPU has AVX2.
+                        unsafe { super::avx2::sort(&mut got) };
+                        assert_eq!(got, want, "AVX2, {n} words, draw {draw}");
+                    }
+                    if std::arch::is_x86_feature_detected!("avx512f") {
+                        let mut got = words.clone();
+                        // SAFETY: the CPU has AVX-512F.
+                        unsafe { super::avx512::sort(&mut got) };
+                        assert_eq!(got, want, "AVX-512, {n} words, draw {draw}");
+                    }
+                }
             }
         }
     }
