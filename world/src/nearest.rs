@@ -119,7 +119,7 @@ fn sort_ties<T: Copy, K: PartialOrd>(items: &mut [T], tie: impl Fn(T, T) -> bool
 pub struct Found {
     /// The walls within range, by (distance, index).
     pub(crate) walls: Vec<(ObstacleReading, (u64, usize))>,
-    /// The bodies within reach and in line of sight, in the order found.
+    /// The bodies within reach and in line of sight, in no order but [`sort_hits`]'s.
     pub(crate) hits: Hits,
     /// The hits by (centre distance, index) once [`sort_hits`] has run, each as its
     /// distance's bits with the lowest ones (`low`) replaced by its position in `hits`.
