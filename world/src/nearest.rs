@@ -17,11 +17,9 @@ use crate::within::{within, Kept};
 /// Their order is that of no scan: [`sort_hits`] orders them.
 #[derive(Clone, Debug, Default)]
 pub(crate) struct Hits {
-    /// The candidates, of which the first `count` are the hits.
+    /// The candidates, of which the first `d.len()` are the hits.
     kept: Kept,
-    /// How many hits.
-    count: usize,
-    /// Centre to centre, m.
+    /// Centre to centre, m: one per hit.
     d: Vec<f64>,
     /// Toward it, in the sensing robot's frame.
     direction: Vec<[f64; 2]>,
@@ -59,18 +57,17 @@ impl Hits {
                 n = m;
             }
         }
-        self.count = n;
         bearings(frame, &self.kept.positions[..n], &mut self.d, &mut self.direction);
     }
 
     /// How many.
     pub(crate) fn len(&self) -> usize {
-        self.count
+        self.d.len()
     }
 
     /// The hits' body indices.
     fn j(&self) -> &[u32] {
-        &self.kept.indices[..self.count]
+        &self.kept.indices[..self.len()]
     }
 }
 
@@ -145,18 +142,19 @@ impl Found {
 }
 
 /// The nearest robots of the hits (live, centre within `range`), nearest first, ties by
-/// index; `slot` gives a body's slot if it is a live robot. [`sort_hits`] must have run.
+/// index; `slot_of` gives a body's slot if it is a live robot. [`sort_hits`] must have
+/// run.
 pub(crate) fn keep_robots(
     found: &Found,
     range: f64,
-    slot: impl Fn(u32) -> Option<RobotId>,
+    slot_of: impl Fn(u32) -> Option<RobotId>,
     obs: &mut Observation,
 ) {
     let hits = &found.hits;
     let (j, mut n) = (hits.j(), 0);
     for at in found.nearest() {
         let d = hits.d[at];
-        if let Some(id) = slot(j[at]).filter(|_| d <= range) {
+        if let Some(id) = slot_of(j[at]).filter(|_| d <= range) {
             let Some(slot) = obs.robots.get_mut(n) else { break };
             *slot = RobotReading { id, _pad: 0, distance: d, direction: hits.direction[at] };
             n += 1;
@@ -268,7 +266,6 @@ mod tests {
             hits.kept.positions.push(Point2::new(d, 0.0));
             hits.d.push(d);
             hits.direction.push(direction);
-            hits.count += 1;
         }
         hits
     }
