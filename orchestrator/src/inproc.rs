@@ -11,8 +11,6 @@
 
 use std::time::Instant;
 
-use rayon::prelude::*;
-
 use swarm_agent::Agent;
 use swarm_protocol::radio::Deliveries;
 use swarm_protocol::scenario::DetectorKind;
@@ -42,11 +40,15 @@ pub struct InprocFigures {
 
 /// One trial in this process, a tick at a time.
 ///
-/// One tick: every controller (in robot-id order, or in pieces of consecutive robots over
-/// the rayon pool's threads for a large swarm) reads its observation of `t` and the
-/// beacons (and behavioural windows) of `t - 1` that reached it, through its
-/// [`RobotHost`], and answers with its command, beacon and, when due, window of `t`; the
-/// world then applies all commands and steps.
+/// One tick `t`: the world applies the commands of `t` and steps to `t + 1`; as it makes
+/// the observations of `t + 1` (in pieces of consecutive robots over the rayon pool's
+/// threads for a large swarm, each piece in robot-id order), every controller reads its
+/// own, with the beacons (and behavioural windows) of `t` that reached it, through its
+/// [`RobotHost`], and answers with its command, beacon and, when due, window of `t + 1`.
+/// A controller thus reads its observation while the world has just written it, not a
+/// whole swarm's observations later. Between ticks the world is at a tick and every
+/// controller has answered that tick's observations (the last tick's are not answered:
+/// the trial ends there); [`Simulation::new`] answers tick 0's.
 ///
 /// ```
 /// use swarm_orchestrator::inproc::Simulation;
@@ -71,8 +73,11 @@ pub struct Simulation<C> {
     beacons_next: Vec<Beacon>,
     windows_prev: Vec<BehaviouralWindow>,
     windows_next: Vec<BehaviouralWindow>,
+    /// The commands of the current tick, which the next step applies.
     commands: Vec<Command>,
-    /// The windows each piece of the robots published, when they are stepped in pieces.
+    /// Where the commands of the next tick are answered while the world steps.
+    commands_next: Vec<Command>,
+    /// The windows each piece of the robots published.
     pieces: Vec<Vec<BehaviouralWindow>>,
     /// The ticks the AAPD detector updates at, for the step timing: (every, window length).
     updates: Option<(u64, u64)>,
@@ -84,7 +89,7 @@ pub struct Simulation<C> {
 
 impl Simulation<Agent> {
     /// The trial of `scenario` seeded `seed` with the paper's controller on every robot,
-    /// before tick 0.
+    /// at tick 0, its observations answered.
     pub fn new(scenario: &Scenario, seed: u64) -> Result<Self, WorldError> {
         Self::with_controllers(scenario, seed, Agent::new)
     }
@@ -92,20 +97,21 @@ impl Simulation<Agent> {
 
 impl<C: Controller> Simulation<C> {
     /// The trial of `scenario` seeded `seed` with robot `id`'s controller made by
-    /// `factory(id, scenario, seed)`, before tick 0. The world is built first: a scenario
-    /// it refuses makes no controller.
+    /// `factory(id, scenario, seed)`, at tick 0, its observations answered. The world is
+    /// built first: a scenario it refuses makes no controller.
     pub fn with_controllers(
         scenario: &Scenario,
         seed: u64,
         mut factory: impl FnMut(RobotId, &Scenario, u64) -> C,
     ) -> Result<Self, WorldError> {
+        let start = Instant::now();
         let world = World::new(scenario, seed)?;
         let n = scenario.trial.robots;
         let hosts = (0..n).map(|id| RobotHost::new(id, factory(id, scenario, seed))).collect();
         let updates = (scenario.detector.kind == DetectorKind::Aapd).then(|| {
             (scenario.ticks_in(scenario.detector.update_every_s).max(1), scenario.detector.window_len as u64)
         });
-        Ok(Self {
+        let mut sim = Self {
             scenario: scenario.clone(),
             seed,
             world,
@@ -117,13 +123,19 @@ impl<C: Controller> Simulation<C> {
             windows_prev: Vec::new(),
             windows_next: Vec::new(),
             commands: Vec::with_capacity(n as usize),
+            commands_next: Vec::with_capacity(n as usize),
             pieces: Vec::new(),
             updates,
             others_heard: Vec::with_capacity(scenario.ticks() as usize),
             update_steps: 0,
             update_step_ns: 0,
             wall_s: 0.0,
-        })
+        };
+        if !sim.is_done() {
+            sim.answer(Answering::Made);
+            sim.wall_s += start.elapsed().as_secs_f64();
+        }
+        Ok(sim)
     }
 
     /// Runs one tick; once the trial is over ([`Self::is_done`]), does nothing.
@@ -132,46 +144,68 @@ impl<C: Controller> Simulation<C> {
             return;
         }
         let start = Instant::now();
-        let t = self.tick;
+        if self.tick + 1 < self.ticks {
+            self.answer(Answering::AsMade);
+        } else {
+            self.world.step(&self.commands);
+        }
+        self.tick += 1;
+        self.wall_s += start.elapsed().as_secs_f64();
+    }
+
+    /// The controllers answer the observations of the tick after the last one answered:
+    /// those the world has made, or those it makes as it steps with the commands answered
+    /// last.
+    fn answer(&mut self, observations: Answering) {
+        let t = self.world.tick() + u64::from(observations == Answering::AsMade);
         let n = self.hosts.len();
-        self.commands.resize(n, Command::idle(0, 0));
+        self.commands_next.resize(n, Command::idle(0, 0));
         self.beacons_next.resize(n, Beacon::empty(0, 0));
-        self.windows_next.clear();
+        let (len, count) = swarm_world::parallel::pieces(n);
+        self.pieces.resize_with(count, Vec::new);
         // the ticks the detector updates at: a whole period and a full window behind
         let timed = self.updates.is_some_and(|(every, len)| t > 0 && t.is_multiple_of(every) && t >= len);
         let heard = Heard { beacons: &self.beacons_prev, windows: &self.windows_prev, timed };
-        let out = Outputs { commands: &mut self.commands, beacons: &mut self.beacons_next };
-        let observations = self.world.observations();
-        let counts = match swarm_world::parallel::chunk_len(n) {
-            None => step_hosts(&mut self.hosts, observations, &heard, out, &mut self.windows_next),
-            Some(len) => {
-                self.pieces.resize_with(n.div_ceil(len), Vec::new);
-                let counts = self
-                    .hosts
-                    .par_chunks_mut(len)
-                    .zip(observations.par_chunks(len))
-                    .zip(out.commands.par_chunks_mut(len).zip(out.beacons.par_chunks_mut(len)))
-                    .zip(self.pieces.par_iter_mut())
-                    .map(|(((hosts, obs), (commands, beacons)), windows)| {
-                        windows.clear();
-                        step_hosts(hosts, obs, &heard, Outputs { commands, beacons }, windows)
-                    })
-                    .reduce(Counts::default, Counts::add);
-                // in robot-id order: the pieces are in it, and so is each piece
-                for piece in &self.pieces {
-                    self.windows_next.extend_from_slice(piece);
+        let outputs = self.commands_next.chunks_mut(len).zip(self.beacons_next.chunks_mut(len));
+        let mut pieces: Vec<Piece<'_, C>> = (self.hosts.chunks_mut(len).zip(outputs).zip(&mut self.pieces))
+            .enumerate()
+            .map(|(k, ((hosts, (commands, beacons)), windows))| {
+                windows.clear();
+                Piece {
+                    first: k * len,
+                    hosts,
+                    out: Outputs { commands, beacons },
+                    windows,
+                    counts: Counts::default(),
                 }
-                counts
+            })
+            .collect();
+        let then =
+            |piece: &mut Piece<'_, C>, first: usize, obs: &[Observation]| piece.answer(first, obs, &heard);
+        match observations {
+            Answering::AsMade => {
+                self.world.step_then(&self.commands, &mut pieces, then);
             }
-        };
+            Answering::Made => {
+                let made = self.world.observations();
+                for piece in &mut pieces {
+                    let first = piece.first;
+                    then(piece, first, &made[first..first + piece.hosts.len()]);
+                }
+            }
+        }
+        let counts = pieces.iter().fold(Counts::default(), |c, p| c.add(p.counts));
+        self.windows_next.clear();
+        // in robot-id order: the pieces are in it, and so is each piece
+        for piece in &self.pieces {
+            self.windows_next.extend_from_slice(piece);
+        }
         self.others_heard.push(counts.others_heard);
         self.update_steps += counts.update_steps;
         self.update_step_ns += counts.update_step_ns;
         std::mem::swap(&mut self.beacons_prev, &mut self.beacons_next);
         std::mem::swap(&mut self.windows_prev, &mut self.windows_next);
-        self.world.step(&self.commands);
-        self.tick += 1;
-        self.wall_s += start.elapsed().as_secs_f64();
+        std::mem::swap(&mut self.commands, &mut self.commands_next);
     }
 
     /// Runs every tick left.
@@ -186,6 +220,15 @@ impl<C: Controller> Simulation<C> {
         self.run_to_end();
         TrialResults::from_world(&self.scenario, self.seed, &self.world)
     }
+}
+
+/// Which observations the controllers answer.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Answering {
+    /// The world's current ones (tick 0's).
+    Made,
+    /// The next tick's, as the world steps and makes them.
+    AsMade,
 }
 
 impl<C> Simulation<C> {
@@ -270,6 +313,28 @@ impl Counts {
     }
 }
 
+/// One piece of consecutive robots answering a tick: their hosts, the slots of their
+/// replies, the windows they publish and what stepping them counted.
+struct Piece<'a, C> {
+    /// The first robot's id.
+    first: usize,
+    hosts: &'a mut [RobotHost<C>],
+    out: Outputs<'a>,
+    windows: &'a mut Vec<BehaviouralWindow>,
+    counts: Counts,
+}
+
+impl<C: Controller> Piece<'_, C> {
+    /// Robots `first..first + obs.len()` of this piece answer their observations `obs`.
+    fn answer(&mut self, first: usize, obs: &[Observation], heard: &Heard<'_>) {
+        let (from, to) = (first - self.first, first - self.first + obs.len());
+        let out =
+            Outputs { commands: &mut self.out.commands[from..to], beacons: &mut self.out.beacons[from..to] };
+        let counts = step_hosts(&mut self.hosts[from..to], obs, heard, out, self.windows);
+        self.counts = self.counts.add(counts);
+    }
+}
+
 /// Steps consecutive robots' hosts with their observations, writing their commands and
 /// beacons in `out` and appending the windows they publish, in robot-id order.
 fn step_hosts<C: Controller>(
@@ -314,7 +379,58 @@ fn send_beacon(from: &Beacon, slot: &mut Beacon) {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::controller::Reply;
     use swarm_protocol::message::SensedLink;
+
+    /// Remembers the ticks and poses of the observations it answered and the beacons it heard.
+    struct Witness {
+        beacon: Beacon,
+        answered: Vec<(u64, [f64; 3], usize)>,
+    }
+
+    impl Controller for Witness {
+        fn step(&mut self, obs: &Observation, beacons: &[Beacon], _: &[BehaviouralWindow]) -> Reply<'_> {
+            assert!(beacons.iter().all(|b| b.tick + 1 == obs.tick), "the beacons heard are of t - 1");
+            self.answered.push((obs.tick, obs.pose, beacons.len()));
+            self.beacon = Beacon::empty(obs.tick, obs.robot);
+            let command = Command { v: 0.2, omega: 0.3, ..Command::idle(obs.tick, obs.robot) };
+            Reply { command, beacon: &self.beacon, window: None }
+        }
+    }
+
+    /// Between steps every controller has answered the observations of the world's tick,
+    /// each tick's once, with the beacons of the tick before; the last tick's are not
+    /// answered. Over two threads the swarm is stepped in pieces.
+    #[test]
+    fn between_steps_the_controllers_have_answered_the_worlds_tick() {
+        let mut s = Scenario::default();
+        (s.trial.robots, s.arena.scale, s.trial.duration_s) = (300, 6.0, 2.0);
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
+        pool.install(|| {
+            assert!(swarm_world::parallel::pieces(300).1 > 1);
+            let witness =
+                |robot, _: &Scenario, _| Witness { beacon: Beacon::empty(0, robot), answered: Vec::new() };
+            let mut sim = Simulation::with_controllers(&s, 5, witness).unwrap();
+            loop {
+                let (world, t) = (sim.world(), sim.tick());
+                for (slot, w) in sim.controllers().enumerate() {
+                    let answered: Vec<u64> = w.answered.iter().map(|a| a.0).collect();
+                    let want: Vec<u64> = (0..(t + 1).min(sim.ticks)).collect();
+                    assert_eq!(answered, want, "robot {slot} at tick {t}");
+                    if t < sim.ticks {
+                        assert_eq!(w.answered.last().unwrap().1, world.pose(slot as RobotId), "robot {slot}");
+                    }
+                    let heard = w.answered.last().unwrap().2;
+                    assert_eq!(heard, if t == 0 { 0 } else { 300 }, "every beacon of t - 1, global exchange");
+                }
+                if sim.is_done() {
+                    break;
+                }
+                sim.step();
+            }
+            assert_eq!(sim.tick(), 12);
+        });
+    }
 
     #[test]
     fn a_beacon_sent_into_a_used_slot_is_a_whole_copy() {

@@ -1,8 +1,9 @@
 //! The world: the one owner of physical truth in a trial.
 //!
 //! [`World`] is a pure state machine: [`World::step`] takes every robot's [`Command`] for
-//! tick `t` and returns the [`Observation`]s of tick `t + 1`. It never reads a clock or an
-//! unseeded random source, so a (scenario, seed) pair fixes everything it does.
+//! tick `t` and returns the [`Observation`]s of tick `t + 1` ([`World::step_then`] hands
+//! them on as they are made). It never reads a clock or an unseeded random source, so a
+//! (scenario, seed) pair fixes everything it does.
 //!
 //! One concept per module:
 //! - [`arena`]: walls, wall blocks, the base strip and the nests;

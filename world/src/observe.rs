@@ -27,8 +27,8 @@ pub(crate) struct Scene<'a> {
     /// Each slot's `RESET` flag.
     pub(crate) resets: &'a [bool],
     /// Every slot's radio, if they all have the same one ([`crate::radio::common`]);
-    /// otherwise the radios are marked after the observations
-    /// ([`crate::radio::mark_heard`]).
+    /// otherwise the radios are marked before the observations are made
+    /// ([`crate::radio::mark_heard`]), and left as they are.
     pub(crate) radio: Option<Radio>,
     pub(crate) grid: &'a Grid,
     pub(crate) tick: u64,
@@ -47,46 +47,64 @@ pub(crate) struct Scratch {
     found: Found,
 }
 
+/// How many slots are observed before their observations are handed on: few enough
+/// (some 80 KB) that they are still in the core's cache when their agents read them.
+const HANDED_EVERY: usize = 32;
+
 /// Fills `observations` (every slot's, in slot order) from `scene`, in pieces over the
-/// current pool's threads when the swarm is large. `scratch` grows to one per piece.
-pub(crate) fn observe_all(
+/// current pool's threads when the swarm is large, and hands every run of consecutive
+/// slots' finished observations to `then`, with the first slot's index and that piece's
+/// own `P`: one per piece of [`crate::parallel::pieces`]. `scratch` grows to one per piece.
+pub(crate) fn observe_all<P: Send>(
     scene: &Scene<'_>,
     observations: &mut [Observation],
     noise: Option<&mut SensorNoise>,
     scratch: &mut Vec<Scratch>,
+    pieces: &mut [P],
+    then: &(impl Fn(&mut P, usize, &[Observation]) + Sync),
 ) {
     let n = observations.len();
+    let (len, count) = crate::parallel::pieces(n);
+    assert_eq!(pieces.len(), count, "one piece of the caller's per piece of {len} of {n} slots");
     let noise = noise.map(SensorNoise::streams_mut);
-    let Some(len) = crate::parallel::chunk_len(n) else {
-        scratch.resize_with(scratch.len().max(1), Scratch::default);
-        return observe_piece(scene, 0, observations, noise, &mut scratch[0]);
-    };
-    scratch.resize_with(scratch.len().max(n.div_ceil(len)), Scratch::default);
-    let pieces = observations.par_chunks_mut(len).zip(scratch.par_iter_mut()).enumerate();
+    scratch.resize_with(scratch.len().max(count), Scratch::default);
+    if count <= 1 {
+        let Some(piece) = pieces.first_mut() else { return };
+        return observe_piece(scene, 0, observations, noise, &mut scratch[0], piece, then);
+    }
+    let pieces = observations.par_chunks_mut(len).zip(scratch.par_iter_mut()).zip(pieces.par_iter_mut());
+    let pieces = pieces.enumerate();
     match noise {
-        Some((c, streams)) => pieces
-            .zip(streams.par_chunks_mut(len))
-            .for_each(|((k, (obs, s)), rngs)| observe_piece(scene, k * len, obs, Some((c, rngs)), s)),
-        None => pieces.for_each(|(k, (obs, s))| observe_piece(scene, k * len, obs, None, s)),
+        Some((c, streams)) => {
+            pieces.zip(streams.par_chunks_mut(len)).for_each(|((k, ((obs, s), p)), rngs)| {
+                observe_piece(scene, k * len, obs, Some((c, rngs)), s, p, then)
+            })
+        }
+        None => pieces.for_each(|(k, ((obs, s), p))| observe_piece(scene, k * len, obs, None, s, p, then)),
     }
 }
 
 /// The observations of slots `first..first + observations.len()`, with their noise
-/// streams (as many) if there is noise.
-fn observe_piece(
+/// streams (as many) if there is noise, handed to `then` [`HANDED_EVERY`] at a time.
+fn observe_piece<P>(
     scene: &Scene<'_>,
     first: usize,
     observations: &mut [Observation],
     mut noise: Option<(NoiseConfig, &mut [ChaCha8Rng])>,
     scratch: &mut Scratch,
+    piece: &mut P,
+    then: &impl Fn(&mut P, usize, &[Observation]),
 ) {
-    for (k, obs) in observations.iter_mut().enumerate() {
-        let slot = first + k;
-        observe_slot(scene, slot, obs, scratch);
-        // Only the copy the agent reads is noisy; the body keeps the ground truth.
-        if let Some((c, rngs)) = noise.as_mut() {
-            noise::apply(*c, &mut rngs[k], obs);
+    for (run, block) in observations.chunks_mut(HANDED_EVERY).enumerate() {
+        let from = run * HANDED_EVERY;
+        for (k, obs) in block.iter_mut().enumerate() {
+            observe_slot(scene, first + from + k, obs, scratch);
+            // Only the copy the agent reads is noisy; the body keeps the ground truth.
+            if let Some((c, rngs)) = noise.as_mut() {
+                noise::apply(*c, &mut rngs[from + k], obs);
+            }
         }
+        then(piece, first + from, block);
     }
 }
 

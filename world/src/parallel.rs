@@ -27,3 +27,19 @@ pub fn chunk_len(n: usize) -> Option<usize> {
     let threads = rayon::current_num_threads();
     (threads > 1 && n >= PARALLEL_FROM).then(|| n.div_ceil(4 * threads))
 }
+
+/// The pieces the work of `n` robots is cut into: their length, and how many there are
+/// (one piece of all `n` when the work runs in this thread, none when `n` is 0). Robot `i`
+/// is in piece `i / len`.
+///
+/// ```
+/// use swarm_world::parallel::pieces;
+/// assert_eq!(pieces(10), (10, 1));
+/// assert_eq!(pieces(0).1, 0);
+/// let two = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
+/// assert_eq!(two.install(|| pieces(5000)), (625, 8));
+/// ```
+pub fn pieces(n: usize) -> (usize, usize) {
+    let len = chunk_len(n).unwrap_or(n).max(1);
+    (len, n.div_ceil(len))
+}

@@ -38,11 +38,19 @@ pub struct Kept {
 
 impl Kept {
     /// Makes room for `more` candidates past the first `n`, and the slack.
+    #[inline(always)]
     fn room(&mut self, n: usize, more: usize) {
         if self.indices.len() < n + more + SLACK {
-            self.indices.resize(n + more + SLACK, 0);
-            self.positions.resize(n + more + SLACK, Point2::origin());
+            self.grow(n + more + SLACK);
         }
+    }
+
+    /// Rarely: only until the longest rows of a run were met.
+    #[cold]
+    #[inline(never)]
+    fn grow(&mut self, len: usize) {
+        self.indices.resize(len, 0);
+        self.positions.resize(len, Point2::origin());
     }
 }
 

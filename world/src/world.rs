@@ -133,7 +133,8 @@ impl World {
             medium: radio::Medium::default(),
             noise: SensorNoise::new(scenario.noise, seed, n),
         };
-        world.observe();
+        let mut pieces = vec![(); crate::parallel::pieces(n as usize).1];
+        world.observe(&mut pieces, &|_, _, _| {});
         Ok(world)
     }
 
@@ -209,6 +210,37 @@ impl World {
     /// command for another tick, from an unknown robot, with a non-finite value or a bad
     /// code is refused and counted, and a robot without a valid command stands still.
     pub fn step(&mut self, commands: &[Command]) -> &[Observation] {
+        let mut pieces = vec![(); crate::parallel::pieces(self.slot_body.len()).1];
+        self.step_then(commands, &mut pieces, |_, _, _| {})
+    }
+
+    /// [`World::step`], handing the observations of `t + 1` on as they are made: every
+    /// run of a few consecutive slots' observations goes to `then`, with the first slot
+    /// and the `P` of the piece the run is in, while the next are made. An agent that
+    /// reads its observation there reads it from the core's cache, not from memory, as
+    /// it would once a large swarm's every observation is made.
+    ///
+    /// `pieces` holds one `P` per piece of [`crate::parallel::pieces`] of the slots. The
+    /// pieces run over the current rayon pool's threads when the swarm is large, each
+    /// piece's runs in slot order; what `then` does changes nothing the world computes.
+    ///
+    /// ```
+    /// use swarm_world::{parallel, World};
+    /// use swarm_protocol::{Command, Scenario};
+    /// let mut world = World::new(&Scenario::default(), 1).unwrap();
+    /// let n = world.observations().len();
+    /// let idle: Vec<_> = (0..n as u32).map(|i| Command::idle(0, i)).collect();
+    /// let mut seen = vec![Vec::new(); parallel::pieces(n).1];
+    /// world.step_then(&idle, &mut seen, |s, first, obs| s.extend((first..).zip(obs.iter().map(|o| o.robot))));
+    /// assert!(seen.concat().iter().all(|&(slot, robot)| robot == slot as u32));
+    /// assert_eq!(seen.concat().len(), n);
+    /// ```
+    pub fn step_then<P: Send>(
+        &mut self,
+        commands: &[Command],
+        pieces: &mut [P],
+        then: impl Fn(&mut P, usize, &[Observation]) + Sync,
+    ) -> &[Observation] {
         intake::accept(
             commands,
             self.tick,
@@ -225,7 +257,7 @@ impl World {
         let slots = Slots { bodies: &mut self.bodies, slot_body: &mut self.slot_body };
         self.resolver.run(self.tick, &self.commands, &self.arena, slots, &mut self.spawner);
         self.track_stuck();
-        self.observe();
+        self.observe(pieces, &then);
         &self.observations
     }
 
@@ -355,7 +387,7 @@ impl World {
         }
     }
 
-    fn observe(&mut self) {
+    fn observe<P: Send>(&mut self, pieces: &mut [P], then: &(impl Fn(&mut P, usize, &[Observation]) + Sync)) {
         self.seen.clear();
         self.seen.extend(self.bodies.iter().map(|b| Seen { pos: b.solid_pos(), slot: b.slot }));
         // Cells half the longest sensing reach: a query's 5 x 5 cells or fewer hold about
@@ -368,6 +400,13 @@ impl World {
         self.resets.extend(self.slot_body.iter().map(|&b| std::mem::take(&mut bodies[b].reset)));
         let c = &self.scenario.communication;
         let common = radio::common(c.exchange, self.observations.len());
+        if common.is_none() {
+            // First, so that each observation is whole when it is handed on.
+            let (bodies, slot_body) = (&self.bodies, &self.slot_body);
+            let position =
+                |slot: usize| Some(bodies[slot_body[slot]].pos).filter(|_| bodies[slot_body[slot]].solid());
+            radio::mark_heard(c.exchange, c.range_m, position, &mut self.observations, &mut self.medium);
+        }
         let scene = Scene {
             arena: &self.arena,
             bodies: &self.bodies,
@@ -383,14 +422,8 @@ impl World {
             gps: self.gps,
             finite_battery: self.finite_battery,
         };
-        observe::observe_all(&scene, &mut self.observations, self.noise.as_mut(), &mut self.scratch);
-        if common.is_some() {
-            return;
-        }
-        let (bodies, slot_body) = (&self.bodies, &self.slot_body);
-        let position =
-            |slot: usize| Some(bodies[slot_body[slot]].pos).filter(|_| bodies[slot_body[slot]].solid());
-        radio::mark_heard(c.exchange, c.range_m, position, &mut self.observations, &mut self.medium);
+        let (observations, noise, scratch) = (&mut self.observations, self.noise.as_mut(), &mut self.scratch);
+        observe::observe_all(&scene, observations, noise, scratch, pieces, then);
     }
 
     /// Number of coefficient levels (`1 / step`).

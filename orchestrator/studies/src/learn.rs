@@ -175,14 +175,19 @@ fn sample_run(
     let (mut labelled_motor, mut labelled_sensor) = (0usize, 0usize);
     let mut sim = swarm_orchestrator::Simulation::new(scenario, seed).map_err(|e| e.to_string())?;
     while !sim.is_done() {
+        // A robot's signatures are labelled with its coefficients of the tick after (the
+        // world has applied that tick's commands), as the built-in Y was learned.
+        let labelled = (sim.tick() + 1).is_multiple_of(every);
+        let signatures: Vec<_> = if labelled {
+            sim.controllers().map(|a| (a.id(), a.detector().and_then(|d| d.latest_signatures()))).collect()
+        } else {
+            Vec::new()
+        };
         sim.step();
         let world = sim.world();
-        if !world.tick().is_multiple_of(every) {
-            continue;
-        }
-        for agent in sim.controllers() {
-            let Some((pm, ps)) = agent.detector().and_then(|d| d.latest_signatures()) else { continue };
-            let c = world.coefficients(agent.id());
+        for (robot, taken) in signatures {
+            let Some((pm, ps)) = taken else { continue };
+            let c = world.coefficients(robot);
             let dm = c.get(LEFT).min(c.get(RIGHT));
             if dm > spec.motor_above && dm < spec.motor_below {
                 labelled_motor += 1;

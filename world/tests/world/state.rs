@@ -111,3 +111,49 @@ fn without_a_load_factor_every_motor_draws_full_load() {
     worn.step(&cmds);
     assert!(worn.observations()[0].power > full);
 }
+
+/// `step_then` hands every slot's observation on once, whole (radio and noise included),
+/// each piece's in slot order, and they are those `step` makes: over one thread, and over
+/// two threads in pieces.
+#[test]
+fn observations_handed_on_as_they_are_made_are_the_ticks_own() {
+    let mut s = Scenario::default();
+    (s.trial.robots, s.arena.scale) = (600, 8.0);
+    // a short range, so that the radios change from tick to tick as the robots move
+    (s.communication.exchange, s.communication.range_m) = (swarm_protocol::Exchange::Local, 1.5);
+    s.noise = swarm_protocol::scenario::NoiseConfig::TURTLEBOT3;
+    for threads in [1, 2] {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        pool.install(|| {
+            let (len, count) = swarm_world::parallel::pieces(600);
+            assert_eq!(count > 1, threads > 1);
+            let (mut stepped, mut handed) = (World::new(&s, 3).unwrap(), World::new(&s, 3).unwrap());
+            let mut radios_changed = 0;
+            for tick in 0..12 {
+                let before: Vec<_> = stepped.observations().iter().map(|o| o.radio).collect();
+                // turning each its own way, so that neighbours part and meet
+                let mut c = commands(&stepped, 0.3, 0.0);
+                c.iter_mut().enumerate().for_each(|(i, c)| c.omega = (i % 7) as f64 * 0.4 - 1.2);
+                let want = stepped.step(&c).to_vec();
+                radios_changed += want.iter().zip(&before).filter(|(o, r)| o.radio != **r).count();
+                let mut pieces = vec![Vec::new(); count];
+                let then = |p: &mut Vec<_>, first, obs: &[swarm_protocol::Observation]| {
+                    p.push((first, obs.to_vec()))
+                };
+                let kept = handed.step_then(&c, &mut pieces, then).to_vec();
+                assert_eq!(kept, want, "{threads} threads, tick {tick}: the observations kept");
+                for (k, runs) in pieces.iter().enumerate() {
+                    let firsts: Vec<usize> = runs.iter().map(|r| r.0).collect();
+                    let mut next = k * len;
+                    for (first, obs) in runs {
+                        assert_eq!(*first, next, "piece {k}'s runs in slot order, one after another");
+                        assert_eq!(obs[..], want[next..next + obs.len()], "{threads} threads, tick {tick}");
+                        next += obs.len();
+                    }
+                    assert_eq!(next, ((k + 1) * len).min(600), "piece {k}: {firsts:?}");
+                }
+            }
+            assert!(radios_changed > 0, "the radios changed");
+        });
+    }
+}
