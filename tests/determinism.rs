@@ -115,6 +115,7 @@ fn under_local_exchange_an_agent_hears_only_robots_within_range() {
     s.communication.range_m = 3.0;
     let mut checked = 0;
     let mut sim = swarm_orchestrator::Simulation::new(&s, 4).unwrap();
+    sim.keep_observations(true);
     while !sim.is_done() {
         sim.step();
         let world = sim.world();

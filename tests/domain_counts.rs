@@ -14,6 +14,7 @@ use crate::support::*;
 /// Every robot's radio at every tick of the in-process trial of `s`.
 fn radios(s: &Scenario, seed: u64) -> Vec<Vec<Radio>> {
     let mut sim = swarm_orchestrator::inproc::Simulation::new(s, seed).expect("the trial starts");
+    sim.keep_observations(true);
     let mut out = Vec::new();
     while !sim.is_done() {
         out.push(sim.world().observations().iter().map(|o| o.radio).collect());

@@ -34,6 +34,7 @@ fn ten_thousand_robots_run_in_process_and_keep_the_physics_invariants() {
     s.arena.scale = 31.623;
     s.trial.duration_s = 3.0;
     let mut sim = Simulation::new(&s, 1).unwrap();
+    sim.keep_observations(true);
     sim.run_to_end();
     let world = sim.world();
     assert_eq!(swarm_world::invariants::violation(world), None);

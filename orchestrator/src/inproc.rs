@@ -105,7 +105,8 @@ impl<C: Controller> Simulation<C> {
         mut factory: impl FnMut(RobotId, &Scenario, u64) -> C,
     ) -> Result<Self, WorldError> {
         let start = Instant::now();
-        let world = World::new(scenario, seed)?;
+        let mut world = World::new(scenario, seed)?;
+        world.keep_observations(false);
         let n = scenario.trial.robots;
         let hosts = (0..n).map(|id| RobotHost::new(id, factory(id, scenario, seed))).collect();
         let updates = (scenario.detector.kind == DetectorKind::Aapd).then(|| {
@@ -242,9 +243,18 @@ impl<C> Simulation<C> {
         self.tick
     }
 
-    /// The world, after the last tick run.
+    /// The world, after the last tick run. Its observations are handed to the
+    /// controllers as they are made and not kept, unless asked for
+    /// ([`Simulation::keep_observations`]).
     pub fn world(&self) -> &World {
         &self.world
+    }
+
+    /// Whether the world keeps the observations of each tick from now on, so that
+    /// `world().observations()` reads them (see [`World::keep_observations`]): off by
+    /// default, which spares a large swarm's memory traffic.
+    pub fn keep_observations(&mut self, keep: bool) {
+        self.world.keep_observations(keep);
     }
 
     /// Every robot's controller, in robot-id order.

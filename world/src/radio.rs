@@ -1,8 +1,8 @@
-//! The medium between the agents: whose radio reaches whom this tick, written into each
-//! observation's [`Observation::radio`] (see [`swarm_protocol::radio`]).
+//! The medium between the agents: whose radio reaches whom this tick, what each
+//! observation's [`swarm_protocol::Observation::radio`] says (see [`swarm_protocol::radio`]).
 
 use nalgebra::Point2;
-use swarm_protocol::{Exchange, Observation, Radio, RobotId};
+use swarm_protocol::{Exchange, Radio, RobotId};
 
 use crate::grid::Grid;
 
@@ -14,7 +14,7 @@ pub struct Medium {
     near: Vec<u32>,
 }
 
-/// Marks in `observations[i]` the robots slot `i` hears. `position(i)` is slot `i`'s
+/// Marks in `radios[i]` the robots slot `i` hears. `position(i)` is slot `i`'s
 /// position, `None` while its body is not in the arena (a waiting replacement).
 ///
 /// `Global`: everyone hears everyone (`everyone` set, `count` the swarm's size, a bit for
@@ -26,34 +26,30 @@ pub struct Medium {
 ///
 /// ```
 /// use nalgebra::Point2;
-/// use swarm_protocol::{Exchange, Observation};
+/// use swarm_protocol::{Exchange, Radio};
 /// use swarm_world::radio::{mark_heard, Medium};
 /// let at = [Some(Point2::new(0.0, 0.0)), Some(Point2::new(3.0, 0.0)), Some(Point2::new(9.0, 0.0))];
-/// let mut obs: Vec<Observation> = (0..3).map(|i| Observation::empty(0, i)).collect();
+/// let mut radios = vec![Radio::default(); 3];
 /// let mut medium = Medium::default();
-/// mark_heard(Exchange::Local, 5.0, |i| at[i], &mut obs, &mut medium);
-/// assert!(obs[0].radio.hears(1) && !obs[0].radio.hears(2) && obs[2].radio.count == 1);
-/// mark_heard(Exchange::Global, 5.0, |i| at[i], &mut obs, &mut medium);
-/// assert!(obs[0].radio.hears(2) && obs[2].radio.count == 3);
+/// mark_heard(Exchange::Local, 5.0, |i| at[i], &mut radios, &mut medium);
+/// assert!(radios[0].hears(1) && !radios[0].hears(2) && radios[2].count == 1);
+/// mark_heard(Exchange::Global, 5.0, |i| at[i], &mut radios, &mut medium);
+/// assert!(radios[0].hears(2) && radios[2].count == 3);
 /// ```
 pub fn mark_heard(
     exchange: Exchange,
     range: f64,
     position: impl Fn(usize) -> Option<Point2<f64>>,
-    observations: &mut [Observation],
+    radios: &mut [Radio],
     medium: &mut Medium,
 ) {
-    let n = observations.len();
+    let n = radios.len();
     match common(exchange, n) {
         Some(all) => {
-            for obs in &mut observations[..n] {
-                obs.radio = all;
-            }
+            radios.fill(all);
         }
         None => {
-            for obs in observations.iter_mut() {
-                obs.radio = Radio::default();
-            }
+            radios.fill(Radio::default());
             let most = Radio::CAPACITY;
             assert!(n as u32 <= most, "local exchange over {n} robots: a radio names {most}");
             let in_arena = (0..n).filter_map(|i| position(i).map(|p| (i, p)));
@@ -64,13 +60,13 @@ pub fn mark_heard(
             let r2 = range * range;
             for i in 0..n {
                 let Some(pi) = position(i) else { continue };
-                observations[i].radio.insert(i as RobotId);
+                radios[i].insert(i as RobotId);
                 medium.grid.near(pi, range, &mut medium.near);
                 for j in medium.near.iter().map(|&j| j as usize).filter(|&j| j > i) {
                     let Some(pj) = position(j) else { continue };
                     if (pi - pj).norm_squared() <= r2 {
-                        observations[i].radio.insert(j as RobotId);
-                        observations[j].radio.insert(i as RobotId);
+                        radios[i].insert(j as RobotId);
+                        radios[j].insert(i as RobotId);
                     }
                 }
             }
@@ -111,7 +107,7 @@ mod tests {
         let mut rng = ChaCha8Rng::seed_from_u64(5);
         let mut medium = Medium::default();
         for _ in 0..30 {
-            let n = rng.random_range(1..200);
+            let n: usize = rng.random_range(1..200);
             let side = rng.random_range(1.0..80.0);
             let range = rng.random_range(0.1..20.0);
             let at: Vec<Option<Point2<f64>>> = (0..n)
@@ -120,18 +116,18 @@ mod tests {
                         .then(|| Point2::new(rng.random_range(0.0..side), rng.random_range(0.0..side)))
                 })
                 .collect();
-            let mut obs: Vec<Observation> = (0..n).map(|i| Observation::empty(0, i)).collect();
-            mark_heard(Exchange::Local, range, |i| at[i], &mut obs, &mut medium);
-            for i in 0..n as usize {
+            let mut radios = vec![Radio::default(); n];
+            mark_heard(Exchange::Local, range, |i| at[i], &mut radios, &mut medium);
+            for i in 0..n {
                 let mut every = Radio::default();
-                for j in 0..n as usize {
+                for j in 0..n {
                     if let (Some(a), Some(b)) = (at[i], at[j]) {
                         if (a - b).norm_squared() <= range * range {
                             every.insert(j as RobotId);
                         }
                     }
                 }
-                assert_eq!(obs[i].radio, every, "slot {i} of {n}");
+                assert_eq!(radios[i], every, "slot {i} of {n}");
             }
         }
     }
@@ -139,9 +135,9 @@ mod tests {
     #[test]
     fn global_hearing_past_the_bits_counts_the_whole_swarm() {
         let n = Radio::CAPACITY as usize + 500;
-        let mut obs: Vec<Observation> = (0..n as u32).map(|i| Observation::empty(0, i)).collect();
-        mark_heard(Exchange::Global, 5.0, |_| None, &mut obs, &mut Medium::default());
-        let r = &obs[n - 1].radio;
+        let mut radios = vec![Radio::default(); n];
+        mark_heard(Exchange::Global, 5.0, |_| None, &mut radios, &mut Medium::default());
+        let r = &radios[n - 1];
         assert!(r.everyone == 1 && r.count == n as u32 && r.hears(Radio::CAPACITY - 1));
         assert!(r.words.iter().all(|w| *w == u64::MAX));
     }

@@ -2,7 +2,7 @@
 
 use nalgebra::Point2;
 use swarm_protocol::scenario::{Algorithm, Battery, MotorLoad};
-use swarm_protocol::{Action, Command, ControllerMode, Observation, RobotId, Scenario};
+use swarm_protocol::{Action, Command, ControllerMode, Observation, Radio, RobotId, Scenario};
 
 use crate::arena::Arena;
 use crate::body::{Body, BodyState};
@@ -77,6 +77,12 @@ pub struct World {
     scratch: Vec<Scratch>,
     /// The radio's own grid (slots, under local exchange).
     medium: radio::Medium,
+    /// Each slot's radio under local exchange (empty under global, where all are alike).
+    radios: Vec<Radio>,
+    /// Whether [`World::step_then`] keeps the observations it hands on.
+    keep_observations: bool,
+    /// Whether `observations` are the current tick's.
+    kept: bool,
     /// `[noise]`, or `None` when every sigma is 0.
     noise: Option<SensorNoise>,
 }
@@ -131,10 +137,13 @@ impl World {
             margins: Vec::with_capacity(n as usize),
             scratch: Vec::new(),
             medium: radio::Medium::default(),
+            radios: Vec::new(),
+            keep_observations: true,
+            kept: true,
             noise: SensorNoise::new(scenario.noise, seed, n),
         };
         let mut pieces = vec![(); crate::parallel::pieces(n as usize).1];
-        world.observe(&mut pieces, &|_, _, _| {});
+        world.observe(true, &mut pieces, &|_, _, _| {});
         Ok(world)
     }
 
@@ -153,9 +162,30 @@ impl World {
         self.radius
     }
 
-    /// The observations of the current tick, one per slot in slot order.
+    /// The observations of the current tick, one per slot in slot order: those
+    /// [`World::new`] and [`World::step`] made, or [`World::step_then`] while the world
+    /// keeps them ([`World::keep_observations`]).
+    ///
+    /// # Panics
+    ///
+    /// After a [`World::step_then`] that handed them on without keeping them.
     pub fn observations(&self) -> &[Observation] {
+        assert!(
+            self.kept,
+            "the observations of tick {} were handed on, not kept: keep them with \
+             World::keep_observations(true) (Simulation::keep_observations in-process)",
+            self.tick
+        );
         &self.observations
+    }
+
+    /// Whether [`World::step_then`] keeps the observations it hands on, so that
+    /// [`World::observations`] reads them (it does unless told otherwise). Not keeping
+    /// them, it makes each run in a few kilobytes of scratch: a large swarm's
+    /// observations, 2.6 KB each, are 26 MB at N = 10,000, past the cache, and writing
+    /// them was much of a tick's memory traffic.
+    pub fn keep_observations(&mut self, keep: bool) {
+        self.keep_observations = keep;
     }
 
     /// Refused commands so far.
@@ -211,7 +241,9 @@ impl World {
     /// code is refused and counted, and a robot without a valid command stands still.
     pub fn step(&mut self, commands: &[Command]) -> &[Observation] {
         let mut pieces = vec![(); crate::parallel::pieces(self.slot_body.len()).1];
-        self.step_then(commands, &mut pieces, |_, _, _| {})
+        self.advance(commands);
+        self.observe(true, &mut pieces, &|_, _, _| {});
+        &self.observations
     }
 
     /// [`World::step`], handing the observations of `t + 1` on as they are made: every
@@ -223,6 +255,7 @@ impl World {
     /// `pieces` holds one `P` per piece of [`crate::parallel::pieces`] of the slots. The
     /// pieces run over the current rayon pool's threads when the swarm is large, each
     /// piece's runs in slot order; what `then` does changes nothing the world computes.
+    /// The world keeps them too unless told not to ([`World::keep_observations`]).
     ///
     /// ```
     /// use swarm_world::{parallel, World};
@@ -231,6 +264,7 @@ impl World {
     /// let n = world.observations().len();
     /// let idle: Vec<_> = (0..n as u32).map(|i| Command::idle(0, i)).collect();
     /// let mut seen = vec![Vec::new(); parallel::pieces(n).1];
+    /// world.keep_observations(false);
     /// world.step_then(&idle, &mut seen, |s, first, obs| s.extend((first..).zip(obs.iter().map(|o| o.robot))));
     /// assert!(seen.concat().iter().all(|&(slot, robot)| robot == slot as u32));
     /// assert_eq!(seen.concat().len(), n);
@@ -240,7 +274,14 @@ impl World {
         commands: &[Command],
         pieces: &mut [P],
         then: impl Fn(&mut P, usize, &[Observation]) + Sync,
-    ) -> &[Observation] {
+    ) {
+        self.advance(commands);
+        self.observe(self.keep_observations, pieces, &then);
+    }
+
+    /// Applies the commands of the current tick and advances to the next, but for its
+    /// observations.
+    fn advance(&mut self, commands: &[Command]) {
         intake::accept(
             commands,
             self.tick,
@@ -257,8 +298,6 @@ impl World {
         let slots = Slots { bodies: &mut self.bodies, slot_body: &mut self.slot_body };
         self.resolver.run(self.tick, &self.commands, &self.arena, slots, &mut self.spawner);
         self.track_stuck();
-        self.observe(pieces, &then);
-        &self.observations
     }
 
     /// A report per slot, in slot order.
@@ -387,7 +426,14 @@ impl World {
         }
     }
 
-    fn observe<P: Send>(&mut self, pieces: &mut [P], then: &(impl Fn(&mut P, usize, &[Observation]) + Sync)) {
+    /// Makes the observations of the current tick, handing each run on to `then`; keeps
+    /// them if `keep`.
+    fn observe<P: Send>(
+        &mut self,
+        keep: bool,
+        pieces: &mut [P],
+        then: &(impl Fn(&mut P, usize, &[Observation]) + Sync),
+    ) {
         self.seen.clear();
         self.seen.extend(self.bodies.iter().map(|b| Seen { pos: b.solid_pos(), slot: b.slot }));
         // Cells half the longest sensing reach: a query's 5 x 5 cells or fewer hold about
@@ -405,7 +451,8 @@ impl World {
             let (bodies, slot_body) = (&self.bodies, &self.slot_body);
             let position =
                 |slot: usize| Some(bodies[slot_body[slot]].pos).filter(|_| bodies[slot_body[slot]].solid());
-            radio::mark_heard(c.exchange, c.range_m, position, &mut self.observations, &mut self.medium);
+            self.radios.resize(self.slot_body.len(), Radio::default());
+            radio::mark_heard(c.exchange, c.range_m, position, &mut self.radios, &mut self.medium);
         }
         let scene = Scene {
             arena: &self.arena,
@@ -414,6 +461,7 @@ impl World {
             seen: &self.seen,
             resets: &self.resets,
             radio: common,
+            radios: &self.radios,
             grid: &self.grid,
             tick: self.tick,
             radius: self.radius,
@@ -422,8 +470,9 @@ impl World {
             gps: self.gps,
             finite_battery: self.finite_battery,
         };
-        let (observations, noise, scratch) = (&mut self.observations, self.noise.as_mut(), &mut self.scratch);
-        observe::observe_all(&scene, observations, noise, scratch, pieces, then);
+        let kept = keep.then_some(&mut self.observations[..]);
+        observe::observe_all(&scene, kept, self.noise.as_mut(), &mut self.scratch, pieces, then);
+        self.kept = keep;
     }
 
     /// Number of coefficient levels (`1 / step`).

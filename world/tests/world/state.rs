@@ -2,8 +2,9 @@
 //! degradation and the power equation.
 
 use swarm_protocol::message::obs_flags;
+use swarm_protocol::message::{NestReading, ObstacleReading, RobotReading};
 use swarm_protocol::scenario::{FaultModel, MotorLoad};
-use swarm_protocol::{Command, ControllerMode, Scenario};
+use swarm_protocol::{Command, ControllerMode, Observation, Radio, Scenario};
 use swarm_world::degradation::LEFT;
 use swarm_world::power::PowerModel;
 use swarm_world::{World, WorldError};
@@ -112,9 +113,31 @@ fn without_a_load_factor_every_motor_draws_full_load() {
     assert!(worn.observations()[0].power > full);
 }
 
+/// What an observation says: its readings up to their counts (past them, nothing).
+type Said = (
+    u64,
+    u32,
+    u32,
+    [f64; 3],
+    [f64; 2],
+    f64,
+    Vec<ObstacleReading>,
+    Vec<RobotReading>,
+    [NestReading; 3],
+    Radio,
+);
+
+fn said(obs: &[Observation]) -> Vec<Said> {
+    let one = |o: &Observation| {
+        let (r, n) = (o.robots().to_vec(), o.nests);
+        (o.tick, o.robot, o.flags, o.pose, o.odometry, o.power, o.obstacles().to_vec(), r, n, o.radio)
+    };
+    obs.iter().map(one).collect()
+}
+
 /// `step_then` hands every slot's observation on once, whole (radio and noise included),
-/// each piece's in slot order, and they are those `step` makes: over one thread, and over
-/// two threads in pieces.
+/// each piece's in slot order, and they are those `step` makes, whether it keeps them or
+/// not: over one thread, and over two threads in pieces.
 #[test]
 fn observations_handed_on_as_they_are_made_are_the_ticks_own() {
     let mut s = Scenario::default();
@@ -137,17 +160,26 @@ fn observations_handed_on_as_they_are_made_are_the_ticks_own() {
                 let want = stepped.step(&c).to_vec();
                 radios_changed += want.iter().zip(&before).filter(|(o, r)| o.radio != **r).count();
                 let mut pieces = vec![Vec::new(); count];
-                let then = |p: &mut Vec<_>, first, obs: &[swarm_protocol::Observation]| {
-                    p.push((first, obs.to_vec()))
-                };
-                let kept = handed.step_then(&c, &mut pieces, then).to_vec();
-                assert_eq!(kept, want, "{threads} threads, tick {tick}: the observations kept");
+                let then = |p: &mut Vec<_>, first, obs: &[Observation]| p.push((first, obs.to_vec()));
+                // kept on even ticks, handed on only on odd ones
+                handed.keep_observations(tick % 2 == 0);
+                handed.step_then(&c, &mut pieces, then);
+                if tick % 2 == 0 {
+                    let kept = said(handed.observations());
+                    assert_eq!(kept, said(&want), "{threads} threads, tick {tick}: those kept");
+                } else {
+                    let read = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                        handed.observations().len()
+                    }));
+                    assert!(read.is_err(), "tick {tick}: the observations not kept are not read");
+                }
                 for (k, runs) in pieces.iter().enumerate() {
                     let firsts: Vec<usize> = runs.iter().map(|r| r.0).collect();
                     let mut next = k * len;
                     for (first, obs) in runs {
                         assert_eq!(*first, next, "piece {k}'s runs in slot order, one after another");
-                        assert_eq!(obs[..], want[next..next + obs.len()], "{threads} threads, tick {tick}");
+                        let made = &want[next..next + obs.len()];
+                        assert_eq!(said(obs), said(made), "{threads} threads, tick {tick}");
                         next += obs.len();
                     }
                     assert_eq!(next, ((k + 1) * len).min(600), "piece {k}: {firsts:?}");

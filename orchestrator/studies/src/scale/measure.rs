@@ -116,6 +116,7 @@ fn inproc_run(s: &Scenario, seed: u64, keep_radios: bool) -> Result<InprocRun, T
     let mut last = Instant::now();
     let mut radios = Vec::new();
     let mut sim = Simulation::new(s, seed).map_err(TrialError::World)?;
+    sim.keep_observations(keep_radios);
     while !sim.is_done() {
         if keep_radios {
             radios.push(sim.world().observations().iter().map(|o| o.radio).collect());
