@@ -181,9 +181,9 @@ impl World {
 
     /// Whether [`World::step_then`] keeps the observations it hands on, so that
     /// [`World::observations`] reads them (it does unless told otherwise). Not keeping
-    /// them, it makes each run in a few kilobytes of scratch: a large swarm's
+    /// them, it makes each run in a piece's scratch of some 80 KB: a large swarm's
     /// observations, 2.6 KB each, are 26 MB at N = 10,000, past the cache, and writing
-    /// them was much of a tick's memory traffic.
+    /// them all is much of a tick's memory traffic.
     pub fn keep_observations(&mut self, keep: bool) {
         self.keep_observations = keep;
     }
@@ -248,9 +248,9 @@ impl World {
 
     /// [`World::step`], handing the observations of `t + 1` on as they are made: every
     /// run of a few consecutive slots' observations goes to `then`, with the first slot
-    /// and the `P` of the piece the run is in, while the next are made. An agent that
-    /// reads its observation there reads it from the core's cache, not from memory, as
-    /// it would once a large swarm's every observation is made.
+    /// and the `P` of the piece the run is in, before the next are made. An agent that
+    /// reads its observation there finds it in the core's cache; once a large swarm's
+    /// every observation is made, the first ones are back in memory.
     ///
     /// `pieces` holds one `P` per piece of [`crate::parallel::pieces`] of the slots. The
     /// pieces run over the current rayon pool's threads when the swarm is large, each
