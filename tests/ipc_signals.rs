@@ -369,14 +369,24 @@ fn hand_off(n: u32, max_speed: f64) -> (Leash, Vec<ChildStdin>) {
 fn any_pacing_factor_neither_panics_nor_outlasts_a_stop_or_an_orchestrator_gone() {
     // 1e-300: a tick period past `Duration`'s range (it made the world panic); asked to
     // stop, the world ends its first tick's sleep and reports partial results
-    let (mut leash, mut stdins) = hand_off(3, 1e-300);
-    let world = leash.children[0].id();
-    wait_until(GUARD, "the world paces (or has exited)", || {
-        pacing(world) || leash.children[0].try_wait().unwrap().is_some()
-    });
-    let _ = stdins[0].write_all(&[STOP_BYTE]).and_then(|_| stdins[0].flush());
-    let report: WorldReport =
-        read_frame(leash.children[0].stdout.as_mut().unwrap()).expect("the world reports");
+    // A world still opening its services sleeps between tries as a paced one does: a
+    // stop sent then ends the run before the agents' hellos. That start is tried again
+    // (the Leash dropped kills and cleans it up), up to four times.
+    let (mut leash, stdins, report) = (1..=4)
+        .find_map(|attempt| {
+            let (mut leash, mut stdins) = hand_off(3, 1e-300);
+            let world = leash.children[0].id();
+            wait_until(GUARD, "the world paces (or has exited)", || {
+                pacing(world) || leash.children[0].try_wait().unwrap().is_some()
+            });
+            let _ = stdins[0].write_all(&[STOP_BYTE]).and_then(|_| stdins[0].flush());
+            let report: WorldReport =
+                read_frame(leash.children[0].stdout.as_mut().unwrap()).expect("the world reports");
+            let too_early =
+                report.deaths.len() == 3 && report.deaths.iter().all(|d| d.cause == "never started");
+            (!too_early || attempt == 4).then_some((leash, stdins, report))
+        })
+        .unwrap();
     assert!(report.interrupted && report.ticks == 1 && report.deaths.is_empty(), "{:?}", report.deaths);
     // the world asked the agents to exit: they all do, on their own
     wait_until(GUARD, "every process exited", || leash.all_gone());
