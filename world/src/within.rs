@@ -45,7 +45,7 @@ impl Kept {
         }
     }
 
-    /// Rarely: only until the longest rows of a run were met.
+    /// Rarely: only until the longest rows of the trial have been met.
     #[cold]
     #[inline(never)]
     fn grow(&mut self, len: usize) {
