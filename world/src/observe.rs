@@ -118,8 +118,11 @@ fn observe_piece<P>(
         let block = match piece.kept.as_deref_mut() {
             Some(kept) => &mut kept[from..to],
             None => {
-                run.resize(to - from, Observation::empty(0, 0));
-                &mut run[..]
+                // grown once: a piece's short last run must not shrink it for the next tick
+                if run.len() < HANDED_EVERY {
+                    run.resize(HANDED_EVERY, Observation::empty(0, 0));
+                }
+                &mut run[..to - from]
             }
         };
         for (k, obs) in block.iter_mut().enumerate() {
