@@ -37,6 +37,9 @@ fn ipc_equals_inproc_for_every_size_algorithm_and_arena() {
                     .filter(|x| x.pattern == "publish-subscribe")
                     .all(|x| x.messages == r.results.ticks));
                 assert_eq!(c.processes.iter().filter(|p| p.role.starts_with("agent")).count(), n as usize);
+                // global exchange: every agent opened every other board at start-up, and only then
+                let every = u64::from(n * (n - 1));
+                assert_eq!((c.board_opens_at_start_up, c.board_opens), (every, every));
             }
         }
     }
@@ -215,6 +218,10 @@ fn local_exchange_over_the_boards_gives_the_inproc_trial_with_moves_replacements
     // a 2 m radio hears some of the others: their boards were opened as they were heard
     // (and closed again once unheard for a while, so opened again later)
     assert!(c.board_opens > 0, "{} board opens", c.board_opens);
+    // the boards of the robots each radio reached at tick 0 were opened at start-up
+    let first: usize = swarm_orchestrator::ipc::first_heard::first_heard(&a, 41).iter().map(Vec::len).sum();
+    assert!(first > 0, "no robot heard another at tick 0");
+    assert_eq!(c.board_opens_at_start_up, first as u64);
     let mut b = scenario(40, Algorithm::Lpf, ArenaKind::Open, FaultModel::None);
     b.detector.kind = DetectorKind::Aapd;
     b.trial.duration_s = 120.0;

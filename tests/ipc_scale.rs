@@ -47,6 +47,10 @@ fn a_hundred_then_two_hundred_then_a_thousand_agent_processes_complete_a_short_r
     assert!(c.deaths.is_empty(), "{:?}", c.deaths);
     assert_eq!(c.processes.iter().filter(|p| p.role.starts_with("agent")).count(), 1000);
     assert!(c.board_opens > 0 && c.board_opens < 1000 * 999 / 4, "{} board opens", c.board_opens);
+    // those its radio reached at tick 0 (the crowded base) before the first tick
+    let first: usize = swarm_orchestrator::ipc::first_heard::first_heard(&s, 7).iter().map(Vec::len).sum();
+    assert!(first > 1000, "{first} robots heard at tick 0");
+    assert_eq!(c.board_opens_at_start_up, first as u64);
     assert!(leftovers(&c.run_id).is_empty());
     assert_eq!(r.results, trial(&s, 7));
 }

@@ -10,6 +10,7 @@ use swarm_orchestrator::ipc::children::Proc;
 use swarm_orchestrator::ipc::control::{read_frame, Handoff};
 use swarm_orchestrator::ipc::entry::AGENT_ARG;
 use swarm_orchestrator::ipc::figures::GatewayReport;
+use swarm_orchestrator::ipc::first_heard::first_heard;
 use swarm_orchestrator::ipc::launcher::{prepare, raise_fd_limit};
 use swarm_orchestrator::ipc::services::clean_up_reaped_run;
 use swarm_orchestrator::ipc::supervision::StopFlags;
@@ -86,11 +87,13 @@ fn serve(
     stop: &StopFlags,
 ) -> Result<GatewayReport, GatewayError> {
     let robots = g.split.domains.robots_in(g.domain);
+    let heard = first_heard(&h.scenario()?, h.seed);
     let mut agents = Vec::with_capacity(robots.len());
     std::thread::scope(|scope| {
         let bridging = scope.spawn(|| bridge(g, link, stop));
         let started = robots.iter().try_for_each(|r| {
-            agents.push(Proc::spawn(exe, &[AGENT_ARG.into(), r.to_string()], h)?);
+            let h = h.for_agent(heard.get(*r as usize).map_or(&[], Vec::as_slice));
+            agents.push(Proc::spawn(exe, &[AGENT_ARG.into(), r.to_string()], &h)?);
             Ok::<(), IpcError>(())
         });
         // the agents end when the world asks them to (or when the bridge ends and they

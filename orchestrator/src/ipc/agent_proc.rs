@@ -116,7 +116,11 @@ impl<'n> AgentProcess<'n> {
         else {
             return Ok(None);
         };
-        let open_readers = || BoardReader::open(node, robot, n, windows, everyone);
+        let open_readers = || {
+            let mut r = BoardReader::open(node, robot, n, windows, everyone)?;
+            r.open_first_heard(&h.first_heard)?;
+            Ok(r)
+        };
         let Some(readers) = retry_until(deadline, &orphaned, open_readers)? else {
             return Ok(None);
         };
@@ -256,6 +260,7 @@ impl<'n> AgentProcess<'n> {
             windows_rejected: r.rejected[1],
             delivered: host.delivered(),
             board_opens: r.opens,
+            board_opens_at_start_up: r.opens_at_start_up,
             process: ProcessFigures {
                 startup_cpu_s,
                 ..ProcessFigures::of_self(&names::agent_node(self.robot), self.wakeups)

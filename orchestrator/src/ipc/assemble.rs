@@ -104,6 +104,7 @@ pub fn communication(
         shared_memory: w.shared_memory,
         stop_notifications: w.stop_notifies,
         board_opens: agents.iter().map(|a| a.board_opens).sum(),
+        board_opens_at_start_up: agents.iter().map(|a| a.board_opens_at_start_up).sum(),
         gateways: Vec::new(),
     }
 }

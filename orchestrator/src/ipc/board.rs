@@ -254,6 +254,8 @@ pub struct BoardReader<'n> {
     pub received: [u64; 2],
     /// Boards opened so far.
     pub opens: u64,
+    /// Boards opened at start-up, before the first tick.
+    pub opens_at_start_up: u64,
     /// The robots whose boards one read visits, in robot-id order.
     heard: Vec<RobotId>,
 }
@@ -281,6 +283,7 @@ impl<'n> BoardReader<'n> {
             rejected: [PeerRejections::default(); 2],
             received: [0; 2],
             opens: 0,
+            opens_at_start_up: 0,
             heard: Vec::with_capacity(n),
         };
         if everyone {
@@ -288,7 +291,19 @@ impl<'n> BoardReader<'n> {
                 r.board(j, 0)?;
             }
         }
+        r.opens_at_start_up = r.opens;
         Ok(r)
+    }
+
+    /// Opens now, at start-up, the boards of `robots` (those its radio reaches at tick 0,
+    /// [`super::first_heard`]), other than its own and those of robots past the swarm.
+    pub fn open_first_heard(&mut self, robots: &[RobotId]) -> Result<(), IpcError> {
+        let (me, n) = (self.me, self.boards.len());
+        for &j in robots.iter().filter(|&&j| j != me && (j as usize) < n) {
+            self.board(j, 0)?;
+        }
+        self.opens_at_start_up = self.opens;
+        Ok(())
     }
 
     fn board(&mut self, j: RobotId, tick: u64) -> Result<&Opened, IpcError> {

@@ -6,7 +6,7 @@ use std::io::{Read, Write};
 
 use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
-use swarm_protocol::Scenario;
+use swarm_protocol::{RobotId, Scenario};
 
 use super::error::IpcError;
 
@@ -33,6 +33,9 @@ pub struct Handoff {
     pub progress: bool,
     /// The run's split over domains (`None`: one domain, no gateway).
     pub split: Option<super::domain::Split>,
+    /// The robots whose boards this agent opens at start-up, before its first tick
+    /// ([`super::first_heard`]). Empty in the world's and the gateways' hand-offs.
+    pub first_heard: Vec<RobotId>,
 }
 
 impl Handoff {
@@ -47,7 +50,14 @@ impl Handoff {
             max_speed: 0.0,
             progress: false,
             split: None,
+            first_heard: Vec::new(),
         }
+    }
+
+    /// The hand-off of one agent: this one, with the robots whose boards it opens at
+    /// start-up.
+    pub fn for_agent(&self, first_heard: &[RobotId]) -> Handoff {
+        Handoff { first_heard: first_heard.to_vec(), ..self.clone() }
     }
 
     /// The hand-off of every domain of its run: this one, with each domain's run id (its

@@ -200,6 +200,11 @@ pub struct Communication {
     /// Peer boards the agents opened to read, start-up included, summed: `N (N - 1)`
     /// under `global` exchange, each robot's neighbours met so far under `local`.
     pub board_opens: u64,
+    /// Of those, the boards opened at start-up, before the first tick: every other
+    /// board under `global` exchange, those of the robots each radio reaches at tick 0
+    /// under `local`.
+    #[serde(default)]
+    pub board_opens_at_start_up: u64,
     /// In a run split over domains, what each domain's gateway carried (left out of
     /// runs in one domain).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
@@ -336,6 +341,8 @@ pub struct AgentReport {
     pub delivered: Deliveries,
     /// Peer boards it opened to read, start-up included.
     pub board_opens: u64,
+    /// Of those, the boards it opened at start-up, before its first tick.
+    pub board_opens_at_start_up: u64,
     /// The agent process's own figures.
     pub process: ProcessFigures,
 }

@@ -23,13 +23,14 @@ use super::control::{read_frame, Handoff, STOP_BYTE};
 use super::domain::Split;
 use super::error::{short_list, IpcError};
 use super::figures::{take_remote, AgentReport, Death, WorldReport};
+use super::first_heard::first_heard;
 use super::names::run_prefix;
 use super::options::IpcOptions;
 use super::services::{clean_up_reaped_run, run_config, run_dirs, run_root};
 use super::{preflight, private};
 use crate::report::RunReport;
 use crate::results::TrialResults;
-use swarm_protocol::Scenario;
+use swarm_protocol::{RobotId, Scenario};
 
 /// Ctrl-Cs (SIGINT or SIGTERM) received during the run.
 static INTERRUPTS: AtomicUsize = AtomicUsize::new(0);
@@ -186,6 +187,8 @@ struct Supervisor<'a> {
     agent_robot: Vec<usize>,
     /// The hand-off of each domain (one: the run is not split).
     handoffs: &'a [Handoff],
+    /// Whose boards each robot's agent opens at start-up ([`first_heard`]).
+    first_heard: Vec<Vec<RobotId>>,
     /// The gateway of each domain, in a split run.
     gateways: Vec<Proc>,
     /// The least free space of /dev/shm seen during the run.
@@ -211,6 +214,7 @@ impl<'a> Supervisor<'a> {
             agents: Vec::with_capacity(n),
             agent_robot: Vec::with_capacity(n),
             handoffs,
+            first_heard: first_heard(scenario, handoffs[0].seed),
             gateways: Vec::new(),
             min_free: None,
             loose: Vec::new(),
@@ -262,7 +266,8 @@ impl<'a> Supervisor<'a> {
                 self.check_failures(world)?;
             }
             if let Some(h) = self.handoff_of(robot) {
-                self.agents.push(Proc::spawn(exe, &["__agent".into(), robot.to_string()], h)?);
+                let h = h.for_agent(self.first_heard.get(robot).map_or(&[], Vec::as_slice));
+                self.agents.push(Proc::spawn(exe, &["__agent".into(), robot.to_string()], &h)?);
                 self.agent_robot.push(robot);
             }
         }

@@ -13,6 +13,7 @@
 //! - [`peer_kind`]: the kinds of agent-to-agents message (beacons, behavioural windows);
 //! - [`board`]: the peer boards they travel on, each robot writing its own;
 //! - [`board_beacon`]: how a beacon lies on a board, its head read every tick;
+//! - [`first_heard`]: whose boards an agent opens at start-up under `local` exchange;
 //! - [`world_proc`]: the world process, its tick loop and its supervision of agents;
 //! - [`agent_proc`]: an agent process, hosting one robot's controller;
 //! - [`entry`]: the entry points of both, for `swarm` or a researcher's own binary;
@@ -36,6 +37,7 @@ pub mod domain;
 pub mod entry;
 pub mod error;
 pub mod figures;
+pub mod first_heard;
 pub mod launcher;
 pub mod names;
 pub mod options;

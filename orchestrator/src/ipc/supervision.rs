@@ -151,10 +151,11 @@ pub fn start_up_deadlines(n: usize) -> (Duration, Duration) {
 /// every tick is slow, the median with it, and a live agent late by one long time slice
 /// is not taken for dead; the configured timeout stays the floor, so on an idle machine
 /// a stopped or hung agent is found as before. Ticks 0 and 1 are still start-up (first
-/// touches of every segment at 0; at 1 the agents first read the others' boards and,
-/// under local exchange, open the board of every robot their radio heard, which at
-/// N = 512 and load average 60 outlasted a 2 s timeout for half the agents): they get at
-/// least `tick0_floor` (the hello phase's stall limit).
+/// touches of every segment at 0; at 1 the agents first read the others' boards; when
+/// they also opened there the board of every robot their radio heard at tick 0, now done
+/// at start-up ([`super::first_heard`]), that tick outlasted a 2 s timeout for half the
+/// agents at N = 512 and load average 60): they get at least `tick0_floor` (the hello
+/// phase's stall limit).
 /// So do the ticks in which the AAPD detectors read the others' windows (every
 /// `heavy_every` ticks): every agent then matches its repertoire against `N - 1`
 /// windows, the largest work of the run (at N = 200 over two seconds of wall time at
