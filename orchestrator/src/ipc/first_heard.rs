@@ -1,10 +1,10 @@
 //! The robots each agent's radio reaches at tick 0 under `local` exchange: the agent
 //! opens their boards at start-up, as it opens every board under `global` exchange.
 //!
-//! Why: every robot starts in the nest, so at tick 0 a radio reaches many robots (about
-//! 57 of 1000 in the crowded base), and an agent opens a board the first time its radio
-//! hears the robot. Opened then, all of them in the first tick that reads (tick 1), they
-//! made that one tick last 3.6 s at N = 1000 (docs/IPC.md). The list is a hint: what an
+//! Why: every robot starts in the nest, so at tick 0 a radio reaches many robots (35 on
+//! average at N = 1000 with a 5 m range), and an agent opens a board the first time its
+//! radio hears the robot. Opened then, all of them in the first tick that reads (tick 1),
+//! they made that one tick last 2.5-3.6 s at N = 1000 (docs/IPC.md). The list is a hint: what an
 //! agent reads still follows the radio of its observations, and a board it was not told
 //! of is opened when first heard.
 
