@@ -321,8 +321,10 @@ impl<'n> BoardReader<'n> {
     /// Under `local` exchange, closes the boards of the robots not heard for
     /// [`UNHEARD_TICKS`]: each open board costs the run two files and a few mappings,
     /// and at N = 1000 a robot meets hundreds of others in a long run.
+    /// Each agent closes on a tick of its own (its robot id modulo [`UNHEARD_TICKS`]): all
+    /// of them at once made one tick in sixty take 4 times the others at N = 1000.
     fn close_unheard(&mut self, tick: u64) {
-        if self.closes && tick.is_multiple_of(UNHEARD_TICKS) {
+        if self.closes && (tick + u64::from(self.me)).is_multiple_of(UNHEARD_TICKS) {
             for b in
                 self.boards.iter_mut().filter(|b| b.as_ref().is_some_and(|(_, h)| h + UNHEARD_TICKS < tick))
             {
