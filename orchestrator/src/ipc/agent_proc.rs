@@ -118,7 +118,7 @@ impl<'n> AgentProcess<'n> {
         };
         let open_readers = || {
             let mut r = BoardReader::open(node, robot, n, windows, everyone)?;
-            r.open_first_heard(&h.first_heard)?;
+            r.open_first_heard(h.first_heard.iter().copied())?;
             Ok(r)
         };
         let Some(readers) = retry_until(deadline, &orphaned, open_readers)? else {

@@ -287,19 +287,17 @@ impl<'n> BoardReader<'n> {
             heard: Vec::with_capacity(n),
         };
         if everyone {
-            for j in (0..n as RobotId).filter(|&j| j != me) {
-                r.board(j, 0)?;
-            }
+            r.open_first_heard(0..n as RobotId)?;
         }
-        r.opens_at_start_up = r.opens;
         Ok(r)
     }
 
-    /// Opens now, at start-up, the boards of `robots` (those its radio reaches at tick 0,
-    /// [`super::first_heard`]), other than its own and those of robots past the swarm.
-    pub fn open_first_heard(&mut self, robots: &[RobotId]) -> Result<(), IpcError> {
+    /// Opens now, at start-up, the boards of `robots` (those its radio reaches at tick 0:
+    /// every robot under `global` exchange, [`super::first_heard`] under `local`), other
+    /// than its own and those of robots past the swarm.
+    pub fn open_first_heard(&mut self, robots: impl IntoIterator<Item = RobotId>) -> Result<(), IpcError> {
         let (me, n) = (self.me, self.boards.len());
-        for &j in robots.iter().filter(|&&j| j != me && (j as usize) < n) {
+        for j in robots.into_iter().filter(|&j| j != me && (j as usize) < n) {
             self.board(j, 0)?;
         }
         self.opens_at_start_up = self.opens;
