@@ -297,9 +297,9 @@ fn memory_cgroup(name: &str, bytes: u64) -> Option<PathBuf> {
 
 #[test]
 fn a_run_ended_by_the_out_of_memory_killer_fails_naming_it() {
-    // N = 100 takes about 1 GB (agents, world and /dev/shm); the cgroup allows 300 MB, and
-    // the check up front is skipped so that the run grows into the limit
-    let Some(cg) = memory_cgroup(&format!("swarm-test-{}", std::process::id()), 300 << 20) else {
+    // N = 100 takes about 275 MB (agents, world and /dev/shm); the cgroup allows 200 MB,
+    // and the check up front is skipped so that the run grows into the limit
+    let Some(cg) = memory_cgroup(&format!("swarm-test-{}", std::process::id()), 200 << 20) else {
         eprintln!("skipped: cannot make a memory cgroup (v1) here");
         return;
     };

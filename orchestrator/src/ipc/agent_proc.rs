@@ -17,18 +17,17 @@
 
 use std::time::{Duration, Instant};
 
-use iceoryx2::prelude::{Config, MessagingPattern, Node};
-use iceoryx2::service::Service;
+use iceoryx2::prelude::{Config, Node};
 
 use swarm_protocol::scenario::DetectorKind;
 use swarm_protocol::{Beacon, Command, Exchange, Observation, Radio, RobotId, Scenario};
 
-use super::board::{BoardReader, BoardWriter};
+use super::board::{all_created, BoardReader, BoardWriter};
 use super::control::{read_frame, write_frame, Handoff};
 use super::error::IpcError;
 use super::figures::{cpu_seconds, AgentReport, ProcessFigures};
 use super::names::{self, event, HELLO_TICK};
-use super::services::{last_service, make_node, run_config, service_name, AgentPorts, Svc};
+use super::services::{make_node, run_config, AgentPorts, Svc};
 use super::supervision::{start_up_deadlines, wait_once, watch_stdin, StopFlags};
 use crate::controller::Controller;
 use crate::host::RobotHost;
@@ -70,8 +69,8 @@ pub fn main<C: Controller>(
 
 /// An agent process between its hand-off and its report: its ports and boards, and
 /// what it counted. Its fields drop in order, boards before ports.
-struct AgentProcess<'n> {
-    readers: BoardReader<'n>,
+struct AgentProcess {
+    readers: BoardReader,
     writer: BoardWriter,
     ports: AgentPorts,
     robot: RobotId,
@@ -87,11 +86,11 @@ struct AgentProcess<'n> {
     wakeups: u64,
 }
 
-impl<'n> AgentProcess<'n> {
+impl AgentProcess {
     /// Opens the agent's ports and boards once the world has created them, within the
     /// start-up deadline; `None` if the orchestrator went away first.
     fn open(
-        node: &'n Node<Svc>,
+        node: &Node<Svc>,
         cfg: &Config,
         h: &Handoff,
         scenario: &Scenario,
@@ -104,10 +103,8 @@ impl<'n> AgentProcess<'n> {
         if !await_world(cfg, n, deadline, timeout, &orphaned)? {
             return Ok(None);
         }
-        // each try once (a zero timeout): this loop checks the stop flags between tries
-        let Some(ports) =
-            retry_until(deadline, &orphaned, || AgentPorts::open(node, cfg, robot, n, Duration::ZERO))?
-        else {
+        // this loop checks the stop flags between tries
+        let Some(ports) = retry_until(deadline, &orphaned, || AgentPorts::open(node, robot))? else {
             return Ok(None);
         };
         let windows = scenario.detector.kind == DetectorKind::Aapd;
@@ -280,13 +277,12 @@ fn await_world(
     timeout: Duration,
     flags: &StopFlags,
 ) -> Result<bool, IpcError> {
-    let last = service_name(&last_service(n))?;
     let mut pause = Duration::from_millis(1);
     loop {
         if flags.stop() {
             return Ok(false);
         }
-        if Svc::does_exist(&last, cfg, MessagingPattern::Blackboard).unwrap_or(false) {
+        if all_created(cfg, n) {
             return Ok(true);
         }
         if Instant::now() >= deadline {

@@ -47,7 +47,7 @@ fn service_loads(n: usize, w: &WorldReport, agents: &[AgentReport]) -> Vec<Servi
     for (kind, messages, size) in kinds.into_iter().filter(|k| k.1 > 0) {
         services.push(ServiceLoad {
             service: names::peer_board_load(kind),
-            pattern: "blackboard".into(),
+            pattern: names::BOARD_PATTERN.into(),
             messages,
             bytes: messages * size as u64,
         });

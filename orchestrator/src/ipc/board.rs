@@ -1,6 +1,7 @@
 //! Agent-to-agents messages on peer boards: every robot writes its beacon (and its
-//! behavioural window `W_j`) on a board of its own, an iceoryx2 blackboard whose one
-//! writer is its agent; every other agent reads the boards of the robots its radio heard.
+//! behavioural window `W_j`) on a board of its own, a shared-memory segment whose one
+//! writer is its agent ([`super::board_segment`]); every other agent reads the boards of
+//! the robots its radio heard.
 //!
 //! Why boards and not publish-subscribe queues: a queue per pair of robots costs a
 //! shared-memory connection per pair (N^2 files, segments and start-up work), every
@@ -14,17 +15,16 @@
 //! before its sender's command of `t`, read at `t + 1`, and nobody writes `t + 2` before
 //! every agent has sent its command of `t + 1`, so after reading.
 
-use iceoryx2::port::reader::EntryHandle;
-use iceoryx2::port::writer::EntryHandleMut;
 use iceoryx2::prelude::*;
 use serde::{Deserialize, Serialize};
-use swarm_protocol::{Beacon, BehaviouralWindow, Radio, RobotId, SensedLink, MAX_BEACON_LINKS};
+use swarm_protocol::{Beacon, BehaviouralWindow, Radio, RobotId};
 
-use super::board_beacon::{BeaconHead, RestLinks, HEAD_LINKS};
+use super::board_beacon::BeaconHead;
+use super::board_segment::Segment;
+pub use super::board_segment::NEVER;
 use super::error::IpcError;
-use super::names;
 use super::peer_kind::PeerMessage;
-use super::services::{service_name, Svc};
+use super::services::Svc;
 
 /// Peer messages an agent refused (never used), by reason.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
@@ -55,59 +55,36 @@ impl PeerRejections {
     }
 }
 
-/// Keys of a board, each of even and odd ticks: the beacon's head, the rest of its links
-/// ([`super::board_beacon`]), the window.
-const HEAD_KEYS: [u64; 2] = [0, 1];
-const REST_KEYS: [u64; 2] = [2, 3];
-const WINDOW_KEYS: [u64; 2] = [4, 5];
 /// A board whose robot was not heard for this many ticks (10 s at 6 Hz) is closed, and
 /// opened again (100 us) when it is: robots a radio met once are not read again soon.
 const UNHEARD_TICKS: u64 = 60;
 
-/// The tick of a slot never written.
-const NEVER: u64 = u64::MAX;
-
 /// A board as its creator (the world) holds it, so it outlives its users.
-pub type Board = iceoryx2::service::port_factory::blackboard::PortFactory<Svc, u64>;
+pub type Board = Segment;
 
-/// Creates the board of `robot` in a run of `n` robots: every agent may read it.
-fn create_board(node: &Node<Svc>, robot: RobotId, n: usize, windows: bool) -> Result<Board, IpcError> {
-    let err = |e| IpcError::shared_memory("a peer board", e);
-    let mut b = node
-        .service_builder(&service_name(&names::peer_board(robot))?)
-        .blackboard_creator::<u64>()
-        .max_readers(n + 1)
-        .max_nodes(n + 2);
-    for p in 0..2 {
-        b = b.add::<BeaconHead>(HEAD_KEYS[p], BeaconHead::empty(NEVER, robot));
-        b = b.add::<RestLinks>(REST_KEYS[p], [SensedLink::default(); MAX_BEACON_LINKS - HEAD_LINKS]);
-        if windows {
-            b = b.add::<BehaviouralWindow>(WINDOW_KEYS[p], BehaviouralWindow::empty(NEVER, robot));
-        }
-    }
-    b.create().map_err(err)
+/// The run's prefix, under which its boards lie in /dev/shm.
+fn prefix(node: &Node<Svc>) -> String {
+    node.config().global.prefix.to_string()
 }
 
 /// Creates the boards of a run of `n` robots, the last robot's last: an agent that
-/// finds it ([`super::services::last_service`]) finds every service of the run.
+/// finds it ready ([`all_created`]) finds every service of the run, which the world
+/// creates first.
 pub fn create_boards(node: &Node<Svc>, n: usize, windows: bool) -> Result<Vec<Board>, IpcError> {
-    (0..n as RobotId).map(|i| create_board(node, i, n, windows)).collect()
+    let prefix = prefix(node);
+    (0..n as RobotId).map(|i| Segment::create(&prefix, i, windows)).collect()
 }
 
-fn open_board(node: &Node<Svc>, robot: RobotId) -> Result<Board, IpcError> {
-    node.service_builder(&service_name(&names::peer_board(robot))?)
-        .blackboard_opener::<u64>()
-        .open()
-        .map_err(|e| IpcError::shared_memory("a peer board", e))
+/// True once the world (or a domain's gateway) has created every board of a run of `n`
+/// robots of `cfg`, and so every service before them.
+pub fn all_created(cfg: &Config, n: usize) -> bool {
+    Segment::is_ready(&cfg.global.prefix.to_string(), n.max(1) as RobotId - 1)
 }
-
-type Slots<T> = [EntryHandleMut<Svc, u64, T>; 2];
 
 /// An agent's own board, which it alone writes.
 pub struct BoardWriter {
-    heads: Slots<BeaconHead>,
-    rests: Slots<RestLinks>,
-    windows: Option<Slots<BehaviouralWindow>>,
+    board: Segment,
+    windows: bool,
     /// The tick of the last window written.
     last_window: Option<u64>,
     /// Beacons written.
@@ -119,23 +96,15 @@ pub struct BoardWriter {
 impl BoardWriter {
     /// Takes the writer of `robot`'s board (with window slots if `windows`).
     pub fn open(node: &Node<Svc>, robot: RobotId, windows: bool) -> Result<Self, IpcError> {
-        let board = open_board(node, robot)?;
-        let w = board.writer_builder().create().map_err(|e| IpcError::shared_memory("a board writer", e))?;
-        let e = |e| IpcError::shared_memory("a board entry", e);
-        let heads = [w.entry(&HEAD_KEYS[0]).map_err(e)?, w.entry(&HEAD_KEYS[1]).map_err(e)?];
-        let rests = [w.entry(&REST_KEYS[0]).map_err(e)?, w.entry(&REST_KEYS[1]).map_err(e)?];
-        let windows = match windows {
-            true => Some([w.entry(&WINDOW_KEYS[0]).map_err(e)?, w.entry(&WINDOW_KEYS[1]).map_err(e)?]),
-            false => None,
-        };
-        Ok(Self { heads, rests, windows, last_window: None, beacons_sent: 0, windows_sent: 0 })
+        let board = Segment::open(&prefix(node), robot, windows, true)?;
+        Ok(Self { board, windows, last_window: None, beacons_sent: 0, windows_sent: 0 })
     }
 
     /// Writes the window of its tick `tick`; before the beacon of that tick, whose head
     /// tells readers it is there.
     pub fn window(&mut self, tick: u64, w: BehaviouralWindow) {
-        if let Some(ws) = self.windows.as_mut() {
-            ws[(tick % 2) as usize].update_with_copy(w);
+        if self.windows {
+            self.board.windows()[(tick % 2) as usize].store(&w);
             self.last_window = Some(tick);
             self.windows_sent += 1;
         }
@@ -146,9 +115,9 @@ impl BoardWriter {
         let p = (tick % 2) as usize;
         let (head, rest) = BeaconHead::split(b, self.last_window == Some(tick));
         if let Some(r) = rest {
-            self.rests[p].update_with_copy(r);
+            self.board.rests()[p].store(&r);
         }
-        self.heads[p].update_with_copy(head);
+        self.board.heads()[p].store(&head);
         self.beacons_sent += 1;
     }
 }
@@ -171,46 +140,62 @@ pub struct BoardTap(Opened);
 impl BoardTap {
     /// Opens `robot`'s board to read (with its window slots if `windows`).
     pub fn open(node: &Node<Svc>, robot: RobotId, windows: bool) -> Result<Self, IpcError> {
-        Ok(Self(Opened::of(node, robot, windows)?))
+        Ok(Self(Opened::of(&prefix(node), robot, windows)?))
     }
 
     /// What the board holds for `tick`, as every reader of that tick finds it: the
     /// beacon and, if its head says so, the window; `None` if nothing of `tick` or later
-    /// was written (its robot stopped). Unchecked: the readers judge it, as they would.
+    /// was written (its robot stopped) or a slot was being written. Unchecked: the
+    /// readers judge it, as they would.
     pub fn read(&self, tick: u64) -> Option<(Beacon, Option<BehaviouralWindow>)> {
-        let p = (tick % 2) as usize;
-        let head = *self.0.heads[p].get();
-        if head.tick == NEVER || head.tick < tick {
-            return None;
-        }
-        let rest = head.has_rest().then(|| *self.0.rests[p].get());
-        let window = match &self.0.windows {
-            Some(ws) if head.window == 1 => Some(*ws[p].get()),
-            _ => None,
-        };
-        Some((head.join(rest.as_ref()), window))
+        let mut beacon = Beacon::empty(NEVER, 0);
+        let mut window = BehaviouralWindow::empty(NEVER, 0);
+        let has_window = self.0.take(tick, &mut beacon, &mut window).ok()??;
+        Some((beacon, has_window.then_some(window)))
     }
 }
 
+/// A slot of a board was being written while it was read: under lockstep only a writer
+/// writing a later tick does that.
+struct Torn;
+
 /// What an agent holds of another robot's board.
 struct Opened {
-    heads: [EntryHandle<Svc, u64, BeaconHead>; 2],
-    rests: [EntryHandle<Svc, u64, RestLinks>; 2],
-    windows: Option<[EntryHandle<Svc, u64, BehaviouralWindow>; 2]>,
+    board: Segment,
+    windows: bool,
 }
 
 impl Opened {
-    fn of(node: &Node<Svc>, robot: RobotId, windows: bool) -> Result<Self, IpcError> {
-        let board = open_board(node, robot)?;
-        let r = board.reader_builder().create().map_err(|e| IpcError::shared_memory("a board reader", e))?;
-        let e = |e| IpcError::shared_memory("a board entry", e);
-        let heads = [r.entry(&HEAD_KEYS[0]).map_err(e)?, r.entry(&HEAD_KEYS[1]).map_err(e)?];
-        let rests = [r.entry(&REST_KEYS[0]).map_err(e)?, r.entry(&REST_KEYS[1]).map_err(e)?];
-        let windows = match windows {
-            true => Some([r.entry(&WINDOW_KEYS[0]).map_err(e)?, r.entry(&WINDOW_KEYS[1]).map_err(e)?]),
-            false => None,
-        };
-        Ok(Self { heads, rests, windows })
+    fn of(prefix: &str, robot: RobotId, windows: bool) -> Result<Self, IpcError> {
+        Ok(Self { board: Segment::open(prefix, robot, windows, false)?, windows })
+    }
+
+    /// Reads what the board holds for `tick` into `beacon` (the rest of its links only
+    /// when its head is of `tick` and has more) and, when the head is of `tick` and says
+    /// a window is there, the window into `window`: `Some(true)` then. `None` if nothing
+    /// of `tick` or later was written (never, or its robot stopped writing). In place:
+    /// a window is 9.6 kB, and a reader of N boards must not move it about.
+    fn take(
+        &self,
+        tick: u64,
+        beacon: &mut Beacon,
+        window: &mut BehaviouralWindow,
+    ) -> Result<Option<bool>, Torn> {
+        let p = (tick % 2) as usize;
+        let head = self.board.heads()[p].load().ok_or(Torn)?;
+        if head.tick == NEVER || head.tick < tick {
+            return Ok(None);
+        }
+        let current = head.tick == tick;
+        match current && head.has_rest() {
+            true => head.join_into(Some(&self.board.rests()[p].load().ok_or(Torn)?), beacon),
+            false => head.join_into(None, beacon),
+        }
+        let has_window = self.windows && current && head.window == 1;
+        if has_window && !self.board.windows()[p].load_into(window) {
+            return Err(Torn);
+        }
+        Ok(Some(has_window))
     }
 }
 
@@ -234,8 +219,9 @@ fn verdict<M: PeerMessage>(m: &M, owner: RobotId, tick: u64, rejected: &mut Peer
 
 /// An agent's reading end of the other robots' boards, opened as its radio first hears
 /// each robot (all of them at start-up under `global` exchange).
-pub struct BoardReader<'n> {
-    node: &'n Node<Svc>,
+pub struct BoardReader {
+    /// The run's prefix, under which the boards lie.
+    prefix: String,
     me: RobotId,
     with_windows: bool,
     /// The boards open, each with the last tick its robot was heard.
@@ -260,18 +246,18 @@ pub struct BoardReader<'n> {
     heard: Vec<RobotId>,
 }
 
-impl<'n> BoardReader<'n> {
+impl BoardReader {
     /// The reader of agent `me` of `n`; opens every other board now if `everyone`
     /// (`global` exchange), else as the radio first hears each robot.
     pub fn open(
-        node: &'n Node<Svc>,
+        node: &Node<Svc>,
         me: RobotId,
         n: usize,
         windows: bool,
         everyone: bool,
     ) -> Result<Self, IpcError> {
         let mut r = Self {
-            node,
+            prefix: prefix(node),
             me,
             with_windows: windows,
             boards: (0..n).map(|_| None).collect(),
@@ -304,16 +290,17 @@ impl<'n> BoardReader<'n> {
         Ok(())
     }
 
-    fn board(&mut self, j: RobotId, tick: u64) -> Result<&Opened, IpcError> {
+    /// Opens robot `j`'s board if it is not open, and marks it heard at `tick`.
+    fn board(&mut self, j: RobotId, tick: u64) -> Result<(), IpcError> {
         let slot = &mut self.boards[j as usize];
         match slot {
             Some((_, heard)) => *heard = tick,
             None => {
-                *slot = Some((Opened::of(self.node, j, self.with_windows)?, tick));
+                *slot = Some((Opened::of(&self.prefix, j, self.with_windows)?, tick));
                 self.opens += 1;
             }
         }
-        Ok(&slot.as_ref().expect("just opened").0)
+        Ok(())
     }
 
     /// Under `local` exchange, closes the boards of the robots not heard for
@@ -341,8 +328,7 @@ impl<'n> BoardReader<'n> {
     /// The beacons and windows of `tick` from the robots `radio` heard (its radio of
     /// `tick`), in robot-id order, each checked as it is read.
     pub fn read(&mut self, tick: u64, radio: &Radio) -> Result<(&[Beacon], &[BehaviouralWindow]), IpcError> {
-        self.windows.clear();
-        let mut count = 0;
+        let (mut count, mut windows) = (0, 0);
         let p = (tick % 2) as usize;
         // under local exchange only the robots heard, not every slot of the swarm
         self.heard.clear();
@@ -352,37 +338,42 @@ impl<'n> BoardReader<'n> {
         }
         for at in 0..self.heard.len() {
             let j = self.heard[at];
+            // the windows are read in place, into the first slot not yet taken
+            if self.windows.len() == windows {
+                self.windows.push(BehaviouralWindow::empty(NEVER, self.me));
+            }
             if j == self.me {
                 if let Some(b) = self.own_beacons[p].filter(|b| b.tick == tick) {
                     self.beacons[count] = b;
                     count += 1;
                 }
-                self.windows.extend(self.own_windows[p].filter(|w| w.tick == tick));
+                if let Some(w) = self.own_windows[p].filter(|w| w.tick == tick) {
+                    self.windows[windows] = w;
+                    windows += 1;
+                }
                 continue;
             }
-            let board = self.board(j, tick)?;
-            let head = *board.heads[p].get();
-            if head.tick == NEVER || head.tick < tick {
-                continue; // its robot stopped writing: nothing arrived
-            }
-            let current = head.tick == tick;
-            let rest = (current && head.has_rest()).then(|| *board.rests[p].get());
-            let w = match &board.windows {
-                Some(ws) if current && head.window == 1 => Some(*ws[p].get()),
-                _ => None,
-            };
+            self.board(j, tick)?;
+            let board = &self.boards[j as usize].as_ref().expect("opened just above").0;
             // joined in place: the slot is only kept (counted) if the beacon is taken
-            head.join_into(rest.as_ref(), &mut self.beacons[count]);
+            let has_window = match board.take(tick, &mut self.beacons[count], &mut self.windows[windows]) {
+                Ok(Some(w)) => w,
+                Ok(None) => continue, // its robot stopped writing: nothing arrived
+                Err(Torn) => {
+                    self.rejected[0].wrong_tick += 1;
+                    continue;
+                }
+            };
             if verdict(&self.beacons[count], j, tick, &mut self.rejected[0]) {
                 self.received[0] += 1;
                 count += 1;
             }
-            if let Some(w) = w.filter(|w| verdict(w, j, tick, &mut self.rejected[1])) {
+            if has_window && verdict(&self.windows[windows], j, tick, &mut self.rejected[1]) {
                 self.received[1] += 1;
-                self.windows.push(w);
+                windows += 1;
             }
         }
         self.close_unheard(tick);
-        Ok((&self.beacons[..count], &self.windows))
+        Ok((&self.beacons[..count], &self.windows[..windows]))
     }
 }

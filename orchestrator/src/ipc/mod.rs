@@ -12,6 +12,7 @@
 //!   limits, the ports of each process, and the cleanup of what a run leaves;
 //! - [`peer_kind`]: the kinds of agent-to-agents message (beacons, behavioural windows);
 //! - [`board`]: the peer boards they travel on, each robot writing its own;
+//! - [`board_segment`]: a board's shared memory, its slots guarded by sequence numbers;
 //! - [`board_beacon`]: how a beacon lies on a board, its head read every tick;
 //! - [`first_heard`]: whose boards an agent opens at start-up under `local` exchange;
 //! - [`world_proc`]: the world process, its tick loop and its supervision of agents;
@@ -31,6 +32,7 @@ pub mod assemble;
 pub mod bench;
 pub mod board;
 pub mod board_beacon;
+pub mod board_segment;
 pub mod children;
 pub mod control;
 pub mod domain;

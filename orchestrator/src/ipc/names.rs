@@ -27,12 +27,13 @@ pub const COMMAND_EVENT: &str = "swarm/cmd";
 /// the world's gateway wakes once per tick, not once per robot.
 pub const GATEWAY_TICK: &str = "swarm/gateway/tick";
 
-/// The peer board of `robot` (see [`super::board`]): an iceoryx2 blackboard its agent
-/// alone writes its beacons and behavioural windows on, and every agent its radio reaches
-/// reads. No event service: a peer message of tick `t` is always on the board before the
-/// world publishes the observation of `t + 1`, which is the wake-up.
-pub fn peer_board(robot: RobotId) -> String {
-    format!("swarm/peer/board/{robot}")
+/// The peer board of `robot` in the run of `prefix` ([`run_prefix`]): the name in
+/// /dev/shm of the shared-memory segment ([`super::board_segment`]) its agent alone
+/// writes its beacons and behavioural windows on, and every agent its radio reaches
+/// reads. No event: a peer message of tick `t` is always on the board before the world
+/// publishes the observation of `t + 1`, which is the wake-up.
+pub fn peer_board(prefix: &str, robot: RobotId) -> String {
+    format!("{prefix}peer_board_{robot}")
 }
 
 /// How the `communication` section names what all boards carried of one peer-message
@@ -40,6 +41,10 @@ pub fn peer_board(robot: RobotId) -> String {
 pub fn peer_board_load(kind: &str) -> String {
     format!("swarm/peer/board/*/{kind}")
 }
+
+/// How the `communication` section names the pattern of the peer boards: a segment of
+/// shared memory per robot, one writer, its readers mapping it (not an iceoryx2 service).
+pub const BOARD_PATTERN: &str = "shared-memory board";
 
 /// The peer-message kind of [`swarm_protocol::Beacon`].
 pub const BEACON_KIND: &str = "beacon";

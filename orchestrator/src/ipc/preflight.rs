@@ -5,11 +5,12 @@
 //!
 //! Fitted to runs of GPF in the open arena scaled by sqrt(N / 10), with beacons and
 //! windows on the peer boards ([`super::board`]). Under `global` exchange every agent
-//! opens every other robot's board at start-up, so what grows as N^2 is what iceoryx2
-//! keeps per (agent, board): two small tag files and a few kilobytes of mappings. Under
-//! `local` an agent opens only the boards of the robots it has heard, which grows with
-//! the run's length, not with N. What iceoryx2 reserves (the segments' sizes) is more
-//! than what is touched, but untouched tmpfs pages cost nothing.
+//! maps every other robot's board at start-up, so what grows as N^2 is a mapping per
+//! (agent, board) (its page-table entries; no file, no descriptor) and, with the AAPD
+//! detector, the windows each agent keeps. Under `local` an agent maps only the boards
+//! of the robots it has heard, which grows with the run's length, not with N. What
+//! iceoryx2 reserves (the segments' sizes) is more than what is touched, but untouched
+//! tmpfs pages cost nothing.
 
 use std::path::{Path, PathBuf};
 
@@ -45,25 +46,20 @@ pub fn shared_memory_need(robots: usize, _plane: Plane) -> u64 {
     robots as u64 * (200 << 10) + (2 << 20)
 }
 
-/// Files (inodes) of /dev/shm a run of `robots` holds, iceoryx2's tag files of every
-/// board an agent opened included: under `global` 2.25 N^2 + 25 N + 300 (measured 1,470
-/// and 86,610 at N = 20 and 200); under `local` 2 per board a robot may have opened, taken
-/// as at most 300 of them, and 30 per robot (measured 24,738 at N = 200 after 60 s and
-/// 151,794 at N = 1000).
-pub fn files_need(robots: usize, plane: Plane) -> u64 {
-    let n = robots as u64;
-    match plane.everyone {
-        true => n * n * 9 / 4 + 25 * n + 300,
-        false => n * (2 * n.saturating_sub(1).min(300) + 30) + 300,
-    }
+/// Files (inodes) of /dev/shm a run of `robots` holds, under either exchange: 32 per
+/// robot and 300 (measured 30 per robot and 10: 6,010 and 30,010 at N = 200 and 1000).
+/// A robot's are its board, its node's four files, and the segments and iceoryx2's tag
+/// files of its observation, command and wake-up services; reading a board makes none.
+pub fn files_need(robots: usize, _plane: Plane) -> u64 {
+    robots as u64 * 32 + 300
 }
 
 /// Open descriptors the world process holds in a run of `robots`, the most of any
-/// process of the run: 19.5 per robot and 150 (measured 3,814 at N = 200: the robots'
-/// services and boards). An agent under `global` exchange holds about 5 per robot (1,028
-/// at N = 200), the orchestrator 2 per agent.
+/// process of the run: 16 per robot and 150 (measured 3,014 at N = 200: the robots'
+/// services; a board's descriptor is closed once it is mapped). An agent holds about 30
+/// under either exchange, the orchestrator 2 per agent.
 pub fn descriptors_need(robots: usize) -> u64 {
-    robots as u64 * 39 / 2 + 150
+    robots as u64 * 16 + 150
 }
 
 /// Free bytes and size of the shared-memory file system, and the files it can still
@@ -91,26 +87,23 @@ pub fn fd_limit() -> (u64, u64) {
 
 /// Bytes of memory (RAM) a run of `robots` takes at its peak, all its processes and the
 /// pages they touch in /dev/shm together: `N (N p + r) + 32 MiB`, `p` per board an agent
-/// reads and `r` per robot. Under `global` exchange `p` = 20 KiB (32 KiB with windows),
-/// `r` = 3 MiB; under `local`, where an agent reads only the boards of the robots it
-/// heard, `p` = 6 KiB (8 KiB with windows), `r` = 3 MiB (3.5 MiB).
+/// reads and `r` = 3 MiB per robot. `p` = 16 KiB under `global` exchange with windows
+/// (the AAPD detector keeps every robot's window), else 4 KiB.
 ///
 /// Fitted to the peak usage of a fresh memory cgroup holding the run (cgroup v1's
 /// `memory.max_usage_in_bytes`, `scripts/memory-fit.sh`), GPF in the open arena scaled by
-/// sqrt(N / 10), 120 s: at N = 20, 100 and 200, global 53, 393 and 1,119 MB (61, 508 and
-/// 1,544 with windows), local 52, 300 and 666 MB (58, 345, 769 with windows); N = 1000,
-/// local with windows, 240 s: 5,844 MB. Under local a robot opens more boards the longer
-/// the run, so its `p` is twice what 240 s at N = 1000 gave (2.8 KiB). The formula lies
-/// 20-100 % above every measurement.
+/// sqrt(N / 10), 120 s: at N = 20, 100 and 200, global 58, 275 and 588 MB (62, 390 and
+/// 1,002 with windows), local 56, 272 and 574 MB (61, 316 and 666 with windows); N = 1000,
+/// global without windows, 60 s: 4,139 MB; local with windows, 240 s: 4,392 MB (about
+/// 1.8 KiB per board). Under local a robot opens more boards the longer the run, so its
+/// `p` is twice that. The formula lies 8-75 % above every measurement.
 pub fn memory_need(robots: usize, plane: Plane) -> u64 {
     let n = robots as u64;
-    let (per_board, per_robot): (u64, u64) = match (plane.everyone, plane.windows) {
-        (true, true) => (32 << 10, 3 << 20),
-        (true, false) => (20 << 10, 3 << 20),
-        (false, true) => (8 << 10, 7 << 19),
-        (false, false) => (6 << 10, 3 << 20),
+    let per_board: u64 = match plane.everyone && plane.windows {
+        true => 16 << 10,
+        false => 4 << 10,
     };
-    n * (n * per_board + per_robot) + (32 << 20)
+    n * (n * per_board + (3 << 20)) + (32 << 20)
 }
 
 /// The most robots (up to the scenario's limit) whose `need` fits in `room`.
@@ -273,7 +266,7 @@ mod tests {
     #[test]
     fn the_memory_estimate_lies_above_every_measured_peak() {
         // (N, global, local, MB without windows, MB with windows): 120 s, the arena scaled
-        let measured = [(20, 53, 52, 61, 58), (100, 393, 300, 508, 345), (200, 1119, 666, 1544, 769)];
+        let measured = [(20, 58, 56, 62, 61), (100, 275, 272, 390, 316), (200, 588, 574, 1002, 666)];
         for (n, global, local, global_w, local_w) in measured {
             for (mb, windows, everyone) in
                 [(global, false, true), (local, false, false), (global_w, true, true), (local_w, true, false)]
@@ -283,7 +276,9 @@ mod tests {
             }
         }
         let n1000 = memory_need(1000, Plane { windows: true, everyone: false });
-        assert!(n1000 > 5_844_000_000 && n1000 < 12_000_000_000, "N = 1000, local, windows: {n1000}");
+        assert!(n1000 > 4_392_000_000 && n1000 < 9_000_000_000, "N = 1000, local, windows: {n1000}");
+        let n1000 = memory_need(1000, Plane { windows: false, everyone: true });
+        assert!(n1000 > 4_139_000_000 && n1000 < 9_000_000_000, "N = 1000, global: {n1000}");
     }
 
     #[test]

@@ -241,12 +241,6 @@ pub fn command_service(node: &Node<Svc>, i: RobotId) -> Result<Subscriber<Svc, C
     cps.subscriber_builder().buffer_size(QUEUE_DEPTH).create().map_err(|e| err("command subscriber", e))
 }
 
-/// The name of the service an agent waits for: the one the world creates last (the
-/// last robot's peer board).
-pub fn last_service(n: usize) -> String {
-    names::peer_board(n.max(1) as RobotId - 1)
-}
-
 /// The ports of agent `robot`. Agents only open what the world created.
 pub struct AgentPorts {
     /// Its observations.
@@ -260,28 +254,12 @@ pub struct AgentPorts {
 }
 
 impl AgentPorts {
-    /// Opens the agent's ports once the world has created every service (it creates the
-    /// last beacon service last), retrying until `timeout`.
-    pub fn open(
-        node: &Node<Svc>,
-        cfg: &Config,
-        robot: RobotId,
-        n: usize,
-        timeout: Duration,
-    ) -> Result<Self, IpcError> {
-        let last = service_name(&last_service(n))?;
-        let start = Instant::now();
-        // a cheap check; formatting a failed open's error is not (it prints the config)
-        while !Svc::does_exist(&last, cfg, MessagingPattern::Blackboard).unwrap_or(false)
-            && start.elapsed() < timeout
-        {
-            std::thread::sleep(Duration::from_millis(2));
-        }
-        retry(timeout, || {
-            let (obs_sub, obs_listen) = open_observations(node, robot)?;
-            let (cmd_pub, cmd_notify) = open_commands(node, robot)?;
-            Ok(Self { obs_sub, obs_listen, cmd_pub, cmd_notify })
-        })
+    /// Opens the agent's ports, once the world has created every service (the caller
+    /// waits for that: [`super::board::all_created`]).
+    pub fn open(node: &Node<Svc>, robot: RobotId) -> Result<Self, IpcError> {
+        let (obs_sub, obs_listen) = open_observations(node, robot)?;
+        let (cmd_pub, cmd_notify) = open_commands(node, robot)?;
+        Ok(Self { obs_sub, obs_listen, cmd_pub, cmd_notify })
     }
 }
 

@@ -115,8 +115,8 @@ fn findings(study: &ScaleStudy, points: &[Point]) -> String {
     let ipc = study.transports.contains(&Transport::Ipc);
     if ipc {
         md += "- **How local travels in the ipc transport.** Every robot writes its beacon and window on \
-               a peer board of its own (`swarm_orchestrator::ipc::board`, an iceoryx2 blackboard its agent \
-               alone writes); a reader reads, at t + 1, the boards of the robots its radio of t heard, \
+               a peer board of its own (`swarm_orchestrator::ipc::board`, a shared-memory segment its agent \
+               alone writes and its readers map read-only); a reader reads, at t + 1, the boards of the robots its radio of t heard, \
                opening each the first time it hears that robot. Under global that is every board, opened \
                at start-up; under local only the neighbours met, so what an agent reads per tick follows \
                its neighbourhood, not N.\n";

@@ -305,8 +305,8 @@ pub fn compare_ipc(m: &RunModel, c: &swarm_orchestrator::ipc::Communication) -> 
     let checks = [
         ("observations", m.observations, sum("swarm/obs/", "publish-subscribe")),
         ("commands", m.commands, sum("swarm/cmd/", "publish-subscribe")),
-        ("beacons", m.beacons, sum(&names::peer_board_load(names::BEACON_KIND), "blackboard")),
-        ("windows", m.windows, sum(&names::peer_board_load(names::WINDOW_KIND), "blackboard")),
+        ("beacons", m.beacons, sum(&names::peer_board_load(names::BEACON_KIND), names::BOARD_PATTERN)),
+        ("windows", m.windows, sum(&names::peer_board_load(names::WINDOW_KIND), names::BOARD_PATTERN)),
     ];
     let mut out: Vec<String> = checks
         .iter()
