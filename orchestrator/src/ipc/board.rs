@@ -231,7 +231,8 @@ pub struct BoardReader {
     /// Its own messages of the last two ticks, by parity: a robot hears itself.
     own_beacons: [Option<Beacon>; 2],
     own_windows: [Option<BehaviouralWindow>; 2],
-    /// The beacons read, the first few of them this tick's (overwritten in place).
+    /// The beacons and windows read, the first few of them this tick's (read in place,
+    /// overwritten tick after tick: a window is 9.6 kB).
     beacons: Vec<Beacon>,
     windows: Vec<BehaviouralWindow>,
     /// Refusals so far, beacons and windows.

@@ -430,7 +430,7 @@ pub fn shared_memory_footprint(run_id: &str) -> SharedMemory {
 pub struct SharedMemory {
     /// Files of the run (segments, node and service files).
     pub files: u64,
-    /// Their sizes, summed: what iceoryx2 reserved.
+    /// Their sizes, summed: what iceoryx2 and the peer boards reserved.
     pub allocated_bytes: u64,
     /// Their allocated blocks, summed: the pages actually touched (tmpfs allocates on
     /// first write).

@@ -188,19 +188,20 @@ fn largest_swarm_finding(points: &[Point], nmax: u32) -> String {
     let ok = at.iter().filter(|p| p.deaths == 0).count();
     let med = |f: fn(&Point) -> Option<f64>| median_f64(&at.iter().filter_map(|p| f(p)).collect::<Vec<_>>());
     format!(
-            "- **Largest swarm across processes: N = {nmax}.** {ok} of {} ipc runs completed with every agent \
+        "- **Largest swarm across processes: N = {nmax}.** {ok} of {} ipc runs completed with every agent \
              alive ({} ticks each); medians over every policy: {}x real time, tick p50 {:.0} us and p99 \
-             {:.0} us; the run's shared memory {:.0} MB reserved by iceoryx2, {:.0} MB of it touched; each agent \
-             process peaked at {:.1} MB RSS. Per policy: the grid table.\n",
-            at.len(),
-            at.first().map_or(0, |p| p.ticks),
-            number(med(|p| Some(p.real_time_factor)).unwrap_or(0.0)),
-            med(|p| Some(p.tick_p50_us)).unwrap_or(0.0),
-            med(|p| Some(p.tick_p99_us)).unwrap_or(0.0),
-            med(|p| p.shm_reserved_mb).unwrap_or(0.0),
-            med(|p| p.shm_touched_mb).unwrap_or(0.0),
-            med(|p| p.agent_rss_mb).unwrap_or(0.0),
-        )
+             {:.0} us; the run's shared memory {:.0} MB reserved (iceoryx2's segments and the peer \
+             boards), {:.0} MB of it touched; each agent process peaked at {:.1} MB RSS. Per policy: the \
+             grid table.\n",
+        at.len(),
+        at.first().map_or(0, |p| p.ticks),
+        number(med(|p| Some(p.real_time_factor)).unwrap_or(0.0)),
+        med(|p| Some(p.tick_p50_us)).unwrap_or(0.0),
+        med(|p| Some(p.tick_p99_us)).unwrap_or(0.0),
+        med(|p| p.shm_reserved_mb).unwrap_or(0.0),
+        med(|p| p.shm_touched_mb).unwrap_or(0.0),
+        med(|p| p.agent_rss_mb).unwrap_or(0.0),
+    )
 }
 
 /// The growth exponents of each transport and policy.
