@@ -104,7 +104,7 @@ impl BoardWriter {
     /// tells readers it is there.
     pub fn window(&mut self, tick: u64, w: BehaviouralWindow) {
         if self.windows {
-            self.board.windows()[(tick % 2) as usize].store(&w);
+            self.board.store_window((tick % 2) as usize, &w);
             self.last_window = Some(tick);
             self.windows_sent += 1;
         }
@@ -115,9 +115,9 @@ impl BoardWriter {
         let p = (tick % 2) as usize;
         let (head, rest) = BeaconHead::split(b, self.last_window == Some(tick));
         if let Some(r) = rest {
-            self.board.rests()[p].store(&r);
+            self.board.store_rest(p, &r);
         }
-        self.board.heads()[p].store(&head);
+        self.board.store_head(p, &head);
         self.beacons_sent += 1;
     }
 }

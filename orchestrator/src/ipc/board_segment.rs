@@ -7,7 +7,8 @@
 //! it makes, so reading k boards cost an agent 2 k files in /dev/shm (127,498 files at
 //! N = 1000 under local exchange) and about 100 us to open one; each read also made a
 //! compare-and-swap on a cache line every reader of the board shares. A mapping costs no
-//! file, no descriptor once made, about 10 us to open, and a read writes nothing.
+//! file and no descriptor once made, opening one takes tens of microseconds
+//! (`cargo bench -p swarm-orchestrator --bench board`), and a read writes nothing.
 //!
 //! The segment lives in /dev/shm under the run's prefix (`sw_<run id>_`), so the run's
 //! clean-up and its owner-only checks find it as they find iceoryx2's own; it is created
@@ -21,7 +22,7 @@
 //! let writer = Segment::open(&prefix, 3, false, true).unwrap();
 //! let reader = Segment::open(&prefix, 3, false, false).unwrap();
 //! assert_eq!(reader.heads()[1].load().unwrap().tick, u64::MAX, "never written");
-//! writer.heads()[1].store(&BeaconHead::empty(7, 3));
+//! writer.store_head(1, &BeaconHead::empty(7, 3));
 //! assert_eq!(reader.heads()[1].load().unwrap().tick, 7);
 //! assert!(Segment::is_ready(&prefix, 3));
 //! drop(board);
@@ -90,8 +91,9 @@ impl<T: Copy> Slot<T> {
         false
     }
 
-    /// Writes `v`. Only the board's writer calls it, through a writable mapping.
-    pub fn store(&self, v: &T) {
+    /// Writes `v`: through a writable mapping only ([`Segment::store_head`] and the
+    /// others check it), by the board's one writer.
+    fn store(&self, v: &T) {
         let s = self.seq.load(Ordering::Relaxed);
         self.seq.store(s.wrapping_add(1), Ordering::Relaxed);
         fence(Ordering::Release);
@@ -141,6 +143,8 @@ fn os_error(what: &str, robot: RobotId) -> IpcError {
 /// a reader's.
 pub struct Segment {
     layout: NonNull<Layout>,
+    /// Mapped read-write (the creator and the board's writer).
+    writable: bool,
     /// The name to unlink when dropped: the creator's alone.
     owned: Option<CString>,
 }
@@ -176,7 +180,7 @@ impl Segment {
             (*h).robot = u64::from(robot);
             (*h).windows = u64::from(windows);
         }
-        let s = Self { layout, owned: Some(name) };
+        let s = Self { layout, writable: true, owned: Some(name) };
         let l = s.get();
         for p in 0..2 {
             l.heads[p].store(&BeaconHead::empty(NEVER, robot));
@@ -212,7 +216,7 @@ impl Segment {
                 ))
             }
         };
-        let s = Self { layout, owned: None };
+        let s = Self { layout, writable: write, owned: None };
         let h = &s.get().header;
         if h.ready.load(Ordering::Acquire) != 1 {
             return Err(IpcError::shared_memory(
@@ -245,7 +249,7 @@ impl Segment {
         let mapped = sized.then(|| map(fd, false)).and_then(Result::ok);
         unsafe { libc::close(fd) };
         mapped.is_some_and(|layout| {
-            Self { layout, owned: None }.get().header.ready.load(Ordering::Acquire) == 1
+            Self { layout, writable: false, owned: None }.get().header.ready.load(Ordering::Acquire) == 1
         })
     }
 
@@ -267,6 +271,26 @@ impl Segment {
     /// The windows, of even and odd ticks (never written in runs without them).
     pub fn windows(&self) -> &[Slot<BehaviouralWindow>; 2] {
         &self.get().windows
+    }
+
+    fn writable(&self) -> &Layout {
+        assert!(self.writable, "a peer board mapped read-only is written");
+        self.get()
+    }
+
+    /// Writes the beacon head of tick parity `p`; a writable mapping only.
+    pub fn store_head(&self, p: usize, v: &BeaconHead) {
+        self.writable().heads[p].store(v);
+    }
+
+    /// Writes the rest of the beacon's links of tick parity `p`; a writable mapping only.
+    pub fn store_rest(&self, p: usize, v: &RestLinks) {
+        self.writable().rests[p].store(v);
+    }
+
+    /// Writes the window of tick parity `p`; a writable mapping only.
+    pub fn store_window(&self, p: usize, v: &BehaviouralWindow) {
+        self.writable().windows[p].store(v);
     }
 }
 
@@ -306,7 +330,7 @@ mod tests {
         let mut window = BehaviouralWindow::empty(5, 0);
         window.len = 3;
         window.sensor[2] = 0.25;
-        w.windows()[1].store(&window);
+        w.store_window(1, &window);
         let mut read = BehaviouralWindow::empty(NEVER, 9);
         assert!(r.windows()[1].load_into(&mut read));
         assert_eq!(read, window);
@@ -316,6 +340,14 @@ mod tests {
         assert_eq!(r.heads()[0].load(), None);
         w.heads()[0].seq.store(seq + 2, Ordering::Relaxed);
         assert_eq!(r.heads()[0].load().map(|h| (h.tick, h.robot)), Some((NEVER, 0)));
+    }
+
+    #[test]
+    #[should_panic(expected = "mapped read-only")]
+    fn a_reader_cannot_write_the_board() {
+        let p = prefix("readonly");
+        let _board = Segment::create(&p, 1, false).unwrap();
+        Segment::open(&p, 1, false, false).unwrap().store_head(0, &BeaconHead::empty(3, 1));
     }
 
     #[test]

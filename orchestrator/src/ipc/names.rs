@@ -37,7 +37,7 @@ pub fn peer_board(prefix: &str, robot: RobotId) -> String {
 }
 
 /// How the `communication` section names what all boards carried of one peer-message
-/// kind (a board is one service carrying both kinds).
+/// kind (every board carries both kinds).
 pub fn peer_board_load(kind: &str) -> String {
     format!("swarm/peer/board/*/{kind}")
 }
