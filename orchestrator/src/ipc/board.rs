@@ -56,7 +56,8 @@ impl PeerRejections {
 }
 
 /// A board whose robot was not heard for this many ticks (10 s at 6 Hz) is closed, and
-/// opened again (100 us) when it is: robots a radio met once are not read again soon.
+/// opened again (16 us, `cargo bench --bench board`) when it is: robots a radio met once
+/// are not read again soon.
 const UNHEARD_TICKS: u64 = 60;
 
 /// A board as its creator (the world) holds it, so it outlives its users.
@@ -305,7 +306,7 @@ impl BoardReader {
     }
 
     /// Under `local` exchange, closes the boards of the robots not heard for
-    /// [`UNHEARD_TICKS`]: each open board costs the run two files and a few mappings,
+    /// [`UNHEARD_TICKS`]: each open board costs its agent a mapping and its page tables,
     /// and at N = 1000 a robot meets hundreds of others in a long run.
     /// Each agent closes on a tick of its own (its robot id modulo [`UNHEARD_TICKS`]): all
     /// of them at once made one tick in sixty take 4 times the others at N = 1000.
