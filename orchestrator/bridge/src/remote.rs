@@ -92,7 +92,7 @@ fn serve(
     std::thread::scope(|scope| {
         let bridging = scope.spawn(|| bridge(g, link, stop));
         let started = robots.iter().try_for_each(|r| {
-            let h = h.for_agent(heard.get(*r as usize).map_or(&[], Vec::as_slice));
+            let h = h.for_agent(&heard, *r as usize);
             agents.push(Proc::spawn(exe, &[AGENT_ARG.into(), r.to_string()], &h)?);
             Ok::<(), IpcError>(())
         });

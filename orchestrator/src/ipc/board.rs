@@ -150,9 +150,15 @@ impl BoardTap {
     /// readers judge it, as they would.
     pub fn read(&self, tick: u64) -> Option<(Beacon, Option<BehaviouralWindow>)> {
         let mut beacon = Beacon::empty(NEVER, 0);
-        let mut window = BehaviouralWindow::empty(NEVER, 0);
-        let has_window = self.0.take(tick, &mut beacon, &mut window).ok()??;
-        Some((beacon, has_window.then_some(window)))
+        let window = match self.0.take(tick, &mut beacon).ok()?? {
+            true => {
+                let mut w = BehaviouralWindow::empty(NEVER, 0);
+                self.0.window(tick, &mut w).ok()?;
+                Some(w)
+            }
+            false => None,
+        };
+        Some((beacon, window))
     }
 }
 
@@ -172,16 +178,10 @@ impl Opened {
     }
 
     /// Reads what the board holds for `tick` into `beacon` (the rest of its links only
-    /// when its head is of `tick` and has more) and, when the head is of `tick` and says
-    /// a window is there, the window into `window`: `Some(true)` then. `None` if nothing
-    /// of `tick` or later was written (never, or its robot stopped writing). In place:
-    /// a window is 9.6 kB, and a reader of N boards must not move it about.
-    fn take(
-        &self,
-        tick: u64,
-        beacon: &mut Beacon,
-        window: &mut BehaviouralWindow,
-    ) -> Result<Option<bool>, Torn> {
+    /// when its head is of `tick` and has more): `Some(true)` if its head is of `tick` and
+    /// says a window is there too ([`Self::window`] reads it). `None` if nothing of `tick`
+    /// or later was written (never, or its robot stopped writing).
+    fn take(&self, tick: u64, beacon: &mut Beacon) -> Result<Option<bool>, Torn> {
         let p = (tick % 2) as usize;
         let head = self.board.heads()[p].load().ok_or(Torn)?;
         if head.tick == NEVER || head.tick < tick {
@@ -192,11 +192,16 @@ impl Opened {
             true => head.join_into(Some(&self.board.rests()[p].load().ok_or(Torn)?), beacon),
             false => head.join_into(None, beacon),
         }
-        let has_window = self.windows && current && head.window == 1;
-        if has_window && !self.board.windows()[p].load_into(window) {
-            return Err(Torn);
+        Ok(Some(self.windows && current && head.window == 1))
+    }
+
+    /// Reads the window of `tick` into `window`, in place: a window is 9.6 kB, and a
+    /// reader of N boards must not move it about.
+    fn window(&self, tick: u64, window: &mut BehaviouralWindow) -> Result<(), Torn> {
+        match self.board.windows()[(tick % 2) as usize].load_into(window) {
+            true => Ok(()),
+            false => Err(Torn),
         }
-        Ok(Some(has_window))
     }
 }
 
@@ -358,7 +363,11 @@ impl BoardReader {
             self.board(j, tick)?;
             let board = &self.boards[j as usize].as_ref().expect("opened just above").0;
             // joined in place: the slot is only kept (counted) if the beacon is taken
-            let has_window = match board.take(tick, &mut self.beacons[count], &mut self.windows[windows]) {
+            let taken = board.take(tick, &mut self.beacons[count]).and_then(|w| match w {
+                Some(true) => board.window(tick, &mut self.windows[windows]).map(|()| Some(true)),
+                w => Ok(w),
+            });
+            let has_window = match taken {
                 Ok(Some(w)) => w,
                 Ok(None) => continue, // its robot stopped writing: nothing arrived
                 Err(Torn) => {

@@ -195,6 +195,28 @@ impl Segment {
     /// Maps robot `robot`'s board of the run of `prefix`, to write (its agent) or to
     /// read; refused if it is not there yet, not ready, or of another layout.
     pub fn open(prefix: &str, robot: RobotId, windows: bool, write: bool) -> Result<Self, IpcError> {
+        let s = Self::map_ready(prefix, robot, write)?;
+        let h = &s.get().header;
+        if h.magic != MAGIC || h.robot != u64::from(robot) || h.windows != u64::from(windows) {
+            return Err(IpcError::shared_memory(
+                &format!("the peer board of robot {robot}"),
+                format!(
+                    "made by another build or run (magic {:#x}, robot {}, windows {})",
+                    h.magic, h.robot, h.windows
+                ),
+            ));
+        }
+        Ok(s)
+    }
+
+    /// True if robot `robot`'s board of the run of `prefix` exists and is ready.
+    pub fn is_ready(prefix: &str, robot: RobotId) -> bool {
+        Self::map_ready(prefix, robot, false).is_ok()
+    }
+
+    /// Maps robot `robot`'s board of the run of `prefix` once its creator has made it
+    /// ready, its layout not yet checked.
+    fn map_ready(prefix: &str, robot: RobotId, write: bool) -> Result<Self, IpcError> {
         let name = shm_name(prefix, robot)?;
         let flags = if write { libc::O_RDWR } else { libc::O_RDONLY };
         // SAFETY: plain system calls; the descriptor is closed below.
@@ -217,40 +239,13 @@ impl Segment {
             }
         };
         let s = Self { layout, writable: write, owned: None };
-        let h = &s.get().header;
-        if h.ready.load(Ordering::Acquire) != 1 {
+        if s.get().header.ready.load(Ordering::Acquire) != 1 {
             return Err(IpcError::shared_memory(
                 &format!("the peer board of robot {robot}"),
                 "not ready yet",
             ));
         }
-        if h.magic != MAGIC || h.robot != u64::from(robot) || h.windows != u64::from(windows) {
-            return Err(IpcError::shared_memory(
-                &format!("the peer board of robot {robot}"),
-                format!(
-                    "made by another build or run (magic {:#x}, robot {}, windows {})",
-                    h.magic, h.robot, h.windows
-                ),
-            ));
-        }
         Ok(s)
-    }
-
-    /// True if robot `robot`'s board of the run of `prefix` exists and is ready.
-    pub fn is_ready(prefix: &str, robot: RobotId) -> bool {
-        let Ok(name) = shm_name(prefix, robot) else { return false };
-        // SAFETY: plain system calls; the descriptor is closed below.
-        let fd = unsafe { libc::shm_open(name.as_ptr(), libc::O_RDONLY, 0) };
-        if fd < 0 {
-            return false;
-        }
-        let mut st: libc::stat = unsafe { std::mem::zeroed() };
-        let sized = unsafe { libc::fstat(fd, &mut st) } == 0 && st.st_size as usize == size_of::<Layout>();
-        let mapped = sized.then(|| map(fd, false)).and_then(Result::ok);
-        unsafe { libc::close(fd) };
-        mapped.is_some_and(|layout| {
-            Self { layout, writable: false, owned: None }.get().header.ready.load(Ordering::Acquire) == 1
-        })
     }
 
     fn get(&self) -> &Layout {

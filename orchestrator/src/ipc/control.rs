@@ -54,10 +54,11 @@ impl Handoff {
         }
     }
 
-    /// The hand-off of one agent: this one, with the robots whose boards it opens at
-    /// start-up.
-    pub fn for_agent(&self, first_heard: &[RobotId]) -> Handoff {
-        Handoff { first_heard: first_heard.to_vec(), ..self.clone() }
+    /// The hand-off of robot `robot`'s agent: this one, with the robots whose boards it
+    /// opens at start-up, `heard[robot]` ([`super::first_heard`]; none if `heard` has no
+    /// such entry).
+    pub fn for_agent(&self, heard: &[Vec<RobotId>], robot: usize) -> Handoff {
+        Handoff { first_heard: heard.get(robot).cloned().unwrap_or_default(), ..self.clone() }
     }
 
     /// The hand-off of every domain of its run: this one, with each domain's run id (its

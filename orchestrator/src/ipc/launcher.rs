@@ -266,7 +266,7 @@ impl<'a> Supervisor<'a> {
                 self.check_failures(world)?;
             }
             if let Some(h) = self.handoff_of(robot) {
-                let h = h.for_agent(self.first_heard.get(robot).map_or(&[], Vec::as_slice));
+                let h = h.for_agent(&self.first_heard, robot);
                 self.agents.push(Proc::spawn(exe, &["__agent".into(), robot.to_string()], &h)?);
                 self.agent_robot.push(robot);
             }
