@@ -34,7 +34,7 @@ fn ipc_equals_inproc_for_every_size_algorithm_and_arena() {
                 // every robot's observation went out once per tick
                 let obs = c.services.iter().filter(|x| x.service.starts_with("swarm/obs/"));
                 assert!(obs
-                    .filter(|x| x.pattern == "publish-subscribe")
+                    .filter(|x| x.pattern == swarm_orchestrator::ipc::names::CHANNEL_PATTERN)
                     .all(|x| x.messages == r.results.ticks));
                 assert_eq!(c.processes.iter().filter(|p| p.role.starts_with("agent")).count(), n as usize);
                 // global exchange: every agent opened every other board at start-up, and only then

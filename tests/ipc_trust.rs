@@ -186,7 +186,8 @@ fn in_tiny_shm(size: &str, skip_check: bool) -> Option<(i32, String, String)> {
 
 #[test]
 fn a_tiny_dev_shm_is_refused_up_front_and_a_run_out_of_it_fails_loudly() {
-    for size in ["900k", "128k"] {
+    // N = 20 touches about 0.7 MB of /dev/shm
+    for size in ["400k", "128k"] {
         let Some((rc, err, left)) = in_tiny_shm(size, false) else { return };
         assert_eq!(rc, 2, "{size}: {err}");
         assert!(
@@ -217,7 +218,7 @@ fn a_descriptor_limit_too_low_for_n_is_refused_up_front_naming_both() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(2), "{err}");
     assert!(err.contains("open-file limit too low: 64") && err.contains("N = 10"), "{err}");
-    // 19.5 N + 150 descriptors: not even N = 1 fits in 64
+    // 8 N + 150 descriptors: not even N = 1 fits in 64
     let need = swarm_orchestrator::ipc::preflight::descriptors_need(10);
     assert!(
         err.contains(&format!("ulimit -n {need}")) && err.contains("not even one robot fits over ipc"),
@@ -297,9 +298,9 @@ fn memory_cgroup(name: &str, bytes: u64) -> Option<PathBuf> {
 
 #[test]
 fn a_run_ended_by_the_out_of_memory_killer_fails_naming_it() {
-    // N = 100 takes about 275 MB (agents, world and /dev/shm); the cgroup allows 200 MB,
+    // N = 100 takes about 165 MB (agents, world and /dev/shm); the cgroup allows 120 MB,
     // and the check up front is skipped so that the run grows into the limit
-    let Some(cg) = memory_cgroup(&format!("swarm-test-{}", std::process::id()), 200 << 20) else {
+    let Some(cg) = memory_cgroup(&format!("swarm-test-{}", std::process::id()), 120 << 20) else {
         eprintln!("skipped: cannot make a memory cgroup (v1) here");
         return;
     };

@@ -1,6 +1,6 @@
 //! The gateway of a domain other than the world's: it stands in for the world there.
-//! It creates the services the world would (its agents' observations and commands, and
-//! every robot's peer board), publishes the observations the world's gateway sends,
+//! It creates what the world would (its agents' channels and wake-ups, and every
+//! robot's peer board), passes on the observations the world's gateway sends,
 //! writes the other domains' beacons and windows on mirror boards, and sends its agents'
 //! commands up, each after the board its agent wrote before it.
 //!
@@ -20,11 +20,11 @@ use iceoryx2::prelude::*;
 use swarm_orchestrator::ipc::board::{create_boards, BoardTap, BoardWriter};
 use swarm_orchestrator::ipc::names::{event, HELLO_TICK};
 use swarm_orchestrator::ipc::services::{
-    command_event, command_service, make_node, observation_services, ObservationOut,
+    command_event, create_channels, make_node, observation_event, open_channel,
 };
 use swarm_orchestrator::ipc::supervision::{wait_once, StopFlags};
 use swarm_orchestrator::ipc::IpcError;
-use swarm_protocol::{Command, Radio, RobotId};
+use swarm_protocol::{Radio, RobotId};
 
 use crate::error::GatewayError;
 use crate::gateway::{Carried, Ends, Gateway, SLICE};
@@ -97,10 +97,13 @@ fn down_thread(
 ) -> Result<(Tally, bool), GatewayError> {
     let (robots, ticks, exports) = (&sh.robots, &sh.ticks, &sh.exports);
     let node = make_node(&g.cfg()?, "gateway-down")?;
-    // the command services first: an agent that finds the last board opens them next
+    // the channels and the command event first: an agent that finds the last board
+    // opens them next
     let _ = ready.recv();
-    let obs: Vec<ObservationOut> =
-        robots.iter().map(|&r| observation_services(&node, r, 1)).collect::<Result<_, _>>()?;
+    let obs = robots
+        .iter()
+        .map(|&r| Ok((open_channel(&node, r)?, observation_event(&node, r)?)))
+        .collect::<Result<Vec<_>, IpcError>>()?;
     let _boards = create_boards(&node, g.n, g.windows)?;
     let mut index = vec![None; g.n];
     robots.iter().enumerate().for_each(|(at, &r)| index[r as usize] = Some(at));
@@ -141,13 +144,7 @@ fn down_thread(
                 Frame::Observation(o) => {
                     let Some(&Some(at)) = index.get(o.robot as usize) else { continue };
                     ticks[at].store(o.tick, Ordering::SeqCst);
-                    let s = obs[at]
-                        .0
-                        .loan_uninit()
-                        .map_err(|e| IpcError::messaging("loaning an observation", e))?;
-                    s.write_payload(o)
-                        .send()
-                        .map_err(|e| IpcError::messaging("sending an observation", e))?;
+                    obs[at].0.publish(&o);
                     obs[at].1.notify().map_err(|e| IpcError::messaging("waking an agent", e))?;
                 }
                 Frame::Stop { robot } => {
@@ -171,7 +168,8 @@ fn up_thread(
 ) -> Result<Tally, GatewayError> {
     let (robots, ticks, exports) = (&sh.robots, &sh.ticks, &sh.exports);
     let node = make_node(&g.cfg()?, "gateway-up")?;
-    let subs = robots.iter().map(|&r| command_service(&node, r)).collect::<Result<Vec<_>, _>>()?;
+    // this thread's: it takes the commands, and the channels outlive every agent's use
+    let channels = create_channels(&node, robots.iter().copied())?;
     let listen = command_event(&node, robots.len())?;
     let _ = ready.send(());
     let mut taps: Vec<Option<BoardTap>> = robots.iter().map(|_| None).collect();
@@ -180,10 +178,8 @@ fn up_thread(
     let mut sent = Tally::default();
     while !sh.quit.load(Ordering::SeqCst) {
         wait_once(&listen, |_| {}, SLICE).map_err(|e| IpcError::messaging("waiting for commands", e))?;
-        for (at, sub) in subs.iter().enumerate() {
-            while let Some(s) = sub.receive().map_err(|e| IpcError::messaging("receiving commands", e))? {
-                let command: Command = *s;
-                drop(s);
+        for (at, channel) in channels.iter().enumerate() {
+            while let Some(command) = channel.take() {
                 // its board exists once it has said hello (it opens its writer first)
                 if command.tick == HELLO_TICK && taps[at].is_none() {
                     taps[at] = Some(BoardTap::open(&node, robots[at], g.windows)?);

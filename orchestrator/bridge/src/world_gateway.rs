@@ -25,15 +25,15 @@ use std::sync::{mpsc, Arc, Mutex};
 use std::time::Instant;
 
 use iceoryx2::port::listener::Listener;
-use iceoryx2::port::subscriber::Subscriber;
+use iceoryx2::port::notifier::Notifier;
 use iceoryx2::prelude::*;
 use swarm_orchestrator::ipc::board::{BoardTap, BoardWriter};
+use swarm_orchestrator::ipc::channel_segment::Channel;
 use swarm_orchestrator::ipc::domain::domain_node;
 use swarm_orchestrator::ipc::figures::Latency;
 use swarm_orchestrator::ipc::names::event;
 use swarm_orchestrator::ipc::services::{
-    gateway_tick_listener, make_node, open_commands, open_observation_subscriber, open_observations, retry,
-    CommandOut, ObservationIn, Svc,
+    gateway_tick_listener, make_node, open_channel, open_command_notifier, open_observation_event, retry, Svc,
 };
 use swarm_orchestrator::ipc::supervision::{start_up_deadlines, wait_once, StopFlags};
 use swarm_orchestrator::ipc::IpcError;
@@ -68,12 +68,31 @@ pub fn run(g: &Gateway, ends: Ends, stop: &StopFlags) -> Result<Carried, Gateway
     Ok(Carried { sent, received: up_received, lost, round_trip })
 }
 
-/// What the down thread holds: the observation ports of every robot (the other
-/// domains' to forward, listener included; this domain's for their radios), the taps on
-/// this domain's boards, and the world's wake-up.
+/// A robot's channel as the down thread reads it: the tick of the observation it reads
+/// next.
+struct Watched {
+    robot: RobotId,
+    channel: Channel,
+    next: u64,
+}
+
+impl Watched {
+    fn open(node: &Node<Svc>, robot: RobotId) -> Result<Self, IpcError> {
+        Ok(Self { robot, channel: open_channel(node, robot)?, next: 0 })
+    }
+
+    /// The observations written since the last call, in tick order.
+    fn drain(&mut self) -> impl Iterator<Item = Observation> + '_ {
+        std::iter::from_fn(|| self.channel.next_observation(&mut self.next))
+    }
+}
+
+/// What the down thread holds: the channels of every robot (the other domains' to
+/// forward, with their observations' wake-ups; this domain's for their radios), the
+/// taps on this domain's boards, and the world's wake-up.
 struct Down {
-    remote: Vec<(RobotId, ObservationIn)>,
-    local: Vec<(RobotId, Subscriber<Svc, Observation, ()>, BoardTap)>,
+    remote: Vec<(Watched, Listener<Svc>)>,
+    local: Vec<(Watched, BoardTap)>,
     tick: Listener<Svc>,
 }
 
@@ -83,11 +102,11 @@ fn open_down(g: &Gateway, node: &Node<Svc>) -> Result<Down, IpcError> {
     retry(timeout, || {
         let remote = (0..g.n as RobotId)
             .filter(|r| of(r) != 0)
-            .map(|r| open_observations(node, r).map(|ports| (r, ports)))
-            .collect::<Result<Vec<_>, _>>()?;
+            .map(|r| Ok((Watched::open(node, r)?, open_observation_event(node, r)?)))
+            .collect::<Result<Vec<_>, IpcError>>()?;
         let local = (0..g.n as RobotId)
             .filter(|r| of(r) == 0)
-            .map(|r| Ok((r, open_observation_subscriber(node, r)?, BoardTap::open(node, r, g.windows)?)))
+            .map(|r| Ok((Watched::open(node, r)?, BoardTap::open(node, r, g.windows)?)))
             .collect::<Result<Vec<_>, IpcError>>()?;
         Ok(Down { remote, local, tick: gateway_tick_listener(node)? })
     })
@@ -113,7 +132,7 @@ fn down_thread(
     stop: &StopFlags,
 ) -> Result<Tally, GatewayError> {
     let node = make_node(&g.cfg()?, "gateway-down")?;
-    let d = open_down(g, &node)?;
+    let mut d = open_down(g, &node)?;
     let _ = ready.send(());
     let k = g.split.domains.count as usize;
     let mut packets: Vec<Packet> = (0..k).map(|_| Packet::default()).collect();
@@ -134,7 +153,7 @@ fn down_thread(
         if !woken {
             continue;
         }
-        let Some(t) = collect(g, &d, &mut f)? else {
+        let Some(t) = collect(g, &mut d, &mut f)? else {
             stops_out(g, &mut f, &mut packets)?;
             for (dom, ended) in routes.ended.iter().enumerate().skip(1) {
                 let all = (0..g.n).all(|r| g.split.domains.of(r as RobotId) as usize != dom || f.stopped[r]);
@@ -183,27 +202,29 @@ fn forward(
 
 /// Takes every observation and stop request of this wake: the routes of its tick and
 /// the observations to forward, by domain. Returns the tick, if any observation came.
-fn collect(g: &Gateway, d: &Down, f: &mut Forward) -> Result<Option<u64>, GatewayError> {
+fn collect(g: &Gateway, d: &mut Down, f: &mut Forward) -> Result<Option<u64>, GatewayError> {
     let mut tick = None;
     f.routes.clear();
-    for (r, sub, _) in &d.local {
-        while let Some(s) = sub.receive().map_err(|e| IpcError::messaging("receiving an observation", e))? {
-            f.routes.heard_by(*r, &s.radio);
-            tick = tick.max(Some(s.tick));
+    for (w, _) in &mut d.local {
+        let r = w.robot;
+        for o in w.drain() {
+            f.routes.heard_by(r, &o.radio);
+            tick = tick.max(Some(o.tick));
         }
     }
-    for (r, (sub, listen)) in &d.remote {
+    for (w, listen) in &mut d.remote {
+        let r = w.robot;
         let mut stop_asked = false;
         listen
             .try_wait(|e| stop_asked |= e.id.as_value() == event::STOP)
             .map_err(|e| IpcError::messaging("draining observation events", e))?;
         if stop_asked {
-            f.stops.push(*r);
+            f.stops.push(r);
         }
-        while let Some(s) = sub.receive().map_err(|e| IpcError::messaging("receiving an observation", e))? {
-            f.routes.heard_by(*r, &s.radio);
-            tick = tick.max(Some(s.tick));
-            f.obs[g.split.domains.of(*r) as usize].push(*s);
+        for o in w.drain() {
+            f.routes.heard_by(r, &o.radio);
+            tick = tick.max(Some(o.tick));
+            f.obs[g.split.domains.of(r) as usize].push(o);
         }
     }
     Ok(tick)
@@ -221,15 +242,15 @@ fn stops_out(g: &Gateway, f: &mut Forward, packets: &mut [Packet]) -> Result<(),
 
 /// The boards of `tick` of this domain's robots that domain `dom` heard, onto `packet`.
 fn boards_of(
-    local: &[(RobotId, Subscriber<Svc, Observation, ()>, BoardTap)],
+    local: &[(Watched, BoardTap)],
     tick: u64,
     routes: &Routes,
     dom: u32,
     packet: &mut Packet,
 ) -> Result<(), GatewayError> {
-    for (r, _, tap) in local.iter().filter(|(r, _, _)| routes.needs(dom, *r)) {
+    for (w, tap) in local.iter().filter(|(w, _)| routes.needs(dom, w.robot)) {
         if let Some((beacon, window)) = tap.read(tick) {
-            packet.push(&Frame::Board { robot: *r, tick, beacon, window: window.map(Box::new) })?;
+            packet.push(&Frame::Board { robot: w.robot, tick, beacon, window: window.map(Box::new) })?;
         }
     }
     Ok(())
@@ -311,24 +332,25 @@ pub(crate) fn flush(
     Ok(())
 }
 
-/// What the up thread holds: the command ports and mirror boards of the other domains'
-/// robots, by robot (`None` for this domain's), and a node per connected domain.
+/// What the up thread holds: the channels and mirror boards of the other domains'
+/// robots, by robot (`None` for this domain's), and the world's wake-up.
 struct Up {
-    commands: Vec<Option<CommandOut>>,
+    channels: Vec<Option<Channel>>,
     mirrors: Vec<Option<BoardWriter>>,
+    wake_world: Notifier<Svc>,
 }
 
 fn open_up(g: &Gateway, node: &Node<Svc>) -> Result<Up, IpcError> {
     let (_, timeout) = start_up_deadlines(g.n);
     retry(timeout, || {
-        let mut commands = Vec::with_capacity(g.n);
+        let mut channels = Vec::with_capacity(g.n);
         let mut mirrors = Vec::with_capacity(g.n);
         for r in 0..g.n as RobotId {
             let remote = g.split.domains.of(r) != 0;
-            commands.push(if remote { Some(open_commands(node, r)?) } else { None });
+            channels.push(if remote { Some(open_channel(node, r)?) } else { None });
             mirrors.push(if remote { Some(BoardWriter::open(node, r, g.windows)?) } else { None });
         }
-        Ok(Up { commands, mirrors })
+        Ok(Up { channels, mirrors, wake_world: open_command_notifier(node)? })
     })
 }
 
@@ -364,7 +386,7 @@ fn up_thread(
             }
         }
         let Some(payload) = receiver.recv_timeout(SLICE)? else { continue };
-        let mut notify = None;
+        let mut notify = false;
         for f in Packet::decode(&payload, &mut received)? {
             match f {
                 Frame::Board { robot, tick, beacon, ref window } => {
@@ -382,22 +404,23 @@ fn up_thread(
                     if (channel as usize) < g.n {
                         routes.back(g.split.domains.of(channel) as usize, command.tick);
                     }
-                    if let Some(Some((publisher, notifier))) = up.commands.get(channel as usize) {
-                        let s = publisher
-                            .loan_uninit()
-                            .map_err(|e| IpcError::messaging("loaning a command", e))?;
-                        s.write_payload(command)
-                            .send()
-                            .map_err(|e| IpcError::messaging("sending a command", e))?;
-                        notify = Some(notifier);
+                    if let Some(Some(c)) = up.channels.get(channel as usize) {
+                        if !c.send(&command) {
+                            return Err(IpcError::messaging(
+                                "sending a command",
+                                format!("the world has not taken robot {channel}'s last commands"),
+                            )
+                            .into());
+                        }
+                        notify = true;
                     }
                 }
                 Frame::Observation(_) | Frame::Stop { .. } | Frame::Exports { .. } => {}
             }
         }
         flush(&mut relays, senders, &mut sent)?;
-        if let Some(n) = notify {
-            n.notify().map_err(|e| IpcError::messaging("waking the world", e))?;
+        if notify {
+            up.wake_world.notify().map_err(|e| IpcError::messaging("waking the world", e))?;
         }
     }
     drop(markers.drain(..));

@@ -1,6 +1,7 @@
 //! An agent process (`swarm __agent ROBOT`): one robot's [`Controller`], hosted by a
-//! [`RobotHost`], between its observation service, the peer boards (beacons and
-//! behavioural windows, [`super::board`]) and the command service.
+//! [`RobotHost`], between its channel to the world (observations down, commands up,
+//! [`super::channel_segment`]) and the peer boards (beacons and behavioural windows,
+//! [`super::board`]).
 //!
 //! Per tick: wake on the observation's event, read observation `t`, read the beacons and
 //! windows of `t - 1` of the robots its radio of `t - 1` reached (see
@@ -23,6 +24,7 @@ use swarm_protocol::scenario::DetectorKind;
 use swarm_protocol::{Beacon, Command, Exchange, Observation, Radio, RobotId, Scenario};
 
 use super::board::{all_created, BoardReader, BoardWriter};
+use super::channel_segment::COMMANDS;
 use super::control::{read_frame, write_frame, Handoff};
 use super::error::IpcError;
 use super::figures::{cpu_seconds, AgentReport, ProcessFigures};
@@ -77,6 +79,8 @@ struct AgentProcess {
     n: usize,
     /// Its radio of the last tick: whose messages of that tick it reads now.
     radio_prev: Radio,
+    /// The tick of the observation it reads next.
+    next_tick: u64,
     inject_bad_at_tick: u64,
     orphaned: StopFlags,
     /// The world asked this agent to exit.
@@ -128,6 +132,7 @@ impl AgentProcess {
             robot,
             n,
             radio_prev: Radio::default(),
+            next_tick: 0,
             inject_bad_at_tick: h.inject_bad_at_tick,
             orphaned,
             stop: false,
@@ -138,8 +143,12 @@ impl AgentProcess {
     }
 
     fn send(&mut self, c: Command) -> Result<(), IpcError> {
-        let s = self.ports.cmd_pub.loan_uninit().map_err(|e| IpcError::messaging("loaning a command", e))?;
-        s.write_payload(c).send().map_err(|e| IpcError::messaging("sending a command", e))?;
+        if !self.ports.channel.send(&c) {
+            return Err(IpcError::messaging(
+                "sending a command",
+                format!("the world has not taken the last {COMMANDS} of this robot's commands"),
+            ));
+        }
         self.commands_sent += 1;
         Ok(())
     }
@@ -184,16 +193,7 @@ impl AgentProcess {
     ) -> Result<AgentReport, IpcError> {
         while !self.stop && !self.orphaned.stop() {
             self.wait("waiting for an observation")?;
-            loop {
-                let obs = match self
-                    .ports
-                    .obs_sub
-                    .receive()
-                    .map_err(|e| IpcError::messaging("receiving an observation", e))?
-                {
-                    Some(s) => *s,
-                    None => break,
-                };
+            while let Some(obs) = self.ports.channel.next_observation(&mut self.next_tick) {
                 self.tick(&mut host, &obs)?;
             }
         }

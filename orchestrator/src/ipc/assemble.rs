@@ -8,8 +8,8 @@ use super::figures::{AgentReport, Communication, ProcessFigures, ServiceLoad, Wa
 use super::names;
 use crate::transport::Transport;
 
-/// What each service carried: per robot its observations (and their wake-ups) and its
-/// commands, per kind the beacons and windows written on the peer boards, and the
+/// What each service carried: per robot the observations (and their wake-ups) and the
+/// commands on its channel, per kind the beacons and windows written on the peer boards, and the
 /// world's wake-ups.
 fn service_loads(n: usize, w: &WorldReport, agents: &[AgentReport]) -> Vec<ServiceLoad> {
     use std::mem::size_of;
@@ -20,7 +20,7 @@ fn service_loads(n: usize, w: &WorldReport, agents: &[AgentReport]) -> Vec<Servi
         let sent = w.observations_sent[robot];
         services.push(ServiceLoad {
             service: name.clone(),
-            pattern: "publish-subscribe".into(),
+            pattern: names::CHANNEL_PATTERN.into(),
             messages: sent,
             bytes: sent * size_of::<Observation>() as u64,
         });
@@ -34,7 +34,7 @@ fn service_loads(n: usize, w: &WorldReport, agents: &[AgentReport]) -> Vec<Servi
     for a in agents {
         services.push(ServiceLoad {
             service: names::command_service(a.robot),
-            pattern: "publish-subscribe".into(),
+            pattern: names::CHANNEL_PATTERN.into(),
             messages: a.commands_sent,
             bytes: a.commands_sent * size_of::<Command>() as u64,
         });

@@ -24,7 +24,7 @@ use super::board_segment::Segment;
 pub use super::board_segment::NEVER;
 use super::error::IpcError;
 use super::peer_kind::PeerMessage;
-use super::services::Svc;
+use super::services::{prefix_of, Svc};
 
 /// Peer messages an agent refused (never used), by reason.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
@@ -63,16 +63,11 @@ const UNHEARD_TICKS: u64 = 60;
 /// A board as its creator (the world) holds it, so it outlives its users.
 pub type Board = Segment;
 
-/// The run's prefix, under which its boards lie in /dev/shm.
-fn prefix(node: &Node<Svc>) -> String {
-    node.config().global.prefix.to_string()
-}
-
 /// Creates the boards of a run of `n` robots, the last robot's last: an agent that
 /// finds it ready ([`all_created`]) finds every service of the run, which the world
 /// creates first.
 pub fn create_boards(node: &Node<Svc>, n: usize, windows: bool) -> Result<Vec<Board>, IpcError> {
-    let prefix = prefix(node);
+    let prefix = prefix_of(node);
     (0..n as RobotId).map(|i| Segment::create(&prefix, i, windows)).collect()
 }
 
@@ -97,7 +92,7 @@ pub struct BoardWriter {
 impl BoardWriter {
     /// Takes the writer of `robot`'s board (with window slots if `windows`).
     pub fn open(node: &Node<Svc>, robot: RobotId, windows: bool) -> Result<Self, IpcError> {
-        let board = Segment::open(&prefix(node), robot, windows, true)?;
+        let board = Segment::open(&prefix_of(node), robot, windows, true)?;
         Ok(Self { board, windows, last_window: None, beacons_sent: 0, windows_sent: 0 })
     }
 
@@ -141,7 +136,7 @@ pub struct BoardTap(Opened);
 impl BoardTap {
     /// Opens `robot`'s board to read (with its window slots if `windows`).
     pub fn open(node: &Node<Svc>, robot: RobotId, windows: bool) -> Result<Self, IpcError> {
-        Ok(Self(Opened::of(&prefix(node), robot, windows)?))
+        Ok(Self(Opened::of(&prefix_of(node), robot, windows)?))
     }
 
     /// What the board holds for `tick`, as every reader of that tick finds it: the
@@ -264,7 +259,7 @@ impl BoardReader {
         everyone: bool,
     ) -> Result<Self, IpcError> {
         let mut r = Self {
-            prefix: prefix(node),
+            prefix: prefix_of(node),
             me,
             with_windows: windows,
             boards: (0..n).map(|_| None).collect(),

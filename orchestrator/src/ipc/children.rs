@@ -18,6 +18,10 @@ pub struct Proc {
     pub killed_by_us: bool,
 }
 
+/// What a child adds to its out-of-memory score (of -1000 to 1000; in a memory cgroup,
+/// 300 counts as 30 % of its limit on top of the child's own pages).
+const OOM_SCORE_ADJ: &[u8] = b"300";
+
 impl Proc {
     /// Starts `exe args` in its own process group with umask 077 and hands it `handoff`.
     pub fn spawn(exe: &std::path::Path, args: &[String], handoff: &Handoff) -> Result<Self, IpcError> {
@@ -30,11 +34,19 @@ impl Proc {
             // Own process group: a Ctrl-C in the terminal reaches only the orchestrator,
             // which stops the run in order.
             .process_group(0);
-        // SAFETY: umask is async-signal-safe and touches nothing of the parent. Every
-        // directory iceoryx2 creates (mode 0750 or 0755 of its own) comes out 0700.
+        // SAFETY: umask, open, write and close are async-signal-safe and touch nothing of
+        // the parent. Every directory iceoryx2 creates (mode 0750 or 0755 of its own)
+        // comes out 0700. The child is made likelier than the orchestrator to be the
+        // out-of-memory killer's choice (raising one's own score needs no privilege), so
+        // a run short of memory ends with the orchestrator naming the cause.
         unsafe {
             cmd.pre_exec(|| {
                 libc::umask(0o077);
+                let fd = libc::open(c"/proc/self/oom_score_adj".as_ptr(), libc::O_WRONLY);
+                if fd >= 0 {
+                    libc::write(fd, OOM_SCORE_ADJ.as_ptr().cast(), OOM_SCORE_ADJ.len());
+                    libc::close(fd);
+                }
                 Ok(())
             });
         }

@@ -7,7 +7,7 @@ pub enum IpcError {
     /// service or a port.
     #[error(
         "cannot set up the run's shared memory ({what}: {detail}); check that /dev/shm exists, is \
-         writable and has room (`df -h /dev/shm`), and that the open-file limit allows about 16 \
+         writable and has room (`df -h /dev/shm`), and that the open-file limit allows about 8 \
          descriptors per robot (`ulimit -n`)"
     )]
     SharedMemory {

@@ -9,6 +9,7 @@ use serde::{Deserialize, Serialize};
 use swarm_protocol::radio::Deliveries;
 
 use super::board::PeerRejections;
+use super::names;
 use super::services::SharedMemory;
 
 /// Messages and bytes sent on one service.
@@ -16,11 +17,11 @@ use super::services::SharedMemory;
 pub struct ServiceLoad {
     /// The service name.
     pub service: String,
-    /// `publish-subscribe` or `event`.
+    /// How it travels: [`names::CHANNEL_PATTERN`], [`names::BOARD_PATTERN`] or `event`.
     pub pattern: String,
-    /// Samples published, or notifications sent.
+    /// Messages written, or notifications sent.
     pub messages: u64,
-    /// Payload bytes published (0 for events).
+    /// Payload bytes written (0 for events).
     pub bytes: u64,
 }
 
@@ -227,12 +228,12 @@ impl Communication {
         let (msgs, bytes) = self
             .services
             .iter()
-            .filter(|s| s.pattern == "publish-subscribe")
+            .filter(|s| s.pattern == names::CHANNEL_PATTERN)
             .fold((0, 0), |a, s| (a.0 + s.messages, a.1 + s.bytes));
         let mut out = format!(
             "ipc: {} ticks in {:.3} s wall ({:.0}x real time); tick latency p50 {:.1} us, p99 {:.1} us, max {:.1} us; \
              {:.2} wake-ups per tick\n\
-             ipc: {} samples, {:.1} MB published; world {:.2} CPU s, {} MB peak RSS; per agent {:.3} CPU s, {:.1} MB peak RSS\n\
+             ipc: {} observations and commands, {:.1} MB on the channels; world {:.2} CPU s, {} MB peak RSS; per agent {:.3} CPU s, {:.1} MB peak RSS\n\
              ipc: shared memory {:.1} MB reserved, {:.1} MB touched, in {} files\n",
             self.ticks,
             self.wall_s,

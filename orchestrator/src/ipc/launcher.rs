@@ -78,9 +78,9 @@ pub fn stop_on_ctrl_c(stop: &super::supervision::StopFlags) -> impl Fn() -> bool
     || interrupts() > 0
 }
 
-/// Raises the soft open-file limit to the hard one: the world holds about 16 descriptors
+/// Raises the soft open-file limit to the hard one: the world holds about 8 descriptors
 /// per agent ([`preflight::descriptors_need`]), past the usual soft limit of 1024 at N of
-/// about 60.
+/// about 110.
 pub fn raise_fd_limit() {
     // SAFETY: plain syscalls on a local struct.
     unsafe {

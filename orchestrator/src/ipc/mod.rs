@@ -33,6 +33,7 @@ pub mod bench;
 pub mod board;
 pub mod board_beacon;
 pub mod board_segment;
+pub mod channel_segment;
 pub mod children;
 pub mod control;
 pub mod domain;
@@ -47,6 +48,7 @@ pub mod peer_kind;
 pub mod preflight;
 pub mod private;
 pub mod services;
+pub mod shm;
 pub mod supervision;
 pub mod world_proc;
 

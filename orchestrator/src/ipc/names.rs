@@ -6,18 +6,29 @@
 
 use swarm_protocol::RobotId;
 
-/// Observations, world to agent `robot`: one publish-subscribe and one event service per
-/// robot (the two messaging patterns are separate services under one name).
+/// Observations, world to agent `robot`: they travel on the robot's channel
+/// ([`channel`]); this is the name of their wake-up, an iceoryx2 event service, and of
+/// their row in the `communication` section.
 pub fn observation_service(robot: RobotId) -> String {
     format!("swarm/obs/{robot}")
 }
 
-/// Commands of agent `robot` to the world: one publish-subscribe service per robot (one
-/// connection per port: a subscriber's `receive` scans every connection it has, so one
-/// shared service of N publishers would cost O(N^2) per tick).
+/// Commands of agent `robot` to the world, on the robot's channel ([`channel`]): the
+/// name of their row in the `communication` section.
 pub fn command_service(robot: RobotId) -> String {
     format!("swarm/cmd/{robot}")
 }
+
+/// The channel of `robot` in the run of `prefix` ([`run_prefix`]): the name in /dev/shm
+/// of the shared-memory segment ([`super::channel_segment`]) that carries its
+/// observations from the world and its commands to the world.
+pub fn channel(prefix: &str, robot: RobotId) -> String {
+    format!("{prefix}channel_{robot}")
+}
+
+/// How the `communication` section names the pattern of the robots' channels: a
+/// segment of shared memory per robot (not an iceoryx2 service).
+pub const CHANNEL_PATTERN: &str = "shared-memory channel";
 
 /// The world's wake-up: one event service every agent notifies after its command.
 pub const COMMAND_EVENT: &str = "swarm/cmd";
@@ -70,9 +81,9 @@ pub fn robot_of_node(name: &str) -> Option<RobotId> {
     name.strip_prefix("agent-")?.parse().ok()
 }
 
-/// Event ids. Events are wake-ups only; the data always travels by publish-subscribe.
+/// Event ids. Events are wake-ups only; the data travels on the channels and boards.
 pub mod event {
-    /// New data on the paired publish-subscribe service.
+    /// New data on the channel the event is of.
     pub const DATA: usize = 1;
     /// The world asks the agent to exit (on an observation event service).
     pub const STOP: usize = 2;
@@ -82,9 +93,8 @@ pub mod event {
     pub const MAX: usize = 3;
 }
 
-/// The `tick` of the hello command an agent sends once all its ports exist (with
-/// history 0, anything published before the world's subscriber connects would be lost,
-/// so the world starts tick 0 only after every hello).
+/// The `tick` of the hello command an agent sends once all its ports exist: the world
+/// starts tick 0 only after every hello, so no agent misses a wake-up.
 pub const HELLO_TICK: u64 = u64::MAX;
 
 /// The iceoryx2 prefix of a run: every shared-memory segment, socket and file of the run

@@ -40,26 +40,26 @@ impl Plane {
     }
 }
 
-/// Bytes of /dev/shm a run of `robots` touches: 200 KiB per robot and 2 MiB. Measured
-/// (AAPD, either exchange): 2.2, 23.8 and 147.6 MB at N = 20, 200 and 1000 (local, 60 s).
+/// Bytes of /dev/shm a run of `robots` touches: 64 KiB per robot and 1 MiB. Measured
+/// (AAPD): 0.7 and 3.3 MB at N = 20 and 100 (global), 33.0 MB at N = 1000 (local, 60 s).
 pub fn shared_memory_need(robots: usize, _plane: Plane) -> u64 {
-    robots as u64 * (200 << 10) + (2 << 20)
+    robots as u64 * (64 << 10) + (1 << 20)
 }
 
-/// Files (inodes) of /dev/shm a run of `robots` holds, under either exchange: 32 per
-/// robot and 300 (measured 30 per robot and 10: 6,010 and 30,010 at N = 200 and 1000).
-/// A robot's are its board, its node's four files, and the segments and iceoryx2's tag
-/// files of its observation, command and wake-up services; reading a board makes none.
+/// Files (inodes) of /dev/shm a run of `robots` holds, under either exchange: 16 per
+/// robot and 300 (measured 15 per robot and 10: 3,010 and 15,010 at N = 200 and 1000).
+/// A robot's are its board, its channel, its node's four files, and the segments and
+/// iceoryx2's tag files of its wake-up services; reading a board makes none.
 pub fn files_need(robots: usize, _plane: Plane) -> u64 {
-    robots as u64 * 32 + 300
+    robots as u64 * 16 + 300
 }
 
 /// Open descriptors the world process holds in a run of `robots`, the most of any
-/// process of the run: 16 per robot and 150 (measured 3,014 at N = 200: the robots'
-/// services; a board's descriptor is closed once it is mapped). An agent holds about 30
-/// under either exchange, the orchestrator 2 per agent.
+/// process of the run: 8 per robot and 150 (measured 1,014 at N = 200: the robots'
+/// wake-up services; a board's or channel's descriptor is closed once it is mapped). An
+/// agent holds about 20 under either exchange, the orchestrator 2 per agent.
 pub fn descriptors_need(robots: usize) -> u64 {
-    robots as u64 * 16 + 150
+    robots as u64 * 8 + 150
 }
 
 /// Free bytes and size of the shared-memory file system, and the files it can still
@@ -86,24 +86,24 @@ pub fn fd_limit() -> (u64, u64) {
 }
 
 /// Bytes of memory (RAM) a run of `robots` takes at its peak, all its processes and the
-/// pages they touch in /dev/shm together: `N (N p + r) + 32 MiB`, `p` per board an agent
-/// reads and `r` = 3 MiB per robot. `p` = 16 KiB under `global` exchange with windows
+/// pages they touch in /dev/shm together: `N (N p + r) + 16 MiB`, `p` per board an agent
+/// reads and `r` = 2 MiB per robot. `p` = 16 KiB under `global` exchange with windows
 /// (the AAPD detector keeps every robot's window), else 4 KiB.
 ///
 /// Fitted to the peak usage of a fresh memory cgroup holding the run (cgroup v1's
 /// `memory.max_usage_in_bytes`, `scripts/memory-fit.sh`), GPF in the open arena scaled by
-/// sqrt(N / 10), 120 s: at N = 20, 100 and 200, global 58, 275 and 588 MB (62, 390 and
-/// 1,002 with windows), local 56, 272 and 574 MB (61, 316 and 666 with windows); N = 1000,
-/// global without windows, 60 s: 4,139 MB; local with windows, 240 s: 4,392 MB (about
-/// 1.8 KiB per board). Under local a robot opens more boards the longer the run, so its
-/// `p` is twice that. The formula lies 8-75 % above every measurement.
+/// sqrt(N / 10), 120 s: at N = 20, 100 and 200, global 34, 165 and 371 MB (40, 278 and
+/// 779 with windows), local 34, 163 and 357 MB (38, 204 and 443 with windows); N = 1000,
+/// global without windows, 60 s: 3,056 MB; local with windows, 240 s: 3,284 MB.
+/// Under local a robot opens more boards the longer the run, so its `p` is twice what
+/// it reads at 240 s. The formula lies 31-103 % above every measurement.
 pub fn memory_need(robots: usize, plane: Plane) -> u64 {
     let n = robots as u64;
     let per_board: u64 = match plane.everyone && plane.windows {
         true => 16 << 10,
         false => 4 << 10,
     };
-    n * (n * per_board + (3 << 20)) + (32 << 20)
+    n * (n * per_board + (2 << 20)) + (16 << 20)
 }
 
 /// The most robots (up to the scenario's limit) whose `need` fits in `room`.
@@ -266,7 +266,7 @@ mod tests {
     #[test]
     fn the_memory_estimate_lies_above_every_measured_peak() {
         // (N, global, local, MB without windows, MB with windows): 120 s, the arena scaled
-        let measured = [(20, 58, 56, 62, 61), (100, 275, 272, 390, 316), (200, 588, 574, 1002, 666)];
+        let measured = [(20, 34, 34, 40, 38), (100, 165, 163, 278, 204), (200, 371, 357, 779, 443)];
         for (n, global, local, global_w, local_w) in measured {
             for (mb, windows, everyone) in
                 [(global, false, true), (local, false, false), (global_w, true, true), (local_w, true, false)]
@@ -276,9 +276,9 @@ mod tests {
             }
         }
         let n1000 = memory_need(1000, Plane { windows: true, everyone: false });
-        assert!(n1000 > 4_392_000_000 && n1000 < 9_000_000_000, "N = 1000, local, windows: {n1000}");
+        assert!(n1000 > 3_284_000_000 && n1000 < 7_000_000_000, "N = 1000, local, windows: {n1000}");
         let n1000 = memory_need(1000, Plane { windows: false, everyone: true });
-        assert!(n1000 > 4_139_000_000 && n1000 < 9_000_000_000, "N = 1000, global: {n1000}");
+        assert!(n1000 > 3_056_000_000 && n1000 < 7_000_000_000, "N = 1000, global: {n1000}");
     }
 
     #[test]

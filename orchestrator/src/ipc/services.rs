@@ -1,6 +1,6 @@
 //! The iceoryx2 side of a run: its isolated configuration, every service the world
-//! creates (with limits sized from N), the ports each process holds, and the cleanup of
-//! what a run leaves in shared memory.
+//! creates (the wake-ups, with limits sized from N), the ports and channels each
+//! process holds, and the cleanup of what a run leaves in shared memory.
 
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
@@ -9,11 +9,10 @@ use super::names::{self, event, run_prefix};
 use iceoryx2::node::NodeView;
 use iceoryx2::port::listener::Listener;
 use iceoryx2::port::notifier::Notifier;
-use iceoryx2::port::publisher::Publisher;
-use iceoryx2::port::subscriber::Subscriber;
 use iceoryx2::prelude::*;
-use swarm_protocol::{Command, Observation, RobotId};
+use swarm_protocol::RobotId;
 
+use super::channel_segment::Channel;
 use super::error::IpcError;
 use super::private;
 
@@ -94,26 +93,18 @@ pub fn service_name(s: &str) -> Result<ServiceName, IpcError> {
     ServiceName::new(s).map_err(|e| err("service name", e))
 }
 
-/// A robot's observations on the world's side: the publisher and its wake-up.
-pub type ObservationOut = (Publisher<Svc, Observation, ()>, Notifier<Svc>);
-/// A robot's observations on the agent's side: the subscriber and its listener.
-pub type ObservationIn = (Subscriber<Svc, Observation, ()>, Listener<Svc>);
-/// A robot's commands on the agent's side: the publisher and the world's wake-up.
-pub type CommandOut = (Publisher<Svc, Command, ()>, Notifier<Svc>);
-
-/// Per-connection queue depth of the command services: one message per tick in
-/// lockstep, plus room for a sender that misbehaves (those messages must arrive to be
-/// counted as rejected, not be overwritten).
-pub const QUEUE_DEPTH: usize = 6;
+/// The run's prefix (`sw_<run id>_`), under which its channels and boards lie in
+/// /dev/shm beside iceoryx2's own files.
+pub fn prefix_of(node: &Node<Svc>) -> String {
+    node.config().global.prefix.to_string()
+}
 
 /// The ports of the world process. Ports keep their services alive.
 pub struct WorldPorts {
-    /// Observations, one publisher per robot.
-    pub obs_pub: Vec<Publisher<Svc, Observation, ()>>,
-    /// Their wake-ups.
+    /// Every robot's channel: its observations and commands.
+    pub channels: Vec<Channel>,
+    /// The observations' wake-ups, one per robot.
     pub obs_notify: Vec<Notifier<Svc>>,
-    /// Commands, one subscriber per robot.
-    pub cmd_sub: Vec<Subscriber<Svc, Command, ()>>,
     /// Wake-ups of the world.
     pub cmd_listen: Listener<Svc>,
     /// The gateway's wake-up, in a split run.
@@ -121,23 +112,29 @@ pub struct WorldPorts {
 }
 
 impl WorldPorts {
-    /// Creates the observation and command services of a run of `n` robots, with
-    /// explicit limits (the peer boards come after: [`super::board::create_boards`]). In
-    /// a `split` run the world's gateway reads every observation too (the radios route
-    /// the boards between domains).
-    pub fn create(node: &Node<Svc>, n: usize, split: bool) -> Result<Self, IpcError> {
-        let mut obs_pub = Vec::with_capacity(n);
-        let mut obs_notify = Vec::with_capacity(n);
-        let mut cmd_sub = Vec::with_capacity(n);
-        for i in 0..n as RobotId {
-            let (p, e) = observation_services(node, i, 1 + split as usize)?;
-            obs_pub.push(p);
-            obs_notify.push(e);
-            cmd_sub.push(command_service(node, i)?);
-        }
+    /// Creates the channels and wake-ups of a run of `n` robots, with explicit limits
+    /// (the peer boards come after: [`super::board::create_boards`]).
+    pub fn create(node: &Node<Svc>, n: usize) -> Result<Self, IpcError> {
+        let robots = 0..n as RobotId;
+        let channels = create_channels(node, robots.clone())?;
+        let obs_notify = robots.map(|i| observation_event(node, i)).collect::<Result<_, _>>()?;
         let cmd_listen = command_event(node, n)?;
-        Ok(Self { obs_pub, obs_notify, cmd_sub, cmd_listen, gateway_tick: None })
+        Ok(Self { channels, obs_notify, cmd_listen, gateway_tick: None })
     }
+}
+
+/// Creates the channels of `robots` (the world, or a domain's gateway for its own).
+pub fn create_channels(
+    node: &Node<Svc>,
+    robots: impl IntoIterator<Item = RobotId>,
+) -> Result<Vec<Channel>, IpcError> {
+    let prefix = prefix_of(node);
+    robots.into_iter().map(|r| Channel::create(&prefix, r)).collect()
+}
+
+/// Maps robot `robot`'s channel, once created (an agent, or a gateway).
+pub fn open_channel(node: &Node<Svc>, robot: RobotId) -> Result<Channel, IpcError> {
+    Channel::open(&prefix_of(node), robot)
 }
 
 /// Creates the command event of a domain whose `agents` agents notify it (and, in a
@@ -154,6 +151,20 @@ pub fn command_event(node: &Node<Svc>, agents: usize) -> Result<Listener<Svc>, I
         .create()
         .map_err(|e| err("command event", e))?;
     cev.listener_builder().create().map_err(|e| err("command listener", e))
+}
+
+/// Opens the world's wake-up on the sending side (an agent, or the world's gateway for
+/// the robots of other domains).
+pub fn open_command_notifier(node: &Node<Svc>) -> Result<Notifier<Svc>, IpcError> {
+    let cev = node
+        .service_builder(&service_name(names::COMMAND_EVENT)?)
+        .event()
+        .open()
+        .map_err(|e| err("open command event", e))?;
+    cev.notifier_builder()
+        .default_event_id(EventId::new(event::DATA))
+        .create()
+        .map_err(|e| err("command notifier", e))
 }
 
 /// Creates the world's notifier of [`names::GATEWAY_TICK`] (split runs only).
@@ -183,31 +194,11 @@ pub fn gateway_tick_listener(node: &Node<Svc>) -> Result<Listener<Svc>, IpcError
     ev.listener_builder().create().map_err(|e| err("gateway tick listener", e))
 }
 
-/// Creates robot `i`'s observation services (world -> agent `i`: one publisher, and
-/// `subscribers` subscribers, the agent's and perhaps the world gateway's), with the
-/// publishing side's ports.
-pub fn observation_services(
-    node: &Node<Svc>,
-    i: RobotId,
-    subscribers: usize,
-) -> Result<ObservationOut, IpcError> {
-    let name = service_name(&names::observation_service(i))?;
-    let ps = node
-        .service_builder(&name)
-        .publish_subscribe::<Observation>()
-        .max_publishers(1)
-        .max_subscribers(subscribers)
-        .max_nodes(1 + subscribers)
-        .history_size(0)
-        .subscriber_max_buffer_size(2)
-        .subscriber_max_borrowed_samples(1)
-        .enable_safe_overflow(true)
-        .create()
-        .map_err(|e| err("observation service", e))?;
-    let observations =
-        ps.publisher_builder().max_loaned_samples(1).create().map_err(|e| err("observation publisher", e))?;
+/// Creates robot `i`'s observation wake-up (world -> agent `i`, or to the world's
+/// gateway for a robot of another domain), with its notifier.
+pub fn observation_event(node: &Node<Svc>, i: RobotId) -> Result<Notifier<Svc>, IpcError> {
     let ev = node
-        .service_builder(&name)
+        .service_builder(&service_name(&names::observation_service(i))?)
         .event()
         .max_notifiers(1)
         .max_listeners(1)
@@ -215,40 +206,29 @@ pub fn observation_services(
         .event_id_max_value(event::MAX)
         .create()
         .map_err(|e| err("observation event", e))?;
-    let wake = ev
-        .notifier_builder()
+    ev.notifier_builder()
         .default_event_id(EventId::new(event::DATA))
         .create()
-        .map_err(|e| err("observation notifier", e))?;
-    Ok((observations, wake))
+        .map_err(|e| err("observation notifier", e))
 }
 
-/// Creates robot `i`'s command service (agent `i` -> world: one publisher, one
-/// subscriber, two nodes), with its subscriber.
-pub fn command_service(node: &Node<Svc>, i: RobotId) -> Result<Subscriber<Svc, Command, ()>, IpcError> {
-    let cps = node
-        .service_builder(&service_name(&names::command_service(i))?)
-        .publish_subscribe::<Command>()
-        .max_publishers(1)
-        .max_subscribers(1)
-        .max_nodes(2)
-        .history_size(0)
-        .subscriber_max_buffer_size(QUEUE_DEPTH)
-        .subscriber_max_borrowed_samples(1)
-        .enable_safe_overflow(true)
-        .create()
-        .map_err(|e| err("command service", e))?;
-    cps.subscriber_builder().buffer_size(QUEUE_DEPTH).create().map_err(|e| err("command subscriber", e))
+/// Opens robot `robot`'s observation wake-up on the receiving side (its agent, or the
+/// world's gateway for a robot of another domain).
+pub fn open_observation_event(node: &Node<Svc>, robot: RobotId) -> Result<Listener<Svc>, IpcError> {
+    let ev = node
+        .service_builder(&service_name(&names::observation_service(robot))?)
+        .event()
+        .open()
+        .map_err(|e| err("open observation event", e))?;
+    ev.listener_builder().create().map_err(|e| err("observation listener", e))
 }
 
 /// The ports of agent `robot`. Agents only open what the world created.
 pub struct AgentPorts {
-    /// Its observations.
-    pub obs_sub: Subscriber<Svc, Observation, ()>,
-    /// Their wake-ups (and the stop request).
+    /// Its channel: its observations and commands.
+    pub channel: Channel,
+    /// Its observations' wake-ups (and the stop request).
     pub obs_listen: Listener<Svc>,
-    /// Its commands.
-    pub cmd_pub: Publisher<Svc, Command, ()>,
     /// The world's wake-up.
     pub cmd_notify: Notifier<Svc>,
 }
@@ -257,58 +237,12 @@ impl AgentPorts {
     /// Opens the agent's ports, once the world has created every service (the caller
     /// waits for that: [`super::board::all_created`]).
     pub fn open(node: &Node<Svc>, robot: RobotId) -> Result<Self, IpcError> {
-        let (obs_sub, obs_listen) = open_observations(node, robot)?;
-        let (cmd_pub, cmd_notify) = open_commands(node, robot)?;
-        Ok(Self { obs_sub, obs_listen, cmd_pub, cmd_notify })
+        Ok(Self {
+            channel: open_channel(node, robot)?,
+            obs_listen: open_observation_event(node, robot)?,
+            cmd_notify: open_command_notifier(node)?,
+        })
     }
-}
-
-/// Opens robot `robot`'s observation services on the receiving side: its subscriber
-/// and listener (an agent, or the world's gateway for a robot of another domain).
-pub fn open_observations(node: &Node<Svc>, robot: RobotId) -> Result<ObservationIn, IpcError> {
-    let name = service_name(&names::observation_service(robot))?;
-    let obs_sub = open_observation_subscriber(node, robot)?;
-    let ev = node.service_builder(&name).event().open().map_err(|e| err("open observation event", e))?;
-    let obs_listen = ev.listener_builder().create().map_err(|e| err("observation listener", e))?;
-    Ok((obs_sub, obs_listen))
-}
-
-/// Opens a subscriber of robot `robot`'s observations alone (the world's gateway reads
-/// the radios of its own domain's robots so).
-pub fn open_observation_subscriber(
-    node: &Node<Svc>,
-    robot: RobotId,
-) -> Result<Subscriber<Svc, Observation, ()>, IpcError> {
-    let name = service_name(&names::observation_service(robot))?;
-    let ps = node
-        .service_builder(&name)
-        .publish_subscribe::<Observation>()
-        .open()
-        .map_err(|e| err("open observations", e))?;
-    ps.subscriber_builder().create().map_err(|e| err("observation subscriber", e))
-}
-
-/// Opens robot `robot`'s command service and the world's wake-up on the sending side
-/// (an agent, or the world's gateway for a robot of another domain).
-pub fn open_commands(node: &Node<Svc>, robot: RobotId) -> Result<CommandOut, IpcError> {
-    let cps = node
-        .service_builder(&service_name(&names::command_service(robot))?)
-        .publish_subscribe::<Command>()
-        .open()
-        .map_err(|e| err("open commands", e))?;
-    let cmd_pub =
-        cps.publisher_builder().max_loaned_samples(1).create().map_err(|e| err("command publisher", e))?;
-    let cev = node
-        .service_builder(&service_name(names::COMMAND_EVENT)?)
-        .event()
-        .open()
-        .map_err(|e| err("open command event", e))?;
-    let cmd_notify = cev
-        .notifier_builder()
-        .default_event_id(EventId::new(event::DATA))
-        .create()
-        .map_err(|e| err("command notifier", e))?;
-    Ok((cmd_pub, cmd_notify))
 }
 
 /// Calls `f` until it succeeds or `timeout` has passed.

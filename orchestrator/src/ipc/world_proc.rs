@@ -60,7 +60,7 @@ pub fn main() -> Result<(), IpcError> {
     let cfg = run_config(&h.run_id)?;
     let node = make_node(&cfg, names::WORLD_NODE)?;
     let n = scenario.trial.robots as usize;
-    let mut ports = WorldPorts::create(&node, n, h.split.is_some())?;
+    let mut ports = WorldPorts::create(&node, n)?;
     if h.split.is_some() {
         ports.gateway_tick = Some(gateway_tick_notifier(&node)?);
     }
@@ -255,13 +255,7 @@ impl<'c> WorldProcess<'c> {
             if !self.live[robot] {
                 continue;
             }
-            let sample = self.ports.obs_pub[robot]
-                .loan_uninit()
-                .map_err(|e| IpcError::messaging("loaning an observation", e))?;
-            sample
-                .write_payload(*obs)
-                .send()
-                .map_err(|e| IpcError::messaging("sending an observation", e))?;
+            self.ports.channels[robot].publish(obs);
             self.observations_sent[robot] += 1;
             self.ports.obs_notify[robot].notify().map_err(|e| IpcError::messaging("waking an agent", e))?;
             self.observation_notifies[robot] += 1;
@@ -296,7 +290,7 @@ impl<'c> WorldProcess<'c> {
                 .map_err(|e| IpcError::messaging("waiting for commands", e))?;
             self.wakeups += 1;
             let before = got;
-            got += self.receive_commands(tick)?;
+            got += self.receive_commands(tick);
             if got > before {
                 last_progress = Instant::now();
             }
@@ -328,15 +322,13 @@ impl<'c> WorldProcess<'c> {
 
     /// Takes what is on every robot's command channel into the wire; returns how many
     /// robots' first plausible command of `tick` came with it.
-    fn receive_commands(&mut self, tick: u64) -> Result<usize, IpcError> {
+    fn receive_commands(&mut self, tick: u64) -> usize {
         let mut got = 0;
-        for (r, sub) in self.ports.cmd_sub.iter().enumerate() {
+        for (r, channel) in self.ports.channels.iter().enumerate() {
             if self.have[r] && !self.inject {
                 continue;
             }
-            while let Some(s) = sub.receive().map_err(|e| IpcError::messaging("receiving commands", e))? {
-                let mut c = *s;
-                drop(s);
+            while let Some(mut c) = channel.take() {
                 self.commands_received += 1;
                 if !self.live[r] {
                     self.commands_from_dead += 1;
@@ -353,7 +345,7 @@ impl<'c> WorldProcess<'c> {
                 self.wire.push(c);
             }
         }
-        Ok(got)
+        got
     }
 
     fn give_up(&mut self, robot: usize, tick: u64, cause: &str) {

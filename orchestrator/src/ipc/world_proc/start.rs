@@ -13,8 +13,8 @@ use crate::ipc::services::sweep_nodes;
 use crate::ipc::supervision::{start_up_deadlines, wait_once};
 
 impl WorldProcess<'_> {
-    /// Hello: every agent's ports exist before tick 0 (history is 0: nothing sent before
-    /// a subscriber connects would arrive). An agent that dies before its hello, or says
+    /// Hello: every agent's ports exist before tick 0 (a wake-up sent before its
+    /// listener exists would be lost). An agent that dies before its hello, or says
     /// none within the start-up deadlines ([`start_up_deadlines`]), fails the run. Asked
     /// to stop, it records the agents that have not started and returns.
     pub(super) fn hello(&mut self) -> Result<(), IpcError> {
@@ -35,8 +35,8 @@ impl WorldProcess<'_> {
             wait_once(&self.ports.cmd_listen, |_| {}, SLICE)
                 .map_err(|e| IpcError::messaging("waiting for hellos", e))?;
             self.wakeups += 1;
-            for (robot, sub) in self.ports.cmd_sub.iter().enumerate() {
-                while let Some(s) = sub.receive().map_err(|e| IpcError::messaging("receiving hellos", e))? {
+            for (robot, channel) in self.ports.channels.iter().enumerate() {
+                while let Some(s) = channel.take() {
                     self.commands_received += 1;
                     if s.tick == HELLO_TICK && s.robot as usize == robot && !said[robot] {
                         said[robot] = true;

@@ -350,7 +350,7 @@ const MEASUREMENT: &str = "\n## How each figure is measured\n\n\
            | x real time | simulated seconds / wall seconds of the tick loop (start-up excluded) |\n\
            | tick p50, p99 | ipc: from publishing the observations of a tick to having stepped the world; inproc: wall time between ticks |\n\
            | wake-ups / tick | returns from a wait of the world and every agent, per tick (ipc) |\n\
-           | messages / tick | samples published on every publish-subscribe service, per tick (ipc) |\n\
+           | messages / tick | observations and commands written on the robots' channels, per tick (ipc) |\n\
            | bytes sent / tick / robot | payload bytes published on every service (observations included), per tick and robot (ipc) |\n\
            | bytes handed / tick / robot | beacons and windows of others given to an agent after the radio filter, times their sizes (both transports, equal) |\n\
            | neighbours | others a robot hears per tick, from the world's radio marks |\n\

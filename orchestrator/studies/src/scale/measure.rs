@@ -9,7 +9,7 @@ use swarm_protocol::{Exchange, Scenario};
 
 use super::model::{run_model, Hearing, RunModel};
 use super::split::{self, OneDomain, Split};
-use swarm_orchestrator::ipc::{launcher, IpcOptions};
+use swarm_orchestrator::ipc::{launcher, names, IpcOptions};
 use swarm_orchestrator::trial::TrialError;
 use swarm_orchestrator::Simulation;
 use swarm_orchestrator::Transport;
@@ -257,8 +257,8 @@ fn ipc_figures(p: &mut Point, s: &Scenario, c: &swarm_orchestrator::ipc::Communi
     p.real_time_factor = c.real_time_factor;
     (p.tick_p50_us, p.tick_p99_us) = (c.tick_latency.p50_us, c.tick_latency.p99_us);
     p.wakeups_per_tick = Some(c.wakeups.per_tick);
-    let pubsub = c.services.iter().filter(|x| x.pattern == "publish-subscribe");
-    let (msgs, bytes) = pubsub.fold((0, 0), |a, x| (a.0 + x.messages, a.1 + x.bytes));
+    let channels = c.services.iter().filter(|x| x.pattern == names::CHANNEL_PATTERN);
+    let (msgs, bytes) = channels.fold((0, 0), |a, x| (a.0 + x.messages, a.1 + x.bytes));
     p.messages_per_tick = Some(msgs as f64 / c.ticks.max(1) as f64);
     p.published_bytes_per_tick_per_robot = Some(per_robot_tick(s, bytes));
     p.delivered_bytes_per_tick_per_robot = per_robot_tick(s, delivered_bytes(&c.delivered));
@@ -300,11 +300,10 @@ pub fn compare_ipc(m: &RunModel, c: &swarm_orchestrator::ipc::Communication) -> 
             |a, x| super::model::Load { messages: a.messages + x.messages, bytes: a.bytes + x.bytes },
         )
     };
-    use swarm_orchestrator::ipc::names;
 
     let checks = [
-        ("observations", m.observations, sum("swarm/obs/", "publish-subscribe")),
-        ("commands", m.commands, sum("swarm/cmd/", "publish-subscribe")),
+        ("observations", m.observations, sum("swarm/obs/", names::CHANNEL_PATTERN)),
+        ("commands", m.commands, sum("swarm/cmd/", names::CHANNEL_PATTERN)),
         ("beacons", m.beacons, sum(&names::peer_board_load(names::BEACON_KIND), names::BOARD_PATTERN)),
         ("windows", m.windows, sum(&names::peer_board_load(names::WINDOW_KIND), names::BOARD_PATTERN)),
     ];
