@@ -19,7 +19,7 @@ use iceoryx2::prelude::*;
 use serde::{Deserialize, Serialize};
 use swarm_protocol::{Beacon, BehaviouralWindow, Radio, RobotId};
 
-use super::board_beacon::BeaconHead;
+use super::board_beacon::{BeaconHead, HEAD_LINKS};
 use super::board_segment::Segment;
 pub use super::board_segment::NEVER;
 use super::error::IpcError;
@@ -183,10 +183,15 @@ impl Opened {
             return Ok(None);
         }
         let current = head.tick == tick;
-        match current && head.has_rest() {
-            true => head.join_into(Some(&self.board.rests()[p].load().ok_or(Torn)?), beacon),
-            false => head.join_into(None, beacon),
+        let (before, now) = head.join_head_into(beacon);
+        // only the links the beacon has, straight from the board into it
+        if current
+            && head.has_rest()
+            && !self.board.rests()[p].load_prefix_into(&mut beacon.links[HEAD_LINKS..now])
+        {
+            return Err(Torn);
         }
+        BeaconHead::clear_past(beacon, before, now);
         Ok(Some(self.windows && current && head.window == 1))
     }
 

@@ -105,17 +105,33 @@ impl BeaconHead {
     /// and the links past it only when either has any, so a reader of N boards copies a
     /// few hundred bytes per beacon instead of a kilobyte.
     pub fn join_into(&self, rest: Option<&RestLinks>, b: &mut Beacon) {
-        let stale = b.link_count as usize > HEAD_LINKS;
+        let (before, now) = self.join_head_into(b);
+        if let Some(r) = rest {
+            b.links[HEAD_LINKS..now.max(HEAD_LINKS)].copy_from_slice(&r[..now.saturating_sub(HEAD_LINKS)]);
+        }
+        Self::clear_past(b, before, now);
+    }
+
+    /// The head's part of [`Self::join_into`]: its fields and links into `b`. Returns
+    /// how many links `b` held before and holds now (capped at the capacity); the
+    /// caller copies the links past the head's into `b.links[HEAD_LINKS..now]`, then
+    /// calls [`Self::clear_past`].
+    pub fn join_head_into(&self, b: &mut Beacon) -> (usize, usize) {
+        let before = (b.link_count as usize).min(MAX_BEACON_LINKS);
         b.tick = self.tick;
         b.robot = self.robot;
         b.networked = self.networked;
         b.link_count = self.link_count;
         b.free_to_move = self.free_to_move;
         b.links[..HEAD_LINKS].copy_from_slice(&self.links);
-        match rest {
-            Some(r) => b.links[HEAD_LINKS..].copy_from_slice(r),
-            None if stale => b.links[HEAD_LINKS..].fill(SensedLink::default()),
-            None => {}
+        (before, (self.link_count as usize).min(MAX_BEACON_LINKS))
+    }
+
+    /// Clears the links of `b` past `now` that it held before (`before`): the bytes of a
+    /// fresh beacon so filled, whose unused links are zero.
+    pub fn clear_past(b: &mut Beacon, before: usize, now: usize) {
+        if before > now.max(HEAD_LINKS) {
+            b.links[now.max(HEAD_LINKS)..before].fill(SensedLink::default());
         }
     }
 }

@@ -54,25 +54,30 @@ impl<T: Copy> Slot<T> {
     /// writing it after [`READ_TRIES`] tries (a writer killed mid-write).
     pub fn load(&self) -> Option<T> {
         let mut v = MaybeUninit::<T>::uninit();
-        // SAFETY: `copy_to` wrote the whole value when it returns true.
-        self.copy_to(v.as_mut_ptr()).then(|| unsafe { v.assume_init() })
+        // SAFETY: the copy wrote the whole value when `read_with` returns true.
+        self.read_with(|src| unsafe { std::ptr::copy_nonoverlapping(src, v.as_mut_ptr(), 1) })
+            .then(|| unsafe { v.assume_init() })
     }
 
     /// [`Self::load`] into `out`, with no copy between: what a reader of large values
     /// (windows) uses. False, and `out` unspecified, if the writer was still writing.
     pub fn load_into(&self, out: &mut T) -> bool {
-        self.copy_to(out)
+        // SAFETY: `out` is valid for one `T`.
+        self.read_with(|src| unsafe { std::ptr::copy_nonoverlapping(src, out, 1) })
     }
 
-    fn copy_to(&self, out: *mut T) -> bool {
+    /// Runs `copy` on the value's address until it ran while no write did; false if the
+    /// writer was still writing after [`READ_TRIES`] tries. `copy` must only copy out:
+    /// what it reads may be torn, and is discarded then.
+    fn read_with(&self, mut copy: impl FnMut(*const T)) -> bool {
         for _ in 0..READ_TRIES {
             let before = self.seq.load(Ordering::Acquire);
             if before & 1 == 0 {
-                // SAFETY: the slot lies in a mapping of the right size (checked when
-                // mapped); every bit pattern is a value of the plain-data types segments
-                // hold; `out` is valid for one `T`. A copy torn by a concurrent write
-                // (another process's, which the compiler cannot see) is discarded below.
-                unsafe { std::ptr::copy_nonoverlapping(self.value.get(), out, 1) };
+                // The slot lies in a mapping of the right size (checked when mapped);
+                // every bit pattern is a value of the plain-data types segments hold. A
+                // copy torn by a concurrent write (another process's, which the compiler
+                // cannot see) is discarded below.
+                copy(self.value.get());
                 fence(Ordering::Acquire);
                 if self.seq.load(Ordering::Relaxed) == before {
                     return true;
@@ -92,6 +97,17 @@ impl<T: Copy> Slot<T> {
         // SAFETY: the one writer of this slot; readers check the sequence number.
         unsafe { std::ptr::write_volatile(self.value.get(), *v) };
         self.seq.store(s.wrapping_add(2), Ordering::Release);
+    }
+}
+
+impl<E: Copy, const K: usize> Slot<[E; K]> {
+    /// The first `out.len()` elements (at most `K`) into `out`, as their writer last
+    /// wrote them whole: a reader of a long array partly used copies only what is.
+    /// False, and `out` unspecified, if the writer was still writing.
+    pub fn load_prefix_into(&self, out: &mut [E]) -> bool {
+        let n = out.len().min(K);
+        // SAFETY: `n` elements lie at the slot's value and fit in `out`.
+        self.read_with(|src| unsafe { std::ptr::copy_nonoverlapping(src.cast::<E>(), out.as_mut_ptr(), n) })
     }
 }
 
@@ -298,5 +314,14 @@ mod tests {
         assert_eq!(slot.load(), None);
         slot.seq.store(seq + 2, Ordering::Relaxed);
         assert_eq!(slot.load(), Some([2; 4]));
+    }
+
+    #[test]
+    fn a_prefix_of_an_array_is_read_alone() {
+        let slot = Slot::new([0u64; 4]);
+        slot.store(&[5, 6, 7, 8]);
+        let mut out = [9; 3];
+        assert!(slot.load_prefix_into(&mut out[..2]));
+        assert_eq!(out, [5, 6, 9]);
     }
 }
