@@ -9,6 +9,8 @@ use std::path::PathBuf;
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
+use swarm_orchestrator::ipc::names;
+
 use crate::support::*;
 
 /// `swarm run` of `robots` robots for 240 simulated seconds at 60x real time (about 4 s),
@@ -122,7 +124,16 @@ fn every_file_of_a_run_is_its_users_alone_and_another_user_can_open_none() {
     // the root with the names of nodes and services is not in /dev/shm itself
     let in_shm = |f: &&PathBuf| f.parent() == Some(std::path::Path::new("/dev/shm")) && **f != user;
     assert!(files.iter().filter(in_shm).all(|f| f.is_file()), "{files:?}");
-    assert!(files.len() > 50, "{files:?}");
+    // every robot's board and channel, and the world's doorbell, are among them
+    let found: Vec<String> =
+        files.iter().filter_map(|f| f.file_name()).map(|n| n.to_string_lossy().into()).collect();
+    let prefix = swarm_orchestrator::ipc::names::run_prefix(&run_id);
+    for r in 0..5 {
+        for name in [names::peer_board(&prefix, r), names::channel(&prefix, r)] {
+            assert!(found.contains(&name), "{name} not in {found:?}");
+        }
+    }
+    assert!(found.contains(&names::world_bell(&prefix)), "{found:?}");
 
     // A second user (nobody) can neither list the run's directories nor open, read,
     // write or truncate any of its files.
@@ -186,8 +197,8 @@ fn in_tiny_shm(size: &str, skip_check: bool) -> Option<(i32, String, String)> {
 
 #[test]
 fn a_tiny_dev_shm_is_refused_up_front_and_a_run_out_of_it_fails_loudly() {
-    // N = 20 touches about 0.7 MB of /dev/shm
-    for size in ["400k", "128k"] {
+    // N = 20 touches about 0.4 MB of /dev/shm
+    for size in ["256k", "128k"] {
         let Some((rc, err, left)) = in_tiny_shm(size, false) else { return };
         assert_eq!(rc, 2, "{size}: {err}");
         assert!(
@@ -218,7 +229,7 @@ fn a_descriptor_limit_too_low_for_n_is_refused_up_front_naming_both() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(2), "{err}");
     assert!(err.contains("open-file limit too low: 64") && err.contains("N = 10"), "{err}");
-    // 8 N + 150 descriptors: not even N = 1 fits in 64
+    // 2 N + 64 descriptors: not even N = 1 fits in 64
     let need = swarm_orchestrator::ipc::preflight::descriptors_need(10);
     assert!(
         err.contains(&format!("ulimit -n {need}")) && err.contains("not even one robot fits over ipc"),

@@ -1,5 +1,5 @@
 //! The gateway of a domain other than the world's: it stands in for the world there.
-//! It creates what the world would (its agents' channels and wake-ups, and every
+//! It creates what the world would (its agents' channels, its doorbell, and every
 //! robot's peer board), passes on the observations the world's gateway sends,
 //! writes the other domains' beacons and windows on mirror boards, and sends its agents'
 //! commands up, each after the board its agent wrote before it.
@@ -7,7 +7,7 @@
 //! Two threads, each with its own iceoryx2 node:
 //! - down (this thread): applies the world gateway's payloads in order: mirror boards of
 //!   `t - 1`, then the observations of `t` that make the agents read them, stop requests.
-//! - up: wakes on the domain's command event (every agent notifies it), reads each
+//! - up: wakes on the domain's doorbell (every agent rings it), reads each
 //!   agent's board of the tick it was sent, and sends board and command in one payload.
 //!
 //! If the world's gateway is lost, the agents are asked to stop (they report as usual)
@@ -16,14 +16,12 @@
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::{mpsc, Arc, Mutex};
 
-use iceoryx2::prelude::*;
 use swarm_orchestrator::ipc::board::{create_boards, BoardTap, BoardWriter};
-use swarm_orchestrator::ipc::names::{event, HELLO_TICK};
-use swarm_orchestrator::ipc::services::{
-    command_event, create_channels, make_node, observation_event, open_channel,
-};
-use swarm_orchestrator::ipc::supervision::{wait_once, StopFlags};
-use swarm_orchestrator::ipc::IpcError;
+use swarm_orchestrator::ipc::channel_segment::Channel;
+use swarm_orchestrator::ipc::doorbell::WorldBell;
+use swarm_orchestrator::ipc::names::HELLO_TICK;
+use swarm_orchestrator::ipc::services::{create_channels, make_node, open_channel, prefix_of};
+use swarm_orchestrator::ipc::supervision::StopFlags;
 use swarm_protocol::{Radio, RobotId};
 
 use crate::error::GatewayError;
@@ -97,13 +95,10 @@ fn down_thread(
 ) -> Result<(Tally, bool), GatewayError> {
     let (robots, ticks, exports) = (&sh.robots, &sh.ticks, &sh.exports);
     let node = make_node(&g.cfg()?, "gateway-down")?;
-    // the channels and the command event first: an agent that finds the last board
+    // the channels and the world's doorbell first: an agent that finds the last board
     // opens them next
     let _ = ready.recv();
-    let obs = robots
-        .iter()
-        .map(|&r| Ok((open_channel(&node, r)?, observation_event(&node, r)?)))
-        .collect::<Result<Vec<_>, IpcError>>()?;
+    let obs = robots.iter().map(|&r| open_channel(&node, r)).collect::<Result<Vec<_>, _>>()?;
     let _boards = create_boards(&node, g.n, g.windows)?;
     let mut index = vec![None; g.n];
     robots.iter().enumerate().for_each(|(at, &r)| index[r as usize] = Some(at));
@@ -120,9 +115,7 @@ fn down_thread(
                 return Ok((received, false));
             }
             if k == world {
-                for (_, n) in &obs {
-                    let _ = n.notify_with_custom_event_id(EventId::new(event::STOP));
-                }
+                obs.iter().for_each(Channel::ask_to_stop);
                 return Ok((received, true));
             }
         }
@@ -144,13 +137,12 @@ fn down_thread(
                 Frame::Observation(o) => {
                     let Some(&Some(at)) = index.get(o.robot as usize) else { continue };
                     ticks[at].store(o.tick, Ordering::SeqCst);
-                    obs[at].0.publish(&o);
-                    obs[at].1.notify().map_err(|e| IpcError::messaging("waking an agent", e))?;
+                    obs[at].publish(&o);
                 }
                 Frame::Stop { robot } => {
                     if let Some(&Some(at)) = index.get(robot as usize) {
                         stopped[at] = true;
-                        let _ = obs[at].1.notify_with_custom_event_id(EventId::new(event::STOP));
+                        obs[at].ask_to_stop();
                     }
                 }
                 Frame::Command { .. } | Frame::Exports { .. } => {}
@@ -170,14 +162,14 @@ fn up_thread(
     let node = make_node(&g.cfg()?, "gateway-up")?;
     // this thread's: it takes the commands, and the channels outlive every agent's use
     let channels = create_channels(&node, robots.iter().copied())?;
-    let listen = command_event(&node, robots.len())?;
+    let bell = WorldBell::create(&prefix_of(&node))?;
     let _ = ready.send(());
     let mut taps: Vec<Option<BoardTap>> = robots.iter().map(|_| None).collect();
     let mut board_sent = vec![NONE; robots.len()];
     let mut packet = Packet::default();
     let mut sent = Tally::default();
     while !sh.quit.load(Ordering::SeqCst) {
-        wait_once(&listen, |_| {}, SLICE).map_err(|e| IpcError::messaging("waiting for commands", e))?;
+        let seen = bell.bell().rung();
         for (at, channel) in channels.iter().enumerate() {
             while let Some(command) = channel.take() {
                 // its board exists once it has said hello (it opens its writer first)
@@ -203,6 +195,7 @@ fn up_thread(
             sender.send(packet.bytes())?;
             packet.take(&mut sent);
         }
+        bell.bell().wait(seen, SLICE);
     }
     Ok(sent)
 }

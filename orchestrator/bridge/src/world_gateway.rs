@@ -25,15 +25,14 @@ use std::sync::{mpsc, Arc, Mutex};
 use std::time::Instant;
 
 use iceoryx2::port::listener::Listener;
-use iceoryx2::port::notifier::Notifier;
 use iceoryx2::prelude::*;
 use swarm_orchestrator::ipc::board::{BoardTap, BoardWriter};
 use swarm_orchestrator::ipc::channel_segment::Channel;
 use swarm_orchestrator::ipc::domain::domain_node;
+use swarm_orchestrator::ipc::doorbell::WorldBell;
 use swarm_orchestrator::ipc::figures::Latency;
-use swarm_orchestrator::ipc::names::event;
 use swarm_orchestrator::ipc::services::{
-    gateway_tick_listener, make_node, open_channel, open_command_notifier, open_observation_event, retry, Svc,
+    gateway_tick_listener, make_node, open_channel, open_world_bell, retry, Svc,
 };
 use swarm_orchestrator::ipc::supervision::{start_up_deadlines, wait_once, StopFlags};
 use swarm_orchestrator::ipc::IpcError;
@@ -88,10 +87,10 @@ impl Watched {
 }
 
 /// What the down thread holds: the channels of every robot (the other domains' to
-/// forward, with their observations' wake-ups; this domain's for their radios), the
-/// taps on this domain's boards, and the world's wake-up.
+/// forward, and their stop requests; this domain's for their radios), the taps on this
+/// domain's boards, and the world's wake-up.
 struct Down {
-    remote: Vec<(Watched, Listener<Svc>)>,
+    remote: Vec<Watched>,
     local: Vec<(Watched, BoardTap)>,
     tick: Listener<Svc>,
 }
@@ -102,7 +101,7 @@ fn open_down(g: &Gateway, node: &Node<Svc>) -> Result<Down, IpcError> {
     retry(timeout, || {
         let remote = (0..g.n as RobotId)
             .filter(|r| of(r) != 0)
-            .map(|r| Ok((Watched::open(node, r)?, open_observation_event(node, r)?)))
+            .map(|r| Watched::open(node, r))
             .collect::<Result<Vec<_>, IpcError>>()?;
         let local = (0..g.n as RobotId)
             .filter(|r| of(r) == 0)
@@ -212,13 +211,10 @@ fn collect(g: &Gateway, d: &mut Down, f: &mut Forward) -> Result<Option<u64>, Ga
             tick = tick.max(Some(o.tick));
         }
     }
-    for (w, listen) in &mut d.remote {
+    for w in &mut d.remote {
         let r = w.robot;
-        let mut stop_asked = false;
-        listen
-            .try_wait(|e| stop_asked |= e.id.as_value() == event::STOP)
-            .map_err(|e| IpcError::messaging("draining observation events", e))?;
-        if stop_asked {
+        // once per robot: `stops_out` sends it once
+        if w.channel.stop_asked() && !f.stopped[r as usize] {
             f.stops.push(r);
         }
         for o in w.drain() {
@@ -337,7 +333,7 @@ pub(crate) fn flush(
 struct Up {
     channels: Vec<Option<Channel>>,
     mirrors: Vec<Option<BoardWriter>>,
-    wake_world: Notifier<Svc>,
+    wake_world: WorldBell,
 }
 
 fn open_up(g: &Gateway, node: &Node<Svc>) -> Result<Up, IpcError> {
@@ -350,7 +346,7 @@ fn open_up(g: &Gateway, node: &Node<Svc>) -> Result<Up, IpcError> {
             channels.push(if remote { Some(open_channel(node, r)?) } else { None });
             mirrors.push(if remote { Some(BoardWriter::open(node, r, g.windows)?) } else { None });
         }
-        Ok(Up { channels, mirrors, wake_world: open_command_notifier(node)? })
+        Ok(Up { channels, mirrors, wake_world: open_world_bell(node)? })
     })
 }
 
@@ -420,7 +416,7 @@ fn up_thread(
         }
         flush(&mut relays, senders, &mut sent)?;
         if notify {
-            up.wake_world.notify().map_err(|e| IpcError::messaging("waking the world", e))?;
+            up.wake_world.bell().ring();
         }
     }
     drop(markers.drain(..));

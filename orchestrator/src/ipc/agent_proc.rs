@@ -3,10 +3,10 @@
 //! [`super::channel_segment`]) and the peer boards (beacons and behavioural windows,
 //! [`super::board`]).
 //!
-//! Per tick: wake on the observation's event, read observation `t`, read the beacons and
+//! Per tick: wake on its channel's doorbell, read observation `t`, read the beacons and
 //! windows of `t - 1` of the robots its radio of `t - 1` reached (see
 //! [`swarm_protocol::radio`]) in robot-id order, step, write beacon `t` (and window `t`
-//! when due) on its board, then send command `t`, then wake the world.
+//! when due) on its board, then send command `t`, then ring the world's doorbell.
 //!
 //! The process runs in phases, each a method of [`AgentProcess`]: the hello (its ports
 //! exist), the ticks, and the report.
@@ -28,9 +28,9 @@ use super::channel_segment::COMMANDS;
 use super::control::{read_frame, write_frame, Handoff};
 use super::error::IpcError;
 use super::figures::{cpu_seconds, AgentReport, ProcessFigures};
-use super::names::{self, event, HELLO_TICK};
+use super::names::{self, HELLO_TICK};
 use super::services::{make_node, run_config, AgentPorts, Svc};
-use super::supervision::{start_up_deadlines, wait_once, watch_stdin, StopFlags};
+use super::supervision::{start_up_deadlines, watch_stdin, StopFlags};
 use crate::controller::Controller;
 use crate::host::RobotHost;
 
@@ -83,8 +83,6 @@ struct AgentProcess {
     next_tick: u64,
     inject_bad_at_tick: u64,
     orphaned: StopFlags,
-    /// The world asked this agent to exit.
-    stop: bool,
     commands_sent: u64,
     command_notifies: u64,
     wakeups: u64,
@@ -135,7 +133,6 @@ impl AgentProcess {
             next_tick: 0,
             inject_bad_at_tick: h.inject_bad_at_tick,
             orphaned,
-            stop: false,
             commands_sent: 0,
             command_notifies: 0,
             wakeups: 0,
@@ -153,35 +150,15 @@ impl AgentProcess {
         Ok(())
     }
 
-    fn notify_world(&mut self) -> Result<(), IpcError> {
-        self.ports.cmd_notify.notify().map_err(|e| IpcError::messaging("waking the world", e))?;
+    fn notify_world(&mut self) {
+        self.ports.world_bell.bell().ring();
         self.command_notifies += 1;
-        Ok(())
     }
 
     /// Hello: tells the world this agent's ports exist.
     fn hello(&mut self) -> Result<(), IpcError> {
         self.send(Command::idle(HELLO_TICK, self.robot))?;
-        self.notify_world()
-    }
-
-    /// Waits once for an event on the observation service.
-    fn wait(&mut self, what: &str) -> Result<(), IpcError> {
-        let mut stop = false;
-        // an interrupted wait (SIGSTOP and SIGCONT) is no failure: the events it did not
-        // collect are still pending, the caller's loop waits again
-        wait_once(
-            &self.ports.obs_listen,
-            |id| {
-                if id.as_value() == event::STOP {
-                    stop = true;
-                }
-            },
-            SLICE,
-        )
-        .map_err(|e| IpcError::messaging(what, e))?;
-        self.stop |= stop;
-        self.wakeups += 1;
+        self.notify_world();
         Ok(())
     }
 
@@ -191,11 +168,18 @@ impl AgentProcess {
         mut host: RobotHost<C>,
         startup_cpu_s: f64,
     ) -> Result<AgentReport, IpcError> {
-        while !self.stop && !self.orphaned.stop() {
-            self.wait("waiting for an observation")?;
+        while !self.orphaned.stop() {
+            // read before the look: an observation written after it rings past it
+            let seen = self.ports.channel.bell().rung();
             while let Some(obs) = self.ports.channel.next_observation(&mut self.next_tick) {
                 self.tick(&mut host, &obs)?;
             }
+            if self.ports.channel.stop_asked() {
+                break;
+            }
+            // a sleep cut short (SIGSTOP and SIGCONT) is no failure: the loop looks again
+            self.ports.channel.bell().wait(seen, SLICE);
+            self.wakeups += 1;
         }
         Ok(self.report(&host, startup_cpu_s))
     }
@@ -223,10 +207,11 @@ impl AgentProcess {
             self.inject_bad_commands(reply.command)?;
         }
         self.send(reply.command)?;
-        // one wake-up per command: the world may take this command by polling and
-        // publish the next observation before this notification, so one wake of this
+        // one ring per command: the world may take this command while looking for
+        // others and publish the next observation before this ring, so one wake of this
         // agent can answer two ticks
-        self.notify_world()
+        self.notify_world();
+        Ok(())
     }
 
     /// The test hook: one command each with a wrong tick, an unknown robot and a

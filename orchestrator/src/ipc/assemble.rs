@@ -26,7 +26,7 @@ fn service_loads(n: usize, w: &WorldReport, agents: &[AgentReport]) -> Vec<Servi
         });
         services.push(ServiceLoad {
             service: name,
-            pattern: "event".into(),
+            pattern: names::DOORBELL_PATTERN.into(),
             messages: w.observation_notifies[robot],
             bytes: 0,
         });
@@ -54,7 +54,7 @@ fn service_loads(n: usize, w: &WorldReport, agents: &[AgentReport]) -> Vec<Servi
     }
     services.push(ServiceLoad {
         service: names::COMMAND_EVENT.into(),
-        pattern: "event".into(),
+        pattern: names::DOORBELL_PATTERN.into(),
         messages: agents.iter().map(|a| a.command_notifies).sum(),
         bytes: 0,
     });

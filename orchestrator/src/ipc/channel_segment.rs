@@ -12,10 +12,12 @@
 //!   lets a misbehaving sender's extra commands arrive within their tick, so the world
 //!   refuses and counts them instead of never seeing them.
 //!
+//! - The doorbell its agent sleeps on ([`super::doorbell`]): the world rings it after
+//!   each observation, and to ask the agent to stop (a flag beside it).
+//!
 //! Why not iceoryx2 publish-subscribe: a service per robot and direction cost 25 files
 //! in /dev/shm per robot with their ports and nodes' tags (25,000 at N = 1000), and
-//! its code was about a quarter of an agent's CPU per tick at N = 200. The wake-ups
-//! stay iceoryx2 events.
+//! its code was about a quarter of an agent's CPU per tick at N = 200.
 //!
 //! Both sides map the segment read-write: an agent can write over its own
 //! observations (which only misleads itself) and the queue's counters, which the taker
@@ -42,6 +44,7 @@ use std::sync::atomic::{AtomicU64, Ordering};
 
 use swarm_protocol::{Command, Observation, RobotId};
 
+use super::doorbell::Doorbell;
 use super::error::IpcError;
 use super::names;
 use super::shm::{Header, Layout, Mapping, Slot};
@@ -61,6 +64,10 @@ struct Counter(AtomicU64);
 #[repr(C)]
 pub struct ChannelLayout {
     header: Header,
+    /// What its agent sleeps on.
+    bell: Doorbell,
+    /// 1 once the world has asked its agent to stop.
+    stop: Counter,
     observations: [Slot<Observation>; 2],
     /// Commands written so far (the writer's).
     sent: Counter,
@@ -101,9 +108,29 @@ impl Channel {
         Ok(Self(Mapping::open(&names::channel(prefix, robot), robot, 0, true)?))
     }
 
-    /// Writes observation `o` (the world's side), over the one of two ticks before.
+    /// Writes observation `o` (the world's side), over the one of two ticks before, and
+    /// rings the agent's doorbell.
     pub fn publish(&self, o: &Observation) {
-        self.0.writable().observations[(o.tick & 1) as usize].store(o);
+        let l = self.0.writable();
+        l.observations[(o.tick & 1) as usize].store(o);
+        l.bell.ring();
+    }
+
+    /// Asks the agent to stop (the world's side), and rings its doorbell.
+    pub fn ask_to_stop(&self) {
+        let l = self.0.writable();
+        l.stop.0.store(1, Ordering::SeqCst);
+        l.bell.ring();
+    }
+
+    /// True once the world has asked the agent to stop.
+    pub fn stop_asked(&self) -> bool {
+        self.0.get().stop.0.load(Ordering::SeqCst) == 1
+    }
+
+    /// The doorbell the agent sleeps on.
+    pub fn bell(&self) -> &Doorbell {
+        &self.0.get().bell
     }
 
     /// The earliest observation of tick `*next` or later there is, and `*next` past it;
@@ -187,6 +214,19 @@ mod tests {
         }
         assert_eq!(agent.next_observation(&mut next).map(|o| o.tick), Some(3));
         assert_eq!(agent.next_observation(&mut next).map(|o| o.tick), Some(4));
+    }
+
+    #[test]
+    fn an_observation_or_a_stop_request_rings_the_agent() {
+        let p = prefix("bell");
+        let (world, agent) = (Channel::create(&p, 3).unwrap(), Channel::open(&p, 3).unwrap());
+        let seen = agent.bell().rung();
+        world.publish(&Observation::empty(0, 3));
+        assert!(agent.bell().wait(seen, std::time::Duration::from_secs(1)));
+        let seen = agent.bell().rung();
+        assert!(!agent.stop_asked());
+        world.ask_to_stop();
+        assert!(agent.bell().wait(seen, std::time::Duration::from_secs(1)) && agent.stop_asked());
     }
 
     #[test]

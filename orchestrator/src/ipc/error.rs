@@ -7,8 +7,8 @@ pub enum IpcError {
     /// service or a port.
     #[error(
         "cannot set up the run's shared memory ({what}: {detail}); check that /dev/shm exists, is \
-         writable and has room (`df -h /dev/shm`), and that the open-file limit allows about 8 \
-         descriptors per robot (`ulimit -n`)"
+         writable and has room (`df -h /dev/shm`), and that the open-file limit allows 2 \
+         descriptors per robot and 64 (`ulimit -n`)"
     )]
     SharedMemory {
         /// What was being set up.
@@ -79,10 +79,10 @@ pub enum IpcError {
         /// The most robots that fit.
         fits: usize,
     },
-    /// The open-file limit is below what the world process needs.
+    /// The open-file limit is below what the orchestrator needs.
     #[error(
         "open-file limit too low: {limit} descriptors per process (hard limit {hard}), N = {robots} \
-         needs about {need} in the world process; raise it (`ulimit -n {need}`, or more), or {fix}",
+         needs about {need} in the orchestrator; raise it (`ulimit -n {need}`, or more), or {fix}",
         fix = fewer(*fits)
     )]
     FdLimit {
@@ -92,7 +92,7 @@ pub enum IpcError {
         hard: u64,
         /// The robots of the run.
         robots: usize,
-        /// Descriptors the world needs, estimated ([`super::preflight::descriptors_need`]).
+        /// Descriptors the orchestrator needs, estimated ([`super::preflight::descriptors_need`]).
         need: u64,
         /// The most robots that fit.
         fits: usize,

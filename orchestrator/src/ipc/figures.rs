@@ -17,7 +17,8 @@ use super::services::SharedMemory;
 pub struct ServiceLoad {
     /// The service name.
     pub service: String,
-    /// How it travels: [`names::CHANNEL_PATTERN`], [`names::BOARD_PATTERN`] or `event`.
+    /// How it travels: [`names::CHANNEL_PATTERN`], [`names::BOARD_PATTERN`] or
+    /// [`names::DOORBELL_PATTERN`].
     pub pattern: String,
     /// Messages written, or notifications sent.
     pub messages: u64,

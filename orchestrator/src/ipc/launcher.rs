@@ -78,9 +78,9 @@ pub fn stop_on_ctrl_c(stop: &super::supervision::StopFlags) -> impl Fn() -> bool
     || interrupts() > 0
 }
 
-/// Raises the soft open-file limit to the hard one: the world holds about 8 descriptors
+/// Raises the soft open-file limit to the hard one: the orchestrator holds 2 descriptors
 /// per agent ([`preflight::descriptors_need`]), past the usual soft limit of 1024 at N of
-/// about 110.
+/// about 480.
 pub fn raise_fd_limit() {
     // SAFETY: plain syscalls on a local struct.
     unsafe {

@@ -37,6 +37,7 @@ pub mod channel_segment;
 pub mod children;
 pub mod control;
 pub mod domain;
+pub mod doorbell;
 pub mod entry;
 pub mod error;
 pub mod figures;

@@ -7,8 +7,8 @@
 use swarm_protocol::RobotId;
 
 /// Observations, world to agent `robot`: they travel on the robot's channel
-/// ([`channel`]); this is the name of their wake-up, an iceoryx2 event service, and of
-/// their row in the `communication` section.
+/// ([`channel`]); this is the name of their row, and of their doorbell's, in the
+/// `communication` section.
 pub fn observation_service(robot: RobotId) -> String {
     format!("swarm/obs/{robot}")
 }
@@ -26,11 +26,22 @@ pub fn channel(prefix: &str, robot: RobotId) -> String {
     format!("{prefix}channel_{robot}")
 }
 
+/// The doorbell of the run of `prefix` the world (or a domain's gateway) sleeps on and
+/// every agent rings after its command ([`super::doorbell::WorldBell`]).
+pub fn world_bell(prefix: &str) -> String {
+    format!("{prefix}world_bell")
+}
+
+/// How the `communication` section names the pattern of the wake-ups: a futex in
+/// shared memory (not an iceoryx2 event).
+pub const DOORBELL_PATTERN: &str = "shared-memory doorbell";
+
 /// How the `communication` section names the pattern of the robots' channels: a
 /// segment of shared memory per robot (not an iceoryx2 service).
 pub const CHANNEL_PATTERN: &str = "shared-memory channel";
 
-/// The world's wake-up: one event service every agent notifies after its command.
+/// The world's wake-up, how the `communication` section names its row: the doorbell
+/// every agent rings after its command ([`world_bell`]).
 pub const COMMAND_EVENT: &str = "swarm/cmd";
 
 /// The gateway's wake-up in a split run (domain 0 only): the world notifies it once the
@@ -81,16 +92,12 @@ pub fn robot_of_node(name: &str) -> Option<RobotId> {
     name.strip_prefix("agent-")?.parse().ok()
 }
 
-/// Event ids. Events are wake-ups only; the data travels on the channels and boards.
+/// Event ids of the one iceoryx2 event of a run, [`GATEWAY_TICK`].
 pub mod event {
-    /// New data on the channel the event is of.
+    /// A round of observations or stop requests is out.
     pub const DATA: usize = 1;
-    /// The world asks the agent to exit (on an observation event service).
-    pub const STOP: usize = 2;
-    /// Emitted by iceoryx2 to a service's listeners when a dead notifier was cleaned up.
-    pub const NOTIFIER_DEAD: usize = 3;
-    /// The largest event id in use (the services' `event_id_max_value`).
-    pub const MAX: usize = 3;
+    /// The largest event id in use (the service's `event_id_max_value`).
+    pub const MAX: usize = 1;
 }
 
 /// The `tick` of the hello command an agent sends once all its ports exist: the world

@@ -46,20 +46,20 @@ pub fn shared_memory_need(robots: usize, _plane: Plane) -> u64 {
     robots as u64 * (64 << 10) + (1 << 20)
 }
 
-/// Files (inodes) of /dev/shm a run of `robots` holds, under either exchange: 16 per
-/// robot and 300 (measured 15 per robot and 10: 3,010 and 15,010 at N = 200 and 1000).
-/// A robot's are its board, its channel, its node's four files, and the segments and
-/// iceoryx2's tag files of its wake-up services; reading a board makes none.
+/// Files (inodes) of /dev/shm a run of `robots` holds, under either exchange: 8 per
+/// robot and 300 (measured 6 per robot and 6: 1,206 and 6,006 at N = 200 and 1000).
+/// A robot's are its board, its channel and its node's four files; reading a board
+/// makes none.
 pub fn files_need(robots: usize, _plane: Plane) -> u64 {
-    robots as u64 * 16 + 300
+    robots as u64 * 8 + 300
 }
 
-/// Open descriptors the world process holds in a run of `robots`, the most of any
-/// process of the run: 8 per robot and 150 (measured 1,014 at N = 200: the robots'
-/// wake-up services; a board's or channel's descriptor is closed once it is mapped). An
-/// agent holds about 20 under either exchange, the orchestrator 2 per agent.
+/// Open descriptors the orchestrator holds in a run of `robots`, the most of any
+/// process of the run: 2 per robot (an agent's stdin and stdout) and 64 (measured 407
+/// at N = 200). The world and an agent hold about 10 each: a board's, channel's or
+/// doorbell's descriptor is closed once it is mapped.
 pub fn descriptors_need(robots: usize) -> u64 {
-    robots as u64 * 8 + 150
+    robots as u64 * 2 + 64
 }
 
 /// Free bytes and size of the shared-memory file system, and the files it can still

@@ -1,6 +1,7 @@
-//! The iceoryx2 side of a run: its isolated configuration, every service the world
-//! creates (the wake-ups, with limits sized from N), the ports and channels each
-//! process holds, and the cleanup of what a run leaves in shared memory.
+//! The iceoryx2 side of a run: its isolated configuration and nodes (by which the world
+//! and the orchestrator see who is alive), the gateways' wake-up service, the channels
+//! and doorbells each process holds, and the cleanup of what a run leaves in shared
+//! memory.
 
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
@@ -13,6 +14,7 @@ use iceoryx2::prelude::*;
 use swarm_protocol::RobotId;
 
 use super::channel_segment::Channel;
+use super::doorbell::WorldBell;
 use super::error::IpcError;
 use super::private;
 
@@ -99,27 +101,22 @@ pub fn prefix_of(node: &Node<Svc>) -> String {
     node.config().global.prefix.to_string()
 }
 
-/// The ports of the world process. Ports keep their services alive.
+/// What the world process holds of the run's shared memory.
 pub struct WorldPorts {
-    /// Every robot's channel: its observations and commands.
+    /// Every robot's channel: its observations, commands and doorbell.
     pub channels: Vec<Channel>,
-    /// The observations' wake-ups, one per robot.
-    pub obs_notify: Vec<Notifier<Svc>>,
-    /// Wake-ups of the world.
-    pub cmd_listen: Listener<Svc>,
+    /// What the world sleeps on; every agent rings it after its command.
+    pub bell: WorldBell,
     /// The gateway's wake-up, in a split run.
     pub gateway_tick: Option<Notifier<Svc>>,
 }
 
 impl WorldPorts {
-    /// Creates the channels and wake-ups of a run of `n` robots, with explicit limits
-    /// (the peer boards come after: [`super::board::create_boards`]).
+    /// Creates the channels and the world's doorbell of a run of `n` robots (the peer
+    /// boards come after: [`super::board::create_boards`]).
     pub fn create(node: &Node<Svc>, n: usize) -> Result<Self, IpcError> {
-        let robots = 0..n as RobotId;
-        let channels = create_channels(node, robots.clone())?;
-        let obs_notify = robots.map(|i| observation_event(node, i)).collect::<Result<_, _>>()?;
-        let cmd_listen = command_event(node, n)?;
-        Ok(Self { channels, obs_notify, cmd_listen, gateway_tick: None })
+        let channels = create_channels(node, 0..n as RobotId)?;
+        Ok(Self { channels, bell: WorldBell::create(&prefix_of(node))?, gateway_tick: None })
     }
 }
 
@@ -137,34 +134,9 @@ pub fn open_channel(node: &Node<Svc>, robot: RobotId) -> Result<Channel, IpcErro
     Channel::open(&prefix_of(node), robot)
 }
 
-/// Creates the command event of a domain whose `agents` agents notify it (and, in a
-/// split run's domain 0, the gateway): one listener, the world or a domain's gateway.
-pub fn command_event(node: &Node<Svc>, agents: usize) -> Result<Listener<Svc>, IpcError> {
-    let cev = node
-        .service_builder(&service_name(names::COMMAND_EVENT)?)
-        .event()
-        .max_notifiers(agents + 1)
-        .max_listeners(1)
-        .max_nodes(agents + 2)
-        .event_id_max_value(event::MAX)
-        .notifier_dead_event(EventId::new(event::NOTIFIER_DEAD))
-        .create()
-        .map_err(|e| err("command event", e))?;
-    cev.listener_builder().create().map_err(|e| err("command listener", e))
-}
-
-/// Opens the world's wake-up on the sending side (an agent, or the world's gateway for
-/// the robots of other domains).
-pub fn open_command_notifier(node: &Node<Svc>) -> Result<Notifier<Svc>, IpcError> {
-    let cev = node
-        .service_builder(&service_name(names::COMMAND_EVENT)?)
-        .event()
-        .open()
-        .map_err(|e| err("open command event", e))?;
-    cev.notifier_builder()
-        .default_event_id(EventId::new(event::DATA))
-        .create()
-        .map_err(|e| err("command notifier", e))
+/// Maps the world's doorbell of the run, once created (an agent, or the world's gateway).
+pub fn open_world_bell(node: &Node<Svc>) -> Result<WorldBell, IpcError> {
+    WorldBell::open(&prefix_of(node))
 }
 
 /// Creates the world's notifier of [`names::GATEWAY_TICK`] (split runs only).
@@ -194,54 +166,20 @@ pub fn gateway_tick_listener(node: &Node<Svc>) -> Result<Listener<Svc>, IpcError
     ev.listener_builder().create().map_err(|e| err("gateway tick listener", e))
 }
 
-/// Creates robot `i`'s observation wake-up (world -> agent `i`, or to the world's
-/// gateway for a robot of another domain), with its notifier.
-pub fn observation_event(node: &Node<Svc>, i: RobotId) -> Result<Notifier<Svc>, IpcError> {
-    let ev = node
-        .service_builder(&service_name(&names::observation_service(i))?)
-        .event()
-        .max_notifiers(1)
-        .max_listeners(1)
-        .max_nodes(2)
-        .event_id_max_value(event::MAX)
-        .create()
-        .map_err(|e| err("observation event", e))?;
-    ev.notifier_builder()
-        .default_event_id(EventId::new(event::DATA))
-        .create()
-        .map_err(|e| err("observation notifier", e))
-}
-
-/// Opens robot `robot`'s observation wake-up on the receiving side (its agent, or the
-/// world's gateway for a robot of another domain).
-pub fn open_observation_event(node: &Node<Svc>, robot: RobotId) -> Result<Listener<Svc>, IpcError> {
-    let ev = node
-        .service_builder(&service_name(&names::observation_service(robot))?)
-        .event()
-        .open()
-        .map_err(|e| err("open observation event", e))?;
-    ev.listener_builder().create().map_err(|e| err("observation listener", e))
-}
-
-/// The ports of agent `robot`. Agents only open what the world created.
+/// What agent `robot` holds of the run's shared memory (beside the boards). Agents only
+/// open what the world created.
 pub struct AgentPorts {
-    /// Its channel: its observations and commands.
+    /// Its channel: its observations, commands and doorbell.
     pub channel: Channel,
-    /// Its observations' wake-ups (and the stop request).
-    pub obs_listen: Listener<Svc>,
-    /// The world's wake-up.
-    pub cmd_notify: Notifier<Svc>,
+    /// The world's doorbell, rung after each command.
+    pub world_bell: WorldBell,
 }
 
 impl AgentPorts {
-    /// Opens the agent's ports, once the world has created every service (the caller
+    /// Opens the agent's ports, once the world has created every one (the caller
     /// waits for that: [`super::board::all_created`]).
     pub fn open(node: &Node<Svc>, robot: RobotId) -> Result<Self, IpcError> {
-        Ok(Self {
-            channel: open_channel(node, robot)?,
-            obs_listen: open_observation_event(node, robot)?,
-            cmd_notify: open_command_notifier(node)?,
-        })
+        Ok(Self { channel: open_channel(node, robot)?, world_bell: open_world_bell(node)? })
     }
 }
 

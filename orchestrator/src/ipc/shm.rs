@@ -132,6 +132,10 @@ pub trait Layout: Sized {
     const MAGIC: u64;
     /// The header, first in the layout.
     fn header(&self) -> &Header;
+    /// What the segment of robot `robot` is, for errors.
+    fn describe(robot: RobotId) -> String {
+        format!("the {} of robot {robot}", Self::KIND)
+    }
 }
 
 /// The name of a segment in /dev/shm for `shm_open`.
@@ -147,7 +151,6 @@ pub struct Mapping<L: Layout> {
     writable: bool,
     /// The name to unlink when dropped: the creator's alone.
     owned: Option<CString>,
-    robot: RobotId,
     _layout: PhantomData<L>,
 }
 
@@ -182,7 +185,7 @@ impl<L: Layout> Mapping<L> {
             return Err(e);
         };
         // A fresh segment is zeroed, a valid value of every layout's plain data.
-        let s = Self { layout, writable: true, owned: Some(cname), robot, _layout: PhantomData };
+        let s = Self { layout, writable: true, owned: Some(cname), _layout: PhantomData };
         let h = s.get().header();
         h.magic.store(L::MAGIC, Ordering::Relaxed);
         h.robot.store(u64::from(robot), Ordering::Relaxed);
@@ -200,7 +203,7 @@ impl<L: Layout> Mapping<L> {
         let [magic, of, f] = [&h.magic, &h.robot, &h.flags].map(|v| v.load(Ordering::Relaxed));
         if magic != L::MAGIC || of != u64::from(robot) || f != flags {
             return Err(IpcError::shared_memory(
-                &format!("the {} of robot {robot}", L::KIND),
+                &L::describe(robot),
                 format!(
                     "made by another build or run (magic {:#x}, robot {}, {} {})",
                     magic,
@@ -237,24 +240,16 @@ impl<L: Layout> Mapping<L> {
             Some(Err(e)) => return Err(e),
             None => {
                 return Err(IpcError::shared_memory(
-                    &format!("the {} of robot {robot}", L::KIND),
+                    &L::describe(robot),
                     format!("its size is {} bytes, not {}", st.st_size, size_of::<L>()),
                 ))
             }
         };
-        let s = Self { layout, writable: write, owned: None, robot, _layout: PhantomData };
+        let s = Self { layout, writable: write, owned: None, _layout: PhantomData };
         if s.get().header().ready.load(Ordering::Acquire) != 1 {
-            return Err(IpcError::shared_memory(
-                &format!("the {} of robot {robot}", L::KIND),
-                "not ready yet",
-            ));
+            return Err(IpcError::shared_memory(&L::describe(robot), "not ready yet"));
         }
         Ok(s)
-    }
-
-    /// The robot the segment is of.
-    pub fn robot(&self) -> RobotId {
-        self.robot
     }
 
     /// The layout, to read.
@@ -271,10 +266,7 @@ impl<L: Layout> Mapping<L> {
 }
 
 fn os_error<L: Layout>(what: &str, robot: RobotId) -> IpcError {
-    IpcError::shared_memory(
-        &format!("the {} of robot {robot} ({what})", L::KIND),
-        std::io::Error::last_os_error(),
-    )
+    IpcError::shared_memory(&format!("{} ({what})", L::describe(robot)), std::io::Error::last_os_error())
 }
 
 fn map<L>(fd: libc::c_int, write: bool) -> Result<NonNull<L>, IpcError> {

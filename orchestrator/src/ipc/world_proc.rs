@@ -27,13 +27,13 @@ use super::control::{read_frame, write_frame, Handoff};
 use super::domain::{domain_node, Domains};
 use super::error::IpcError;
 use super::figures::{cpu_seconds, Death, Latency, ProcessFigures, WorldReport};
-use super::names::{self, event};
+use super::names;
 use super::services::{
     gateway_tick_notifier, make_node, run_config, shared_memory_footprint, sweep_nodes, WorldPorts,
 };
 use super::supervision::{
-    clean_up_in_place, sleep_unless_stopped, start_up_deadlines, tick_period, wait_once, watch_stdin,
-    AgentTimeout, StopFlags,
+    clean_up_in_place, sleep_unless_stopped, start_up_deadlines, tick_period, watch_stdin, AgentTimeout,
+    StopFlags,
 };
 use crate::results::TrialResults;
 
@@ -255,9 +255,9 @@ impl<'c> WorldProcess<'c> {
             if !self.live[robot] {
                 continue;
             }
+            // written and its agent's doorbell rung
             self.ports.channels[robot].publish(obs);
             self.observations_sent[robot] += 1;
-            self.ports.obs_notify[robot].notify().map_err(|e| IpcError::messaging("waking an agent", e))?;
             self.observation_notifies[robot] += 1;
         }
         self.wake_gateway()
@@ -286,9 +286,8 @@ impl<'c> WorldProcess<'c> {
             if self.stop.stop() {
                 return Ok(false);
             }
-            wait_once(&self.ports.cmd_listen, |_| {}, SLICE)
-                .map_err(|e| IpcError::messaging("waiting for commands", e))?;
-            self.wakeups += 1;
+            // read before the channels: a command sent after the look rings past it
+            let seen = self.ports.bell.bell().rung();
             let before = got;
             got += self.receive_commands(tick);
             if got > before {
@@ -297,6 +296,8 @@ impl<'c> WorldProcess<'c> {
             if got == need {
                 break;
             }
+            self.ports.bell.bell().wait(seen, SLICE);
+            self.wakeups += 1;
             let now = Instant::now();
             if now - last_progress >= STALL && now - last_sweep >= STALL {
                 last_sweep = now;
@@ -360,10 +361,9 @@ impl<'c> WorldProcess<'c> {
         let deadline = Instant::now() + Duration::from_millis(1000);
         let mut stop_notifies = 0u64;
         loop {
-            for notifier in &self.ports.obs_notify {
-                if notifier.notify_with_custom_event_id(EventId::new(event::STOP)).is_ok() {
-                    stop_notifies += 1;
-                }
+            for channel in &self.ports.channels {
+                channel.ask_to_stop();
+                stop_notifies += 1;
             }
             self.wake_gateway()?;
             std::thread::sleep(Duration::from_millis(20));

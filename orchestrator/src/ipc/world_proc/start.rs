@@ -10,11 +10,10 @@ use crate::ipc::domain::Split;
 use crate::ipc::error::IpcError;
 use crate::ipc::names::HELLO_TICK;
 use crate::ipc::services::sweep_nodes;
-use crate::ipc::supervision::{start_up_deadlines, wait_once};
+use crate::ipc::supervision::start_up_deadlines;
 
 impl WorldProcess<'_> {
-    /// Hello: every agent's ports exist before tick 0 (a wake-up sent before its
-    /// listener exists would be lost). An agent that dies before its hello, or says
+    /// Hello: every agent's ports exist before tick 0. An agent that dies before its hello, or says
     /// none within the start-up deadlines ([`start_up_deadlines`]), fails the run. Asked
     /// to stop, it records the agents that have not started and returns.
     pub(super) fn hello(&mut self) -> Result<(), IpcError> {
@@ -32,9 +31,7 @@ impl WorldProcess<'_> {
             if self.stop.stop() {
                 return self.note_unstarted(&said);
             }
-            wait_once(&self.ports.cmd_listen, |_| {}, SLICE)
-                .map_err(|e| IpcError::messaging("waiting for hellos", e))?;
-            self.wakeups += 1;
+            let seen = self.ports.bell.bell().rung();
             for (robot, channel) in self.ports.channels.iter().enumerate() {
                 while let Some(s) = channel.take() {
                     self.commands_received += 1;
@@ -48,6 +45,8 @@ impl WorldProcess<'_> {
             if left == 0 {
                 break;
             }
+            self.ports.bell.bell().wait(seen, SLICE);
+            self.wakeups += 1;
             if last_hello.elapsed() >= HELLO_STALL && last_sweep.elapsed() >= HELLO_STALL {
                 // An agent that died before its hello must not hold the run up to the
                 // deadline. Only when hellos stall: a sweep reads every node's details

@@ -313,8 +313,8 @@ pub fn compare_ipc(m: &RunModel, c: &swarm_orchestrator::ipc::Communication) -> 
         .map(|(what, a, b)| format!("{what}: model {a:?} measured {b:?}"))
         .collect();
     let events = [
-        ("observation events", m.observation_events, sum("swarm/obs/", "event").messages),
-        ("command events", m.command_events, sum(names::COMMAND_EVENT, "event").messages),
+        ("observation events", m.observation_events, sum("swarm/obs/", names::DOORBELL_PATTERN).messages),
+        ("command events", m.command_events, sum(names::COMMAND_EVENT, names::DOORBELL_PATTERN).messages),
     ];
     out.extend(
         events.iter().filter(|(_, a, b)| a != b).map(|(w, a, b)| format!("{w}: model {a} measured {b}")),
