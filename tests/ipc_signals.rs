@@ -228,13 +228,23 @@ fn start_with_stopped_agents(n: usize, stop: &[u32], kill: Option<u32>, extra: &
 
 #[test]
 fn an_agent_that_never_says_hello_fails_the_run_naming_it() {
-    let mut leash = start_with_stopped_agents(5, &[3], None, &[]);
-    let (code, stdout, stderr) = finish(&mut leash.children[0], Duration::from_secs(60));
+    // An agent starts in milliseconds: on a busy machine this test may stop it only
+    // after its first ticks, and the run then ends well, robot 3 timed out. Such a try
+    // did not test what this test is for, so it tries again (the run's files are gone
+    // either way).
+    let (_leash, code, stdout, stderr) = (0..3)
+        .map(|_| {
+            let mut leash = start_with_stopped_agents(5, &[3], None, &[]);
+            let (code, stdout, stderr) = finish(&mut leash.children[0], Duration::from_secs(60));
+            assert_clean(leash.run_id.as_ref().unwrap(), &leash.pids);
+            (leash, code, stdout, stderr)
+        })
+        .find(|(_, code, _, _)| *code != Some(0))
+        .expect("in three tries the agent was never stopped before its first ticks");
     assert_eq!(code, Some(1), "{stdout}{stderr}");
     // (if this test was too slow to stop it before its hello, it fails at tick 0)
     assert!(stderr.contains("1 of 5 agents") && stderr.contains("robot 3;"), "{stderr}");
     assert!(!stderr.contains("panicked"), "{stderr}");
-    assert_clean(leash.run_id.as_ref().unwrap(), &leash.pids);
 }
 
 #[test]
