@@ -208,15 +208,15 @@ impl AgentProcess {
         }
         self.send(reply.command)?;
         // one ring per command: the world may take this command while looking for
-        // others and publish the next observation before this ring, so one wake of this
+        // others and write the next observation before this ring, so one wake of this
         // agent can answer two ticks
         self.notify_world();
         Ok(())
     }
 
     /// The test hook: one command each with a wrong tick, an unknown robot and a
-    /// non-finite value, sent before the real one (on one publisher, in order, so they
-    /// all reach the world within the same tick).
+    /// non-finite value, sent before the real one (on its channel's queue, in order, so
+    /// they all reach the world within the same tick).
     fn inject_bad_commands(&mut self, command: Command) -> Result<(), IpcError> {
         let mut c = [command; 3];
         c[0].tick += 5;

@@ -20,9 +20,9 @@ pub struct ServiceLoad {
     /// How it travels: [`names::CHANNEL_PATTERN`], [`names::BOARD_PATTERN`] or
     /// [`names::DOORBELL_PATTERN`].
     pub pattern: String,
-    /// Messages written, or notifications sent.
+    /// Messages written, or doorbell rings.
     pub messages: u64,
-    /// Payload bytes written (0 for events).
+    /// Payload bytes written (0 for doorbells).
     pub bytes: u64,
 }
 
@@ -109,7 +109,7 @@ pub fn load_average() -> Option<[f64; 3]> {
     Some([v.next()??, v.next()??, v.next()??])
 }
 
-/// Wall-clock tick latency, microseconds: from publishing the observations of a tick to
+/// Wall-clock tick latency, microseconds: from writing the observations of a tick to
 /// having stepped the world with its commands.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Latency {
@@ -299,11 +299,11 @@ pub struct WorldReport {
     pub wall_s: f64,
     /// Tick latency.
     pub latency: Latency,
-    /// Observations published, per robot.
+    /// Observations written, per robot.
     pub observations_sent: Vec<u64>,
-    /// Data notifications sent on each robot's observation event service.
+    /// Rings of each robot's doorbell after its observation.
     pub observation_notifies: Vec<u64>,
-    /// Stop notifications sent on the observation event services, summed (repeated
+    /// Stop requests written on the channels, summed (repeated
     /// every 20 ms until the agents are gone, so not a fixed number).
     pub stop_notifies: u64,
     /// Commands received (all, valid or not).
@@ -323,17 +323,17 @@ pub struct WorldReport {
 pub struct AgentReport {
     /// Its robot.
     pub robot: u32,
-    /// Commands published (with the hello).
+    /// Commands queued (with the hello).
     pub commands_sent: u64,
-    /// Notifications sent to the world.
+    /// Rings of the world's doorbell.
     pub command_notifies: u64,
-    /// Beacons published.
+    /// Beacons written.
     pub beacons_sent: u64,
     /// Beacons received and accepted.
     pub beacons_received: u64,
     /// Beacons refused.
     pub beacons_rejected: PeerRejections,
-    /// Behavioural windows published (AAPD runs).
+    /// Behavioural windows written (AAPD runs).
     pub windows_sent: u64,
     /// Windows received and accepted.
     pub windows_received: u64,

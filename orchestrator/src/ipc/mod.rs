@@ -1,18 +1,23 @@
 //! The multi-process (`ipc`) transport: one world process and one process per robot,
-//! talking over iceoryx2 shared memory in lockstep (see `docs/IPC.md`).
+//! talking over shared memory in lockstep (see `docs/IPC.md`): iceoryx2 nodes, and
+//! segments of the run's own for the data and the wake-ups.
 //!
 //! One concept per module:
 //! - [`options`]: what a user chooses of an ipc run;
 //! - [`error`]: why an ipc run failed;
-//! - [`names`]: what the processes agree on by name (services, nodes, events, ticks);
+//! - [`names`]: what the processes agree on by name (segments, nodes, ticks);
 //! - [`domain`]: a run split over several shared-memory domains, bridged by gateways;
 //! - [`control`]: the hand-off and report frames on the children's stdin and stdout;
 //! - [`supervision`]: how a child learns that it must stop;
-//! - [`services`]: a run's isolated iceoryx2 configuration, every service with its
-//!   limits, the ports of each process, and the cleanup of what a run leaves;
+//! - [`services`]: a run's isolated iceoryx2 configuration and nodes, the channels and
+//!   doorbells each process holds, and the cleanup of what a run leaves;
+//! - [`shm`]: a shared-memory segment of one layout, and its slots guarded by sequence
+//!   numbers;
+//! - [`channel_segment`]: a robot's channel to the world (observations down, commands up);
+//! - [`doorbell`]: the futex wake-ups, the agents' and the world's;
 //! - [`peer_kind`]: the kinds of agent-to-agents message (beacons, behavioural windows);
 //! - [`board`]: the peer boards they travel on, each robot writing its own;
-//! - [`board_segment`]: a board's shared memory, its slots guarded by sequence numbers;
+//! - [`board_segment`]: a board's shared memory;
 //! - [`board_beacon`]: how a beacon lies on a board, its head read every tick;
 //! - [`first_heard`]: whose boards an agent opens at start-up under `local` exchange;
 //! - [`world_proc`]: the world process, its tick loop and its supervision of agents;

@@ -1,8 +1,8 @@
-//! What the processes of a run must agree on by name: services, nodes, event ids,
-//! the special ticks of the start-up handshake and the run's iceoryx2 prefix.
+//! What the processes of a run must agree on by name: segments, services, nodes, event
+//! ids, the special ticks of the start-up handshake and the run's prefix.
 //!
 //! The hot path (observations, commands, beacons, windows) travels as the fixed-size
-//! [`swarm_protocol::message`] types over these services and boards.
+//! [`swarm_protocol::message`] types on the channels and boards.
 
 use swarm_protocol::RobotId;
 

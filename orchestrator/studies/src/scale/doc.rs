@@ -144,7 +144,7 @@ fn model_finding(points: &[Point]) -> String {
         let equal = ipc.iter().filter(|p| p.equals_inproc == Some(true)).count();
         md += &format!(
             "- **Model.** The analytic model's whole-run counts (observations, commands with hellos, beacons, \
-             windows, event notifications, and the beacons and windows handed to each agent) equal the \
+             windows, doorbell rings, and the beacons and windows handed to each agent) equal the \
              measured ones in {exact} of {} ipc runs{}. The results of {equal} of them equal their in-process \
              trial's byte for byte.\n",
             ipc.len(),
@@ -190,8 +190,8 @@ fn largest_swarm_finding(points: &[Point], nmax: u32) -> String {
     format!(
         "- **Largest swarm across processes: N = {nmax}.** {ok} of {} ipc runs completed with every agent \
              alive ({} ticks each); medians over every policy: {}x real time, tick p50 {:.0} us and p99 \
-             {:.0} us; the run's shared memory {:.0} MB reserved (iceoryx2's segments and the peer \
-             boards), {:.0} MB of it touched; each agent process peaked at {:.1} MB RSS. Per policy: the \
+             {:.0} us; the run's shared memory {:.0} MB reserved (the robots' channels and peer \
+             boards, iceoryx2's nodes), {:.0} MB of it touched; each agent process peaked at {:.1} MB RSS. Per policy: the \
              grid table.\n",
         at.len(),
         at.first().map_or(0, |p| p.ticks),
@@ -348,19 +348,19 @@ fn figures_section(trade_off: &[PolicyRow], link: &str) -> String {
 const MEASUREMENT: &str = "\n## How each figure is measured\n\n\
            | figure | how |\n| --- | --- |\n\
            | x real time | simulated seconds / wall seconds of the tick loop (start-up excluded) |\n\
-           | tick p50, p99 | ipc: from publishing the observations of a tick to having stepped the world; inproc: wall time between ticks |\n\
+           | tick p50, p99 | ipc: from writing the observations of a tick to having stepped the world; inproc: wall time between ticks |\n\
            | wake-ups / tick | returns from a wait of the world and every agent, per tick (ipc) |\n\
            | messages / tick | observations and commands written on the robots' channels, per tick (ipc) |\n\
-           | bytes sent / tick / robot | payload bytes published on every service (observations included), per tick and robot (ipc) |\n\
+           | bytes sent / tick / robot | payload bytes of the observations and commands on the robots' channels, per tick and robot (ipc) |\n\
            | bytes handed / tick / robot | beacons and windows of others given to an agent after the radio filter, times their sizes (both transports, equal) |\n\
            | neighbours | others a robot hears per tick, from the world's radio marks |\n\
            | CPU / agent / tick | CPU time of each agent process in the tick loop (`/proc/self/task/*/schedstat`, less its CPU before its hello) over ticks (ipc) |\n\
-           | agent start-up CPU | an agent's CPU time before its hello: opening its services (ipc) |\n\
-           | shared memory | sizes (reserved) and allocated blocks (touched) of the run's files in /dev/shm, measured by the world at the end of the tick loop with every port open (ipc) |\n\
+           | agent start-up CPU | an agent's CPU time before its hello: mapping its channel and the boards it first reads (ipc) |\n\
+           | shared memory | sizes (reserved) and allocated blocks (touched) of the run's files in /dev/shm, measured by the world at the end of the tick loop with every segment open (ipc) |\n\
            | m(p, W) per update | evaluations of the matching specificity against windows (own and others') per robot and population update: (members of X) x (1 + k) per repertoire, k the windows heard |\n\
            | agent step on an update tick | wall time of an agent's whole step on a tick where the detector updates its populations, timed in one thread |\n\n\
-           The model: `orchestrator/studies/src/scale/model.rs`. Per tick the world publishes N observations and the agents \
-           N commands and N beacons; every 50 s every agent publishes a window; a message of tick t is handed at t + 1 \
+           The model: `orchestrator/studies/src/scale/model.rs`. Per tick the world writes N observations and the agents \
+           N commands and N beacons; every 50 s every agent writes a window; a message of tick t is handed at t + 1 \
            to every robot that hears its sender. Its whole-run counts are compared exactly (\"runs with exact counts\"); \
            its per-tick and per-round columns are the steady state (a window every U ticks), which a short run's mean \
            misses by a little (its first window goes out at tick 299, its last tick's messages are never handed over, \
