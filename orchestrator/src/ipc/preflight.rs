@@ -94,7 +94,8 @@ pub fn fd_limit() -> (u64, u64) {
 /// `memory.max_usage_in_bytes`, `scripts/memory-fit.sh`), GPF in the open arena scaled by
 /// sqrt(N / 10), 120 s: at N = 20, 100 and 200, global 34, 165 and 371 MB (40, 278 and
 /// 779 with windows), local 34, 163 and 357 MB (38, 204 and 443 with windows); N = 1000,
-/// global without windows, 60 s: 3,056 MB; local with windows, 240 s: 3,284 MB.
+/// global without windows, 60 s: 3,056 MB; local with windows, 240 s: 3,284 MB; global
+/// with windows, 60 s: 12,673 MB.
 /// Under local a robot opens more boards the longer the run, so its `p` is twice what
 /// it reads at 240 s. The formula lies 31-103 % above every measurement.
 pub fn memory_need(robots: usize, plane: Plane) -> u64 {
@@ -277,6 +278,8 @@ mod tests {
         }
         let n1000 = memory_need(1000, Plane { windows: true, everyone: false });
         assert!(n1000 > 3_284_000_000 && n1000 < 7_000_000_000, "N = 1000, local, windows: {n1000}");
+        let n1000 = memory_need(1000, Plane { windows: true, everyone: true });
+        assert!(n1000 > 12_673_000_000 && n1000 < 25_000_000_000, "N = 1000, global, windows: {n1000}");
         let n1000 = memory_need(1000, Plane { windows: false, everyone: true });
         assert!(n1000 > 3_056_000_000 && n1000 < 7_000_000_000, "N = 1000, global: {n1000}");
     }
