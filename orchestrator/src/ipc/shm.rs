@@ -40,9 +40,6 @@ pub struct Slot<T> {
     value: UnsafeCell<T>,
 }
 
-// SAFETY: every access to the value goes through the sequence number (see `copy_to`).
-unsafe impl<T: Send> Sync for Slot<T> {}
-
 impl<T: Copy> Slot<T> {
     /// A slot holding `v`, in this process's memory (segments initialise theirs by
     /// [`Slot::store`]).
