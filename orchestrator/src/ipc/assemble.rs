@@ -24,10 +24,11 @@ fn service_loads(n: usize, w: &WorldReport, agents: &[AgentReport]) -> Vec<Servi
             messages: sent,
             bytes: sent * size_of::<Observation>() as u64,
         });
+        // writing an observation rings its agent's doorbell once
         services.push(ServiceLoad {
             service: name,
             pattern: names::DOORBELL_PATTERN.into(),
-            messages: w.observation_notifies[robot],
+            messages: sent,
             bytes: 0,
         });
     }

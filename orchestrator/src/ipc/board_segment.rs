@@ -31,11 +31,8 @@ use swarm_protocol::{BehaviouralWindow, RobotId};
 use super::board_beacon::{BeaconHead, RestLinks};
 use super::error::IpcError;
 use super::names;
-pub use super::shm::Slot;
 use super::shm::{Header, Layout, Mapping};
-
-/// The tick of a slot never written.
-pub const NEVER: u64 = u64::MAX;
+pub use super::shm::{Slot, NEVER};
 
 /// A board's memory: the beacon's head, the rest of its links
 /// ([`super::board_beacon`]) and the window, each of even and odd ticks.

@@ -47,14 +47,11 @@ use swarm_protocol::{Command, Observation, RobotId};
 use super::doorbell::Doorbell;
 use super::error::IpcError;
 use super::names;
-use super::shm::{Header, Layout, Mapping, Slot};
+use super::shm::{Header, Layout, Mapping, Slot, NEVER};
 
 /// How many commands the queue holds: one per tick in lockstep, the hello before the
 /// first, and room for a sender that misbehaves.
 pub const COMMANDS: usize = 8;
-
-/// The tick of an observation slot never written.
-const NEVER: u64 = u64::MAX;
 
 /// A counter on a cache line of its own: the writer's and the taker's do not share one.
 #[repr(C, align(64))]

@@ -299,10 +299,8 @@ pub struct WorldReport {
     pub wall_s: f64,
     /// Tick latency.
     pub latency: Latency,
-    /// Observations written, per robot.
+    /// Observations written, per robot (each rings its agent's doorbell once).
     pub observations_sent: Vec<u64>,
-    /// Rings of each robot's doorbell after its observation.
-    pub observation_notifies: Vec<u64>,
     /// Stop requests written on the channels, summed (repeated
     /// every 20 ms until the agents are gone, so not a fixed number).
     pub stop_notifies: u64,

@@ -28,6 +28,9 @@ use swarm_protocol::RobotId;
 
 use super::error::IpcError;
 
+/// The tick of a slot never written, in every layout whose values carry a tick.
+pub const NEVER: u64 = u64::MAX;
+
 /// How many times a read retries a slot its writer is writing: under lockstep a slot
 /// is never written while it is read, so only a misbehaving or killed writer gets here.
 const READ_TRIES: u32 = 64;

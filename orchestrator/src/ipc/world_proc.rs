@@ -126,7 +126,6 @@ struct WorldProcess<'c> {
     commands_received: u64,
     commands_from_dead: u64,
     observations_sent: Vec<u64>,
-    observation_notifies: Vec<u64>,
     /// The commands of this tick as they came, for the world to apply or refuse.
     wire: Vec<Command>,
     /// Robots whose command of this tick has arrived.
@@ -166,7 +165,6 @@ impl<'c> WorldProcess<'c> {
             commands_received: 0,
             commands_from_dead: 0,
             observations_sent: vec![0; n],
-            observation_notifies: vec![0; n],
             wire: Vec::with_capacity(2 * n),
             have: vec![false; n],
         }
@@ -258,7 +256,6 @@ impl<'c> WorldProcess<'c> {
             // written and its agent's doorbell rung
             self.ports.channels[robot].publish(obs);
             self.observations_sent[robot] += 1;
-            self.observation_notifies[robot] += 1;
         }
         self.wake_gateway()
     }
@@ -392,7 +389,6 @@ impl<'c> WorldProcess<'c> {
             wall_s: ticks.wall_s,
             latency: Latency::of(&mut ticks.latency_ns),
             observations_sent: std::mem::take(&mut self.observations_sent),
-            observation_notifies: std::mem::take(&mut self.observation_notifies),
             stop_notifies,
             commands_received: self.commands_received,
             commands_from_dead: self.commands_from_dead,
