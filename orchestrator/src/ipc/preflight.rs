@@ -224,8 +224,14 @@ pub fn cgroup_memory() -> Option<(PathBuf, u64, u64, u64)> {
 /// least of `MemAvailable` and the room under the tightest memory cgroup limit
 /// ([`cgroup_memory`]); `None` if neither is known.
 pub fn memory_room() -> Option<(u64, String)> {
-    let machine = mem_available().map(|m| (m, format!("the machine has {} available", Bytes(m))));
-    let cgroup = cgroup_memory().map(|(dir, limit, usage, inactive)| {
+    least_room(mem_available(), cgroup_memory())
+}
+
+/// The least of the machine's available memory and a cgroup's room (its limit plus its
+/// reclaimable cache, less its usage), with why: [`memory_room`] of numbers read once.
+fn least_room(available: Option<u64>, cgroup: Option<(PathBuf, u64, u64, u64)>) -> Option<(u64, String)> {
+    let machine = available.map(|m| (m, format!("the machine has {} available", Bytes(m))));
+    let cgroup = cgroup.map(|(dir, limit, usage, inactive)| {
         let room = (limit + inactive).saturating_sub(usage);
         let why = format!(
             "the memory cgroup {} allows {} and {} of it is in use{}, which leaves {}",
@@ -313,9 +319,22 @@ mod tests {
     }
 
     #[test]
-    fn the_room_is_at_most_what_the_machine_has_available() {
-        let (room, why) = memory_room().expect("Linux has /proc/meminfo");
-        assert!(room <= mem_available().unwrap(), "{why}");
+    fn the_room_is_the_least_of_the_machine_and_the_cgroup() {
+        let gb = 1u64 << 30;
+        let cgroup = |limit, usage, inactive| Some((PathBuf::from("/cg"), limit, usage, inactive));
+        let (room, why) = least_room(Some(24 * gb), cgroup(8 * gb, 3 * gb, 0)).unwrap();
+        assert_eq!(room, 5 * gb);
+        assert!(why.starts_with("the memory cgroup /cg allows") && !why.contains("cache"), "{why}");
+        let (room, why) = least_room(Some(2 * gb), cgroup(8 * gb, 3 * gb, gb)).unwrap();
+        assert_eq!(room, 2 * gb);
+        assert!(why.contains("the machine has") && why.contains("available"), "{why}");
+        let (room, why) = least_room(None, cgroup(8 * gb, 7 * gb, 2 * gb)).unwrap();
+        assert_eq!(room, 3 * gb);
+        assert!(why.contains("reclaimable cache"), "{why}");
+        assert_eq!(least_room(None, cgroup(gb, 2 * gb, 0)).unwrap().0, 0);
+        assert_eq!(least_room(None, None), None);
+        // read live, the room is known on Linux and says what set it
+        let (_, why) = memory_room().expect("Linux has /proc/meminfo");
         assert!(why.contains("available") || why.contains("memory cgroup"), "{why}");
     }
 }
