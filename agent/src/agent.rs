@@ -207,6 +207,56 @@ mod tests {
         }
     }
 
+    /// The ipc transport hands an agent each beacon addressed to it
+    /// ([`Beacon::addressed_to`]), the in-process one whole: both must drive it alike.
+    #[test]
+    fn an_agent_reads_of_a_beacon_only_what_is_addressed_to_it() {
+        let me = 2;
+        for algorithm in [Algorithm::Gpf, Algorithm::Lpf] {
+            let mut scenario = Scenario::default();
+            scenario.trial.algorithm = algorithm;
+            scenario.detector.kind = DetectorKind::Aapd;
+            let (mut whole, mut addressed) = (Agent::new(me, &scenario, 9), Agent::new(me, &scenario, 9));
+            let mut state = 3u64;
+            let mut next = move |m: u64| {
+                state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                (state >> 33) % m
+            };
+            let (mut sensed_me, mut windows) = (0, 0);
+            for tick in 0..700 {
+                let mut obs = Observation::empty(tick, me);
+                obs.robot_count = next(4) as u32;
+                for (k, r) in obs.robots.iter_mut().take(obs.robot_count as usize).enumerate() {
+                    *r = RobotReading { id: 3 + k as u32, distance: 0.5 + next(300) as f64 / 100.0, ..*r };
+                }
+                let beacons: Vec<Beacon> = (0..8)
+                    .map(|j| {
+                        let mut b = Beacon::empty(tick.saturating_sub(1), j);
+                        b.networked = next(2) as u32;
+                        b.free_to_move = next(2) as u32;
+                        b.link_count = next(6) as u32;
+                        for l in &mut b.links[..b.link_count as usize] {
+                            *l = SensedLink {
+                                id: next(5) as u32,
+                                _pad: 0,
+                                distance: next(400) as f64 / 100.0,
+                            };
+                        }
+                        sensed_me += b.senses(me).is_some() as u32;
+                        b
+                    })
+                    .collect();
+                let to_me: Vec<Beacon> = beacons.iter().map(|b| b.addressed_to(me)).collect();
+                let (a, b) = (whole.step(&obs, &beacons, &[]), addressed.step(&obs, &to_me, &[]));
+                assert_eq!(a, b, "{algorithm:?}, tick {tick}");
+                assert_eq!(whole.beacon(), addressed.beacon());
+                assert_eq!(whole.window(), addressed.window());
+                windows += a.publishes_window as u32;
+            }
+            assert!(sensed_me > 500 && windows > 0, "{sensed_me} links to me, {windows} windows");
+        }
+    }
+
     #[test]
     fn the_agent_sends_the_beacon_of_its_tick() {
         let mut agent = Agent::new(3, &Scenario::default(), 42);

@@ -18,24 +18,12 @@
 #[cfg(feature = "zero-copy")]
 use iceoryx2::prelude::ZeroCopySend;
 
-/// Index of a robot slot, 0-based. A slot keeps its number (and its resource count)
-/// across repairs and replacements.
-pub type RobotId = u32;
-
-/// Capacity of [`Observation::obstacles`]: the nearest obstacle features within range.
-pub const MAX_OBSTACLES: usize = 16;
-/// Capacity of [`Observation::robots`]: the nearest robots sensed within range.
-pub const MAX_SENSED_ROBOTS: usize = 64;
-/// Capacity of [`Beacon::links`]: the robots this robot senses, nearest first.
-pub const MAX_BEACON_LINKS: usize = 64;
-/// Capacity of [`Observation::nests`]: the nest readings an observation carries (the
-/// paper's arenas have 3 nests; an arena with more reports its nearest visible ones).
-pub const NEST_COUNT: usize = 3;
-/// Capacity of a [`BehaviouralWindow`], samples (the paper's `|W|` = 300).
-pub const WINDOW_CAPACITY: usize = 300;
-/// Words of a [`Radio`]: one bit per robot slot, for up to 1,024 robots ([`Radio::CAPACITY`];
-/// local exchange is refused past it, global exchange covers the rest with `everyone`).
-pub const RADIO_WORDS: usize = 16;
+mod beacon;
+mod limits;
+pub use beacon::{Beacon, SensedLink};
+pub use limits::{
+    RobotId, MAX_BEACON_LINKS, MAX_OBSTACLES, MAX_SENSED_ROBOTS, NEST_COUNT, RADIO_WORDS, WINDOW_CAPACITY,
+};
 
 /// Flag bits of [`Observation::flags`].
 pub mod obs_flags {
@@ -347,68 +335,6 @@ impl Command {
     }
 }
 
-/// One robot sensed by the beacon's sender.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-#[cfg_attr(feature = "zero-copy", derive(ZeroCopySend), type_name("swarm.SensedLink.v1"))]
-#[cfg_attr(feature = "wire", derive(bincode::Encode, bincode::Decode))]
-pub struct SensedLink {
-    /// The sensed robot.
-    pub id: RobotId,
-    /// Reserved, keeps the layout free of implicit padding.
-    pub _pad: u32,
-    /// Centre-to-centre distance, metres.
-    pub distance: f64,
-}
-
-/// Agent to all agents, once per tick: who I am, whether I am networked, whom I sense.
-///
-/// LPF networking and the sensor feature `gamma` of the fault detector are computed from
-/// these alone, never from the world's ground truth.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, PartialEq)]
-#[cfg_attr(feature = "zero-copy", derive(ZeroCopySend), type_name("swarm.Beacon.v1"))]
-#[cfg_attr(feature = "wire", derive(bincode::Encode, bincode::Decode))]
-pub struct Beacon {
-    /// The tick it was sent in.
-    pub tick: u64,
-    /// The sender.
-    pub robot: RobotId,
-    /// 1 if the sender is networked (LPF; always 1 under GPF), else 0.
-    pub networked: u32,
-    /// Number of valid entries in `links`.
-    pub link_count: u32,
-    /// 1 if the sender is free to move (not waiting, not immobile), else 0: the LPF rule
-    /// of the fault detector counts these.
-    pub free_to_move: u32,
-    /// The robots the sender senses, nearest first.
-    pub links: [SensedLink; MAX_BEACON_LINKS],
-}
-
-impl Beacon {
-    /// A beacon with no links.
-    pub fn empty(tick: u64, robot: RobotId) -> Self {
-        Self {
-            tick,
-            robot,
-            networked: 0,
-            link_count: 0,
-            free_to_move: 0,
-            links: [SensedLink::default(); MAX_BEACON_LINKS],
-        }
-    }
-
-    /// The valid links.
-    pub fn links(&self) -> &[SensedLink] {
-        &self.links[..self.link_count as usize]
-    }
-
-    /// The distance at which the sender senses `robot`, if it does.
-    pub fn senses(&self, robot: RobotId) -> Option<f64> {
-        self.links().iter().find(|l| l.id == robot).map(|l| l.distance)
-    }
-}
-
 /// Agent to all agents, every update period: the sender's behavioural window `W_j`, the
 /// last `len` samples, for the suppression term of the others' detectors.
 ///
@@ -483,14 +409,5 @@ mod tests {
             assert_eq!(ControllerMode::from_u32(m).unwrap() as u32, m);
         }
         assert_eq!(ControllerMode::from_u32(6), None);
-    }
-
-    #[test]
-    fn beacon_senses_finds_links() {
-        let mut b = Beacon::empty(3, 1);
-        b.links[0] = SensedLink { id: 4, _pad: 0, distance: 1.5 };
-        b.link_count = 1;
-        assert_eq!(b.senses(4), Some(1.5));
-        assert_eq!(b.senses(5), None);
     }
 }

@@ -1,9 +1,10 @@
 //! Who hears whom: the window-exchange policy (`communication.exchange`) as the medium
 //! between the agents.
 //!
-//! The world knows where every robot is, so it marks in each [`Observation`] of tick `t`
-//! whom the robot's radio reaches at `t` ([`Observation::radio`], a [`Radio`]): every
-//! robot under `global` (the paper), those within `R_c` under `local`. A beacon or window
+//! The world knows where every robot is, so it marks in each
+//! [`Observation`](crate::Observation) of tick `t` whom the robot's radio reaches at `t`
+//! ([`Observation::radio`](crate::Observation::radio), a [`Radio`]): every robot under
+//! `global` (the paper), those within `R_c` under `local`. A beacon or window
 //! sent at `t` reaches the robots within range *when it is sent*, as a broadcast does;
 //! the receiver reads it at `t + 1` and filters it with the radio of its own observation
 //! of `t` (the relation is symmetric). Both transports hand an agent only what reached
