@@ -10,7 +10,7 @@ use std::time::Instant;
 
 use swarm_orchestrator::ipc::board_beacon::BeaconHead;
 use swarm_orchestrator::ipc::board_segment::Segment;
-use swarm_protocol::BehaviouralWindow;
+use swarm_protocol::{Beacon, BehaviouralWindow, SensedLink};
 
 /// Boards per round: an agent under global exchange at N = 200 reads 199.
 const BOARDS: u32 = 200;
@@ -50,9 +50,23 @@ fn main() {
     });
     let readers: Vec<Segment> =
         (0..BOARDS).map(|r| Segment::open(&prefix, r, true, false).unwrap()).collect();
-    per_op("read a beacon head (one board)", &mut || {
+    per_op("read a beacon head (one board, one cache line)", &mut || {
         for b in &readers {
             std::hint::black_box(b.heads()[0].load());
+        }
+    });
+    // a beacon of 16 links, the link to the reader last
+    let mut beacon = Beacon::empty(2, 0);
+    beacon.link_count = 16;
+    for (i, l) in beacon.links[..16].iter_mut().enumerate() {
+        *l = SensedLink { id: 100 + i as u32, _pad: 0, distance: 1.0 };
+    }
+    for w in &writers {
+        w.store_links(0, beacon.links());
+    }
+    per_op("find the link to me among 16 links", &mut || {
+        for b in &readers {
+            std::hint::black_box(b.links()[0].load_first(16, |l| l.id == 115));
         }
     });
     let mut window = BehaviouralWindow::empty(0, 0);

@@ -21,7 +21,9 @@ use std::time::{Duration, Instant};
 use iceoryx2::prelude::{Config, Node};
 
 use swarm_protocol::scenario::DetectorKind;
-use swarm_protocol::{Beacon, Command, Exchange, Observation, Radio, RobotId, Scenario};
+use swarm_protocol::{
+    Beacon, Command, Exchange, Observation, Radio, RobotId, Scenario, SensedLink, MAX_BEACON_LINKS,
+};
 
 use super::board::{all_created, BoardReader, BoardWriter};
 use super::channel_segment::COMMANDS;
@@ -299,14 +301,17 @@ fn retry_until<T>(
 
 /// The test hook's beacon of tick `tick`, `since` ticks after the hook's tick: the real
 /// one, except on the hook's tick and the two after, when it claims an unknown robot,
-/// carries a non-finite distance, or claims a later tick, for the others to refuse.
+/// carries a non-finite distance to each robot (the first 64), or claims a later tick,
+/// for the others to refuse: a reader judges the link to it, the one it reads.
 fn bad_beacon(real: Beacon, since: Option<u64>, n: usize) -> Beacon {
     let mut b = real;
     match since {
         Some(0) => b.robot = n as RobotId + 7,
         Some(1) => {
-            b.link_count = 1;
-            b.links[0].distance = f64::NAN;
+            b.link_count = n.min(MAX_BEACON_LINKS) as u32;
+            for (id, l) in b.links.iter_mut().take(n).enumerate() {
+                *l = SensedLink { id: id as RobotId, _pad: 0, distance: f64::NAN };
+            }
         }
         Some(2) => b.tick += 5,
         _ => {}

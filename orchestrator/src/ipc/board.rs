@@ -17,9 +17,9 @@
 
 use iceoryx2::prelude::*;
 use serde::{Deserialize, Serialize};
-use swarm_protocol::{Beacon, BehaviouralWindow, Radio, RobotId};
+use swarm_protocol::{Beacon, BehaviouralWindow, Radio, RobotId, SensedLink, MAX_BEACON_LINKS};
 
-use super::board_beacon::{BeaconHead, HEAD_LINKS};
+use super::board_beacon::BeaconHead;
 use super::board_segment::Segment;
 pub use super::board_segment::NEVER;
 use super::error::IpcError;
@@ -92,7 +92,12 @@ pub struct BoardWriter {
 impl BoardWriter {
     /// Takes the writer of `robot`'s board (with window slots if `windows`).
     pub fn open(node: &Node<Svc>, robot: RobotId, windows: bool) -> Result<Self, IpcError> {
-        let board = Segment::open(&prefix_of(node), robot, windows, true)?;
+        Self::at(&prefix_of(node), robot, windows)
+    }
+
+    /// [`Self::open`] in the run of `prefix`.
+    fn at(prefix: &str, robot: RobotId, windows: bool) -> Result<Self, IpcError> {
+        let board = Segment::open(prefix, robot, windows, true)?;
         Ok(Self { board, windows, last_window: None, beacons_sent: 0, windows_sent: 0 })
     }
 
@@ -106,13 +111,11 @@ impl BoardWriter {
         }
     }
 
-    /// Writes the beacon of its tick `tick`: the rest of its links first, then its head.
+    /// Writes the beacon of its tick `tick`: its links first, then its head.
     pub fn beacon(&mut self, tick: u64, b: &Beacon) {
         let p = (tick % 2) as usize;
-        let (head, rest) = BeaconHead::split(b, self.last_window == Some(tick));
-        if let Some(r) = rest {
-            self.board.store_rest(p, &r);
-        }
+        let head = BeaconHead::of(b, self.last_window == Some(tick));
+        self.board.store_links(p, &b.links[..head.links_to_read()]);
         self.board.store_head(p, &head);
         self.beacons_sent += 1;
     }
@@ -144,8 +147,8 @@ impl BoardTap {
     /// was written (its robot stopped) or a slot was being written. Unchecked: the
     /// readers judge it, as they would.
     pub fn read(&self, tick: u64) -> Option<(Beacon, Option<BehaviouralWindow>)> {
-        let mut beacon = Beacon::empty(NEVER, 0);
-        let window = match self.0.take(tick, &mut beacon).ok()?? {
+        let (beacon, window) = self.0.take_whole(tick).ok()??;
+        let window = match window {
             true => {
                 let mut w = BehaviouralWindow::empty(NEVER, 0);
                 self.0.window(tick, &mut w).ok()?;
@@ -172,27 +175,43 @@ impl Opened {
         Ok(Self { board: Segment::open(prefix, robot, windows, false)?, windows })
     }
 
-    /// Reads what the board holds for `tick` into `beacon` (the rest of its links only
-    /// when its head is of `tick` and has more): `Some(true)` if its head is of `tick` and
-    /// says a window is there too ([`Self::window`] reads it). `None` if nothing of `tick`
-    /// or later was written (never, or its robot stopped writing).
-    fn take(&self, tick: u64, beacon: &mut Beacon) -> Result<Option<bool>, Torn> {
-        let p = (tick % 2) as usize;
-        let head = self.board.heads()[p].load().ok_or(Torn)?;
-        if head.tick == NEVER || head.tick < tick {
-            return Ok(None);
-        }
-        let current = head.tick == tick;
-        let (before, now) = head.join_head_into(beacon);
-        // only the links the beacon has, straight from the board into it
-        if current
-            && head.has_rest()
-            && !self.board.rests()[p].load_prefix_into(&mut beacon.links[HEAD_LINKS..now])
-        {
+    /// The head the board holds for `tick`, if one of `tick` or later was written (not
+    /// never, and its robot did not stop writing).
+    fn head(&self, tick: u64) -> Result<Option<BeaconHead>, Torn> {
+        let head = self.board.heads()[(tick % 2) as usize].load().ok_or(Torn)?;
+        Ok((head.tick != NEVER && head.tick >= tick).then_some(head))
+    }
+
+    /// True if the board's window of `tick` is to be read with its beacon `head`.
+    fn has_window(&self, tick: u64, head: &BeaconHead) -> bool {
+        self.windows && head.tick == tick && head.window == 1
+    }
+
+    /// Reads what the board holds for `tick` into `beacon`, as robot `me` reads it
+    /// ([`Beacon::addressed_to`]; the links only if its head may name `me`):
+    /// `Some(true)` if its head is of `tick` and says a window is there too
+    /// ([`Self::window`] reads it). `None` if nothing of `tick` or later was written.
+    fn take_addressed(&self, tick: u64, me: RobotId, beacon: &mut Beacon) -> Result<Option<bool>, Torn> {
+        let Some(head) = self.head(tick)? else { return Ok(None) };
+        let link = match head.tick == tick && head.may_sense(me) {
+            true => self.board.links()[(tick % 2) as usize]
+                .load_first(head.links_to_read(), |l| l.id == me)
+                .ok_or(Torn)?,
+            false => None,
+        };
+        head.address_into(me, link, beacon);
+        Ok(Some(self.has_window(tick, &head)))
+    }
+
+    /// [`Self::take_addressed`] of the whole beacon, every link: what a gateway carries.
+    fn take_whole(&self, tick: u64) -> Result<Option<(Beacon, bool)>, Torn> {
+        let Some(head) = self.head(tick)? else { return Ok(None) };
+        let mut links = [SensedLink::default(); MAX_BEACON_LINKS];
+        let links = &mut links[..head.links_to_read()];
+        if head.tick == tick && !self.board.links()[(tick % 2) as usize].load_prefix_into(links) {
             return Err(Torn);
         }
-        BeaconHead::clear_past(beacon, before, now);
-        Ok(Some(self.windows && current && head.window == 1))
+        Ok(Some((head.join(links), self.has_window(tick, &head))))
     }
 
     /// Reads the window of `tick` into `window`, in place: a window is 9.6 kB, and a
@@ -263,8 +282,13 @@ impl BoardReader {
         windows: bool,
         everyone: bool,
     ) -> Result<Self, IpcError> {
+        Self::at(&prefix_of(node), me, n, windows, everyone)
+    }
+
+    /// [`Self::open`] in the run of `prefix`.
+    fn at(prefix: &str, me: RobotId, n: usize, windows: bool, everyone: bool) -> Result<Self, IpcError> {
         let mut r = Self {
-            prefix: prefix_of(node),
+            prefix: prefix.to_string(),
             me,
             with_windows: windows,
             boards: (0..n).map(|_| None).collect(),
@@ -328,12 +352,13 @@ impl BoardReader {
     /// Keeps its own beacon and window of `tick`, which it hears as the others do.
     pub fn hold_own(&mut self, tick: u64, beacon: &Beacon, window: Option<BehaviouralWindow>) {
         let p = (tick % 2) as usize;
-        self.own_beacons[p] = Some(*beacon);
+        self.own_beacons[p] = Some(beacon.addressed_to(self.me));
         self.own_windows[p] = window;
     }
 
     /// The beacons and windows of `tick` from the robots `radio` heard (its radio of
-    /// `tick`), in robot-id order, each checked as it is read.
+    /// `tick`), in robot-id order, each checked as it is read; the beacons as this robot
+    /// reads them ([`Beacon::addressed_to`]), which is all its controller reads of them.
     pub fn read(&mut self, tick: u64, radio: &Radio) -> Result<(&[Beacon], &[BehaviouralWindow]), IpcError> {
         let (mut count, mut windows) = (0, 0);
         let p = (tick % 2) as usize;
@@ -363,7 +388,7 @@ impl BoardReader {
             self.board(j, tick)?;
             let board = &self.boards[j as usize].as_ref().expect("opened just above").0;
             // joined in place: the slot is only kept (counted) if the beacon is taken
-            let taken = board.take(tick, &mut self.beacons[count]).and_then(|w| match w {
+            let taken = board.take_addressed(tick, self.me, &mut self.beacons[count]).and_then(|w| match w {
                 Some(true) => board.window(tick, &mut self.windows[windows]).map(|()| Some(true)),
                 w => Ok(w),
             });
@@ -386,5 +411,61 @@ impl BoardReader {
         }
         self.close_unheard(tick);
         Ok((&self.beacons[..count], &self.windows[..windows]))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Beacons of `n` robots for `tick`, with links to random robots (duplicates, and
+    /// robots past the filter's bits, among them).
+    fn beacons(n: u32, tick: u64, seed: &mut u64) -> Vec<Beacon> {
+        let mut next = |m: u64| {
+            *seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (*seed >> 33) % m
+        };
+        (0..n)
+            .map(|j| {
+                let mut b = Beacon::empty(tick, j);
+                b.networked = next(2) as u32;
+                b.free_to_move = next(2) as u32;
+                b.link_count = next(MAX_BEACON_LINKS as u64 + 1) as u32;
+                for l in &mut b.links[..b.link_count as usize] {
+                    *l = SensedLink {
+                        id: next(2 * n as u64) as u32,
+                        _pad: 0,
+                        distance: next(400) as f64 / 100.0,
+                    };
+                }
+                b
+            })
+            .collect()
+    }
+
+    #[test]
+    fn a_reader_finds_each_beacon_addressed_to_it_and_a_gateway_finds_it_whole() {
+        let (prefix, n) = (format!("sw_unit{}readers_", std::process::id()), 300u32);
+        let _boards: Vec<Board> = (0..n).map(|r| Segment::create(&prefix, r, false).unwrap()).collect();
+        let mut writers: Vec<BoardWriter> =
+            (0..n).map(|r| BoardWriter::at(&prefix, r, false).unwrap()).collect();
+        let me = 200;
+        let mut reader = BoardReader::at(&prefix, me, n as usize, false, true).unwrap();
+        let tap = BoardTap(Opened::of(&prefix, 7, false).unwrap());
+        let (mut seed, everyone) = (5, Radio { everyone: 1, ..Radio::default() });
+        for tick in 0..6 {
+            let sent = beacons(n, tick, &mut seed);
+            for (w, b) in writers.iter_mut().zip(&sent) {
+                w.beacon(tick, b);
+            }
+            reader.hold_own(tick, &sent[me as usize], None);
+            let (read, _) = reader.read(tick, &everyone).unwrap();
+            let want: Vec<Beacon> = sent.iter().map(|b| b.addressed_to(me)).collect();
+            assert_eq!(read, &want[..], "tick {tick}");
+            assert_eq!(tap.read(tick).map(|(b, _)| b), Some(sent[7]), "tick {tick}");
+            assert!(read.iter().filter(|b| b.link_count == 1).count() > 5, "tick {tick}: some sense me");
+        }
+        assert_eq!(reader.rejected[0], PeerRejections::default());
+        assert_eq!(reader.received[0], 6 * u64::from(n - 1));
     }
 }

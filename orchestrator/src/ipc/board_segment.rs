@@ -26,28 +26,29 @@
 //! assert!(!Segment::is_ready(&prefix, 3), "its creator removes it");
 //! ```
 
+use swarm_protocol::message::SensedLink;
 use swarm_protocol::{BehaviouralWindow, RobotId};
 
-use super::board_beacon::{BeaconHead, RestLinks};
+use super::board_beacon::{BeaconHead, Links};
 use super::error::IpcError;
 use super::names;
 use super::shm::{Header, Layout, Mapping};
 pub use super::shm::{Slot, NEVER};
 
-/// A board's memory: the beacon's head, the rest of its links
-/// ([`super::board_beacon`]) and the window, each of even and odd ticks.
+/// A board's memory: the beacon's head, its links ([`super::board_beacon`]) and the
+/// window, each of even and odd ticks.
 #[repr(C)]
 pub struct BoardLayout {
     header: Header,
     heads: [Slot<BeaconHead>; 2],
-    rests: [Slot<RestLinks>; 2],
+    links: [Slot<Links>; 2],
     windows: [Slot<BehaviouralWindow>; 2],
 }
 
 impl Layout for BoardLayout {
     const KIND: &'static str = "peer board";
     const FLAGS: &'static str = "windows";
-    const MAGIC: u64 = 0x5357_4244_0002_0000 ^ size_of::<BoardLayout>() as u64;
+    const MAGIC: u64 = 0x5357_4244_0003_0000 ^ size_of::<BoardLayout>() as u64;
     fn header(&self) -> &Header {
         &self.header
     }
@@ -94,9 +95,9 @@ impl Segment {
         &self.0.get().heads
     }
 
-    /// The links past the heads', of even and odd ticks.
-    pub fn rests(&self) -> &[Slot<RestLinks>; 2] {
-        &self.0.get().rests
+    /// The beacons' links, of even and odd ticks.
+    pub fn links(&self) -> &[Slot<Links>; 2] {
+        &self.0.get().links
     }
 
     /// The windows, of even and odd ticks (never written in runs without them).
@@ -109,9 +110,10 @@ impl Segment {
         self.0.writable().heads[p].store(v);
     }
 
-    /// Writes the rest of the beacon's links of tick parity `p`; a writable mapping only.
-    pub fn store_rest(&self, p: usize, v: &RestLinks) {
-        self.0.writable().rests[p].store(v);
+    /// Writes the beacon's links of tick parity `p`, only those it has; a writable
+    /// mapping only.
+    pub fn store_links(&self, p: usize, v: &[SensedLink]) {
+        self.0.writable().links[p].store_prefix(v);
     }
 
     /// Writes the window of tick parity `p`; a writable mapping only.

@@ -109,6 +109,38 @@ impl<E: Copy, const K: usize> Slot<[E; K]> {
         // SAFETY: `n` elements lie at the slot's value and fit in `out`.
         self.read_with(|src| unsafe { std::ptr::copy_nonoverlapping(src.cast::<E>(), out.as_mut_ptr(), n) })
     }
+
+    /// The first of the first `n` elements (at most `K`) that `pick` takes, as their
+    /// writer last wrote them whole, copying out that one alone: `Some(None)` if none is
+    /// taken, `None` if the writer was still writing. `pick` may see a torn element,
+    /// whose answer is discarded.
+    pub fn load_first(&self, n: usize, pick: impl Fn(&E) -> bool) -> Option<Option<E>> {
+        let n = n.min(K);
+        let mut found = None;
+        let whole = self.read_with(|src| {
+            // SAFETY: `n` elements lie at the slot's value; each is read by value.
+            found = (0..n).map(|i| unsafe { src.cast::<E>().add(i).read() }).find(|e| pick(e));
+        });
+        whole.then_some(found)
+    }
+
+    /// Writes `v` over the first `v.len()` elements (at most `K`), leaving the others as
+    /// they were: a writer of a long array partly used writes only what is. By the slot's
+    /// one writer, as [`Self::store`].
+    pub(super) fn store_prefix(&self, v: &[E]) {
+        let n = v.len().min(K);
+        let s = self.seq.load(Ordering::Relaxed);
+        self.seq.store(s.wrapping_add(1), Ordering::Relaxed);
+        fence(Ordering::Release);
+        // SAFETY: the one writer of this slot; `n` elements fit in its value.
+        unsafe {
+            let dst = self.value.get().cast::<E>();
+            for (i, e) in v[..n].iter().enumerate() {
+                std::ptr::write_volatile(dst.add(i), *e);
+            }
+        }
+        self.seq.store(s.wrapping_add(2), Ordering::Release);
+    }
 }
 
 /// What a segment says of itself, first in every layout: a mapping refuses one of
@@ -315,5 +347,13 @@ mod tests {
         let mut out = [9; 3];
         assert!(slot.load_prefix_into(&mut out[..2]));
         assert_eq!(out, [5, 6, 9]);
+        slot.store_prefix(&[1, 7]);
+        assert_eq!(slot.load(), Some([1, 7, 7, 8]), "the elements past the prefix stay");
+        assert_eq!(slot.load_first(4, |&e| e == 7), Some(Some(7)));
+        assert_eq!(slot.load_first(4, |&e| e > 7), Some(Some(8)));
+        assert_eq!(slot.load_first(3, |&e| e > 7), Some(None), "only the first n are looked at");
+        let seq = slot.seq.load(Ordering::Relaxed);
+        slot.seq.store(seq + 1, Ordering::Relaxed);
+        assert_eq!(slot.load_first(4, |_| true), None, "a slot being written is not read");
     }
 }
