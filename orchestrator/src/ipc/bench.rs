@@ -10,7 +10,7 @@ use iceoryx2::prelude::*;
 use swarm_protocol::{Exchange, Scenario};
 
 use super::error::IpcError;
-use super::figures::{load_average, Communication, Latency};
+use super::figures::{load_average, Communication, Latency, ProcessFigures};
 use super::options::IpcOptions;
 use super::services::{clean_up_run, make_node, run_config, service_name, Svc};
 
@@ -33,6 +33,8 @@ pub struct BenchRow {
     pub cpu_per_agent_s: f64,
     /// Mean CPU microseconds per agent process per tick, its start-up included.
     pub cpu_per_agent_tick_us: f64,
+    /// Of them, those of its ticks: its start-up (before its first tick) excluded.
+    pub cpu_per_agent_tick_only_us: f64,
     /// CPU seconds of the world process.
     pub cpu_world_s: f64,
     /// Peak resident set sizes of every process of the run summed, kB (the orchestrator's
@@ -47,9 +49,12 @@ pub struct BenchRow {
 impl BenchRow {
     /// The row of a trial of `n` robots under `exchange` from its `communication` section.
     pub fn of(n: u32, exchange: Exchange, load_1min: Option<f64>, c: &Communication) -> Self {
-        let agents: Vec<f64> =
-            c.processes.iter().filter(|p| p.role.starts_with("agent")).map(|p| p.cpu_s).collect();
-        let cpu_per_agent_s = agents.iter().sum::<f64>() / agents.len().max(1) as f64;
+        let agents: Vec<_> = c.processes.iter().filter(|p| p.role.starts_with("agent")).collect();
+        let mean = |cpu: &dyn Fn(&ProcessFigures) -> f64| {
+            agents.iter().map(|p| cpu(p)).sum::<f64>() / agents.len().max(1) as f64
+        };
+        let cpu_per_agent_s = mean(&|p| p.cpu_s);
+        let per_tick = |cpu_s: f64| cpu_s / c.ticks.max(1) as f64 * 1e6;
         Self {
             n,
             exchange,
@@ -58,7 +63,8 @@ impl BenchRow {
             latency: c.tick_latency,
             wakeups_per_tick: c.wakeups.per_tick,
             cpu_per_agent_s,
-            cpu_per_agent_tick_us: cpu_per_agent_s / c.ticks.max(1) as f64 * 1e6,
+            cpu_per_agent_tick_us: per_tick(cpu_per_agent_s),
+            cpu_per_agent_tick_only_us: per_tick(mean(&|p| p.cpu_s - p.startup_cpu_s)),
             cpu_world_s: c.processes.iter().find(|p| p.role == "world").map_or(0.0, |p| p.cpu_s),
             peak_rss_sum_kb: c.processes.iter().map(|p| p.peak_rss_kb).sum(),
             shm_files: (c.shared_memory.files > 0).then_some(c.shared_memory.files),
@@ -148,7 +154,7 @@ pub fn ping_pong(round_trips: usize) -> Result<Latency, IpcError> {
 }
 
 /// The table's columns, with the widths of their cells.
-const COLUMNS: [(&str, usize); 13] = [
+const COLUMNS: [(&str, usize); 14] = [
     ("N", 4),
     ("exchange", 8),
     ("load 1m", 7),
@@ -158,6 +164,7 @@ const COLUMNS: [(&str, usize); 13] = [
     ("wakeups/tick", 12),
     ("CPU/agent s", 11),
     ("CPU/agent/tick us", 17),
+    ("ticks only us", 13),
     ("CPU world s", 11),
     ("peak RSS sum MB", 15),
     ("shm files", 9),
@@ -182,6 +189,7 @@ fn cells(row: &BenchRow, floor_us: f64) -> Vec<String> {
         format!("{:.2}", row.wakeups_per_tick),
         format!("{:.3}", row.cpu_per_agent_s),
         format!("{:.1}", row.cpu_per_agent_tick_us),
+        format!("{:.1}", row.cpu_per_agent_tick_only_us),
         format!("{:.3}", row.cpu_world_s),
         format!("{:.0}", row.peak_rss_sum_kb as f64 / 1024.0),
         row.shm_files.map_or("-".into(), |f| f.to_string()),

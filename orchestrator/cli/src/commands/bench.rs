@@ -8,7 +8,7 @@ use crate::args::BenchArgs;
 use crate::error::CliError;
 
 /// The columns of `swarm bench-ipc --csv`, one row per trial.
-pub const BENCH_HEADER: [&str; 13] = [
+pub const BENCH_HEADER: [&str; 14] = [
     "n",
     "exchange",
     "load_1min",
@@ -18,6 +18,7 @@ pub const BENCH_HEADER: [&str; 13] = [
     "wakeups_per_tick",
     "cpu_per_agent_s",
     "cpu_per_agent_tick_us",
+    "cpu_per_agent_tick_only_us",
     "cpu_world_s",
     "peak_rss_sum_kb",
     "shm_files",
@@ -54,6 +55,7 @@ fn csv(rows: &[BenchRow], seed: u64) -> String {
             super::float(r.wakeups_per_tick),
             super::float(r.cpu_per_agent_s),
             super::float(r.cpu_per_agent_tick_us),
+            super::float(r.cpu_per_agent_tick_only_us),
             super::float(r.cpu_world_s),
             r.peak_rss_sum_kb.to_string(),
             r.shm_files.map_or(String::new(), |f| f.to_string()),
@@ -163,6 +165,7 @@ mod tests {
             wakeups_per_tick: 22.5,
             cpu_per_agent_s: 0.25,
             cpu_per_agent_tick_us: 69.4,
+            cpu_per_agent_tick_only_us: 51.5,
             cpu_world_s: 0.125,
             peak_rss_sum_kb: 123_456,
             shm_files: None,
@@ -170,8 +173,8 @@ mod tests {
         let text = csv(&[row.clone(), BenchRow { shm_files: Some(1202), load_1min: Some(7.5), ..row }], 3);
         let lines: Vec<&str> = text.lines().collect();
         assert_eq!(lines[0], BENCH_HEADER.join(","));
-        assert_eq!(lines[1], "20,local,,312.5,0,0,22.5,0.25,69.4,0.125,123456,,3");
-        assert_eq!(lines[2], "20,local,7.5,312.5,0,0,22.5,0.25,69.4,0.125,123456,1202,3");
+        assert_eq!(lines[1], "20,local,,312.5,0,0,22.5,0.25,69.4,51.5,0.125,123456,,3");
+        assert_eq!(lines[2], "20,local,7.5,312.5,0,0,22.5,0.25,69.4,51.5,0.125,123456,1202,3");
         assert_eq!(lines.len(), 3);
     }
 }
