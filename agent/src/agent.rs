@@ -97,7 +97,7 @@ impl Agent {
         &mut self,
         obs: &Observation,
         beacons: &[Beacon],
-        windows: &[BehaviouralWindow],
+        windows: &[&BehaviouralWindow],
     ) -> AgentOutput {
         if obs.has(obs_flags::RESET) {
             // A repaired robot or a replacement: nothing it knew applies any more.

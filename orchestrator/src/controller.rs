@@ -24,18 +24,19 @@ pub struct Reply<'a> {
 /// One robot's controller, stepped once per tick by the runtime.
 ///
 /// At tick `t` it reads its observation of `t` and the beacons and behavioural windows of
-/// `t - 1` that reached it (already filtered by its radio of `t - 1`, in robot-id order,
+/// `t - 1` that reached it (the windows lent, not copied: over ipc they lie in the
+/// senders' shared memory) (already filtered by its radio of `t - 1`, in robot-id order,
 /// its own included), and answers for tick `t`. A controller must be a pure function of
 /// what it was handed and its own state (seeded from the trial's seed) for the results
 /// to be the same in-process and over ipc. In-process, the controllers of a large swarm
 /// are stepped in parallel (each on its own robot), hence `Send`.
 pub trait Controller: Send {
     /// Answers one tick.
-    fn step(&mut self, obs: &Observation, beacons: &[Beacon], windows: &[BehaviouralWindow]) -> Reply<'_>;
+    fn step(&mut self, obs: &Observation, beacons: &[Beacon], windows: &[&BehaviouralWindow]) -> Reply<'_>;
 }
 
 impl Controller for Agent {
-    fn step(&mut self, obs: &Observation, beacons: &[Beacon], windows: &[BehaviouralWindow]) -> Reply<'_> {
+    fn step(&mut self, obs: &Observation, beacons: &[Beacon], windows: &[&BehaviouralWindow]) -> Reply<'_> {
         let out = Agent::step(self, obs, beacons, windows);
         let window = if out.publishes_window { self.window() } else { None };
         Reply { command: out.command, beacon: self.beacon(), window }

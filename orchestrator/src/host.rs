@@ -15,7 +15,6 @@ pub struct RobotHost<C> {
     controller: C,
     radio_prev: Radio,
     beacons_heard: Vec<Beacon>,
-    windows_heard: Vec<BehaviouralWindow>,
     delivered: Deliveries,
 }
 
@@ -27,7 +26,6 @@ impl<C: Controller> RobotHost<C> {
             controller,
             radio_prev: Radio::default(),
             beacons_heard: Vec::new(),
-            windows_heard: Vec::new(),
             delivered: Deliveries::default(),
         }
     }
@@ -39,10 +37,12 @@ impl<C: Controller> RobotHost<C> {
         &mut self,
         obs: &Observation,
         beacons: &[Beacon],
-        windows: &[BehaviouralWindow],
+        windows: &[&BehaviouralWindow],
     ) -> Reply<'_> {
         let bs = heard(&self.radio_prev, beacons, &mut self.beacons_heard);
-        let ws = heard(&self.radio_prev, windows, &mut self.windows_heard);
+        // references: a copy of those heard allocates only when some were not
+        let mut windows_heard = Vec::new();
+        let ws = heard(&self.radio_prev, windows, &mut windows_heard);
         self.delivered.count(self.robot, bs, ws);
         self.radio_prev = obs.radio;
         self.controller.step(obs, bs, ws)

@@ -166,7 +166,9 @@ impl<C: Controller> Simulation<C> {
         self.pieces.resize_with(count, Vec::new);
         // the ticks the detector updates at: a whole period and a full window behind
         let timed = self.updates.is_some_and(|(every, len)| t > 0 && t.is_multiple_of(every) && t >= len);
-        let heard = Heard { beacons: &self.beacons_prev, windows: &self.windows_prev, timed };
+        // lent to the controllers, as over ipc
+        let windows: Vec<&BehaviouralWindow> = self.windows_prev.iter().collect();
+        let heard = Heard { beacons: &self.beacons_prev, windows: &windows, timed };
         let outputs = self.commands_next.chunks_mut(len).zip(self.beacons_next.chunks_mut(len));
         let mut pieces: Vec<Piece<'_, C>> = (self.hosts.chunks_mut(len).zip(outputs).zip(&mut self.pieces))
             .enumerate()
@@ -293,7 +295,7 @@ pub fn run(scenario: &Scenario, seed: u64) -> Result<Simulation<Agent>, WorldErr
 /// What the robots hear at `t`: everything sent at `t - 1`, in robot-id order.
 struct Heard<'a> {
     beacons: &'a [Beacon],
-    windows: &'a [BehaviouralWindow],
+    windows: &'a [&'a BehaviouralWindow],
     /// Whether this is a tick the AAPD detector updates at (its steps are timed).
     timed: bool,
 }
@@ -399,7 +401,7 @@ mod tests {
     }
 
     impl Controller for Witness {
-        fn step(&mut self, obs: &Observation, beacons: &[Beacon], _: &[BehaviouralWindow]) -> Reply<'_> {
+        fn step(&mut self, obs: &Observation, beacons: &[Beacon], _: &[&BehaviouralWindow]) -> Reply<'_> {
             assert!(beacons.iter().all(|b| b.tick + 1 == obs.tick), "the beacons heard are of t - 1");
             self.answered.push((obs.tick, obs.pose, beacons.len()));
             self.beacon = Beacon::empty(obs.tick, obs.robot);

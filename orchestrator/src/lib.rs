@@ -31,7 +31,7 @@
 //! }
 //!
 //! impl Controller for Straight {
-//!     fn step(&mut self, obs: &Observation, _: &[Beacon], _: &[BehaviouralWindow]) -> Reply<'_> {
+//!     fn step(&mut self, obs: &Observation, _: &[Beacon], _: &[&BehaviouralWindow]) -> Reply<'_> {
 //!         let command = Command { v: 0.1, ..Command::idle(obs.tick, obs.robot) };
 //!         self.beacon = Beacon::empty(obs.tick, obs.robot);
 //!         Reply { command, beacon: &self.beacon, window: None }

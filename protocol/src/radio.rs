@@ -31,6 +31,13 @@ impl Broadcast for BehaviouralWindow {
     }
 }
 
+/// A message lent, not copied: windows are handed to agents as references.
+impl<M: Broadcast> Broadcast for &M {
+    fn sender(&self) -> RobotId {
+        (**self).sender()
+    }
+}
+
 /// The messages of `sent` (all of one tick) that reached a robot whose radio at that
 /// tick was `radio`, in their order: `sent` itself if every one did, else a copy of those
 /// in `scratch`.
@@ -101,7 +108,7 @@ pub struct Deliveries {
 
 impl Deliveries {
     /// Counts what `me` was handed ([`heard`]) of the beacons and windows of one tick.
-    pub fn count(&mut self, me: RobotId, beacons: &[Beacon], windows: &[BehaviouralWindow]) {
+    pub fn count(&mut self, me: RobotId, beacons: &[Beacon], windows: &[&BehaviouralWindow]) {
         self.beacons += delivered(me, beacons);
         self.windows += delivered(me, windows);
     }

@@ -149,7 +149,7 @@ impl Aapd {
         &mut self,
         obs: &Observation,
         beacons: &[Beacon],
-        windows: &[BehaviouralWindow],
+        windows: &[&BehaviouralWindow],
         motor_active: bool,
     ) -> AapdOutput {
         let t = obs.tick;
@@ -193,7 +193,7 @@ impl Aapd {
         {
             let fresh =
                 |w: &&BehaviouralWindow| w.robot != self.id && w.tick + 1 == t && w.len == self.window.len;
-            let others: Vec<&BehaviouralWindow> = windows.iter().filter(fresh).collect();
+            let others: Vec<&BehaviouralWindow> = windows.iter().copied().filter(fresh).collect();
             let sensor: Vec<&[f64]> = others.iter().map(|w| w.sensor()).collect();
             let per_member = 1 + others.len() as u64;
             let k1_factor = self.cfg.suppression.k1_factor(self.cfg.reference_n, self.robots, others.len());

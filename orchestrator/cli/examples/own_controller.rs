@@ -17,7 +17,7 @@ struct Circler {
 }
 
 impl Controller for Circler {
-    fn step(&mut self, obs: &Observation, _: &[Beacon], _: &[BehaviouralWindow]) -> Reply<'_> {
+    fn step(&mut self, obs: &Observation, _: &[Beacon], _: &[&BehaviouralWindow]) -> Reply<'_> {
         let command = Command { v: 0.1, omega: 0.1, ..Command::idle(obs.tick, obs.robot) };
         self.beacon = Beacon::empty(obs.tick, obs.robot);
         Reply { command, beacon: &self.beacon, window: None }

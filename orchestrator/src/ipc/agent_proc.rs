@@ -193,7 +193,10 @@ impl AgentProcess {
             0 => host.tick(obs, &[], &[]),
             _ => {
                 let (bs, ws) = self.readers.read(t - 1, &self.radio_prev)?;
-                host.tick(obs, bs, ws)
+                let reply = host.tick(obs, bs, ws);
+                // before anything of `t` is sent: the senders may write those slots then
+                self.readers.confirm_windows(t - 1)?;
+                reply
             }
         };
         self.radio_prev = obs.radio;

@@ -15,6 +15,8 @@
 //! before its sender's command of `t`, read at `t + 1`, and nobody writes `t + 2` before
 //! every agent has sent its command of `t + 1`, so after reading.
 
+use std::ptr::NonNull;
+
 use iceoryx2::prelude::*;
 use serde::{Deserialize, Serialize};
 use swarm_protocol::{Beacon, BehaviouralWindow, Radio, RobotId, SensedLink, MAX_BEACON_LINKS};
@@ -214,13 +216,24 @@ impl Opened {
         Ok(Some((head.join(links), self.has_window(tick, &head))))
     }
 
-    /// Reads the window of `tick` into `window`, in place: a window is 9.6 kB, and a
-    /// reader of N boards must not move it about.
+    /// Reads the window of `tick` into `window`, in place: what a gateway carries.
     fn window(&self, tick: u64, window: &mut BehaviouralWindow) -> Result<(), Torn> {
         match self.board.windows()[(tick % 2) as usize].load_into(window) {
             true => Ok(()),
             false => Err(Torn),
         }
+    }
+
+    /// The window of `tick` lent in place, with the sequence number to check it by after
+    /// its use ([`Slot::lend`]): a window is 9.6 kB, and a reader of N boards that copied
+    /// each would hold N of them (9.6 GB over the agents at N = 1000).
+    fn lend_window(&self, tick: u64) -> Result<(&BehaviouralWindow, u64), Torn> {
+        self.board.windows()[(tick % 2) as usize].lend().ok_or(Torn)
+    }
+
+    /// True if the window of `tick` lent under `seq` was not written over since.
+    fn window_unchanged(&self, tick: u64, seq: u64) -> bool {
+        self.board.windows()[(tick % 2) as usize].unchanged(seq)
     }
 }
 
@@ -256,10 +269,14 @@ pub struct BoardReader {
     /// Its own messages of the last two ticks, by parity: a robot hears itself.
     own_beacons: [Option<Beacon>; 2],
     own_windows: [Option<BehaviouralWindow>; 2],
-    /// The beacons and windows read, the first few of them this tick's (read in place,
-    /// overwritten tick after tick: a window is 9.6 kB).
+    /// The beacons read, the first few of them this tick's (read in place, overwritten
+    /// tick after tick).
     beacons: Vec<Beacon>,
-    windows: Vec<BehaviouralWindow>,
+    /// The windows of the last read, lent in place: on the boards (and its own), which
+    /// the reader keeps open while they are lent.
+    windows: Vec<NonNull<BehaviouralWindow>>,
+    /// Of them, those on the boards: the robot and the sequence number each was lent under.
+    lent: Vec<(RobotId, u64)>,
     /// Refusals so far, beacons and windows.
     pub rejected: [PeerRejections; 2],
     /// Messages read and accepted, beacons and windows.
@@ -297,6 +314,7 @@ impl BoardReader {
             own_windows: [None; 2],
             beacons: vec![Beacon::empty(NEVER, me); n],
             windows: Vec::with_capacity(n),
+            lent: Vec::with_capacity(n),
             rejected: [PeerRejections::default(); 2],
             received: [0; 2],
             opens: 0,
@@ -358,10 +376,14 @@ impl BoardReader {
 
     /// The beacons and windows of `tick` from the robots `radio` heard (its radio of
     /// `tick`), in robot-id order, each checked as it is read; the beacons as this robot
-    /// reads them ([`Beacon::addressed_to`]), which is all its controller reads of them.
-    pub fn read(&mut self, tick: u64, radio: &Radio) -> Result<(&[Beacon], &[BehaviouralWindow]), IpcError> {
-        let (mut count, mut windows) = (0, 0);
+    /// reads them ([`Beacon::addressed_to`]), which is all its controller reads of them,
+    /// and the windows lent in place. Before anything of the next tick is sent,
+    /// [`Self::confirm_windows`] checks that no window was written over while lent.
+    pub fn read(&mut self, tick: u64, radio: &Radio) -> Result<(&[Beacon], &[&BehaviouralWindow]), IpcError> {
+        let mut count = 0;
         let p = (tick % 2) as usize;
+        self.windows.clear();
+        self.lent.clear();
         // under local exchange only the robots heard, not every slot of the swarm
         self.heard.clear();
         match radio.everyone {
@@ -370,18 +392,13 @@ impl BoardReader {
         }
         for at in 0..self.heard.len() {
             let j = self.heard[at];
-            // the windows are read in place, into the first slot not yet taken
-            if self.windows.len() == windows {
-                self.windows.push(BehaviouralWindow::empty(NEVER, self.me));
-            }
             if j == self.me {
                 if let Some(b) = self.own_beacons[p].filter(|b| b.tick == tick) {
                     self.beacons[count] = b;
                     count += 1;
                 }
-                if let Some(w) = self.own_windows[p].filter(|w| w.tick == tick) {
-                    self.windows[windows] = w;
-                    windows += 1;
+                if let Some(w) = self.own_windows[p].as_ref().filter(|w| w.tick == tick) {
+                    self.windows.push(NonNull::from(w));
                 }
                 continue;
             }
@@ -389,10 +406,11 @@ impl BoardReader {
             let board = &self.boards[j as usize].as_ref().expect("opened just above").0;
             // joined in place: the slot is only kept (counted) if the beacon is taken
             let taken = board.take_addressed(tick, self.me, &mut self.beacons[count]).and_then(|w| match w {
-                Some(true) => board.window(tick, &mut self.windows[windows]).map(|()| Some(true)),
-                w => Ok(w),
+                Some(true) => board.lend_window(tick).map(|w| Some(Some(w))),
+                Some(false) => Ok(Some(None)),
+                None => Ok(None),
             });
-            let has_window = match taken {
+            let window = match taken {
                 Ok(Some(w)) => w,
                 Ok(None) => continue, // its robot stopped writing: nothing arrived
                 Err(Torn) => {
@@ -404,13 +422,38 @@ impl BoardReader {
                 self.received[0] += 1;
                 count += 1;
             }
-            if has_window && verdict(&self.windows[windows], j, tick, &mut self.rejected[1]) {
+            if let Some((w, seq)) = window.filter(|(w, _)| verdict(*w, j, tick, &mut self.rejected[1])) {
                 self.received[1] += 1;
-                windows += 1;
+                self.windows.push(NonNull::from(w));
+                self.lent.push((j, seq));
             }
         }
         self.close_unheard(tick);
-        Ok((&self.beacons[..count], &self.windows[..windows]))
+        // SAFETY: `NonNull<T>` is laid out as `&T`; each points to a window on a board
+        // this reader keeps open while `self` is borrowed (a board is closed only unheard
+        // for ticks, and these were heard now), or to its own, which `self` holds.
+        let windows = unsafe { std::slice::from_raw_parts(self.windows.as_ptr().cast(), self.windows.len()) };
+        Ok((&self.beacons[..count], windows))
+    }
+
+    /// Checks that no window of `tick` lent by the last [`Self::read`] was written over
+    /// while lent: under lockstep its writer writes that slot again only after this agent
+    /// has sent its command of the next tick. A writer that did not wait may have torn
+    /// what the controller read, and the run fails naming it.
+    pub fn confirm_windows(&self, tick: u64) -> Result<(), IpcError> {
+        match self.lent.iter().find(|&&(j, seq)| {
+            !self.boards[j as usize].as_ref().is_some_and(|(b, _)| b.window_unchanged(tick, seq))
+        }) {
+            None => Ok(()),
+            Some((j, _)) => Err(IpcError::messaging(
+                "reading the behavioural windows",
+                format!(
+                    "robot {j}'s window of tick {tick} was written over while robot {} read it: \
+                     robot {j}'s agent did not keep the lockstep",
+                    self.me
+                ),
+            )),
+        }
     }
 }
 
@@ -446,26 +489,47 @@ mod tests {
     #[test]
     fn a_reader_finds_each_beacon_addressed_to_it_and_a_gateway_finds_it_whole() {
         let (prefix, n) = (format!("sw_unit{}readers_", std::process::id()), 300u32);
-        let _boards: Vec<Board> = (0..n).map(|r| Segment::create(&prefix, r, false).unwrap()).collect();
+        let _boards: Vec<Board> = (0..n).map(|r| Segment::create(&prefix, r, true).unwrap()).collect();
         let mut writers: Vec<BoardWriter> =
-            (0..n).map(|r| BoardWriter::at(&prefix, r, false).unwrap()).collect();
+            (0..n).map(|r| BoardWriter::at(&prefix, r, true).unwrap()).collect();
         let me = 200;
-        let mut reader = BoardReader::at(&prefix, me, n as usize, false, true).unwrap();
-        let tap = BoardTap(Opened::of(&prefix, 7, false).unwrap());
+        let mut reader = BoardReader::at(&prefix, me, n as usize, true, true).unwrap();
+        let tap = BoardTap(Opened::of(&prefix, 7, true).unwrap());
         let (mut seed, everyone) = (5, Radio { everyone: 1, ..Radio::default() });
         for tick in 0..6 {
             let sent = beacons(n, tick, &mut seed);
-            for (w, b) in writers.iter_mut().zip(&sent) {
+            // every third robot publishes its window on odd ticks
+            let window = |j: u32| {
+                let mut w = BehaviouralWindow::empty(tick, j);
+                w.len = 2;
+                w.sensor[1] = f64::from(j) / 1000.0;
+                (tick % 2 == 1 && j.is_multiple_of(3)).then_some(w)
+            };
+            for (j, (w, b)) in writers.iter_mut().zip(&sent).enumerate() {
+                if let Some(window) = window(j as u32) {
+                    w.window(tick, window);
+                }
                 w.beacon(tick, b);
             }
-            reader.hold_own(tick, &sent[me as usize], None);
-            let (read, _) = reader.read(tick, &everyone).unwrap();
+            reader.hold_own(tick, &sent[me as usize], window(me));
+            let (read, windows) = reader.read(tick, &everyone).unwrap();
             let want: Vec<Beacon> = sent.iter().map(|b| b.addressed_to(me)).collect();
             assert_eq!(read, &want[..], "tick {tick}");
-            assert_eq!(tap.read(tick).map(|(b, _)| b), Some(sent[7]), "tick {tick}");
             assert!(read.iter().filter(|b| b.link_count == 1).count() > 5, "tick {tick}: some sense me");
+            let want: Vec<BehaviouralWindow> = (0..n).filter_map(window).collect();
+            assert_eq!(windows.iter().map(|w| **w).collect::<Vec<_>>(), want, "tick {tick}");
+            assert_eq!(tap.read(tick), Some((sent[7], None)), "tick {tick}");
+            reader.confirm_windows(tick).unwrap();
         }
-        assert_eq!(reader.rejected[0], PeerRejections::default());
-        assert_eq!(reader.received[0], 6 * u64::from(n - 1));
+        assert_eq!(reader.rejected, [PeerRejections::default(); 2]);
+        assert_eq!((reader.received[0], reader.received[1]), (6 * u64::from(n - 1), 3 * 100));
+        // a writer that writes a lent window over before the reader is done is caught
+        let tick = 7;
+        writers[3].window(tick, BehaviouralWindow::empty(tick, 3));
+        writers[3].beacon(tick, &Beacon::empty(tick, 3));
+        assert_eq!(reader.read(tick, &everyone).unwrap().1.len(), 1);
+        writers[3].window(tick + 2, BehaviouralWindow::empty(tick + 2, 3));
+        let e = reader.confirm_windows(tick).unwrap_err().to_string();
+        assert!(e.contains("robot 3's window of tick 7 was written over"), "{e}");
     }
 }

@@ -66,6 +66,24 @@ impl<T: Copy> Slot<T> {
         self.read_with(|src| unsafe { std::ptr::copy_nonoverlapping(src, out, 1) })
     }
 
+    /// The value in place, and the sequence number it is lent under, if its writer is not
+    /// writing it: for a value too large to copy that, by the protocol, its writer does
+    /// not write while it is read (a window, under lockstep). [`Self::unchanged`] tells
+    /// after the use whether that held; a writer that broke it may have torn what the
+    /// reference showed.
+    pub fn lend(&self) -> Option<(&T, u64)> {
+        let seq = self.seq.load(Ordering::Acquire);
+        // SAFETY: the slot lies in a mapping of the right size and holds plain data; the
+        // protocol keeps its writer off it while it is lent, and `unchanged` checks that.
+        (seq & 1 == 0).then(|| (unsafe { &*self.value.get() }, seq))
+    }
+
+    /// True if no write began since the value was lent under sequence number `seq`.
+    pub fn unchanged(&self, seq: u64) -> bool {
+        fence(Ordering::Acquire);
+        self.seq.load(Ordering::Relaxed) == seq
+    }
+
     /// Runs `copy` on the value's address until it ran while no write did; false if the
     /// writer was still writing after [`READ_TRIES`] tries. `copy` must only copy out:
     /// what it reads may be torn, and is discarded then.
@@ -338,6 +356,14 @@ mod tests {
         assert_eq!(slot.load(), None);
         slot.seq.store(seq + 2, Ordering::Relaxed);
         assert_eq!(slot.load(), Some([2; 4]));
+        // lent in place: whole until a write begins
+        let (value, lent) = slot.lend().unwrap();
+        assert_eq!(*value, [2; 4]);
+        assert!(slot.unchanged(lent));
+        slot.store(&[3; 4]);
+        assert!(!slot.unchanged(lent), "a write since the lend is seen");
+        slot.seq.store(slot.seq.load(Ordering::Relaxed) + 1, Ordering::Relaxed);
+        assert!(slot.lend().is_none(), "a slot being written is not lent");
     }
 
     #[test]
