@@ -86,25 +86,22 @@ pub fn fd_limit() -> (u64, u64) {
 }
 
 /// Bytes of memory (RAM) a run of `robots` takes at its peak, all its processes and the
-/// pages they touch in /dev/shm together: `N (N p + r) + 16 MiB`, `p` per board an agent
-/// reads and `r` = 2 MiB per robot. `p` = 16 KiB under `global` exchange with windows
-/// (the AAPD detector keeps every robot's window), else 4 KiB.
+/// pages they touch in /dev/shm together: `N (N p + r) + 16 MiB`, `p` = 4 KiB per board
+/// an agent reads and `r` = 2 MiB per robot, whatever the exchange and whether windows
+/// travel (an agent is lent the windows on the boards, it copies none).
 ///
 /// Fitted to the peak usage of a fresh memory cgroup holding the run (cgroup v1's
 /// `memory.max_usage_in_bytes`, `scripts/memory-fit.sh`), GPF in the open arena scaled by
-/// sqrt(N / 10), 120 s: at N = 20, 100 and 200, global 34, 165 and 371 MB (40, 278 and
-/// 779 with windows), local 34, 163 and 357 MB (38, 204 and 443 with windows); N = 1000,
-/// global without windows, 60 s: 3,056 MB; local with windows, 240 s: 3,284 MB; global
-/// with windows, 60 s: 12,673 MB.
-/// Under local a robot opens more boards the longer the run, so its `p` is twice what
-/// it reads at 240 s. The formula lies 31-103 % above every measurement.
-pub fn memory_need(robots: usize, plane: Plane) -> u64 {
+/// sqrt(N / 10), 120 s: at N = 20, 100 and 200, global 34, 165 and 371 MB (33, 163 and
+/// 357 with windows), local 34, 163 and 357 MB (32, 160 and 341 with windows); N = 1000,
+/// global without windows, 60 s: 3,056 MB; local with windows, 240 s: 3,284 MB (before
+/// the windows were lent); global with windows, 60 s: 3,056 MB (12,666 MB when each
+/// agent copied every window). Under local a robot opens more boards the longer the run,
+/// so its `p` is twice what it reads at 240 s. The formula lies 62-103 % above every
+/// measurement.
+pub fn memory_need(robots: usize, _plane: Plane) -> u64 {
     let n = robots as u64;
-    let per_board: u64 = match plane.everyone && plane.windows {
-        true => 16 << 10,
-        false => 4 << 10,
-    };
-    n * (n * per_board + (2 << 20)) + (16 << 20)
+    n * (n * (4 << 10) + (2 << 20)) + (16 << 20)
 }
 
 /// The most robots (up to the scenario's limit) whose `need` fits in `room`.
@@ -273,7 +270,7 @@ mod tests {
     #[test]
     fn the_memory_estimate_lies_above_every_measured_peak() {
         // (N, global, local, MB without windows, MB with windows): 120 s, the arena scaled
-        let measured = [(20, 34, 34, 40, 38), (100, 165, 163, 278, 204), (200, 371, 357, 779, 443)];
+        let measured = [(20, 34, 34, 33, 32), (100, 165, 163, 163, 160), (200, 371, 357, 357, 341)];
         for (n, global, local, global_w, local_w) in measured {
             for (mb, windows, everyone) in
                 [(global, false, true), (local, false, false), (global_w, true, true), (local_w, true, false)]
@@ -282,12 +279,10 @@ mod tests {
                 assert!(need > mb * 1_000_000 && need < mb * 2_100_000, "N = {n}, {windows} {everyone}");
             }
         }
-        let n1000 = memory_need(1000, Plane { windows: true, everyone: false });
-        assert!(n1000 > 3_284_000_000 && n1000 < 7_000_000_000, "N = 1000, local, windows: {n1000}");
-        let n1000 = memory_need(1000, Plane { windows: true, everyone: true });
-        assert!(n1000 > 12_673_000_000 && n1000 < 25_000_000_000, "N = 1000, global, windows: {n1000}");
-        let n1000 = memory_need(1000, Plane { windows: false, everyone: true });
-        assert!(n1000 > 3_056_000_000 && n1000 < 7_000_000_000, "N = 1000, global: {n1000}");
+        for (mb, windows, everyone) in [(3_284, true, false), (3_056, true, true), (3_056, false, true)] {
+            let n1000 = memory_need(1000, Plane { windows, everyone });
+            assert!(n1000 > mb * 1_000_000 && n1000 < mb * 2_100_000, "N = 1000, {windows} {everyone}");
+        }
     }
 
     #[test]
