@@ -274,15 +274,19 @@ fn residual_capped(a: &[f64], b: &[f64], s: f64) -> f64 {
 mod tests {
     use super::{matching_specificity, residual_capped, specificity, MatchParams, Sequence};
 
+    /// Uniform numbers in [0, 1) from a linear congruential generator seeded `state`.
+    fn units(mut state: u64) -> impl FnMut() -> f64 {
+        move || {
+            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        }
+    }
+
     /// Whichever build [`matching_specificity`] runs (AVX2 where the CPU has it), it gives
     /// the bits of the baseline build, for every shape the detector evaluates.
     #[test]
     fn every_build_of_the_kernel_gives_the_same_bits() {
-        let mut state = 11u64;
-        let mut unit = || {
-            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-            (state >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut unit = units(11);
         let shapes = [
             (30, 300, 3, 4.0, 5, 0),
             (30, 300, 1, 5.0, 5, 0),
@@ -308,11 +312,7 @@ mod tests {
     /// the cap the result is bit-identical to the uncapped sum, above it both are `>= s`.
     #[test]
     fn early_exit_never_changes_a_score() {
-        let mut state = 1u64;
-        let mut unit = || {
-            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-            (state >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut unit = units(1);
         let (mut below, mut capped) = (0, 0);
         for len in 0..64 {
             for _ in 0..200 {
