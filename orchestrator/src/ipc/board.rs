@@ -7,9 +7,10 @@
 //! shared-memory connection per pair (N^2 files, segments and start-up work), every
 //! `receive` scans the connections of a service from the first, and every publisher
 //! reclaims its samples from each subscriber (measured at N = 200, global exchange: two
-//! thirds of an agent's CPU, docs/IPC.md). A board is one segment per robot; reading it is
-//! one copy, with no queue and nothing to give back. The world never reads or relays it:
-//! the suppression term stays decentralised.
+//! thirds of an agent's CPU, docs/IPC.md). A board is one segment per robot; reading it
+//! copies a beacon's head (and the link to the reader, if the head's filter may name it)
+//! and lends the window in place, with no queue and nothing to give back. The world never
+//! reads or relays it: the suppression term stays decentralised.
 //!
 //! Lockstep makes two slots per kind enough, by tick parity: a message of `t` is written
 //! before its sender's command of `t`, read at `t + 1`, and nobody writes `t + 2` before
@@ -225,7 +226,7 @@ impl Opened {
     }
 
     /// The window of `tick` lent in place, with the sequence number to check it by after
-    /// its use ([`Slot::lend`]): a window is 9.6 kB, and a reader of N boards that copied
+    /// its use ([`super::shm::Slot::lend`]): a window is 9.6 kB, and a reader of N boards that copied
     /// each would hold N of them (9.6 GB over the agents at N = 1000).
     fn lend_window(&self, tick: u64) -> Result<(&BehaviouralWindow, u64), Torn> {
         self.board.windows()[(tick % 2) as usize].lend().ok_or(Torn)
