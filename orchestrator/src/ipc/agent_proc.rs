@@ -8,7 +8,7 @@
 //! [`swarm_protocol::radio`]) in robot-id order, step, write beacon `t` (and window `t`
 //! when due) on its board, then send command `t`, then ring the world's doorbell.
 //!
-//! The process runs in phases, each a method of [`AgentProcess`]: the hello (its ports
+//! The process runs in phases, each a method of `AgentProcess`: the hello (its ports
 //! exist), the ticks, and the report.
 //!
 //! It opens its services within the start-up deadline
@@ -25,7 +25,8 @@ use swarm_protocol::{
     Beacon, Command, Exchange, Observation, Radio, RobotId, Scenario, SensedLink, MAX_BEACON_LINKS,
 };
 
-use super::board::{all_created, BoardReader, BoardWriter};
+use super::board::{all_created, BoardWriter};
+use super::board_reader::BoardReader;
 use super::channel_segment::COMMANDS;
 use super::control::{read_frame, write_frame, Handoff};
 use super::error::IpcError;

@@ -17,6 +17,7 @@
 //! - [`doorbell`]: the futex wake-ups, the agents' and the world's;
 //! - [`peer_kind`]: the kinds of agent-to-agents message (beacons, behavioural windows);
 //! - [`board`]: the peer boards they travel on, each robot writing its own;
+//! - [`board_reader`]: an agent's reading end of the others' boards;
 //! - [`board_segment`]: a board's shared memory;
 //! - [`board_beacon`]: how a beacon lies on a board, its head read every tick;
 //! - [`first_heard`]: whose boards an agent opens at start-up under `local` exchange;
@@ -30,13 +31,14 @@
 //! - [`launcher`]: the orchestrator's side: spawn, hand off, supervise, collect, clean up;
 //! - [`assemble`]: the `communication` section from the processes' reports;
 //! - [`figures`]: the communication-load figures of the results;
-//! - [`bench`]: `swarm bench-ipc`.
+//! - [`bench`](mod@bench): `swarm bench-ipc`.
 
 pub mod agent_proc;
 pub mod assemble;
 pub mod bench;
 pub mod board;
 pub mod board_beacon;
+pub mod board_reader;
 pub mod board_segment;
 pub mod channel_segment;
 pub mod children;

@@ -45,13 +45,13 @@ pub struct Slot<T> {
 
 impl<T: Copy> Slot<T> {
     /// A slot holding `v`, in this process's memory (segments initialise theirs by
-    /// [`Slot::store`]).
+    /// `Slot::store`).
     pub fn new(v: T) -> Self {
         Self { seq: AtomicU64::new(0), value: UnsafeCell::new(v) }
     }
 
     /// The value, as its writer last wrote it whole; `None` if its writer was still
-    /// writing it after [`READ_TRIES`] tries (a writer killed mid-write).
+    /// writing it after `READ_TRIES` tries (a writer killed mid-write).
     pub fn load(&self) -> Option<T> {
         let mut v = MaybeUninit::<T>::uninit();
         // SAFETY: the copy wrote the whole value when `read_with` returns true.

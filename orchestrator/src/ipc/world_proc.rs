@@ -6,14 +6,14 @@
 //! timeout (SIGSTOP, a hang) is given up on as well. Either way its robot gets no command
 //! any more, which the world treats as "stand still".
 //!
-//! The process runs in phases, each a method of [`WorldProcess`]: the hello (every
+//! The process runs in phases, each a method of `WorldProcess`: the hello (every
 //! agent's ports exist), the ticks (the observations, then the commands), and the
 //! shutdown (every agent asked to exit).
 //!
 //! An agent that never says hello, or dies before its first command, is a failed start
 //! ([`IpcError::StartFailed`]), not a robot's death. Every phase checks the stop
 //! flags at least every 100 ms; an interrupted wait is retried; the agent timeout adapts
-//! to the load ([`AgentTimeout`]).
+//! to the load (`AgentTimeout`).
 
 use std::time::{Duration, Instant};
 
