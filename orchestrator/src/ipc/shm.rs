@@ -71,7 +71,7 @@ impl<T: Copy> Slot<T> {
     /// not write while it is read (a window, under lockstep). [`Self::unchanged`] tells
     /// after the use whether that held; a writer that broke it may have torn what the
     /// reference showed.
-    pub fn lend(&self) -> Option<(&T, u64)> {
+    pub(super) fn lend(&self) -> Option<(&T, u64)> {
         let seq = self.seq.load(Ordering::Acquire);
         // SAFETY: the slot lies in a mapping of the right size and holds plain data; the
         // protocol keeps its writer off it while it is lent, and `unchanged` checks that.
@@ -79,7 +79,7 @@ impl<T: Copy> Slot<T> {
     }
 
     /// True if no write began since the value was lent under sequence number `seq`.
-    pub fn unchanged(&self, seq: u64) -> bool {
+    pub(super) fn unchanged(&self, seq: u64) -> bool {
         fence(Ordering::Acquire);
         self.seq.load(Ordering::Relaxed) == seq
     }
