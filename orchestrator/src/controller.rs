@@ -24,9 +24,11 @@ pub struct Reply<'a> {
 /// One robot's controller, stepped once per tick by the runtime.
 ///
 /// At tick `t` it reads its observation of `t` and the beacons and behavioural windows of
-/// `t - 1` that reached it (the windows lent, not copied: over ipc they lie in the
-/// senders' shared memory) (already filtered by its radio of `t - 1`, in robot-id order,
-/// its own included), and answers for tick `t`. A controller must be a pure function of
+/// `t - 1` that reached it (already filtered by its radio of `t - 1`, in robot-id order,
+/// its own included), and answers for tick `t`. The windows are lent, not copied: over
+/// ipc they lie in the senders' shared memory. Of another robot's beacon it may read the
+/// fields and the link to its own robot only ([`Beacon::addressed_to`]): over ipc that is
+/// all it is handed. A controller must be a pure function of
 /// what it was handed and its own state (seeded from the trial's seed) for the results
 /// to be the same in-process and over ipc. In-process, the controllers of a large swarm
 /// are stepped in parallel (each on its own robot), hence `Send`.
