@@ -103,7 +103,9 @@ impl BeaconHead {
 
     /// The whole beacon again, with `links`, its first [`Self::links_to_read`] links.
     pub fn join(&self, links: &[SensedLink]) -> Beacon {
-        let mut b = self.addressed_to(RobotId::MAX, None);
+        let mut b = Beacon::empty(self.tick, self.robot);
+        b.networked = self.networked;
+        b.free_to_move = self.free_to_move;
         b.link_count = self.link_count;
         b.links[..links.len()].copy_from_slice(links);
         b

@@ -109,11 +109,18 @@ impl<T: Copy> Slot<T> {
     /// Writes `v`: by the slot's one writer, through a writable mapping
     /// ([`Mapping::writable`]).
     pub(super) fn store(&self, v: &T) {
+        // SAFETY: `dst` is the slot's value, valid for one `T`.
+        self.write_with(|dst| unsafe { std::ptr::write_volatile(dst, *v) });
+    }
+
+    /// Runs `write` on the value's address with the sequence number odd, so that no
+    /// reader keeps what it reads meanwhile: by the slot's one writer.
+    fn write_with(&self, write: impl FnOnce(*mut T)) {
         let s = self.seq.load(Ordering::Relaxed);
         self.seq.store(s.wrapping_add(1), Ordering::Relaxed);
         fence(Ordering::Release);
-        // SAFETY: the one writer of this slot; readers check the sequence number.
-        unsafe { std::ptr::write_volatile(self.value.get(), *v) };
+        // the one writer of this slot; readers check the sequence number
+        write(self.value.get());
         self.seq.store(s.wrapping_add(2), Ordering::Release);
     }
 }
@@ -147,17 +154,12 @@ impl<E: Copy, const K: usize> Slot<[E; K]> {
     /// one writer, as [`Self::store`].
     pub(super) fn store_prefix(&self, v: &[E]) {
         let n = v.len().min(K);
-        let s = self.seq.load(Ordering::Relaxed);
-        self.seq.store(s.wrapping_add(1), Ordering::Relaxed);
-        fence(Ordering::Release);
-        // SAFETY: the one writer of this slot; `n` elements fit in its value.
-        unsafe {
-            let dst = self.value.get().cast::<E>();
+        self.write_with(|dst| {
             for (i, e) in v[..n].iter().enumerate() {
-                std::ptr::write_volatile(dst.add(i), *e);
+                // SAFETY: `n` elements fit in the slot's value.
+                unsafe { std::ptr::write_volatile(dst.cast::<E>().add(i), *e) };
             }
-        }
-        self.seq.store(s.wrapping_add(2), Ordering::Release);
+        });
     }
 }
 
