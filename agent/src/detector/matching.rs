@@ -43,11 +43,19 @@
 //! float operations, so a given input gives the same bits on every run and target. On
 //! x86-64 a build for AVX2 is chosen at run time where the CPU has it (2.3x faster in
 //! `cargo bench -p swarm-agent --bench matching`): the same operations, the same bits.
+//!
+//! # Many signatures against one window
+//! The suppression term scores every member of a repertoire against each window it hears.
+//! [`phased::PhasedWindow`] lays a window out once so that eight offsets are scored at
+//! once (1.7-1.9x per call in the same bench, about 0.4 us to lay out a motor window),
+//! again with the same bits.
 
 #![warn(missing_docs)]
 
 use std::iter::StepBy;
 use std::ops::RangeInclusive;
+
+pub mod phased;
 
 /// Parameters of the matching specificity `m`: threshold `s`, offset resolution `g` and
 /// permissible extra index offset `k`.
@@ -203,7 +211,6 @@ fn specificity(a: Sequence<'_>, b: Sequence<'_>, p: MatchParams) -> f64 {
     assert_eq!(a.dims(), b.dims(), "sequences differ in dimension");
     let (a, b) = if a.len() > b.len() { (b, a) } else { (a, b) };
     let count = offset_count(a.len(), b.len(), p.g, p.k);
-    let max_offset = b.len() - a.len() + p.k;
     // Score each offset as a fraction u_o = G[s - R_o] / s of s, and scale by s once at
     // the end. Means of exact 1s and 0s are then exact, so a perfect match gives exactly s
     // (summing 11 copies of s = 3.3 and dividing by 11 would not) and a total mismatch
@@ -212,16 +219,24 @@ fn specificity(a: Sequence<'_>, b: Sequence<'_>, p: MatchParams) -> f64 {
     let inv_s = 1.0 / p.s;
     let mut fraction_sum = 0.0;
     for d in 0..a.dims() {
-        fraction_sum += dimension_fraction_sum(a.dim(d), b.dim(d), p.s, inv_s, p.g, max_offset);
+        fraction_sum += dimension_fraction_sum(0.0, a.dim(d), b.dim(d), p, inv_s, 0);
     }
     p.s * (fraction_sum / (a.dims() * count) as f64)
 }
 
-/// Sum over the offsets `o` of `G[s - R_o] / s` for one dimension (`a.len() <= b.len()`).
+/// `sum` plus, one by one, `G[s - R_o] / s` for the offsets `o = from, from + g, ...` of
+/// `kappa`, for one dimension (`a.len() <= b.len()`; `inv_s` is `1 / s`).
 #[inline(always)]
-fn dimension_fraction_sum(a: &[f64], b: &[f64], s: f64, inv_s: f64, g: usize, max_offset: usize) -> f64 {
-    let mut sum = 0.0;
-    for o in (0..=max_offset).step_by(g) {
+fn dimension_fraction_sum(
+    mut sum: f64,
+    a: &[f64],
+    b: &[f64],
+    p: MatchParams,
+    inv_s: f64,
+    from: usize,
+) -> f64 {
+    let s = p.s;
+    for o in (from..=b.len() - a.len() + p.k).step_by(p.g) {
         // eta(o): points n < La with n + o < Lb. `start` keeps the slice in bounds when an
         // overhang offset (k >= La) leaves no overlap at all.
         let eta = a.len().min(b.len().saturating_sub(o));
@@ -275,7 +290,7 @@ mod tests {
     use super::{matching_specificity, residual_capped, specificity, MatchParams, Sequence};
 
     /// Uniform numbers in [0, 1) from a linear congruential generator seeded `state`.
-    fn units(mut state: u64) -> impl FnMut() -> f64 {
+    pub(super) fn units(mut state: u64) -> impl FnMut() -> f64 {
         move || {
             state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
             (state >> 11) as f64 / (1u64 << 53) as f64

@@ -3,6 +3,7 @@
 
 use swarm_protocol::scenario::{MatchConfig, PopulationConfig};
 
+use super::matching::phased::PhasedWindow;
 use super::matching::{matching_specificity, MatchParams, Sequence};
 
 /// Converts the scenario's `(s, g, k)` into the kernel's parameters.
@@ -26,12 +27,16 @@ pub struct Member {
 pub struct Repertoire {
     dims: usize,
     members: Vec<Member>,
+    /// Kept between updates, so that an update allocates nothing: the rows of the window
+    /// being scored, and each member's suppression sum so far.
+    scratch: Vec<f64>,
+    suppression: Vec<f64>,
 }
 
 impl Repertoire {
     /// An empty repertoire of `dims`-dimensional signatures.
     pub fn new(dims: usize) -> Self {
-        Self { dims, members: Vec::new() }
+        Self { dims, members: Vec::new(), scratch: Vec::new(), suppression: Vec::new() }
     }
 
     /// The members.
@@ -78,12 +83,22 @@ impl Repertoire {
         let w = params(cfg.window);
         let k1 = cfg.k1 * k1_factor;
         let dims = self.dims;
-        let own = Sequence::new(own, dims);
-        for m in self.members.iter_mut() {
+        // Window by window, each split once for every member (`PhasedWindow`); each
+        // member's sum still adds the windows in their order.
+        self.suppression.clear();
+        self.suppression.resize(self.members.len(), 0.0);
+        if !self.members.is_empty() {
+            for wj in others {
+                let wj = PhasedWindow::split(Sequence::new(wj, dims), w.g, &mut self.scratch);
+                for (m, sum) in self.members.iter().zip(&mut self.suppression) {
+                    *sum += wj.specificity(Sequence::new(&m.signature, dims), w);
+                }
+            }
+        }
+        let own = PhasedWindow::split(Sequence::new(own, dims), w.g, &mut self.scratch);
+        for (m, suppression) in self.members.iter_mut().zip(&self.suppression) {
             let p = Sequence::new(&m.signature, dims);
-            let stimulation = matching_specificity(p, own, w) * (1.0 + cfg.k3 * m.learned_match);
-            let suppression: f64 =
-                others.iter().map(|wj| matching_specificity(p, Sequence::new(wj, dims), w)).sum();
+            let stimulation = own.specificity(p, w) * (1.0 + cfg.k3 * m.learned_match);
             m.x += stimulation - k1 * suppression - cfg.k2;
         }
         self.members.retain(|m| m.x >= 0.0);
