@@ -40,6 +40,7 @@
 //! ```
 
 use std::cell::UnsafeCell;
+use std::mem::offset_of;
 use std::sync::atomic::{AtomicU64, Ordering};
 
 use swarm_protocol::{Command, Observation, RobotId};
@@ -134,16 +135,22 @@ impl Channel {
     /// `None` if there is none yet (or its writer was killed writing it).
     pub fn next_observation(&self, next: &mut u64) -> Option<Observation> {
         let slots = &self.0.get().observations;
+        // An observation is 2.7 kB: its tick alone decides whether it is copied out.
+        let tick_of = |s: &Slot<Observation>| s.load_u64_at(offset_of!(Observation, tick));
+        let fresh = |t: &u64| *t != NEVER && *t >= *next;
         // the common case first: the tick wanted is there, the other slot is not read
-        let wanted = slots[(*next & 1) as usize].load().filter(|o| o.tick == *next);
-        let o = wanted.or_else(|| {
-            let fresh = |s: &Slot<Observation>| s.load().filter(|o| o.tick != NEVER && o.tick >= *next);
-            let [a, b] = [fresh(&slots[0]), fresh(&slots[1])];
-            match (a, b) {
-                (Some(a), Some(b)) => Some(if a.tick <= b.tick { a } else { b }),
-                (a, b) => a.or(b),
-            }
-        })?;
+        let wanted = &slots[(*next & 1) as usize];
+        let earliest = match tick_of(wanted) {
+            Some(t) if t == *next => wanted,
+            _ => match (tick_of(&slots[0]).filter(fresh), tick_of(&slots[1]).filter(fresh)) {
+                (Some(a), Some(b)) => &slots[usize::from(b < a)],
+                (Some(_), None) => &slots[0],
+                (None, Some(_)) => &slots[1],
+                (None, None) => return None,
+            },
+        };
+        // written since its tick was read (not under lockstep): looked for again next time
+        let o = earliest.load().filter(|o| fresh(&o.tick))?;
         *next = o.tick + 1;
         Some(o)
     }

@@ -59,6 +59,21 @@ impl<T: Copy> Slot<T> {
             .then(|| unsafe { v.assume_init() })
     }
 
+    /// The `u64` at byte `offset` of the value (a field's `offset_of!`), as its writer
+    /// last wrote the value whole: a reader that decides by one field (a tick) whether it
+    /// wants a large value copies that field alone first. `None` if the writer was still
+    /// writing.
+    ///
+    /// # Panics
+    /// If the field does not lie within the value, aligned.
+    pub fn load_u64_at(&self, offset: usize) -> Option<u64> {
+        assert!(offset.is_multiple_of(8) && offset + 8 <= size_of::<T>(), "no u64 at byte {offset}");
+        assert!(align_of::<T>() >= 8, "a value aligned to fewer than 8 bytes");
+        let mut v = 0;
+        // SAFETY: an aligned u64 lies at `offset` within the value (asserted above).
+        self.read_with(|src| v = unsafe { src.cast::<u8>().add(offset).cast::<u64>().read() }).then_some(v)
+    }
+
     /// [`Self::load`] into `out`, with no copy between: what a reader of large values
     /// (windows) uses. False, and `out` unspecified, if the writer was still writing.
     pub fn load_into(&self, out: &mut T) -> bool {
@@ -383,5 +398,24 @@ mod tests {
         let seq = slot.seq.load(Ordering::Relaxed);
         slot.seq.store(seq + 1, Ordering::Relaxed);
         assert_eq!(slot.load_first(4, |_| true), None, "a slot being written is not read");
+    }
+
+    #[test]
+    fn one_field_is_read_alone_by_its_offset() {
+        #[derive(Clone, Copy)]
+        #[repr(C)]
+        struct Ticked {
+            flags: u32,
+            tick: u64,
+            rest: [u8; 100],
+        }
+        let slot = Slot::new(Ticked { flags: 1, tick: 0, rest: [0; 100] });
+        slot.store(&Ticked { flags: 2, tick: 41, rest: [7; 100] });
+        assert_eq!(slot.load_u64_at(std::mem::offset_of!(Ticked, tick)), Some(41));
+        let seq = slot.seq.load(Ordering::Relaxed);
+        slot.seq.store(seq + 1, Ordering::Relaxed);
+        assert_eq!(slot.load_u64_at(8), None, "a slot being written is not read");
+        let past = std::panic::catch_unwind(|| Slot::new([0u64; 2]).load_u64_at(16));
+        assert!(past.is_err(), "no field past the value");
     }
 }
