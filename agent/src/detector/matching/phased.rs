@@ -120,8 +120,8 @@ unsafe fn phased_avx2(w: &PhasedWindow<'_>, a: Sequence<'_>, p: MatchParams) -> 
     phased(w, a, p)
 }
 
-/// [`PhasedWindow::specificity`] for `a` no longer than the window and `p.g == w.g`, inlined into
-/// each build of it.
+/// [`PhasedWindow::specificity`] for `a` no longer than the window and `p.g == w.g`,
+/// inlined into each build of it.
 #[inline(always)]
 fn phased(w: &PhasedWindow<'_>, a: Sequence<'_>, p: MatchParams) -> f64 {
     let (g, plain) = (w.g, w.plain);
@@ -158,7 +158,7 @@ fn block_residuals(a: &[f64], rows: &[f64], stride: usize, g: usize, first: usiz
     // b[n + g (first + j)] lies in row n mod g at n / g + first + j: from one point to
     // the next, one row down, or from the last row back to the first, one value on
     let (mut phase, mut start) = (0, first);
-    let back = (g - 1) * stride - 1;
+    let last_row = (g - 1) * stride;
     assert!(
         a.len().saturating_sub(1) / g + first + LANES <= stride && g * stride <= rows.len(),
         "a block's points read past their rows"
@@ -168,7 +168,7 @@ fn block_residuals(a: &[f64], rows: &[f64], stride: usize, g: usize, first: usiz
         phase += 1;
         if phase == g {
             phase = 0;
-            start -= back;
+            start = start + 1 - last_row;
         } else {
             start += stride;
         }
