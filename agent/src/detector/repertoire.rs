@@ -83,16 +83,17 @@ impl Repertoire {
         let w = params(cfg.window);
         let k1 = cfg.k1 * k1_factor;
         let dims = self.dims;
+        if self.members.is_empty() {
+            return false;
+        }
         // Window by window, each split once for every member (`PhasedWindow`); each
         // member's sum still adds the windows in their order.
         self.suppression.clear();
         self.suppression.resize(self.members.len(), 0.0);
-        if !self.members.is_empty() {
-            for wj in others {
-                let wj = PhasedWindow::split(Sequence::new(wj, dims), w.g, &mut self.scratch);
-                for (m, sum) in self.members.iter().zip(&mut self.suppression) {
-                    *sum += wj.specificity(Sequence::new(&m.signature, dims), w);
-                }
+        for wj in others {
+            let wj = PhasedWindow::split(Sequence::new(wj, dims), w.g, &mut self.scratch);
+            for (m, sum) in self.members.iter().zip(&mut self.suppression) {
+                *sum += wj.specificity(Sequence::new(&m.signature, dims), w);
             }
         }
         let own = PhasedWindow::split(Sequence::new(own, dims), w.g, &mut self.scratch);
