@@ -139,18 +139,22 @@ impl Channel {
         let tick_of = |s: &Slot<Observation>| s.load_u64_at(offset_of!(Observation, tick));
         let fresh = |t: &u64| *t != NEVER && *t >= *next;
         // the common case first: the tick wanted is there, the other slot is not read
-        let wanted = &slots[(*next & 1) as usize];
-        let earliest = match tick_of(wanted) {
-            Some(t) if t == *next => wanted,
-            _ => match (tick_of(&slots[0]).filter(fresh), tick_of(&slots[1]).filter(fresh)) {
-                (Some(a), Some(b)) => &slots[usize::from(b < a)],
-                (Some(_), None) => &slots[0],
-                (None, Some(_)) => &slots[1],
+        let wanted = (*next & 1) as usize;
+        let mut ticks = [None; 2];
+        ticks[wanted] = tick_of(&slots[wanted]);
+        let earliest = if ticks[wanted] == Some(*next) {
+            wanted
+        } else {
+            ticks[1 - wanted] = tick_of(&slots[1 - wanted]);
+            match (ticks[0].filter(fresh), ticks[1].filter(fresh)) {
+                (Some(a), Some(b)) => usize::from(b < a),
+                (Some(_), None) => 0,
+                (None, Some(_)) => 1,
                 (None, None) => return None,
-            },
+            }
         };
         // written since its tick was read (not under lockstep): looked for again next time
-        let o = earliest.load().filter(|o| fresh(&o.tick))?;
+        let o = slots[earliest].load().filter(|o| fresh(&o.tick))?;
         *next = o.tick + 1;
         Some(o)
     }
