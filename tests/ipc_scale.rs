@@ -2,7 +2,7 @@
 //! test: together they would need more memory than a CI machine has).
 
 use crate::support::*;
-use swarm_orchestrator::ipc::preflight::{files_need, Plane};
+use swarm_orchestrator::ipc::preflight::files_need;
 use swarm_protocol::scenario::{Algorithm, ArenaKind, FaultModel};
 
 #[test]
@@ -32,7 +32,7 @@ fn a_hundred_then_two_hundred_then_a_thousand_agent_processes_complete_a_short_r
     assert_eq!(c.processes.iter().filter(|p| p.role.starts_with("agent")).count(), 200);
     assert!(c.shared_memory.allocated_bytes > 0);
     // reading a board makes no file: the files are what the preflight expects of N alone
-    let most = files_need(200, Plane::of(&s));
+    let most = files_need(200);
     assert!(c.shared_memory.files > 0 && c.shared_memory.files <= most, "{} files", c.shared_memory.files);
     let windows = c.services.iter().find(|x| x.service == "swarm/peer/board/*/window");
     assert_eq!(windows.map(|w| w.messages), Some(200), "{:?}", c.services);
@@ -55,7 +55,7 @@ fn a_hundred_then_two_hundred_then_a_thousand_agent_processes_complete_a_short_r
     let first: usize = swarm_orchestrator::ipc::first_heard::first_heard(&s, 7).iter().map(Vec::len).sum();
     assert!(first > 1000, "{first} robots heard at tick 0");
     assert_eq!(c.board_opens_at_start_up, first as u64);
-    let most = files_need(1000, Plane::of(&s));
+    let most = files_need(1000);
     assert!(c.shared_memory.files <= most, "{} files, {} board opens", c.shared_memory.files, c.board_opens);
     assert!(leftovers(&c.run_id).is_empty());
     assert_eq!(r.results, trial(&s, 7));

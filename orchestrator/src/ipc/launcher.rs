@@ -181,7 +181,6 @@ const STOP_GRACE: Duration = Duration::from_secs(2);
 struct Supervisor<'a> {
     run_id: &'a str,
     n: usize,
-    plane: preflight::Plane,
     agents: Vec<Proc>,
     /// The robot of each of `agents`.
     agent_robot: Vec<usize>,
@@ -210,7 +209,6 @@ impl<'a> Supervisor<'a> {
         Self {
             run_id,
             n,
-            plane: preflight::Plane::of(scenario),
             agents: Vec::with_capacity(n),
             agent_robot: Vec::with_capacity(n),
             handoffs,

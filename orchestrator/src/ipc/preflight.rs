@@ -14,35 +14,15 @@
 
 use std::path::{Path, PathBuf};
 
-use swarm_protocol::scenario::{DetectorKind, MAX_ROBOTS};
+use swarm_protocol::scenario::MAX_ROBOTS;
 use swarm_protocol::Scenario;
 
 use super::error::{Bytes, IpcError};
 use super::private::SHM_DIR;
 
-/// What of the data plane a run uses: behavioural windows (the AAPD detector), and
-/// whether every agent reads every board (`global` exchange).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct Plane {
-    /// The boards carry windows.
-    pub windows: bool,
-    /// Every agent reads every other robot's board.
-    pub everyone: bool,
-}
-
-impl Plane {
-    /// The plane of `scenario`'s run.
-    pub fn of(scenario: &Scenario) -> Self {
-        Self {
-            windows: scenario.detector.kind == DetectorKind::Aapd,
-            everyone: scenario.communication.exchange == swarm_protocol::Exchange::Global,
-        }
-    }
-}
-
 /// Bytes of /dev/shm a run of `robots` touches: 64 KiB per robot and 1 MiB. Measured
 /// (AAPD): 0.7 and 3.3 MB at N = 20 and 100 (global), 33.0 MB at N = 1000 (local, 60 s).
-pub fn shared_memory_need(robots: usize, _plane: Plane) -> u64 {
+pub fn shared_memory_need(robots: usize) -> u64 {
     robots as u64 * (64 << 10) + (1 << 20)
 }
 
@@ -50,7 +30,7 @@ pub fn shared_memory_need(robots: usize, _plane: Plane) -> u64 {
 /// robot and 300 (measured 6 per robot and 6: 1,206 and 6,006 at N = 200 and 1000).
 /// A robot's are its board, its channel and its node's four files; reading a board
 /// makes none.
-pub fn files_need(robots: usize, _plane: Plane) -> u64 {
+pub fn files_need(robots: usize) -> u64 {
     robots as u64 * 8 + 300
 }
 
@@ -99,7 +79,7 @@ pub fn fd_limit() -> (u64, u64) {
 /// agent copied every window). Under local a robot opens more boards the longer the run,
 /// so its `p` is twice what it reads at 240 s. The formula lies 62-103 % above every
 /// measurement.
-pub fn memory_need(robots: usize, _plane: Plane) -> u64 {
+pub fn memory_need(robots: usize) -> u64 {
     let n = robots as u64;
     n * (n * (4 << 10) + (2 << 20)) + (16 << 20)
 }
@@ -115,10 +95,8 @@ fn most_robots(room: u64, need: impl Fn(usize) -> u64) -> usize {
 /// anything is started.
 pub fn check(scenario: &Scenario) -> Result<(), IpcError> {
     let robots = scenario.trial.robots as usize;
-    let plane = Plane::of(scenario);
-    let memory = |n| memory_need(n, plane);
-    if let Some((room, why)) = memory_room().filter(|(room, _)| *room < memory(robots)) {
-        let (need, fits) = (memory(robots), most_robots(room, memory));
+    if let Some((room, why)) = memory_room().filter(|(room, _)| *room < memory_need(robots)) {
+        let (need, fits) = (memory_need(robots), most_robots(room, memory_need));
         return Err(IpcError::MemoryShort { robots, need, room, why, fits });
     }
     let (limit, hard) = fd_limit();
@@ -128,15 +106,15 @@ pub fn check(scenario: &Scenario) -> Result<(), IpcError> {
         return Err(IpcError::FdLimit { limit, hard, robots, need, fits });
     }
     if let Some((free, total, files)) = shm_free() {
-        let need = shared_memory_need(robots, plane);
+        let need = shared_memory_need(robots);
         if free < need {
-            let fits = most_robots(free, |n| shared_memory_need(n, plane));
+            let fits = most_robots(free, shared_memory_need);
             return Err(IpcError::ShmExhausted { dir: SHM_DIR.into(), free, total, robots, need, fits });
         }
-        let need = files_need(robots, plane);
+        let need = files_need(robots);
         // a file system without an inode limit reports 0 of them
         if files > 0 && files < need {
-            let fits = most_robots(files, |n| files_need(n, plane));
+            let fits = most_robots(files, files_need);
             return Err(IpcError::ShmFiles { dir: SHM_DIR.into(), free: files, robots, need, fits });
         }
     }
@@ -250,16 +228,16 @@ fn least_room(available: Option<u64>, cgroup: Option<(PathBuf, u64, u64, u64)>) 
 /// Why a process of a run of `robots` probably failed, if /dev/shm is (nearly) full now,
 /// with its leading "; ": a SIGBUS on a tmpfs page, or a segment that could not be
 /// created.
-pub fn shm_cause(robots: usize, plane: Plane, min_free: Option<u64>) -> String {
+pub fn shm_cause(robots: usize, min_free: Option<u64>) -> String {
     let Some((free, total, _)) = shm_free() else { return String::new() };
     let free = min_free.map_or(free, |m| m.min(free));
     // nearly full: less than a robot's share, or than 2 % of it
-    let full = free < (shared_memory_need(1, plane)).max(total / 50);
+    let full = free < shared_memory_need(1).max(total / 50);
     if !full {
         return String::new();
     }
-    let need = shared_memory_need(robots, plane);
-    let fits = most_robots(free, |n| shared_memory_need(n, plane));
+    let need = shared_memory_need(robots);
+    let fits = most_robots(free, shared_memory_need);
     format!("; {}", IpcError::ShmExhausted { dir: SHM_DIR.into(), free, total, robots, need, fits })
 }
 
@@ -275,12 +253,12 @@ mod tests {
             for (mb, windows, everyone) in
                 [(global, false, true), (local, false, false), (global_w, true, true), (local_w, true, false)]
             {
-                let need = memory_need(n, Plane { windows, everyone });
+                let need = memory_need(n);
                 assert!(need > mb * 1_000_000 && need < mb * 2_100_000, "N = {n}, {windows} {everyone}");
             }
         }
         for (mb, windows, everyone) in [(3_284, true, false), (3_056, true, true), (3_056, false, true)] {
-            let n1000 = memory_need(1000, Plane { windows, everyone });
+            let n1000 = memory_need(1000);
             assert!(n1000 > mb * 1_000_000 && n1000 < mb * 2_100_000, "N = 1000, {windows} {everyone}");
         }
     }
@@ -292,9 +270,8 @@ mod tests {
         assert_eq!(most_robots(64, descriptors_need), 0);
         assert_eq!(most_robots(u64::MAX, descriptors_need), MAX_ROBOTS as usize);
         let room = 21 << 30;
-        let plane = Plane { windows: true, everyone: true };
-        let n = most_robots(room, |n| memory_need(n, plane));
-        assert!(memory_need(n, plane) <= room && memory_need(n + 1, plane) > room, "{n}");
+        let n = most_robots(room, memory_need);
+        assert!(memory_need(n) <= room && memory_need(n + 1) > room, "{n}");
     }
 
     #[test]

@@ -47,7 +47,7 @@ impl Supervisor<'_> {
     }
 
     pub(super) fn shm_cause(&self) -> String {
-        preflight::shm_cause(self.n, self.plane, self.min_free)
+        preflight::shm_cause(self.n, self.min_free)
     }
 
     pub(super) fn agent_failed(&self, robot: usize, how: String, when: String) -> IpcError {
